@@ -1,0 +1,71 @@
+cmake_minimum_required(VERSION 3.16)
+project(vsrobust VERSION 0.1.0 LANGUAGES C CXX)  # C: FindHDF5 probes with a C compiler
+
+set(CMAKE_CXX_STANDARD 17)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+option(VSROBUST_BUILD_TESTS "Build the Catch2 test suite" ON)
+option(VSROBUST_BUILD_BENCH "Build the Google Benchmark programs" ON)
+option(VSROBUST_SANITIZE "Build with AddressSanitizer + UndefinedBehaviorSanitizer" OFF)
+
+find_package(Eigen3 3.3 REQUIRED NO_MODULE)
+find_package(HDF5 REQUIRED COMPONENTS C)
+find_package(CLI11 REQUIRED)
+find_package(nlohmann_json 3 REQUIRED)
+find_package(OpenMP REQUIRED COMPONENTS CXX)
+find_package(Boost 1.70 REQUIRED)          # header-only: boost/random/sobol.hpp
+find_path(RANDOM123_INCLUDE_DIR Random123/philox.h REQUIRED)
+
+add_library(vsrobust_warnings INTERFACE)
+target_compile_options(vsrobust_warnings INTERFACE -Wall -Wextra -Wpedantic)
+if(VSROBUST_SANITIZE)
+  target_compile_options(vsrobust_warnings INTERFACE -fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
+  target_link_options(vsrobust_warnings INTERFACE -fsanitize=address,undefined)
+endif()
+
+# HDF5 from Debian's CMake module has no imported target in cmake 3.25 for the C component
+# unless hdf5::hdf5 exists; make one so every consumer links the same way.
+if(NOT TARGET hdf5::hdf5)
+  add_library(hdf5::hdf5 INTERFACE IMPORTED)
+  set_target_properties(hdf5::hdf5 PROPERTIES
+    INTERFACE_INCLUDE_DIRECTORIES "${HDF5_INCLUDE_DIRS}"
+    INTERFACE_LINK_LIBRARIES "${HDF5_C_LIBRARIES}"
+    INTERFACE_COMPILE_DEFINITIONS "${HDF5_DEFINITIONS}")
+endif()
+
+configure_file(src/version.cpp.in ${CMAKE_CURRENT_BINARY_DIR}/version.cpp @ONLY)
+
+add_library(vsrobust_core STATIC
+  src/geometry.cpp
+  src/camera.cpp
+  src/scene.cpp
+  src/estimator.cpp
+  src/conditions.cpp
+  src/simulator.cpp
+  src/experiment.cpp
+  src/sampling.cpp
+  src/runner.cpp
+  src/results.cpp
+  src/summary.cpp
+  src/paper.cpp
+  src/random.cpp
+  src/report.cpp
+  ${CMAKE_CURRENT_BINARY_DIR}/version.cpp)
+target_include_directories(vsrobust_core PUBLIC include PRIVATE src)
+target_include_directories(vsrobust_core SYSTEM PRIVATE ${RANDOM123_INCLUDE_DIR})
+target_compile_features(vsrobust_core PUBLIC cxx_std_17)
+target_link_libraries(vsrobust_core
+  PUBLIC Eigen3::Eigen nlohmann_json::nlohmann_json hdf5::hdf5 OpenMP::OpenMP_CXX
+  PRIVATE Boost::headers vsrobust_warnings)
+
+add_executable(vsrobust src/main.cpp)
+target_link_libraries(vsrobust PRIVATE vsrobust_core CLI11::CLI11 vsrobust_warnings)
+
+if(VSROBUST_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()

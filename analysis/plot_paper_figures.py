@@ -1,0 +1,238 @@
+"""Draw the analogues of Figures 2-11 of Hu, Gans, Dixon (2010) for one recorded trajectory.
+
+    /usr/bin/python3 analysis/plot_paper_figures.py TRAJ.h5 -o DIR [--trial N]
+
+Reads /trajectories/<N>/ (t, q, qhat, e, v, omega, pixels, V; SPEC §5) from a file written
+by `vsrobust simulate -o` or `vsrobust run` with recorded trajectories, and writes to DIR:
+  translation_error.png  e(t) (42)                      Figures 2, 8, 10
+  quaternion_error.png   q(t) and its estimate q_hat(t)  Figures 3, 9, 11
+  pixel_error_2d.png     p_i(t) in the image plane       Figure 4
+  pixel_error_3d.png     p_i(t) against time in 3-D      Figure 5
+  linear_velocity.png    v_c(t) (41)                     Figure 6
+  angular_velocity.png   omega_c(t) (38)                 Figure 7
+  lyapunov.png           V(t) (50) on a log axis
+The desired pixels p_i* are taken from the dataset /trajectories/<N>/p_star or the root
+attribute p_star (4x2) when present; otherwise the last recorded pixels stand in for the
+final positions. Exit 2 on bad input.
+"""
+import argparse
+import os
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402  (after the backend is chosen)
+import numpy as np  # noqa: E402
+
+import vsresults  # noqa: E402
+
+# Expected trailing shape of each trajectory dataset (the leading axis is time).
+TRAJECTORY_SHAPES = {
+    "t": (),
+    "q": (4,),
+    "qhat": (4,),
+    "e": (3,),
+    "v": (3,),
+    "omega": (3,),
+    "pixels": (4, 2),
+    "V": (),
+}
+POINT_COLOURS = ("tab:blue", "tab:orange", "tab:green", "tab:red")
+DPI = 120
+
+
+def find_trial_group(f, path, trial):
+    """The group /trajectories/<trial> (its name may be zero-padded)."""
+    trajectories = f.get("trajectories")
+    if trajectories is None or len(trajectories) == 0:
+        raise vsresults.InputError(f"{path}: no /trajectories group, or it is empty "
+                                   "(record trajectories with `vsrobust simulate -o` "
+                                   "or record.trajectories > 0)")
+    if str(trial) in trajectories:
+        return trajectories[str(trial)]
+    for name, group in trajectories.items():
+        if name.isdigit() and int(name) == trial:
+            return group
+    available = sorted(trajectories.keys(), key=lambda s: (len(s), s))
+    shown = ", ".join(available[:20]) + (" ..." if len(available) > 20 else "")
+    raise vsresults.InputError(f"{path}: no trajectory for trial {trial}; "
+                               f"recorded trials: {shown}")
+
+
+def read_trajectory(path, trial):
+    """Dict of the trajectory datasets of one trial, plus 'p_star' (4x2) or None."""
+    with vsresults.open_h5(path) as f:
+        group = find_trial_group(f, path, trial)
+        data = {}
+        for name, tail in TRAJECTORY_SHAPES.items():
+            if name not in group:
+                raise vsresults.InputError(f"{path}: {group.name} has no dataset '{name}'")
+            values = np.asarray(group[name][()], dtype=float)
+            if values.ndim == 0 or values.shape[1:] != tail:
+                raise vsresults.InputError(
+                    f"{path}: {group.name}/{name} has shape {values.shape}, "
+                    f"expected (n{''.join(', ' + str(d) for d in tail)})")
+            data[name] = values
+        n = data["t"].shape[0]
+        if n == 0:
+            raise vsresults.InputError(f"{path}: {group.name} is empty")
+        for name, values in data.items():
+            if values.shape[0] != n:
+                raise vsresults.InputError(f"{path}: {group.name}/{name} has "
+                                           f"{values.shape[0]} rows, t has {n}")
+        p_star = group["p_star"][()] if "p_star" in group else f.attrs.get("p_star")
+        if p_star is not None:
+            p_star = np.asarray(p_star, dtype=float)
+            if p_star.shape != (4, 2):
+                raise vsresults.InputError(f"{path}: p_star has shape {p_star.shape}, "
+                                           "expected (4, 2)")
+        data["p_star"] = p_star
+    return data
+
+
+def stacked(t, values, labels, title, units, filename):
+    """One subplot per column of values against t, sharing the time axis."""
+    count = values.shape[1]
+    fig, axes = plt.subplots(count, 1, sharex=True, figsize=(7, 1.7 * count + 1.0))
+    for k, ax in enumerate(axes):
+        ax.plot(t, values[:, k], color="tab:blue", lw=1.2)
+        ax.set_ylabel(labels[k] + (f" [{units}]" if units else ""))
+        ax.grid(True, alpha=0.3)
+    axes[-1].set_xlabel("time [s]")
+    fig.suptitle(title)
+    fig.tight_layout()
+    fig.savefig(filename, dpi=DPI)
+    plt.close(fig)
+
+
+def quaternion_figure(t, q, qhat, filename):
+    """q0, q_v1..3 (19) with the estimate q_hat (28)(29) dashed; four stacked subplots."""
+    labels = (r"$q_0$", r"$q_{v1}$", r"$q_{v2}$", r"$q_{v3}$")
+    fig, axes = plt.subplots(4, 1, sharex=True, figsize=(7, 7.8))
+    for k, ax in enumerate(axes):
+        ax.plot(t, q[:, k], color="tab:blue", lw=1.2, label="true $q$")
+        ax.plot(t, qhat[:, k], color="tab:orange", lw=1.0, ls="--", label=r"estimate $\hat q$")
+        ax.set_ylabel(labels[k])
+        ax.grid(True, alpha=0.3)
+    axes[0].legend(loc="best", fontsize="small")
+    axes[-1].set_xlabel("time [s]")
+    fig.suptitle("Quaternion rotation error")
+    fig.tight_layout()
+    fig.savefig(filename, dpi=DPI)
+    plt.close(fig)
+
+
+def final_pixels(data):
+    """The '*' positions: the desired pixels if the file has them, else the last row."""
+    return data["p_star"] if data["p_star"] is not None else data["pixels"][-1]
+
+
+def final_label(data):
+    return r"desired $p_i^*$ (*)" if data["p_star"] is not None else "final position (*)"
+
+
+def pixel_2d_figure(data, filename):
+    """Figure 4: the four feature points' image trajectories, 'o' initial, '*' final."""
+    pixels, final = data["pixels"], final_pixels(data)
+    fig, ax = plt.subplots(figsize=(7, 6))
+    for i in range(4):
+        c = POINT_COLOURS[i]
+        ax.plot(pixels[:, i, 0], pixels[:, i, 1], color=c, lw=1.2, label=f"$p_{i + 1}$")
+        ax.plot(*pixels[0, i], "o", color=c, mfc="none", ms=9, mew=1.5)
+        ax.plot(*final[i], "*", color=c, ms=12)
+    ax.plot([], [], "ko", mfc="none", label="initial position (o)")
+    ax.plot([], [], "k*", label=final_label(data))
+    ax.set_xlabel("u [px]")
+    ax.set_ylabel("v [px]")
+    ax.invert_yaxis()  # image convention: v grows downwards
+    ax.set_aspect("equal", adjustable="datalim")
+    ax.grid(True, alpha=0.3)
+    ax.legend(loc="best", fontsize="small")
+    ax.set_title(r"Image-space trajectories $p_i(t)$ towards $p_i^*$")
+    fig.tight_layout()
+    fig.savefig(filename, dpi=DPI)
+    plt.close(fig)
+
+
+def pixel_3d_figure(data, filename):
+    """Figure 5: (u, v) of each feature point against time, 'o' initial, '*' final."""
+    t, pixels, final = data["t"], data["pixels"], final_pixels(data)
+    fig = plt.figure(figsize=(8, 6.5))
+    ax = fig.add_subplot(projection="3d")
+    for i in range(4):
+        c = POINT_COLOURS[i]
+        ax.plot(t, pixels[:, i, 0], pixels[:, i, 1], color=c, lw=1.2, label=f"$p_{i + 1}$")
+        ax.plot([t[0]], [pixels[0, i, 0]], [pixels[0, i, 1]], "o", color=c, mfc="none", ms=8)
+        ax.plot([t[-1]], [final[i, 0]], [final[i, 1]], "*", color=c, ms=11)
+    ax.plot([], [], [], "ko", mfc="none", label="initial position (o)")
+    ax.plot([], [], [], "k*", label=final_label(data))
+    ax.set_xlabel("time [s]")
+    ax.set_ylabel("u [px]")
+    ax.set_zlabel("v [px]")
+    ax.invert_zaxis()  # image convention: v grows downwards
+    ax.legend(loc="upper left", fontsize="small")
+    ax.set_title(r"Image-space trajectories $p_i(t)$ against time")
+    fig.tight_layout()
+    fig.savefig(filename, dpi=DPI)
+    plt.close(fig)
+
+
+def lyapunov_figure(t, V, filename):
+    """V(t) of (50) on a logarithmic axis (non-positive samples are not drawn)."""
+    fig, ax = plt.subplots(figsize=(7, 4))
+    positive = V > 0
+    ax.semilogy(t[positive], V[positive], color="tab:blue", lw=1.2)
+    ax.set_xlabel("time [s]")
+    ax.set_ylabel("V")
+    ax.grid(True, which="both", alpha=0.3)
+    ax.set_title(r"Lyapunov function $V(t)$ (50)")
+    fig.tight_layout()
+    fig.savefig(filename, dpi=DPI)
+    plt.close(fig)
+
+
+def write_figures(data, out_dir):
+    """Draw every figure into out_dir; returns the paths written."""
+    t = data["t"]
+    figures = {
+        "translation_error.png": lambda f: stacked(
+            t, data["e"], (r"$e_1$", r"$e_2$", r"$e_3$"),
+            r"Unitless translation error between $m_1(t)$ and $m_1^*$", "", f),
+        "quaternion_error.png": lambda f: quaternion_figure(t, data["q"], data["qhat"], f),
+        "pixel_error_2d.png": lambda f: pixel_2d_figure(data, f),
+        "pixel_error_3d.png": lambda f: pixel_3d_figure(data, f),
+        "linear_velocity.png": lambda f: stacked(
+            t, data["v"], (r"$v_{c1}$", r"$v_{c2}$", r"$v_{c3}$"),
+            r"Linear camera velocity control input $v_c$", "m/s", f),
+        "angular_velocity.png": lambda f: stacked(
+            t, data["omega"], (r"$\omega_{c1}$", r"$\omega_{c2}$", r"$\omega_{c3}$"),
+            r"Angular camera velocity control input $\omega_c$", "rad/s", f),
+        "lyapunov.png": lambda f: lyapunov_figure(t, data["V"], f),
+    }
+    written = []
+    for name, draw in figures.items():
+        filename = os.path.join(out_dir, name)
+        draw(filename)
+        written.append(filename)
+    return written
+
+
+def main():
+    parser = argparse.ArgumentParser(
+        description="Draw the paper's Figures 2-11 (and V) for one recorded trajectory.")
+    parser.add_argument("traj", metavar="TRAJ.h5", help="file with /trajectories/<trial>/")
+    parser.add_argument("-o", "--output", metavar="DIR", required=True,
+                        help="directory for the PNGs (created if needed)")
+    parser.add_argument("--trial", type=int, default=0, metavar="N",
+                        help="trial whose trajectory to draw (default 0)")
+    args = parser.parse_args()
+
+    data = read_trajectory(args.traj, args.trial)
+    out_dir = vsresults.make_output_dir(args.output)
+    for name in write_figures(data, out_dir):
+        print(name)
+    return 0
+
+
+if __name__ == "__main__":
+    vsresults.run_main(main)

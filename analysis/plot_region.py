@@ -1,0 +1,187 @@
+"""Map the empirical convergence region over two columns of a sweep, against (47)-(49).
+
+    /usr/bin/python3 analysis/plot_region.py OUT.h5 --x COLUMN --y COLUMN -o FILE.png
+        [--bins N] [--logx] [--logy] [--cond cond_49|cond_49_true]
+
+Each cell of an x-y grid is coloured by the fraction of its trials that converged (empty
+cells are left blank). Over it is drawn the contour at level 0.5 of the cell mean of the
+chosen condition column: the boundary of the region where the sufficient conditions
+(47)-(49) hold, hatched on the side where they do. An axis is logarithmic when --logx/--logy ask for it or, by default, when
+the column is strictly positive and spans more than 1.5 decades. A column with at most 30
+distinct values (a grid axis) gets one cell per value, centred on it.
+"""
+import argparse
+from dataclasses import dataclass
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402  (after the backend is chosen)
+import numpy as np  # noqa: E402
+from matplotlib.patches import Patch  # noqa: E402
+
+import vsresults  # noqa: E402
+
+AUTO_LOG_DECADES = 1.5  # a positive column spanning more than this gets a log axis
+MAX_GRID_VALUES = 30    # a column with at most this many distinct values is a grid axis
+CONDITIONS = {
+    "cond_49": "(47)–(49) hold",
+    "cond_49_true": r"(47)–(49) hold (true $z_1^*$, $\|m_1^*\|$)",
+}
+
+
+@dataclass
+class Axis:
+    """The binning of one column: cell edges, cell centres and each trial's cell index."""
+    edges: np.ndarray
+    centres: np.ndarray
+    index: np.ndarray
+    log: bool
+
+
+def spans_decades(values, decades=AUTO_LOG_DECADES):
+    """True if values are strictly positive and span more than `decades` decades."""
+    return bool(values.size and values.min() > 0
+                and np.log10(values.max() / values.min()) > decades)
+
+
+def bin_axis(values, bins, log):
+    """Bin values (finite) into an Axis; log None means choose automatically."""
+    if log is None:
+        log = spans_decades(values)
+    elif log and values.min() <= 0:
+        raise vsresults.InputError("a log axis needs strictly positive values; "
+                                   f"the column's minimum is {values.min():g}")
+    forward, inverse = (np.log10, lambda s: 10.0 ** s) if log else (np.asarray, np.asarray)
+    distinct = np.unique(values)
+    if distinct.size <= MAX_GRID_VALUES:
+        # Grid axis: one cell per value, edges half-way between neighbours (in log10 if log).
+        s = forward(distinct)
+        if s.size == 1:
+            half = 0.1 if log else max(0.05 * abs(s[0]), 0.5)
+            s_edges = np.array([s[0] - half, s[0] + half])
+        else:
+            mid = 0.5 * (s[1:] + s[:-1])
+            s_edges = np.concatenate(([s[0] - (mid[0] - s[0])], mid,
+                                      [s[-1] + (s[-1] - mid[-1])]))
+        return Axis(inverse(s_edges), distinct, np.searchsorted(distinct, values), log)
+    s_edges = np.linspace(forward(values.min()), forward(values.max()), bins + 1)
+    edges = inverse(s_edges)
+    centres = inverse(0.5 * (s_edges[1:] + s_edges[:-1]))
+    index = np.clip(np.searchsorted(edges, values, side="right") - 1, 0, bins - 1)
+    return Axis(edges, centres, index, log)
+
+
+def cell_means(x_axis, y_axis, values):
+    """Mean of values per (x, y) cell as an (nx, ny) array, NaN in empty cells."""
+    nx, ny = x_axis.centres.size, y_axis.centres.size
+    flat = x_axis.index * ny + y_axis.index
+    counts = np.bincount(flat, minlength=nx * ny)
+    sums = np.bincount(flat, weights=values.astype(float), minlength=nx * ny)
+    with np.errstate(invalid="ignore", divide="ignore"):
+        means = np.where(counts > 0, sums / counts, np.nan)
+    return means.reshape(nx, ny)
+
+
+def draw_region(ax, trials, x, y, bins=20, logx=None, logy=None, cond="cond_49"):
+    """Draw the convergence-rate map of trials over columns x, y into ax.
+
+    Returns the QuadMesh (for a colourbar). Trials with a non-finite x or y are left out.
+    """
+    if cond not in CONDITIONS:
+        raise vsresults.InputError(f"--cond {cond}: must be one of {', '.join(CONDITIONS)}")
+    xs = trials.column(x).astype(float)
+    ys = trials.column(y).astype(float)
+    converged = trials.flag("converged")
+    holds = trials.flag(cond)
+    keep = np.isfinite(xs) & np.isfinite(ys)
+    if not keep.any():
+        raise vsresults.InputError(f"no trial has finite values of both {x} and {y}")
+    try:
+        x_axis = bin_axis(xs[keep], bins, logx)
+        y_axis = bin_axis(ys[keep], bins, logy)
+    except vsresults.InputError as err:
+        raise vsresults.InputError(f"{x} / {y}: {err}") from err
+
+    rate = cell_means(x_axis, y_axis, converged[keep])
+    mesh = ax.pcolormesh(x_axis.edges, y_axis.edges, np.ma.masked_invalid(rate).T,
+                         cmap="viridis", vmin=0.0, vmax=1.0, shading="flat")
+    label = CONDITIONS[cond]
+    holding = cell_means(x_axis, y_axis, holds[keep])
+    lo, hi = np.nanmin(holding), np.nanmax(holding)
+    if x_axis.centres.size > 1 and y_axis.centres.size > 1 and lo < 0.5 < hi:
+        # Boundary at level 0.5, and hatching on the side where the conditions hold.
+        masked = np.ma.masked_invalid(holding).T
+        hatched = ax.contourf(x_axis.centres, y_axis.centres, masked, levels=[0.5, 1.0 + 1e-9],
+                              colors="none", hatches=["//"])
+        for collection in hatched.collections:
+            collection.set_edgecolor("red")
+            collection.set_linewidth(0.0)
+        ax.contour(x_axis.centres, y_axis.centres, masked, levels=[0.5],
+                   colors="red", linewidths=2.0)
+        key = Patch(facecolor="none", edgecolor="red", hatch="//", lw=2.0, label=label)
+        ax.legend(handles=[key], loc="upper right", fontsize="small", framealpha=0.85)
+    else:
+        if lo >= 0.5:
+            where = "in every cell"
+        elif hi <= 0.5:
+            where = "in no cell"
+        else:
+            where = f"for {holds[keep].mean():.0%} of the trials (one value on an axis: no contour)"
+        ax.text(0.02, 0.98, f"{label} {where}", transform=ax.transAxes, va="top",
+                fontsize="small", bbox=dict(facecolor="white", alpha=0.85, edgecolor="red"))
+    ax.set_xscale("log" if x_axis.log else "linear")
+    ax.set_yscale("log" if y_axis.log else "linear")
+    ax.set_xlim(x_axis.edges[0], x_axis.edges[-1])
+    ax.set_ylim(y_axis.edges[0], y_axis.edges[-1])
+    ax.set_xlabel(trials.label(x))
+    ax.set_ylabel(trials.label(y))
+    n = int(keep.sum())
+    ax.set_title(f"{n} trials, convergence rate {converged[keep].mean():.1%}")
+    return mesh
+
+
+def save_region_map(trials, x, y, filename, bins=20, logx=None, logy=None, cond="cond_49"):
+    """Draw the region map of columns x, y into a new figure and save it as filename."""
+    fig, ax = plt.subplots(figsize=(7.5, 6))
+    mesh = draw_region(ax, trials, x, y, bins=bins, logx=logx, logy=logy, cond=cond)
+    fig.colorbar(mesh, ax=ax, label="empirical convergence rate")
+    fig.tight_layout()
+    fig.savefig(filename, dpi=120)
+    plt.close(fig)
+
+
+def main():
+    parser = argparse.ArgumentParser(
+        description="Empirical convergence rate over two columns, with the (47)-(49) region.")
+    parser.add_argument("results", metavar="OUT.h5", help="results file with /trials")
+    parser.add_argument("--x", required=True, metavar="COLUMN", help="column on the x axis")
+    parser.add_argument("--y", required=True, metavar="COLUMN", help="column on the y axis")
+    parser.add_argument("-o", "--output", required=True, metavar="FILE.png",
+                        help="image to write")
+    parser.add_argument("--bins", type=int, default=20, metavar="N",
+                        help="cells per continuous axis (default 20)")
+    parser.add_argument("--logx", action="store_true", default=None,
+                        help="logarithmic x axis (default: automatic)")
+    parser.add_argument("--logy", action="store_true", default=None,
+                        help="logarithmic y axis (default: automatic)")
+    parser.add_argument("--cond", choices=sorted(CONDITIONS), default="cond_49",
+                        help="condition column whose region is outlined (default cond_49)")
+    args = parser.parse_args()
+    if args.bins < 1:
+        raise vsresults.InputError(f"--bins {args.bins}: must be >= 1")
+
+    with vsresults.Trials(args.results) as trials:
+        if trials.n == 0:
+            raise vsresults.InputError(f"{args.results}: no committed trials")
+        try:
+            save_region_map(trials, args.x, args.y, args.output, bins=args.bins,
+                            logx=args.logx, logy=args.logy, cond=args.cond)
+        except OSError as err:
+            raise vsresults.InputError(f"cannot write {args.output}: {err}") from err
+    print(args.output)
+    return 0
+
+
+if __name__ == "__main__":
+    vsresults.run_main(main)

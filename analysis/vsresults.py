@@ -1,0 +1,249 @@
+"""Shared reading code for the vsrobust HDF5 results (SPEC §5, "Results file").
+
+The analysis scripts import this module from their own directory (Python puts a script's
+directory first on sys.path). It needs only numpy and h5py.
+
+Layout read here:
+  root attributes   format, config (JSON), version, seed, trials, complete, and
+                    optionally rows_committed (rows beyond it are not yet written)
+  /trials/<column>  1-D datasets of equal length, one per column
+  /trajectories/<trial>/...  per-trial time series (read by plot_paper_figures.py)
+"""
+import json
+import math
+import os
+import sys
+
+import h5py
+import numpy as np
+
+# Status codes of the C++ enum vsrobust::Status, used when the file does not name them.
+DEFAULT_STATUS_NAMES = {
+    0: "converged",
+    1: "timeout",
+    2: "depth",
+    3: "fov",
+    4: "diverged",
+    5: "degenerate",
+    6: "numerical",
+}
+
+# Attributes of /trials/status that may carry the code -> name mapping.
+_STATUS_NAME_ATTRS = ("names", "enum", "status_names")
+# Sibling dataset of /trials/status that may carry the names, indexed by code.
+_STATUS_NAME_DATASET = "status_names"
+
+
+class InputError(Exception):
+    """Bad input (missing file, group, column, unusable option): the script exits with 2."""
+
+
+def run_main(main):
+    """Run main(); report an InputError on stderr and exit 2, else exit with main's code."""
+    try:
+        code = main()
+    except InputError as err:
+        prog = os.path.basename(sys.argv[0])
+        print(f"{prog}: error: {err}", file=sys.stderr)
+        code = 2
+    sys.exit(code or 0)
+
+
+def open_h5(path):
+    """Open an HDF5 file read-only; InputError if it is missing or not HDF5."""
+    if not os.path.isfile(path):
+        raise InputError(f"{path}: no such file")
+    try:
+        return h5py.File(path, "r")
+    except OSError as err:
+        raise InputError(f"{path}: not a readable HDF5 file ({err})") from err
+
+
+def make_output_dir(path):
+    """Create directory path (and parents) if needed; InputError if that is impossible."""
+    try:
+        os.makedirs(path, exist_ok=True)
+    except OSError as err:
+        raise InputError(f"cannot create output directory {path}: {err.strerror}") from err
+    if not os.access(path, os.W_OK):
+        raise InputError(f"output directory {path} is not writable")
+    return path
+
+
+def attr_text(value):
+    """An HDF5 attribute as a Python str (h5py gives str, bytes or 0-d arrays)."""
+    if isinstance(value, np.ndarray) and value.shape == ():
+        value = value[()]
+    if isinstance(value, bytes):
+        return value.decode("utf-8", "replace")
+    return str(value)
+
+
+def wilson_interval(successes, n, z=1.959963984540054):
+    """Wilson score interval for a binomial proportion (default 95%); (nan, nan) if n = 0."""
+    if n == 0:
+        return math.nan, math.nan
+    p = successes / n
+    denom = 1 + z * z / n
+    centre = (p + z * z / (2 * n)) / denom
+    half = z * math.sqrt(p * (1 - p) / n + z * z / (4 * n * n)) / denom
+    return max(0.0, centre - half), min(1.0, centre + half)
+
+
+class Trials:
+    """The /trials table of a results file, limited to the committed rows.
+
+    Use as a context manager; columns are read on demand and cached:
+        with Trials("out.h5") as t:
+            rate = t.column("converged").mean()
+    """
+
+    def __init__(self, path):
+        self.path = path
+        self.file = open_h5(path)
+        try:
+            group = self.file.get("trials")
+            if not isinstance(group, h5py.Group):
+                raise InputError(f"{path}: no /trials group (is it a vsrobust results file?)")
+            self.group = group
+            self.length = self._table_length()
+            self.n = self._committed_rows()
+            self._columns = sorted(
+                name for name, item in group.items()
+                if isinstance(item, h5py.Dataset) and item.shape == (self.length,))
+        except InputError:
+            self.file.close()
+            raise
+        self._cache = {}
+
+    def __enter__(self):
+        return self
+
+    def __exit__(self, *exc):
+        self.file.close()
+
+    def _table_length(self):
+        """Length of the per-trial datasets (that of `trial`, else of the first column)."""
+        if "trial" in self.group:
+            return self.group["trial"].shape[0]
+        for item in self.group.values():
+            if isinstance(item, h5py.Dataset) and item.ndim == 1:
+                return item.shape[0]
+        raise InputError(f"{self.path}: /trials holds no 1-D datasets")
+
+    def _committed_rows(self):
+        """rows_committed if the root has it (a sweep still running), else the full length."""
+        if "rows_committed" not in self.file.attrs:
+            return self.length
+        committed = int(np.asarray(self.file.attrs["rows_committed"]).reshape(-1)[0])
+        return max(0, min(committed, self.length))
+
+    @property
+    def attrs(self):
+        """The root attributes of the file."""
+        return self.file.attrs
+
+    def config(self):
+        """The root attribute `config` parsed as JSON (None if absent, the text if not JSON)."""
+        if "config" not in self.file.attrs:
+            return None
+        text = attr_text(self.file.attrs["config"])
+        try:
+            return json.loads(text)
+        except ValueError:
+            return text
+
+    def columns(self):
+        """Names of the per-trial columns (1-D datasets of the table's length)."""
+        return list(self._columns)
+
+    def has(self, name):
+        return name in self._columns
+
+    def column(self, name):
+        """The first n rows of /trials/<name> as a numpy array."""
+        if name not in self._cache:
+            if not self.has(name):
+                raise InputError(f"{self.path}: no column /trials/{name}; "
+                                 f"columns are: {', '.join(self._columns)}")
+            self._cache[name] = self.group[name][: self.n]
+        return self._cache[name]
+
+    def flag(self, name):
+        """A 0/1 (or boolean) column as a bool array."""
+        return self.column(name).astype(bool)
+
+    def units(self, name):
+        """The `units` (or `unit`) attribute of a column, '' if it has none."""
+        attrs = self.group[name].attrs
+        for key in ("units", "unit"):
+            if key in attrs:
+                return attr_text(attrs[key])
+        return ""
+
+    def label(self, name):
+        """Axis label for a column: its name with its units in brackets."""
+        units = self.units(name)
+        return f"{name} [{units}]" if units and units != "1" else name
+
+    def status_names(self):
+        """Mapping status code -> name, from the file if it says, else the default."""
+        dataset = self.group["status"] if "status" in self.group else None
+        if dataset is not None:
+            enum = h5py.check_enum_dtype(dataset.dtype)
+            if enum:
+                return dict(sorted((int(code), str(name)) for name, code in enum.items()))
+            for key in _STATUS_NAME_ATTRS:
+                if key in dataset.attrs:
+                    names = _parse_status_names(dataset.attrs[key])
+                    if names:
+                        return names
+        sibling = self.group.get(_STATUS_NAME_DATASET)
+        if isinstance(sibling, h5py.Dataset):
+            names = _parse_status_names(sibling[()])
+            if names:
+                return names
+        return dict(DEFAULT_STATUS_NAMES)
+
+    def status_name(self, code, names=None):
+        names = self.status_names() if names is None else names
+        return names.get(int(code), f"code {int(code)}")
+
+
+def _parse_status_names(value):
+    """Code -> name mapping from an attribute or dataset value.
+
+    Accepted: an array of names indexed by code; a JSON list (indexed by code) or object
+    (name -> code or code -> name); a text "converged,timeout,..." or
+    "0=converged,1=timeout,..." (':' also accepted). Returns {} if nothing is recognised.
+    """
+    if isinstance(value, np.ndarray) and value.ndim == 1:
+        return {i: attr_text(v) for i, v in enumerate(value)}
+    text = attr_text(value).strip()
+    try:
+        parsed = json.loads(text)
+    except ValueError:
+        parsed = None
+    if isinstance(parsed, list):
+        return {i: str(v) for i, v in enumerate(parsed)}
+    if isinstance(parsed, dict):
+        return _mapping_from_pairs(parsed.items())
+    items = [item.strip() for item in text.split(",") if item.strip()]
+    if not items:
+        return {}
+    if all(("=" in item or ":" in item) for item in items):
+        pairs = [item.replace(":", "=", 1).split("=", 1) for item in items]
+        return _mapping_from_pairs((k.strip(), v.strip()) for k, v in pairs)
+    return dict(enumerate(items))
+
+
+def _mapping_from_pairs(pairs):
+    """{code: name} from (key, value) pairs where either side may be the integer code."""
+    mapping = {}
+    for key, value in pairs:
+        key, value = str(key), str(value)
+        if value.lstrip("-").isdigit():
+            mapping[int(value)] = key
+        elif key.lstrip("-").isdigit():
+            mapping[int(key)] = value
+    return mapping

@@ -1,0 +1,65 @@
+#pragma once
+// What the controller can measure (SPEC §3): R_hat (14), z1/z1*, m_hat_1, m_hat_1* and the
+// quaternion estimate (28)-(29), from pixels and A_hat alone (image mode) or from the true
+// state (oracle mode).
+#include <array>
+
+#include "vsrobust/homography.hpp"
+#include "vsrobust/scene.hpp"
+
+namespace vsrobust {
+
+using PixelSet = std::array<Vector3d, 4>;  // homogeneous pixels [u, v, 1]
+
+/// The a-priori part of the measurement: the desired image and A_hat.
+struct DesiredView {
+  Matrix3d A_hat_inv;  // A_hat^-1
+  PixelSet m_hat_star;    // m_hat_i* = A_hat^-1 p_i* (9)
+  PixelSet m_hat_v_star;  // m_hat_vi* = A_hat^-1 p_vi*
+};
+
+DesiredView make_desired_view(const Matrix3d& A_hat, const PixelSet& p_star,
+                              const PixelSet& p_v_star);
+
+struct Measurement {
+  Matrix3d R_hat;      // (14), scaled to det 1
+  double z_ratio = 1;  // z1 / z1*
+  Vector3d m_hat_1;    // (8)
+  Vector3d m_hat_1_star;
+  double conditioning = 1;  // of the two homographies (see HomographyEstimate)
+};
+
+/// Image mode: R_hat from the vanishing points' homography m_hat_v ~ R_hat m_hat_v*, scaled to
+/// det R_hat = 1; H_hat from the target points, scaled so that H_hat - R_hat has rank 1;
+/// z1/z1* = e3' H_hat m_hat_1* (third row of (11)).
+Measurement measure_image(const DesiredView& view, const PixelSet& p, const PixelSet& p_v);
+
+/// The scale mu of G = mu H_hat with H_hat = R_hat + x n' (13): mu is the repeated eigenvalue
+/// of M = R_hat^-1 G, i.e. the root of the characteristic polynomial's derivative
+/// 3 mu^2 - 2 tr(M) mu + c2(M) = 0 at which the polynomial is closest to zero (computed on the
+/// traceless shift of M, accurate also when H_hat -> R_hat).
+double rank_one_scale(const Matrix3d& R_hat, const Matrix3d& G);
+
+/// Oracle mode: R_hat = A_tilde R A_tilde^-1, z1/z1* from the true state, m_hat = A_tilde m.
+Measurement measure_oracle(const Matrix3d& A_tilde, const Matrix3d& A_tilde_inv,
+                           const Matrix3d& R, const Vector3d& x1, const Vector3d& x1_star);
+
+/// The quaternion estimate of (28)-(29) with the branch of (45) resolved (SPEC §3).
+struct QuaternionEstimate {
+  double q0 = 1;            // (28)
+  double half_chord = 0;    // ||q_hat_v|| = (1/2) sqrt(3 - tr R_hat)
+  Vector3d u_plus = Vector3d::UnitZ();  // the unit eigenvector u_hat of the branch (45)
+  double sign_strength = 0;  // |det[u_hat, x, (R_hat - I) x]|: how well the sign is resolved
+};
+
+/// q_hat0 = (1/2) sqrt(1 + tr R_hat) (28); ||q_hat_v|| = (1/2) sqrt(3 - tr R_hat) (29), where
+/// 3 - tr R_hat is computed as c2(R_hat - I), the sum of the principal 2x2 minors of
+/// R_hat - I (equal to 4 sin^2(theta/2) for any matrix similar to a rotation), which keeps
+/// relative accuracy as theta -> 0 instead of the 1e-8 floor of 3 - tr R_hat;
+/// u_hat = the real unit eigenvector of R_hat for eigenvalue 1 (the largest cross product of
+/// two rows of R_hat - I); its sign: u_+ = -sgn(u_hat' c) u_hat, with c = Im(w) x Re(w) for
+/// the eigenvector w of e^{+i theta}. For any x off the axis u_hat' (x x R_hat x) is a positive
+/// multiple of sin(theta) u_hat' c, so c needs no complex arithmetic.
+QuaternionEstimate estimate_quaternion(const Matrix3d& R_hat);
+
+}  // namespace vsrobust

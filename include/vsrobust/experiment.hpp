@@ -1,0 +1,131 @@
+#pragma once
+// The experiment file of SPEC §5 as plain typed structs with every default, its loader with
+// validation before any work, and `--set key.path=value` overrides.
+//
+// Errors name the JSON path, the value and the rule, e.g.
+//   /gains/k_omega = -1: must be > 0
+// and unknown keys or enum strings name the nearest valid one.
+#include <cstdint>
+#include <nlohmann/json.hpp>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include "vsrobust/conditions.hpp"
+#include "vsrobust/scene.hpp"
+#include "vsrobust/simulator.hpp"
+
+namespace vsrobust {
+
+/// Bad input: what main reports with exit code 2.
+class ConfigError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+/// A sampled quantity D of SPEC §5: a number, {"dist": "uniform"|"loguniform", "min", "max"},
+/// {"dist": "normal", "mean", "sd", optional "min"/"max"}, or {"values": [...]}.
+struct Distribution {
+  enum class Kind { fixed, uniform, loguniform, normal, values };
+  Kind kind = Kind::fixed;
+  double value = 0;                 // fixed
+  double min = 0, max = 0;          // uniform, loguniform, normal truncation
+  double mean = 0, sd = 1;          // normal
+  bool truncated = false;           // normal with min/max
+  std::vector<double> values;       // values
+  static Distribution fixed(double v) {
+    Distribution d;
+    d.value = v;
+    return d;
+  }
+  bool sampled() const { return kind != Kind::fixed; }
+  /// The value at quantile u in (0, 1) (for values: element floor(u n)).
+  double at(double u) const;
+};
+
+enum class SamplerKind { random, lhs, sobol, grid };
+
+struct CalibrationSpec {
+  enum class Mode { intrinsics, A_hat, A_tilde };
+  Mode mode = Mode::intrinsics;
+  // intrinsics: A_hat = (7) of (alpha * alpha_scale, beta * beta_scale, phi + phi_offset,
+  // u0 + u0_offset, v0 + v0_offset) with the true A's parameters.
+  Distribution alpha_scale = Distribution::fixed(1);
+  Distribution beta_scale = Distribution::fixed(1);
+  bool beta_same = true;  // beta_scale = "same": beta scales with alpha
+  Distribution phi_offset_deg = Distribution::fixed(0);
+  Distribution u0_offset_px = Distribution::fixed(0);
+  Distribution v0_offset_px = Distribution::fixed(0);
+  Matrix3d A_hat = Matrix3d::Identity();  // mode A_hat
+  // mode A_tilde: the five entries of (10).
+  Distribution a11 = Distribution::fixed(1), a12 = Distribution::fixed(0),
+               a13 = Distribution::fixed(0), a22 = Distribution::fixed(1),
+               a23 = Distribution::fixed(0);
+};
+
+struct GainSpec {
+  Distribution k_omega = Distribution::fixed(5);  // 1/s
+  Distribution k_v1 = Distribution::fixed(2);     // 1/s
+  Distribution k_v2 = Distribution::fixed(3);     // 1/s
+};
+
+struct InitialPoseSpec {
+  bool paper = true;  // {"preset": "paper"}: R1, x_f1 of §8
+  Distribution rotation_angle_deg = Distribution::fixed(0);   // deg, about a random axis
+  Distribution translation_offset_m = Distribution::fixed(0); // m, in a random direction
+  int max_redraws = 10000;  // bounded rejection until every feature is visible
+};
+
+struct RecordSpec {
+  int trajectories = 0;  // trajectories of the first N trials
+  int every = 10;        // one row every N control periods
+};
+
+struct Experiment {
+  std::string name = "unnamed";
+  std::uint64_t seed = 1;
+  std::int64_t trials = 1000;
+  bool trials_given = false;  // for grid: trials defaults to the number of cells
+  SamplerKind sampler = SamplerKind::random;
+  std::string scene_preset = "paper";  // "paper" or "custom"
+  Scene scene = paper_scene();
+  CalibrationSpec calibration;
+  GainSpec gains;
+  InitialPoseSpec initial_pose;
+  Bounds bounds;
+  SimulationOptions simulation;
+  RecordSpec record;
+};
+
+constexpr std::int64_t kMaxTrials = 1'000'000'000;  // a sane limit on one sweep
+
+/// Parse and validate; `source` names the file in messages. Throws ConfigError.
+Experiment load_experiment(const nlohmann::json& j);
+Experiment load_experiment_text(const std::string& text, const std::string& source);
+Experiment load_experiment_file(const std::string& path);
+/// The raw JSON of a file (syntax errors as ConfigError with line and column).
+nlohmann::json parse_json_text(const std::string& text, const std::string& source);
+nlohmann::json read_json_file(const std::string& path);
+
+/// `--set a.b.c=value` on a JSON document: value parsed as JSON, else taken as a string.
+void apply_override(nlohmann::json& j, const std::string& assignment);
+
+/// The experiment with every default filled in (what `validate` prints and results store).
+nlohmann::json to_json(const Experiment& e);
+
+/// Every key path the loader accepts (e.g. "/simulation/dt"), for the schema test.
+std::vector<std::string> accepted_keys();
+
+/// The §8 presets as experiments ("paper-1", "paper-2", "paper-3").
+nlohmann::json preset_json(const std::string& preset);
+
+/// The built-in default sweep: the paper's scene and gains under calibration error.
+nlohmann::json default_sweep_json();
+
+const char* name_of(SamplerKind k);
+const char* name_of(MeasurementMode m);
+const char* name_of(SignPolicy s);
+const char* name_of(Branch b);
+const char* name_of(FovPolicy f);
+
+}  // namespace vsrobust

@@ -1,0 +1,19 @@
+#pragma once
+// Single-run reports: what `simulate` and `conditions` print (Markdown or JSON with the
+// results file's column names).
+#include <nlohmann/json.hpp>
+#include <string>
+
+#include "vsrobust/results.hpp"
+
+namespace vsrobust {
+
+/// A trial row as JSON with the /trials column names (non-finite values as null).
+nlohmann::json row_json(const TrialRow& r);
+/// A trial row as a Markdown report: status, t_conv, final errors, conditions.
+std::string row_markdown(const TrialRow& r, const std::string& title);
+/// Only the conditions (47)-(49) of a row (the `conditions` command).
+nlohmann::json conditions_json(const TrialRow& r);
+std::string conditions_markdown(const TrialRow& r, const std::string& title);
+
+}  // namespace vsrobust

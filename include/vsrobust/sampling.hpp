@@ -1,0 +1,59 @@
+#pragma once
+// From an experiment and a trial index to that trial's parameters: the sampled calibration
+// (A_hat), gains and initial pose. Trial k's values depend on (seed, k) and the experiment
+// alone (counter-based random numbers; LHS permutations and Sobol points are computed from
+// k, never from a sequence), so any trial can be reproduced on its own.
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "vsrobust/experiment.hpp"
+
+namespace vsrobust {
+
+struct TrialParams {
+  std::int64_t trial = 0;
+  Matrix3d A_hat = Matrix3d::Identity();
+  Gains gains;
+  RelativePose pose;
+  double init_angle_deg = 0, init_translation_m = 0;
+  int init_redraws = 0;       // rejected initial poses before a visible one
+  bool pose_visible = true;   // false when max_redraws were exhausted
+  // The intrinsic scale factors used (NaN when calibration is not given by intrinsics).
+  double alpha_scale = 0, beta_scale = 0, phi_offset_deg = 0, u0_offset_px = 0, v0_offset_px = 0;
+};
+
+/// Is every target point in front of the camera (z > depth_min) and inside the image, and
+/// every vanishing point in front and inside the image, at this relative pose?
+bool all_features_visible(const Scene& scene, const RelativePose& pose, double depth_min);
+
+/// A bijection of [0, n) keyed by (seed, dim): a 4-round Feistel network with cycle walking.
+std::uint64_t permute_index(std::uint64_t k, std::uint64_t n, std::uint64_t seed, std::uint64_t dim);
+
+/// Point k (k = 0, 1, ...) of the d-dimensional Sobol sequence with Joe-Kuo direction
+/// numbers (Boost.Random), skipping the all-zero point; `shift` (one 64-bit word per
+/// dimension, or empty) is a random digital shift (XOR) that scrambles the sequence.
+std::vector<double> sobol_point(std::uint64_t k, std::size_t d, const std::vector<std::uint64_t>& shift);
+
+class TrialSampler {
+ public:
+  explicit TrialSampler(const Experiment& e);
+  /// Number of trials: the experiment's, or for grid (when not given) the number of cells.
+  std::int64_t trials() const { return trials_; }
+  std::size_t dimensions() const { return dims_.size(); }
+  const std::vector<std::string>& dimension_names() const { return names_; }
+  /// The sampler's point in (0, 1)^d for trial k (before the distributions' quantiles).
+  std::vector<double> unit_point(std::int64_t k) const;
+  TrialParams sample(std::int64_t k) const;
+
+ private:
+  const Experiment& e_;
+  std::vector<const Distribution*> dims_;
+  std::vector<std::string> names_;
+  std::vector<std::uint64_t> shift_;  // Sobol digital shift
+  std::vector<std::size_t> grid_axes_;  // indices into dims_ of the values axes
+  std::int64_t cells_ = 1;
+  std::int64_t trials_ = 0;
+};
+
+}  // namespace vsrobust

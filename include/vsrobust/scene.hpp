@@ -1,0 +1,48 @@
+#pragma once
+// The viewed scene of Section 8: four coplanar target points, four vanishing points, the
+// true camera and the desired pose, with the errata of SPEC §2.
+#include <array>
+
+#include "vsrobust/camera.hpp"
+#include "vsrobust/geometry.hpp"
+
+namespace vsrobust {
+
+constexpr int kNumPoints = 4;     // target points O_i on the plane pi (55)
+constexpr int kNumVanishing = 4;  // vanishing points (directions)
+using Points = std::array<Vector3d, kNumPoints>;
+using Directions = std::array<Vector3d, kNumVanishing>;
+
+struct Scene {
+  Matrix3d A;                 // true calibration matrix (7), px
+  Points O;                   // target points in the target frame I (z = 0), m
+  Directions m_v_star;        // vanishing points as normalised directions in F*
+  Pose desired;               // F* <- I: x* = R2 O + x_f2
+  double image_width = 200;   // px, for the field-of-view check
+  double image_height = 200;  // px
+};
+
+/// The relative pose of the loop: x = R x* + x_f, R = R1 R2', x_f = x_f1 - R x_f2 (SPEC §2).
+struct RelativePose {
+  Matrix3d R = Matrix3d::Identity();
+  Vector3d x_f = Vector3d::Zero();
+};
+
+/// The current camera pose F <- I (R1, x_f1) expressed relative to F*.
+RelativePose relative_pose(const Pose& current, const Pose& desired);
+
+/// Points in F*: x*_i = R2 O_i + x_f2.
+Points points_in_desired(const Scene& s);
+
+/// The §8 scene: A (7), O_i (55) with O3/O4 as the pixel table needs, m_v* = [+-0.02, +-0.02, 1],
+/// R2 = Rx(120) Rz(80) Ry(-20), x_f2 = [1, 1, 3.5] (the x-z-y order of SPEC §2).
+Scene paper_scene();
+
+/// The §8 initial camera pose F <- I: R1 = Rx(160) Rz(-30) Ry(30), x_f1 = [0.5, 0.5, 2.5].
+Pose paper_initial_camera();
+
+/// The three A_hat of §8 and their gains (k_omega, k_v1, k_v2).
+Matrix3d paper_A_hat(int simulation);  // simulation = 1, 2, 3
+Vector3d paper_gains(int simulation);
+
+}  // namespace vsrobust

@@ -1,0 +1,131 @@
+#pragma once
+// The closed loop of the paper: camera kinematics under a zero-order hold, the measurement
+// pipeline of SPEC §3 and the controller (38), (41); stop rules and per-run statistics.
+#include <array>
+#include <cstdint>
+#include <vector>
+
+#include "vsrobust/controller.hpp"
+#include "vsrobust/estimator.hpp"
+#include "vsrobust/scene.hpp"
+
+namespace vsrobust {
+
+enum class MeasurementMode { image, oracle };
+enum class SignPolicy { resolved, continuity };
+enum class Branch { plus, minus };
+enum class FovPolicy { ignore, fail };
+
+/// Outcome of one closed loop; the numeric codes are stored in the results file.
+enum class Status : int {
+  converged = 0,
+  timeout = 1,     // t_max reached without convergence (or not converged at t_max)
+  depth = 2,       // a target point with z <= depth_min_m (the paper's delta_1)
+  fov = 3,         // a target point left the image (fov = fail only)
+  diverged = 4,    // ||e|| > diverge_e
+  degenerate = 5,  // an ill-conditioned homography (three points nearly collinear)
+  numerical = 6,   // NaN or Inf in the state or the commands
+};
+constexpr int kNumStatuses = 7;
+const char* status_name(Status s);
+
+struct SimulationOptions {
+  double dt = 0.001;  // control period, s
+  double t_max = 30;  // s
+  MeasurementMode measurement = MeasurementMode::image;
+  double pixel_noise_px = 0;  // Gaussian sigma on every measured pixel coordinate, px
+  SignPolicy sign = SignPolicy::resolved;
+  Branch initial_branch = Branch::plus;  // for sign = continuity
+  double tol_qv = 1e-6;                  // convergence: ||q_v|| < tol_qv
+  double tol_e = 1e-6;                   // and ||e|| < tol_e
+  double dwell_s = 1.0;                  // held for this long, s
+  bool stop_on_convergence = true;
+  FovPolicy fov = FovPolicy::ignore;
+  double depth_min_m = 1e-3;       // delta_1 of (2), m
+  double diverge_e = 1e3;          // ||e|| beyond which the loop has diverged
+  double degenerate_tol = 1e-9;    // smallest admissible homography conditioning
+};
+
+/// Where the pixel noise of a run comes from (counter-based: see random.hpp).
+struct NoiseKey {
+  std::uint64_t seed = 0;
+  std::uint64_t trial = 0;
+};
+
+/// Everything fixed for one closed loop, computed once before the first step.
+struct LoopSetup {
+  Matrix3d A, A_hat, A_tilde, A_tilde_inv;
+  Points x_star;            // target points in F*
+  Directions m_v_star;      // vanishing directions in F*
+  PixelSet p_star;          // desired pixels p_i* (6)
+  DesiredView view;         // A_hat^-1 and the desired normalised estimates
+  Vector3d m1_star;         // true m_1*
+  double z1_star = 0;       // true z_1*
+  double width = 0, height = 0;
+  Gains gains;
+  SimulationOptions options;
+  NoiseKey noise;
+};
+
+LoopSetup make_loop_setup(const Scene& scene, const Matrix3d& A_hat, const Gains& gains,
+                          const SimulationOptions& options, NoiseKey noise = {});
+
+/// The evolving state and what was observed at the current step (before its control acts).
+struct LoopState {
+  // state
+  Matrix3d R = Matrix3d::Identity();  // F* -> F
+  Vector3d x_f = Vector3d::Zero();
+  std::uint64_t k = 0;                // step index, t = k dt
+  Vector3d u_prev = Vector3d::Zero(); // applied u_hat of the previous step (continuity)
+  Vector4d q_cont = Vector4d(1, 0, 0, 0);  // true quaternion kept continuous in time
+  // observed at step k
+  Vector4d q = Vector4d(1, 0, 0, 0);       // true quaternion, q0 >= 0 (25)
+  Vector4d q_hat = Vector4d(1, 0, 0, 0);   // [q_hat0, q_hat_v] as applied
+  Vector3d e = Vector3d::Zero();           // (23), i = 1
+  Vector3d v = Vector3d::Zero(), omega = Vector3d::Zero();  // commands (41), (38)
+  std::array<Eigen::Vector2d, 4> pixels;   // true target pixels
+  double V = 0;               // (50), or Remark 1's form on the minus branch
+  int branch = 1;             // +1: applied q_hat_v = +gamma A~ q_v (45); -1: the minus branch
+  double sign_strength = 0;   // how well the branch is resolved at this step
+};
+
+/// Observe the state, measure, compute the commands; returns the terminal status if the step
+/// cannot be completed (depth, fov, diverged, degenerate, numerical) or Status::converged
+/// as "running" otherwise. Does not move the camera. No heap allocation.
+Status observe(const LoopSetup& setup, LoopState& s);
+/// Apply the commands of the last observe over one period (exact SE(3) update).
+void advance(const LoopSetup& setup, LoopState& s);
+
+/// Initialise the state at a relative pose (sets the branch per the sign policy at t = 0).
+LoopState initial_state(const LoopSetup& setup, const RelativePose& pose);
+
+struct Trajectory {
+  std::vector<double> t;
+  std::vector<Vector4d> q, q_hat;
+  std::vector<Vector3d> e, v, omega;
+  std::vector<std::array<Eigen::Vector2d, 4>> pixels;
+  std::vector<double> V;
+  void clear();
+  std::size_t size() const { return t.size(); }
+};
+
+struct RunResult {
+  Status status = Status::timeout;
+  bool converged = false;
+  double t_conv = 0;  // NaN if never converged
+  double final_qv_norm = 0, final_e_norm = 0;
+  double max_qv_after_conv = 0;  // largest ||q_v|| after first convergence (NaN if never)
+  int sign_flips = 0;            // changes of the applied branch (45) vs Remark 1
+  double max_V_increase = 0;     // largest V(k+1) - V(k)
+  double decay_rate = 0;         // slope of -ln V over the last quarter of the run, 1/s
+  double max_pixel_error = 0;    // largest ||p_i - p_i*||, px
+  double t_end = 0;              // time at which the run stopped, s
+  std::uint64_t steps = 0;
+};
+
+/// Run one closed loop from `pose`. When `trajectory` is given, records every
+/// `record_every` steps and the final state.
+RunResult simulate(const LoopSetup& setup, const RelativePose& pose,
+                   Trajectory* trajectory = nullptr, int record_every = 10);
+
+}  // namespace vsrobust

@@ -1,0 +1,75 @@
+#pragma once
+// The summary tables of SPEC §5: overall rate with 95% intervals, status breakdown,
+// conditions x outcome (with the bounds and with the true values), rates binned by a column,
+// margin quantiles, and the trials that contradict Theorem 1.
+#include <array>
+#include <cstdint>
+#include <nlohmann/json.hpp>
+#include <string>
+#include <vector>
+
+#include "vsrobust/results.hpp"
+
+namespace vsrobust {
+
+struct Interval {
+  double lo = 0, hi = 0;
+};
+/// 95% Wilson score interval for k successes in n.
+Interval wilson_interval(std::int64_t k, std::int64_t n, double z = 1.959963984540054);
+/// 95% Clopper-Pearson (exact) interval.
+Interval clopper_pearson_interval(std::int64_t k, std::int64_t n, double alpha = 0.05);
+
+/// The columns a summary needs, one value per trial.
+struct TrialTable {
+  std::vector<double> status, converged, cond_47, cond_49, cond_49_true, margin_kv1, margin_kv2,
+      lambda0, trial;
+  std::vector<double> by;  // the --by column, if any
+  std::string by_name;
+  std::int64_t total_trials = 0;  // as declared in the file
+  bool complete = true;
+};
+TrialTable read_trial_table(const ResultsReader& r, const std::string& by_column);
+
+struct ConditionTable {
+  // rows: 0 (47)-(49) hold, 1 (47) holds and (49) not, 2 (47) fails; columns: converged, not
+  std::array<std::array<std::int64_t, 2>, 3> counts{};
+};
+
+struct Bin {
+  double lo = 0, hi = 0;
+  std::int64_t n = 0, converged = 0;
+};
+
+struct Quantiles {
+  std::int64_t n = 0;
+  std::array<double, 5> q{};  // 5, 25, 50, 75, 95 %
+};
+
+struct Summary {
+  std::int64_t n = 0, converged = 0, total_trials = 0;
+  bool complete = true;
+  Interval wilson, clopper_pearson;
+  std::array<std::int64_t, kNumStatuses> status_counts{};
+  ConditionTable bounds, truth;
+  std::string by_name;
+  std::string binning;  // "quantile", "equal-width" or "values"
+  std::vector<Bin> bins;
+  // margins: [converged, failed] x [kv1, kv2, lambda0]
+  std::array<std::array<Quantiles, 3>, 2> margins{};
+  std::vector<std::int64_t> contradictions;       // failed where cond_49 holds
+  std::vector<std::int64_t> contradictions_true;  // failed where cond_49_true holds
+};
+
+struct SummaryOptions {
+  std::string by;
+  int bins = 10;
+  bool equal_width = false;  // default: quantile bins
+};
+
+Summary summarize(const TrialTable& t, const SummaryOptions& o);
+std::string render_markdown(const Summary& s);
+std::string render_csv(const Summary& s);
+nlohmann::json render_json(const Summary& s);
+
+}  // namespace vsrobust

@@ -1,0 +1,27 @@
+#!/usr/bin/env bash
+# Install the Debian packages vsrobust needs, if any is missing. Idempotent; runs
+# `apt-get update` only when something has to be installed.
+set -euo pipefail
+PACKAGES=(
+  build-essential cmake            # g++ 12, cmake 3.25
+  libeigen3-dev                    # fixed-size linear algebra
+  libhdf5-dev                      # results files
+  libcli11-dev                     # command line
+  nlohmann-json3-dev               # experiment files
+  catch2                           # tests (v2.13)
+  libbenchmark-dev                 # benchmarks (Google Benchmark)
+  libboost-dev                     # Boost.Random's Sobol sequence, Boost.Math's incomplete beta
+  librandom123-dev                 # Philox counter-based random numbers (per-trial determinism)
+  python3-numpy python3-h5py python3-matplotlib  # analysis/
+)
+missing=()
+for p in "${PACKAGES[@]}"; do
+  dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
+done
+if [ ${#missing[@]} -gt 0 ]; then
+  SUDO=""
+  [ "$(id -u)" -eq 0 ] || SUDO="sudo"
+  echo "setup: installing ${missing[*]}" >&2
+  $SUDO apt-get update -qq
+  DEBIAN_FRONTEND=noninteractive $SUDO apt-get install -y -qq "${missing[@]}" >/dev/null
+fi

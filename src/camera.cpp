@@ -1,0 +1,35 @@
+#include "vsrobust/camera.hpp"
+
+#include <Eigen/LU>
+#include <cmath>
+
+namespace vsrobust {
+
+Matrix3d calibration_matrix(const Intrinsics& k) {
+  Matrix3d A;
+  A << k.alpha, -k.alpha / std::tan(k.phi), k.u0,  //
+      0.0, k.beta / std::sin(k.phi), k.v0,         //
+      0.0, 0.0, 1.0;
+  return A;
+}
+
+Intrinsics intrinsics_of(const Matrix3d& A) {
+  Intrinsics k;
+  k.alpha = A(0, 0);
+  k.phi = std::atan2(1.0, -A(0, 1) / A(0, 0));  // cot phi = -A01 / alpha, phi in (0, pi)
+  k.beta = A(1, 1) * std::sin(k.phi);
+  k.u0 = A(0, 2);
+  k.v0 = A(1, 2);
+  return k;
+}
+
+bool is_calibration_matrix(const Matrix3d& A) {
+  return A(1, 0) == 0.0 && A(2, 0) == 0.0 && A(2, 1) == 0.0 && A(2, 2) == 1.0 &&
+         A(0, 0) > 0.0 && A(1, 1) > 0.0 && A.allFinite();
+}
+
+Matrix3d calibration_error(const Matrix3d& A_hat, const Matrix3d& A) {
+  return A_hat.inverse() * A;  // (10)
+}
+
+}  // namespace vsrobust

@@ -1,0 +1,84 @@
+#include "vsrobust/report.hpp"
+
+#include <cmath>
+#include <cstdio>
+#include <sstream>
+
+namespace vsrobust {
+
+namespace {
+nlohmann::json value(double x) { return std::isfinite(x) ? nlohmann::json(x) : nlohmann::json(nullptr); }
+std::string num(double x) {
+  if (std::isnan(x)) return "nan";
+  if (std::isinf(x)) return x > 0 ? "inf" : "-inf";
+  char b[64];
+  std::snprintf(b, sizeof b, "%.6g", x);
+  return b;
+}
+bool is_condition_column(const std::string& n) {
+  static const char* names[] = {"k_omega", "k_v1", "k_v2", "at11", "at12", "at13", "at22", "at23",
+                                "lambda0", "lambda1", "eig_min_AtA", "eig_max_AtA", "kv1_bound",
+                                "kv2_bound", "kv1_bound_true", "kv2_bound_true", "cond_47", "cond_49",
+                                "cond_49_true", "bounds_hold", "z1_star", "m1_star_norm"};
+  for (const char* c : names)
+    if (n == c) return true;
+  return false;
+}
+}  // namespace
+
+nlohmann::json row_json(const TrialRow& r) {
+  nlohmann::json j;
+  const auto& cols = trial_columns();
+  for (std::size_t c = 0; c < cols.size(); ++c) {
+    const double v = column_value(r, c);
+    if (cols[c].type == ColumnType::u8) j[cols[c].name] = v != 0;
+    else if (cols[c].type == ColumnType::f64) j[cols[c].name] = value(v);
+    else j[cols[c].name] = static_cast<std::int64_t>(v);
+  }
+  j["status_name"] = status_name(static_cast<Status>(r.status));
+  return j;
+}
+
+nlohmann::json conditions_json(const TrialRow& r) {
+  nlohmann::json all = row_json(r), j;
+  for (const auto& kv : all.items())
+    if (is_condition_column(kv.key())) j[kv.key()] = kv.value();
+  return j;
+}
+
+std::string conditions_markdown(const TrialRow& r, const std::string& title) {
+  std::ostringstream o;
+  o << "## Conditions (47)-(49): " << title << "\n\n"
+    << "| quantity | value |\n|:---|---:|\n"
+    << "| K_omega, K_v1, K_v2 | " << num(r.k_omega) << ", " << num(r.k_v1) << ", " << num(r.k_v2) << " |\n"
+    << "| A~ (10) | [[" << num(r.at11) << ", " << num(r.at12) << ", " << num(r.at13) << "], [0, " << num(r.at22)
+    << ", " << num(r.at23) << "], [0, 0, 1]] |\n"
+    << "| lambda0 (47) | " << num(r.lambda0) << " |\n| lambda1 (48) | " << num(r.lambda1) << " |\n"
+    << "| lambda_min, lambda_max of A~'A~ | " << num(r.eig_min_AtA) << ", " << num(r.eig_max_AtA) << " |\n"
+    << "| (49) bounds with z1_star_max, m1_star_norm_max | K_v1 > " << num(r.kv1_bound) << ", K_v2 > "
+    << num(r.kv2_bound) << " |\n"
+    << "| (49) bounds with the true z1* = " << num(r.z1_star) << ", ||m1*|| = " << num(r.m1_star_norm) << " | K_v1 > "
+    << num(r.kv1_bound_true) << ", K_v2 > " << num(r.kv2_bound_true) << " |\n"
+    << "| bounds hold (z1* <= bound, ||m1*|| <= bound) | " << (r.bounds_hold ? "yes" : "no") << " |\n"
+    << "| (47) holds | " << (r.cond_47 ? "yes" : "no") << " |\n"
+    << "| (47)-(49) hold with the bounds | " << (r.cond_49 ? "yes" : "no") << " |\n"
+    << "| (47)-(49) hold with the true values | " << (r.cond_49_true ? "yes" : "no") << " |\n";
+  return o.str();
+}
+
+std::string row_markdown(const TrialRow& r, const std::string& title) {
+  std::ostringstream o;
+  o << "## Closed loop: " << title << "\n\n| quantity | value |\n|:---|---:|\n"
+    << "| status | " << status_name(static_cast<Status>(r.status)) << " |\n"
+    << "| t_conv (s) | " << num(r.t_conv) << " |\n| t_end (s) | " << num(r.t_end) << " |\n"
+    << "| final ||q_v|| | " << num(r.final_qv_norm) << " |\n| final ||e|| | " << num(r.final_e_norm) << " |\n"
+    << "| largest ||q_v|| after convergence | " << num(r.max_qv_after_conv) << " |\n"
+    << "| sign flips | " << r.sign_flips << " |\n| largest V increase | " << num(r.max_V_increase) << " |\n"
+    << "| decay rate of V (1/s) | " << num(r.decay_rate) << " |\n"
+    << "| largest pixel error (px) | " << num(r.max_pixel_error) << " |\n"
+    << "| initial rotation (deg), offset (m) | " << num(r.init_angle_deg) << ", " << num(r.init_translation_m) << " |\n\n";
+  o << conditions_markdown(r, title);
+  return o.str();
+}
+
+}  // namespace vsrobust

@@ -1,0 +1,476 @@
+#include "vsrobust/results.hpp"
+
+#include <sys/stat.h>
+
+#include <cmath>
+#include <cstdio>
+#include <cstring>
+#include <sstream>
+
+#include "vsrobust/experiment.hpp"
+#include "vsrobust/version.hpp"
+
+namespace vsrobust {
+
+// The columns of /trials: name, unit, type, description. One list, used for writing,
+// reading and summaries.
+#define VSROBUST_COLUMNS(X)                                                                   \
+  X(trial, "1", i64, "trial index k")                                                         \
+  X(status, "1", i32, "outcome code; names in the attribute 'names'")                         \
+  X(converged, "1", u8, "1 if converged (status 0)")                                          \
+  X(t_conv, "s", f64, "start of the first dwell interval with ||q_v||, ||e|| below tolerance; NaN if never") \
+  X(final_qv_norm, "1", f64, "||q_v|| at the end of the run")                                 \
+  X(final_e_norm, "1", f64, "||e|| at the end of the run")                                    \
+  X(max_qv_after_conv, "1", f64, "largest ||q_v|| after first convergence; NaN if never")     \
+  X(sign_flips, "1", i32, "changes of the applied branch of u_hat (45) / Remark 1")           \
+  X(max_V_increase, "1", f64, "largest V(k+1) - V(k) of (50) (Remark 1's V on the minus branch)") \
+  X(decay_rate, "1/s", f64, "slope of -ln V over the last quarter of the run")                \
+  X(max_pixel_error, "px", f64, "largest ||p_i - p_i*|| over the run")                        \
+  X(t_end, "s", f64, "time at which the run stopped")                                         \
+  X(k_omega, "1/s", f64, "K_omega (38)")                                                      \
+  X(k_v1, "1/s", f64, "K_v1 (41)")                                                            \
+  X(k_v2, "1/s", f64, "K_v2 (41)")                                                            \
+  X(at11, "1", f64, "A_tilde(1,1) (10)")                                                      \
+  X(at12, "1", f64, "A_tilde(1,2) (10)")                                                      \
+  X(at13, "1", f64, "A_tilde(1,3) (10)")                                                      \
+  X(at22, "1", f64, "A_tilde(2,2) (10)")                                                      \
+  X(at23, "1", f64, "A_tilde(2,3) (10)")                                                      \
+  X(alpha_scale, "1", f64, "alpha_hat / alpha (NaN unless calibration by intrinsics)")        \
+  X(beta_scale, "1", f64, "beta_hat / beta (NaN unless calibration by intrinsics)")           \
+  X(phi_offset_deg, "deg", f64, "phi_hat - phi (NaN unless calibration by intrinsics)")       \
+  X(u0_offset_px, "px", f64, "u0_hat - u0 (NaN unless calibration by intrinsics)")            \
+  X(v0_offset_px, "px", f64, "v0_hat - v0 (NaN unless calibration by intrinsics)")            \
+  X(lambda0, "1", f64, "lambda_min(1/2 (A~ + A~')) (47)")                                      \
+  X(lambda1, "1", f64, "lambda_max(1/2 (A~ + A~')) (48)")                                      \
+  X(eig_min_AtA, "1", f64, "lambda_min(A~' A~)")                                              \
+  X(eig_max_AtA, "1", f64, "lambda_max(A~' A~)")                                              \
+  X(kv1_bound, "1/s", f64, "(49) bound on K_v1 with z1_star_max, m1_star_norm_max")           \
+  X(kv2_bound, "1/s", f64, "(49) bound on K_v2 with z1_star_max, m1_star_norm_max")           \
+  X(kv1_bound_true, "1/s", f64, "(49) bound on K_v1 with the true z1*, ||m1*||")              \
+  X(kv2_bound_true, "1/s", f64, "(49) bound on K_v2 with the true z1*, ||m1*||")              \
+  X(cond_47, "1", u8, "lambda0 > 0 (47)")                                                     \
+  X(cond_49, "1", u8, "(47), (49) with the bounds, and the bounds hold")                      \
+  X(cond_49_true, "1", u8, "(47) and (49) with the true z1*, ||m1*||")                        \
+  X(bounds_hold, "1", u8, "z1* <= z1_star_max and ||m1*|| <= m1_star_norm_max")               \
+  X(init_angle_deg, "deg", f64, "initial rotation angle of R")                                \
+  X(init_translation_m, "m", f64, "initial translation offset")                               \
+  X(init_redraws, "1", i32, "rejected initial poses before a visible one")                    \
+  X(z1_star, "m", f64, "true z1*")                                                            \
+  X(m1_star_norm, "1", f64, "true ||m1*||")
+
+const std::vector<Column>& trial_columns() {
+  static const std::vector<Column> cols = {
+#define X(n, u, t, d) {#n, u, ColumnType::t, d},
+      VSROBUST_COLUMNS(X)
+#undef X
+  };
+  return cols;
+}
+
+double column_value(const TrialRow& r, std::size_t i) {
+  std::size_t j = 0;
+#define X(n, u, t, d) \
+  if (j++ == i) return static_cast<double>(r.n);
+  VSROBUST_COLUMNS(X)
+#undef X
+  return std::nan("");
+}
+
+namespace {
+void set_column(TrialRow& r, std::size_t i, double v) {
+  std::size_t j = 0;
+#define X(n, u, t, d)                          \
+  if (j++ == i) {                              \
+    r.n = static_cast<decltype(r.n)>(v);       \
+    return;                                    \
+  }
+  VSROBUST_COLUMNS(X)
+#undef X
+}
+
+constexpr hsize_t kChunk = 4096;
+
+hid_t h5_type(ColumnType t) {
+  switch (t) {
+    case ColumnType::i64: return H5T_NATIVE_INT64;
+    case ColumnType::i32: return H5T_NATIVE_INT32;
+    case ColumnType::u8: return H5T_NATIVE_UINT8;
+    case ColumnType::f64: return H5T_NATIVE_DOUBLE;
+  }
+  return H5T_NATIVE_DOUBLE;
+}
+
+struct ErrorSilencer {  // HDF5 prints its own error stack by default; we report our own.
+  ErrorSilencer() { H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr); }
+};
+const ErrorSilencer silence_hdf5;
+
+void check(herr_t s, const std::string& what) {
+  if (s < 0) throw std::runtime_error("HDF5: " + what + " failed");
+}
+
+void write_string_attr(hid_t obj, const char* name, const std::string& value) {
+  hid_t type = H5Tcopy(H5T_C_S1);
+  H5Tset_size(type, H5T_VARIABLE);
+  H5Tset_cset(type, H5T_CSET_UTF8);
+  hid_t space = H5Screate(H5S_SCALAR);
+  if (H5Aexists(obj, name) > 0) H5Adelete(obj, name);
+  hid_t a = H5Acreate2(obj, name, type, space, H5P_DEFAULT, H5P_DEFAULT);
+  const char* s = value.c_str();
+  check(H5Awrite(a, type, &s), std::string("writing attribute ") + name);
+  H5Aclose(a);
+  H5Sclose(space);
+  H5Tclose(type);
+}
+
+void write_string_array_attr(hid_t obj, const char* name, const std::vector<std::string>& values) {
+  hid_t type = H5Tcopy(H5T_C_S1);
+  H5Tset_size(type, H5T_VARIABLE);
+  H5Tset_cset(type, H5T_CSET_UTF8);
+  const hsize_t n = values.size();
+  hid_t space = H5Screate_simple(1, &n, nullptr);
+  hid_t a = H5Acreate2(obj, name, type, space, H5P_DEFAULT, H5P_DEFAULT);
+  std::vector<const char*> p;
+  for (const auto& v : values) p.push_back(v.c_str());
+  check(H5Awrite(a, type, p.data()), std::string("writing attribute ") + name);
+  H5Aclose(a);
+  H5Sclose(space);
+  H5Tclose(type);
+}
+
+template <class T>
+void write_scalar_attr(hid_t obj, const char* name, hid_t type, T value) {
+  hid_t space = H5Screate(H5S_SCALAR);
+  if (H5Aexists(obj, name) > 0) {
+    hid_t a = H5Aopen(obj, name, H5P_DEFAULT);
+    check(H5Awrite(a, type, &value), std::string("writing attribute ") + name);
+    H5Aclose(a);
+  } else {
+    hid_t a = H5Acreate2(obj, name, type, space, H5P_DEFAULT, H5P_DEFAULT);
+    check(H5Awrite(a, type, &value), std::string("writing attribute ") + name);
+    H5Aclose(a);
+  }
+  H5Sclose(space);
+}
+
+bool read_string_attr(hid_t obj, const char* name, std::string& out) {
+  if (H5Aexists(obj, name) <= 0) return false;
+  hid_t a = H5Aopen(obj, name, H5P_DEFAULT);
+  hid_t ftype = H5Aget_type(a);
+  bool ok = false;
+  if (H5Tget_class(ftype) == H5T_STRING) {
+    if (H5Tis_variable_str(ftype) > 0) {
+      hid_t type = H5Tcopy(H5T_C_S1);
+      H5Tset_size(type, H5T_VARIABLE);
+      char* s = nullptr;
+      if (H5Aread(a, type, &s) >= 0 && s) {
+        out = s;
+        H5free_memory(s);
+        ok = true;
+      }
+      H5Tclose(type);
+    } else {
+      const size_t n = H5Tget_size(ftype);
+      std::string buf(n, '\0');
+      if (H5Aread(a, ftype, buf.data()) >= 0) {
+        out = buf.substr(0, std::strlen(buf.c_str()));
+        ok = true;
+      }
+    }
+  }
+  H5Tclose(ftype);
+  H5Aclose(a);
+  return ok;
+}
+
+template <class T>
+bool read_scalar_attr(hid_t obj, const char* name, hid_t type, T& out) {
+  if (H5Aexists(obj, name) <= 0) return false;
+  hid_t a = H5Aopen(obj, name, H5P_DEFAULT);
+  const bool ok = H5Aread(a, type, &out) >= 0;
+  H5Aclose(a);
+  return ok;
+}
+
+void commit(hid_t file, std::int64_t rows) {
+  check(H5Fflush(file, H5F_SCOPE_GLOBAL), "flush");
+  write_scalar_attr(file, "rows_committed", H5T_NATIVE_INT64, rows);
+  check(H5Fflush(file, H5F_SCOPE_GLOBAL), "flush");
+}
+
+bool exists(const std::string& path) {
+  struct stat st;
+  return ::stat(path.c_str(), &st) == 0;
+}
+
+template <class T>
+void write_matrix(hid_t group, const char* name, const std::vector<T>& data, std::vector<hsize_t> dims) {
+  hid_t space = H5Screate_simple(static_cast<int>(dims.size()), dims.data(), nullptr);
+  hid_t d = H5Dcreate2(group, name, H5T_NATIVE_DOUBLE, space, H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT);
+  check(H5Dwrite(d, H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, data.data()), name);
+  H5Dclose(d);
+  H5Sclose(space);
+}
+}  // namespace
+
+std::string config_hash(const std::string& s) {
+  std::uint64_t h = 1469598103934665603ull;
+  for (unsigned char c : s) {
+    h ^= c;
+    h *= 1099511628211ull;
+  }
+  char buf[17];
+  std::snprintf(buf, sizeof buf, "%016llx", static_cast<unsigned long long>(h));
+  return buf;
+}
+
+ResultsWriter ResultsWriter::create(const std::string& path, const std::string& config_json,
+                                    std::uint64_t seed, std::int64_t trials, bool force) {
+  if (!force && exists(path))
+    throw ConfigError(path + ": the results file exists; use --force to overwrite or --resume to continue it");
+  ResultsWriter w;
+  w.path_ = path;
+  w.file_ = H5Fcreate(path.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT);
+  if (w.file_ < 0) throw ConfigError(path + ": cannot create the results file (" + std::strerror(errno) + ")");
+  write_string_attr(w.file_, "format", kResultsFormat);
+  write_string_attr(w.file_, "config", config_json);
+  write_string_attr(w.file_, "config_hash", config_hash(config_json));
+  write_string_attr(w.file_, "version", version());
+  write_scalar_attr(w.file_, "seed", H5T_NATIVE_UINT64, seed);
+  write_scalar_attr(w.file_, "trials", H5T_NATIVE_INT64, trials);
+  write_scalar_attr(w.file_, "complete", H5T_NATIVE_INT32, 0);
+  hid_t g = H5Gcreate2(w.file_, "trials", H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT);
+  hid_t tg = H5Gcreate2(w.file_, "trajectories", H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT);
+  H5Gclose(tg);
+  for (const Column& c : trial_columns()) {
+    hsize_t dims = 0, maxdims = H5S_UNLIMITED, chunk = kChunk;
+    hid_t space = H5Screate_simple(1, &dims, &maxdims);
+    hid_t dcpl = H5Pcreate(H5P_DATASET_CREATE);
+    H5Pset_chunk(dcpl, 1, &chunk);
+    H5Pset_shuffle(dcpl);
+    H5Pset_deflate(dcpl, 4);
+    hid_t d = H5Dcreate2(g, c.name, h5_type(c.type), space, H5P_DEFAULT, dcpl, H5P_DEFAULT);
+    if (d < 0) throw std::runtime_error(std::string("HDF5: creating /trials/") + c.name + " failed");
+    write_string_attr(d, "units", c.unit);
+    write_string_attr(d, "description", c.description);
+    if (std::string(c.name) == "status") {
+      std::vector<std::string> names;
+      std::string codes;
+      for (int s = 0; s < kNumStatuses; ++s) {
+        names.push_back(status_name(static_cast<Status>(s)));
+        codes += (s ? ", " : "") + std::to_string(s) + " = " + names.back();
+      }
+      write_string_array_attr(d, "names", names);
+      write_string_attr(d, "codes", codes);
+    }
+    H5Dclose(d);
+    H5Pclose(dcpl);
+    H5Sclose(space);
+  }
+  H5Gclose(g);
+  commit(w.file_, 0);
+  w.open_datasets();
+  return w;
+}
+
+ResultsWriter ResultsWriter::resume(const std::string& path, const std::string& config_json) {
+  ResultsWriter w;
+  w.path_ = path;
+  if (!exists(path)) throw ConfigError(path + ": no results file to resume");
+  if (H5Fis_hdf5(path.c_str()) <= 0) throw ConfigError(path + ": not an HDF5 file (cannot resume)");
+  w.file_ = H5Fopen(path.c_str(), H5F_ACC_RDWR, H5P_DEFAULT);
+  if (w.file_ < 0) throw ConfigError(path + ": cannot open for resume (truncated or unflushed file?)");
+  std::string format, hash;
+  if (!read_string_attr(w.file_, "format", format) || format != kResultsFormat)
+    throw ConfigError(path + ": not a vsrobust results file (format attribute '" + format + "')");
+  if (!read_string_attr(w.file_, "config_hash", hash) || hash != config_hash(config_json))
+    throw ConfigError(path + ": made from a different experiment (config hash " + hash + " != " +
+                      config_hash(config_json) + "); refusing to resume");
+  if (!read_scalar_attr(w.file_, "rows_committed", H5T_NATIVE_INT64, w.committed_))
+    throw ConfigError(path + ": has no rows_committed attribute");
+  w.open_datasets();
+  // Discard rows beyond the last commit.
+  for (hid_t d : w.datasets_) {
+    hsize_t n = static_cast<hsize_t>(w.committed_);
+    check(H5Dset_extent(d, &n), "truncating to rows_committed");
+  }
+  write_scalar_attr(w.file_, "complete", H5T_NATIVE_INT32, 0);
+  commit(w.file_, w.committed_);
+  return w;
+}
+
+void ResultsWriter::open_datasets() {
+  for (const Column& c : trial_columns()) {
+    hid_t d = H5Dopen2(file_, (std::string("/trials/") + c.name).c_str(), H5P_DEFAULT);
+    if (d < 0) throw ConfigError(path_ + ": missing dataset /trials/" + c.name);
+    datasets_.push_back(d);
+  }
+}
+
+ResultsWriter::ResultsWriter(ResultsWriter&& o) noexcept
+    : file_(o.file_), datasets_(std::move(o.datasets_)), committed_(o.committed_), path_(std::move(o.path_)) {
+  o.file_ = -1;
+  o.datasets_.clear();
+}
+
+ResultsWriter::~ResultsWriter() {
+  for (hid_t d : datasets_) H5Dclose(d);
+  if (file_ >= 0) {
+    H5Fflush(file_, H5F_SCOPE_GLOBAL);
+    H5Fclose(file_);
+  }
+}
+
+void ResultsWriter::append(const std::vector<TrialRow>& rows) {
+  if (rows.empty()) return;
+  const hsize_t start = static_cast<hsize_t>(committed_), count = rows.size();
+  const hsize_t total = start + count;
+  const auto& cols = trial_columns();
+  std::vector<double> f64(count);
+  std::vector<std::int64_t> i64(count);
+  std::vector<std::int32_t> i32(count);
+  std::vector<std::uint8_t> u8(count);
+  for (std::size_t c = 0; c < cols.size(); ++c) {
+    hid_t d = datasets_[c];
+    check(H5Dset_extent(d, &total), "extending a dataset");
+    hid_t fspace = H5Dget_space(d);
+    H5Sselect_hyperslab(fspace, H5S_SELECT_SET, &start, nullptr, &count, nullptr);
+    hid_t mspace = H5Screate_simple(1, &count, nullptr);
+    const void* buf = nullptr;
+    for (std::size_t i = 0; i < count; ++i) {
+      const double v = column_value(rows[i], c);
+      switch (cols[c].type) {
+        case ColumnType::f64: f64[i] = v; buf = f64.data(); break;
+        case ColumnType::i64: i64[i] = static_cast<std::int64_t>(v); buf = i64.data(); break;
+        case ColumnType::i32: i32[i] = static_cast<std::int32_t>(v); buf = i32.data(); break;
+        case ColumnType::u8: u8[i] = static_cast<std::uint8_t>(v); buf = u8.data(); break;
+      }
+    }
+    const herr_t s = H5Dwrite(d, h5_type(cols[c].type), mspace, fspace, H5P_DEFAULT, buf);
+    H5Sclose(mspace);
+    H5Sclose(fspace);
+    if (s < 0) throw std::runtime_error(path_ + ": writing /trials/" + cols[c].name + " failed (disk full?)");
+  }
+  committed_ = static_cast<std::int64_t>(total);
+  commit(file_, committed_);
+}
+
+void ResultsWriter::write_trajectory(std::int64_t trial, const Trajectory& tr, const PixelSet& p_star) {
+  const std::string name = "/trajectories/" + std::to_string(trial);
+  if (H5Lexists(file_, name.c_str(), H5P_DEFAULT) > 0) H5Ldelete(file_, name.c_str(), H5P_DEFAULT);
+  hid_t g = H5Gcreate2(file_, name.c_str(), H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT);
+  if (g < 0) throw std::runtime_error("HDF5: creating " + name + " failed");
+  const hsize_t n = tr.size();
+  std::vector<double> q(4 * n), qh(4 * n), e(3 * n), v(3 * n), w(3 * n), px(8 * n);
+  for (hsize_t i = 0; i < n; ++i) {
+    for (int j = 0; j < 4; ++j) {
+      q[4 * i + j] = tr.q[i](j);
+      qh[4 * i + j] = tr.q_hat[i](j);
+    }
+    for (int j = 0; j < 3; ++j) {
+      e[3 * i + j] = tr.e[i](j);
+      v[3 * i + j] = tr.v[i](j);
+      w[3 * i + j] = tr.omega[i](j);
+    }
+    for (int p = 0; p < 4; ++p)
+      for (int j = 0; j < 2; ++j) px[8 * i + 2 * p + j] = tr.pixels[i][p](j);
+  }
+  write_matrix(g, "t", tr.t, {n});
+  write_matrix(g, "q", q, {n, 4});
+  write_matrix(g, "qhat", qh, {n, 4});
+  write_matrix(g, "e", e, {n, 3});
+  write_matrix(g, "v", v, {n, 3});
+  write_matrix(g, "omega", w, {n, 3});
+  write_matrix(g, "pixels", px, {n, 4, 2});
+  write_matrix(g, "V", tr.V, {n});
+  std::vector<double> ps(8);
+  for (int p = 0; p < 4; ++p)
+    for (int j = 0; j < 2; ++j) ps[2 * p + j] = p_star[p](j);
+  write_matrix(g, "p_star", ps, {4, 2});
+  H5Gclose(g);
+  check(H5Fflush(file_, H5F_SCOPE_GLOBAL), "flush");
+}
+
+void ResultsWriter::set_complete() {
+  write_scalar_attr(file_, "complete", H5T_NATIVE_INT32, 1);
+  check(H5Fflush(file_, H5F_SCOPE_GLOBAL), "flush");
+}
+
+ResultsReader::ResultsReader(const std::string& path) : path_(path) {
+  if (!exists(path)) throw ConfigError(path + ": no such file");
+  if (H5Fis_hdf5(path.c_str()) <= 0) throw ConfigError(path + ": not an HDF5 file");
+  file_ = H5Fopen(path.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT);
+  if (file_ < 0) throw ConfigError(path + ": cannot open (truncated, or written by a process killed before its first flush)");
+  std::string format;
+  if (!read_string_attr(file_, "format", format) || format != kResultsFormat) {
+    H5Fclose(file_);
+    file_ = -1;
+    throw ConfigError(path + ": not a vsrobust results file (format '" + format + "', expected '" + kResultsFormat + "')");
+  }
+  read_string_attr(file_, "config", config_);
+  read_scalar_attr(file_, "seed", H5T_NATIVE_UINT64, seed_);
+  read_scalar_attr(file_, "trials", H5T_NATIVE_INT64, trials_);
+  std::int32_t c = 0;
+  read_scalar_attr(file_, "complete", H5T_NATIVE_INT32, c);
+  complete_ = c != 0;
+  if (!read_scalar_attr(file_, "rows_committed", H5T_NATIVE_INT64, rows_)) rows_ = 0;
+  // Never trust more rows than every dataset holds.
+  for (const Column& col : trial_columns()) {
+    hid_t d = H5Dopen2(file_, (std::string("/trials/") + col.name).c_str(), H5P_DEFAULT);
+    if (d < 0) {
+      H5Fclose(file_);
+      file_ = -1;
+      throw ConfigError(path + ": missing dataset /trials/" + col.name);
+    }
+    hid_t s = H5Dget_space(d);
+    hsize_t n = 0;
+    H5Sget_simple_extent_dims(s, &n, nullptr);
+    H5Sclose(s);
+    H5Dclose(d);
+    rows_ = std::min<std::int64_t>(rows_, static_cast<std::int64_t>(n));
+  }
+}
+
+ResultsReader::~ResultsReader() {
+  if (file_ >= 0) H5Fclose(file_);
+}
+
+bool ResultsReader::has_column(const std::string& name) const {
+  for (const Column& c : trial_columns())
+    if (name == c.name) return true;
+  return false;
+}
+
+std::vector<double> ResultsReader::column(const std::string& name) const {
+  if (!has_column(name)) {
+    std::string list;
+    for (const Column& c : trial_columns()) list += std::string(list.empty() ? "" : ", ") + c.name;
+    throw ConfigError("--by " + name + ": no such column; columns are " + list);
+  }
+  std::vector<double> out(static_cast<std::size_t>(rows_));
+  if (rows_ == 0) return out;
+  hid_t d = H5Dopen2(file_, ("/trials/" + name).c_str(), H5P_DEFAULT);
+  hid_t fspace = H5Dget_space(d);
+  const hsize_t start = 0, count = static_cast<hsize_t>(rows_);
+  H5Sselect_hyperslab(fspace, H5S_SELECT_SET, &start, nullptr, &count, nullptr);
+  hid_t mspace = H5Screate_simple(1, &count, nullptr);
+  const herr_t s = H5Dread(d, H5T_NATIVE_DOUBLE, mspace, fspace, H5P_DEFAULT, out.data());
+  H5Sclose(mspace);
+  H5Sclose(fspace);
+  H5Dclose(d);
+  if (s < 0) throw ConfigError(path_ + ": reading /trials/" + name + " failed (truncated file?)");
+  return out;
+}
+
+std::vector<TrialRow> ResultsReader::read_rows(std::int64_t first, std::int64_t count) const {
+  count = std::max<std::int64_t>(0, std::min(count, rows_ - first));
+  std::vector<TrialRow> rows(static_cast<std::size_t>(count));
+  const auto& cols = trial_columns();
+  for (std::size_t c = 0; c < cols.size(); ++c) {
+    const std::vector<double> all = column(cols[c].name);
+    for (std::int64_t i = 0; i < count; ++i) set_column(rows[i], c, all[first + i]);
+  }
+  return rows;
+}
+
+}  // namespace vsrobust

@@ -1,0 +1,218 @@
+#include "vsrobust/sampling.hpp"
+
+#include <boost/random/sobol.hpp>
+#include <cmath>
+
+#include "vsrobust/random.hpp"
+
+namespace vsrobust {
+
+namespace {
+std::uint64_t mix64(std::uint64_t z) {  // SplitMix64 finaliser
+  z += 0x9E3779B97F4A7C15ull;
+  z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ull;
+  z = (z ^ (z >> 27)) * 0x94D049BB133111EBull;
+  return z ^ (z >> 31);
+}
+
+Vector3d unit_vector(double u1, double u2) {  // uniform on the sphere
+  const double z = 2.0 * u1 - 1.0, r = std::sqrt(std::max(0.0, 1.0 - z * z));
+  const double phi = 2.0 * kPi * u2;
+  return Vector3d(r * std::cos(phi), r * std::sin(phi), z);
+}
+}  // namespace
+
+bool all_features_visible(const Scene& scene, const RelativePose& pose, double depth_min) {
+  const Points xs = points_in_desired(scene);
+  auto inside = [&](const Vector3d& p) {
+    return p.x() >= 0 && p.x() <= scene.image_width && p.y() >= 0 && p.y() <= scene.image_height;
+  };
+  for (const auto& x_star : xs) {
+    const Vector3d x = pose.R * x_star + pose.x_f;
+    if (!(x.z() > depth_min) || !inside(project(scene.A, x))) return false;
+  }
+  for (const auto& d : scene.m_v_star) {
+    const Vector3d x = pose.R * d;
+    if (!(x.z() > 0) || !inside(project(scene.A, x))) return false;
+  }
+  return true;
+}
+
+std::uint64_t permute_index(std::uint64_t k, std::uint64_t n, std::uint64_t seed, std::uint64_t dim) {
+  if (n <= 1) return 0;
+  int bits = 0;
+  while ((std::uint64_t{1} << bits) < n) ++bits;
+  bits += bits & 1;  // even, for a balanced Feistel split
+  const int half = bits / 2;
+  const std::uint64_t mask = (std::uint64_t{1} << half) - 1;
+  const std::uint64_t key = mix64(seed ^ mix64(dim + 0x51ED270B27ull));
+  std::uint64_t x = k;
+  do {  // cycle walking: re-encrypt until inside [0, n)
+    std::uint64_t l = x >> half, r = x & mask;
+    for (int round = 0; round < 4; ++round) {
+      const std::uint64_t f = mix64(r ^ key ^ (static_cast<std::uint64_t>(round) << 56)) & mask;
+      const std::uint64_t nl = r;
+      r = l ^ f;
+      l = nl;
+    }
+    x = (l << half) | r;
+  } while (x >= n);
+  return x;
+}
+
+std::vector<double> sobol_point(std::uint64_t k, std::size_t d, const std::vector<std::uint64_t>& shift) {
+  std::vector<double> u(d);
+  if (d == 0) return u;
+  boost::random::sobol gen(d);
+  gen.seed(k);  // point k of the sequence after the all-zero point
+  for (std::size_t j = 0; j < d; ++j) {
+    std::uint64_t x = gen();
+    if (!shift.empty()) x ^= shift[j];
+    u[j] = (static_cast<double>(x >> 11) + 0.5) * 0x1.0p-53;
+  }
+  return u;
+}
+
+TrialSampler::TrialSampler(const Experiment& e) : e_(e) {
+  auto add = [&](const Distribution& d, const char* name) {
+    if (d.sampled()) {
+      dims_.push_back(&d);
+      names_.push_back(name);
+    }
+  };
+  const CalibrationSpec& c = e.calibration;
+  if (c.mode == CalibrationSpec::Mode::intrinsics) {
+    add(c.alpha_scale, "alpha_scale");
+    if (!c.beta_same) add(c.beta_scale, "beta_scale");
+    add(c.phi_offset_deg, "phi_offset_deg");
+    add(c.u0_offset_px, "u0_offset_px");
+    add(c.v0_offset_px, "v0_offset_px");
+  } else if (c.mode == CalibrationSpec::Mode::A_tilde) {
+    add(c.a11, "at11");
+    add(c.a12, "at12");
+    add(c.a13, "at13");
+    add(c.a22, "at22");
+    add(c.a23, "at23");
+  }
+  add(e.gains.k_omega, "k_omega");
+  add(e.gains.k_v1, "k_v1");
+  add(e.gains.k_v2, "k_v2");
+  if (!e.initial_pose.paper) {
+    add(e.initial_pose.rotation_angle_deg, "init_angle_deg");
+    add(e.initial_pose.translation_offset_m, "init_translation_m");
+  }
+  if (e.sampler == SamplerKind::sobol) {
+    for (std::size_t j = 0; j < dims_.size(); ++j) shift_.push_back(mix64(e.seed ^ mix64(0x50B01ull + j)));
+  }
+  if (e.sampler == SamplerKind::grid) {
+    for (std::size_t j = 0; j < dims_.size(); ++j)
+      if (dims_[j]->kind == Distribution::Kind::values) {
+        grid_axes_.push_back(j);
+        const auto n = static_cast<std::int64_t>(dims_[j]->values.size());
+        if (cells_ > kMaxTrials / n) throw ConfigError("/sampler = \"grid\": more than " + std::to_string(kMaxTrials) + " cells");
+        cells_ *= n;
+      }
+    if (grid_axes_.empty())
+      throw ConfigError("/sampler = \"grid\": needs at least one {\"values\": [...]} axis");
+  }
+  trials_ = e.sampler == SamplerKind::grid && !e.trials_given ? cells_ : e.trials;
+}
+
+std::vector<double> TrialSampler::unit_point(std::int64_t k) const {
+  const std::size_t d = dims_.size();
+  const auto uk = static_cast<std::uint64_t>(k);
+  std::vector<double> u(d);
+  CounterRng rng(e_.seed, uk, Stream::kSampler);
+  for (std::size_t j = 0; j < d; ++j) u[j] = rng.uniform();
+  switch (e_.sampler) {
+    case SamplerKind::random: break;
+    case SamplerKind::lhs: {
+      const auto n = static_cast<std::uint64_t>(trials_);
+      for (std::size_t j = 0; j < d; ++j) {
+        const std::uint64_t stratum = permute_index(uk % n, n, e_.seed, j);
+        u[j] = (static_cast<double>(stratum) + u[j]) / static_cast<double>(n);
+      }
+      break;
+    }
+    case SamplerKind::sobol: u = sobol_point(uk, d, shift_); break;
+    case SamplerKind::grid: {
+      // Mixed radix over the values axes, the last axis fastest; cell k mod cells.
+      std::int64_t cell = k % cells_;
+      for (auto it = grid_axes_.rbegin(); it != grid_axes_.rend(); ++it) {
+        const auto n = static_cast<std::int64_t>(dims_[*it]->values.size());
+        u[*it] = (static_cast<double>(cell % n) + 0.5) / static_cast<double>(n);
+        cell /= n;
+      }
+      break;
+    }
+  }
+  return u;
+}
+
+TrialParams TrialSampler::sample(std::int64_t k) const {
+  TrialParams p;
+  p.trial = k;
+  const std::vector<double> u = unit_point(k);
+  std::size_t next = 0;
+  auto draw = [&](const Distribution& d) { return d.sampled() ? d.at(u[next++]) : d.value; };
+  const CalibrationSpec& c = e_.calibration;
+  const Matrix3d& A = e_.scene.A;
+  constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+  p.alpha_scale = p.beta_scale = p.phi_offset_deg = p.u0_offset_px = p.v0_offset_px = kNaN;
+  switch (c.mode) {
+    case CalibrationSpec::Mode::intrinsics: {
+      p.alpha_scale = draw(c.alpha_scale);
+      p.beta_scale = c.beta_same ? p.alpha_scale : draw(c.beta_scale);
+      p.phi_offset_deg = draw(c.phi_offset_deg);
+      p.u0_offset_px = draw(c.u0_offset_px);
+      p.v0_offset_px = draw(c.v0_offset_px);
+      Intrinsics k = intrinsics_of(A);
+      k.alpha *= p.alpha_scale;
+      k.beta *= p.beta_scale;
+      k.phi += deg2rad(p.phi_offset_deg);
+      k.u0 += p.u0_offset_px;
+      k.v0 += p.v0_offset_px;
+      p.A_hat = calibration_matrix(k);
+      break;
+    }
+    case CalibrationSpec::Mode::A_hat: p.A_hat = c.A_hat; break;
+    case CalibrationSpec::Mode::A_tilde: {
+      Matrix3d At;
+      At << draw(c.a11), draw(c.a12), draw(c.a13), 0, draw(c.a22), draw(c.a23), 0, 0, 1;
+      p.A_hat = A * At.inverse();  // A_tilde = A_hat^-1 A (10)
+      break;
+    }
+  }
+  p.gains.k_omega = draw(e_.gains.k_omega);
+  p.gains.k_v1 = draw(e_.gains.k_v1);
+  p.gains.k_v2 = draw(e_.gains.k_v2);
+
+  if (e_.initial_pose.paper) {
+    p.pose = relative_pose(paper_initial_camera(), e_.scene.desired);
+    p.init_angle_deg = rad2deg(rotation_angle(p.pose.R));
+    p.init_translation_m = (paper_initial_camera().t - e_.scene.desired.t).norm();
+    return p;
+  }
+  p.init_angle_deg = draw(e_.initial_pose.rotation_angle_deg);
+  p.init_translation_m = draw(e_.initial_pose.translation_offset_m);
+  // Rotate the desired camera about its centre by the sampled angle about a uniformly random
+  // axis and shift it by the sampled distance in a uniformly random direction; redraw the
+  // axis and direction (bounded, counted) until every feature is visible.
+  CounterRng rng(e_.seed, static_cast<std::uint64_t>(k), Stream::kInitialPose);
+  const double theta = deg2rad(p.init_angle_deg);
+  for (p.init_redraws = 0; p.init_redraws <= e_.initial_pose.max_redraws; ++p.init_redraws) {
+    const double a1 = rng.uniform(), a2 = rng.uniform(), b1 = rng.uniform(), b2 = rng.uniform();
+    const Vector3d axis = unit_vector(a1, a2), dir = unit_vector(b1, b2);
+    p.pose.R = so3_exp(theta * axis);
+    p.pose.x_f = p.init_translation_m * dir;
+    if (all_features_visible(e_.scene, p.pose, e_.simulation.depth_min_m)) {
+      p.pose_visible = true;
+      return p;
+    }
+  }
+  p.init_redraws = e_.initial_pose.max_redraws;
+  p.pose_visible = false;
+  return p;
+}
+
+}  // namespace vsrobust

@@ -1,0 +1,269 @@
+#include "vsrobust/simulator.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+#include "vsrobust/random.hpp"
+
+namespace vsrobust {
+
+namespace {
+constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+// Below this |det[u, x, (R_hat - I) x]| the branch of u_hat is not resolvable (theta near 0
+// or pi) and is not counted as a flip.
+constexpr double kSignResolvable = 1e-6;
+// A vanishing point whose image has |w| below this (relative) lies at infinity in the image.
+constexpr double kAtInfinity = 1e-12;
+}  // namespace
+
+const char* status_name(Status s) {
+  switch (s) {
+    case Status::converged: return "converged";
+    case Status::timeout: return "timeout";
+    case Status::depth: return "depth";
+    case Status::fov: return "fov";
+    case Status::diverged: return "diverged";
+    case Status::degenerate: return "degenerate";
+    case Status::numerical: return "numerical";
+  }
+  return "unknown";
+}
+
+LoopSetup make_loop_setup(const Scene& scene, const Matrix3d& A_hat, const Gains& gains,
+                          const SimulationOptions& options, NoiseKey noise) {
+  LoopSetup L;
+  L.A = scene.A;
+  L.A_hat = A_hat;
+  L.A_tilde = calibration_error(A_hat, scene.A);  // (10)
+  L.A_tilde_inv = L.A_tilde.inverse();
+  L.x_star = points_in_desired(scene);
+  L.m_v_star = scene.m_v_star;
+  PixelSet p_v_star;
+  for (int i = 0; i < 4; ++i) {
+    L.p_star[i] = project(scene.A, L.x_star[i]);
+    p_v_star[i] = project(scene.A, scene.m_v_star[i]);
+  }
+  L.view = make_desired_view(A_hat, L.p_star, p_v_star);
+  L.m1_star = normalise(L.x_star[0]);
+  L.z1_star = L.x_star[0].z();
+  L.width = scene.image_width;
+  L.height = scene.image_height;
+  L.gains = gains;
+  L.options = options;
+  L.noise = noise;
+  return L;
+}
+
+LoopState initial_state(const LoopSetup&, const RelativePose& pose) {
+  LoopState s;
+  s.R = pose.R;
+  s.x_f = pose.x_f;
+  s.k = 0;
+  s.u_prev.setZero();
+  s.q_cont = quaternion_from_rotation(pose.R);
+  return s;
+}
+
+Status observe(const LoopSetup& L, LoopState& s) {
+  const SimulationOptions& o = L.options;
+  if (!s.R.allFinite() || !s.x_f.allFinite()) return Status::numerical;
+
+  // True geometry: target points in F, their pixels, the vanishing points' pixels.
+  Points x;
+  PixelSet p, p_v;
+  bool outside = false;
+  for (int i = 0; i < 4; ++i) {
+    x[i].noalias() = s.R * L.x_star[i];
+    x[i] += s.x_f;
+    if (!(x[i].z() > o.depth_min_m)) return Status::depth;
+    p[i] = project(L.A, x[i]);
+    s.pixels[i] = p[i].head<2>();
+    outside = outside || p[i].x() < 0 || p[i].x() > L.width || p[i].y() < 0 || p[i].y() > L.height;
+    Vector3d w = L.A * (s.R * L.m_v_star[i]);
+    if (!(std::abs(w.z()) > kAtInfinity * w.norm())) return Status::degenerate;
+    p_v[i] = w / w.z();
+  }
+  if (outside && o.fov == FovPolicy::fail) return Status::fov;
+
+  // True quaternion (q0 >= 0) and one kept continuous in time for Remark 1's V.
+  s.q = quaternion_from_rotation(s.R);
+  s.q_cont = s.q.dot(s.q_cont) >= 0.0 ? s.q : Vector4d(-s.q);
+  s.e = x[0] / L.z1_star - L.m1_star;  // (23): (z1/z1*) m1 - m1* = x1/z1* - m1*
+  const bool minus_v = o.sign == SignPolicy::continuity && o.initial_branch == Branch::minus;
+  const double one_q0 = minus_v ? 1.0 + s.q_cont(0) : 1.0 - s.q_cont(0);
+  s.V = s.q_cont.tail<3>().squaredNorm() + one_q0 * one_q0 + s.e.squaredNorm();  // (50)
+  if (!(s.e.norm() <= o.diverge_e)) return std::isfinite(s.e.norm()) ? Status::diverged : Status::numerical;
+
+  // What the controller measures.
+  Measurement m;
+  if (o.measurement == MeasurementMode::image) {
+    if (o.pixel_noise_px > 0.0) {
+      for (int j = 0; j < 4; ++j) {
+        const auto n = normal4(L.noise.seed, L.noise.trial, Stream::kPixelNoise, s.k * 4 + j);
+        Vector3d& a = j < 2 ? p[2 * j] : p_v[2 * (j - 2)];
+        Vector3d& b = j < 2 ? p[2 * j + 1] : p_v[2 * (j - 2) + 1];
+        a.x() += o.pixel_noise_px * n[0];
+        a.y() += o.pixel_noise_px * n[1];
+        b.x() += o.pixel_noise_px * n[2];
+        b.y() += o.pixel_noise_px * n[3];
+      }
+    }
+    m = measure_image(L.view, p, p_v);
+    if (!(m.conditioning >= o.degenerate_tol)) return Status::degenerate;
+  } else {
+    m = measure_oracle(L.A_tilde, L.A_tilde_inv, s.R, x[0], L.x_star[0]);
+  }
+  if (!m.R_hat.allFinite() || !std::isfinite(m.z_ratio)) return Status::numerical;
+
+  // (28)-(29) with the sign policy of SPEC §3.
+  const QuaternionEstimate qh = estimate_quaternion(m.R_hat);
+  Vector3d u = qh.u_plus;
+  if (o.sign == SignPolicy::continuity) {
+    if (s.k == 0 || s.u_prev.squaredNorm() == 0.0)
+      u = o.initial_branch == Branch::plus ? qh.u_plus : Vector3d(-qh.u_plus);
+    else if (u.dot(s.u_prev) < 0.0)
+      u = -u;
+  }
+  s.u_prev = u;
+  s.branch = u.dot(qh.u_plus) >= 0.0 ? 1 : -1;
+  s.sign_strength = qh.sign_strength;
+  const Vector3d q_hat_v = qh.half_chord * u;  // (29)
+  s.q_hat << qh.q0, q_hat_v;
+
+  s.omega = angular_velocity(L.gains, q_hat_v);  // (38)
+  s.v = linear_velocity(L.gains, translation_error_estimate(m.z_ratio, m.m_hat_1, m.m_hat_1_star));  // (41), (42)
+  if (!s.omega.allFinite() || !s.v.allFinite()) return Status::numerical;
+  return Status::converged;  // i.e. running
+}
+
+void advance(const LoopSetup& L, LoopState& s) {
+  pose_update_zoh(s.R, s.x_f, s.v, s.omega, L.options.dt);
+  ++s.k;
+}
+
+void Trajectory::clear() {
+  t.clear();
+  q.clear();
+  q_hat.clear();
+  e.clear();
+  v.clear();
+  omega.clear();
+  pixels.clear();
+  V.clear();
+}
+
+namespace {
+void record(Trajectory& tr, const LoopState& s, double t) {
+  tr.t.push_back(t);
+  tr.q.push_back(s.q);
+  tr.q_hat.push_back(s.q_hat);
+  tr.e.push_back(s.e);
+  tr.v.push_back(s.v);
+  tr.omega.push_back(s.omega);
+  tr.pixels.push_back(s.pixels);
+  tr.V.push_back(s.V);
+}
+
+// Least-squares slope of y against t = index * dt over [first, y.size()).
+double slope(const std::vector<double>& y, std::size_t first, double dt) {
+  const std::size_t n = y.size() - first;
+  if (y.size() <= first + 1) return kNaN;
+  double st = 0, sy = 0, stt = 0, sty = 0;
+  for (std::size_t i = first; i < y.size(); ++i) {
+    const double t = static_cast<double>(i - first) * dt;
+    st += t;
+    sy += y[i];
+    stt += t * t;
+    sty += t * y[i];
+  }
+  const double dn = static_cast<double>(n);
+  const double den = dn * stt - st * st;
+  return den > 0 ? (dn * sty - st * sy) / den : kNaN;
+}
+}  // namespace
+
+RunResult simulate(const LoopSetup& L, const RelativePose& pose, Trajectory* trajectory,
+                   int record_every) {
+  const SimulationOptions& o = L.options;
+  RunResult r;
+  r.t_conv = kNaN;
+  r.max_qv_after_conv = kNaN;
+  LoopState s = initial_state(L, pose);
+  const auto n_steps = static_cast<std::uint64_t>(std::llround(o.t_max / o.dt));
+  const auto dwell_steps = static_cast<std::uint64_t>(std::llround(o.dwell_s / o.dt));
+  const std::uint64_t every = record_every > 0 ? static_cast<std::uint64_t>(record_every) : 1;
+  if (trajectory) trajectory->clear();
+
+  std::vector<double> ln_V;
+  ln_V.reserve(n_steps + 1);
+  double prev_V = kNaN;
+  int branch_prev = 0;
+  std::int64_t streak_start = -1, first_conv = -1;
+  double streak_max_qv = 0;
+  bool conv_ok = false;
+  bool recorded_last = false;
+
+  for (std::uint64_t k = 0;; ++k) {
+    const double t = static_cast<double>(k) * o.dt;
+    const Status st = observe(L, s);
+    recorded_last = false;
+    if (trajectory && (k % every == 0 || st != Status::converged)) {
+      record(*trajectory, s, t);
+      recorded_last = true;
+    }
+    r.t_end = t;
+    r.steps = k;
+    if (st != Status::converged) {
+      r.status = st;
+      break;
+    }
+    const double qv = s.q.tail<3>().norm(), en = s.e.norm();
+    r.final_qv_norm = qv;
+    r.final_e_norm = en;
+    for (int i = 0; i < 4; ++i) {
+      const double err = (L.p_star[i].head<2>() - s.pixels[i]).norm();
+      r.max_pixel_error = std::max(r.max_pixel_error, err);
+    }
+    if (k > 0) r.max_V_increase = std::max(r.max_V_increase, s.V - prev_V);
+    prev_V = s.V;
+    ln_V.push_back(std::log(std::max(s.V, 1e-300)));
+    if (s.sign_strength > kSignResolvable) {
+      if (branch_prev != 0 && s.branch != branch_prev) ++r.sign_flips;
+      branch_prev = s.branch;
+    }
+
+    conv_ok = qv < o.tol_qv && en < o.tol_e;
+    if (conv_ok) {
+      if (streak_start < 0) {
+        streak_start = static_cast<std::int64_t>(k);
+        streak_max_qv = 0;
+      }
+      streak_max_qv = std::max(streak_max_qv, qv);
+    } else {
+      streak_start = -1;
+    }
+    if (first_conv >= 0) r.max_qv_after_conv = std::max(r.max_qv_after_conv, qv);
+    if (first_conv < 0 && conv_ok &&
+        k - static_cast<std::uint64_t>(streak_start) >= dwell_steps) {
+      first_conv = streak_start;
+      r.t_conv = static_cast<double>(first_conv) * o.dt;
+      r.max_qv_after_conv = streak_max_qv;
+      if (o.stop_on_convergence) {
+        r.status = Status::converged;
+        break;
+      }
+    }
+    if (k >= n_steps) {
+      r.status = first_conv >= 0 && conv_ok ? Status::converged : Status::timeout;
+      break;
+    }
+    advance(L, s);
+  }
+  r.converged = r.status == Status::converged;
+  if (trajectory && !recorded_last) record(*trajectory, s, r.t_end);
+  r.decay_rate = -slope(ln_V, ln_V.size() - ln_V.size() / 4, o.dt);
+  return r;
+}
+
+}  // namespace vsrobust

@@ -1,0 +1,293 @@
+#include "vsrobust/summary.hpp"
+
+#include <algorithm>
+#include <boost/math/special_functions/beta.hpp>
+#include <cmath>
+#include <cstdio>
+#include <set>
+#include <sstream>
+
+namespace vsrobust {
+
+Interval wilson_interval(std::int64_t k, std::int64_t n, double z) {
+  if (n <= 0) return {0, 1};
+  const double p = static_cast<double>(k) / static_cast<double>(n), dn = static_cast<double>(n);
+  const double den = 1 + z * z / dn;
+  const double centre = (p + z * z / (2 * dn)) / den;
+  const double half = z * std::sqrt(p * (1 - p) / dn + z * z / (4 * dn * dn)) / den;
+  return {std::max(0.0, centre - half), std::min(1.0, centre + half)};
+}
+
+Interval clopper_pearson_interval(std::int64_t k, std::int64_t n, double alpha) {
+  if (n <= 0) return {0, 1};
+  const double dk = static_cast<double>(k), dn = static_cast<double>(n);
+  Interval i;
+  i.lo = k == 0 ? 0.0 : boost::math::ibeta_inv(dk, dn - dk + 1, alpha / 2);
+  i.hi = k == n ? 1.0 : boost::math::ibeta_inv(dk + 1, dn - dk, 1 - alpha / 2);
+  return i;
+}
+
+TrialTable read_trial_table(const ResultsReader& r, const std::string& by) {
+  TrialTable t;
+  t.trial = r.column("trial");
+  t.status = r.column("status");
+  t.converged = r.column("converged");
+  t.cond_47 = r.column("cond_47");
+  t.cond_49 = r.column("cond_49");
+  t.cond_49_true = r.column("cond_49_true");
+  t.lambda0 = r.column("lambda0");
+  const auto kv1 = r.column("k_v1"), kv2 = r.column("k_v2");
+  const auto b1 = r.column("kv1_bound"), b2 = r.column("kv2_bound");
+  t.margin_kv1.resize(kv1.size());
+  t.margin_kv2.resize(kv1.size());
+  for (std::size_t i = 0; i < kv1.size(); ++i) {
+    t.margin_kv1[i] = kv1[i] / b1[i];
+    t.margin_kv2[i] = kv2[i] / b2[i];
+  }
+  if (!by.empty()) {
+    t.by = r.column(by);
+    t.by_name = by;
+  }
+  t.total_trials = r.trials();
+  t.complete = r.complete();
+  return t;
+}
+
+namespace {
+double quantile(std::vector<double> v, double p) {  // linear interpolation, v non-empty
+  std::sort(v.begin(), v.end());
+  const double pos = p * static_cast<double>(v.size() - 1);
+  const auto i = static_cast<std::size_t>(std::floor(pos));
+  const double f = pos - static_cast<double>(i);
+  return i + 1 < v.size() ? v[i] * (1 - f) + v[i + 1] * f : v[i];
+}
+
+Quantiles quantiles_of(const std::vector<double>& v) {
+  Quantiles q;
+  std::vector<double> finite;
+  for (double x : v)
+    if (std::isfinite(x)) finite.push_back(x);
+  q.n = static_cast<std::int64_t>(finite.size());
+  const double ps[5] = {0.05, 0.25, 0.5, 0.75, 0.95};
+  for (int i = 0; i < 5; ++i) q.q[i] = finite.empty() ? std::nan("") : quantile(finite, ps[i]);
+  return q;
+}
+
+int condition_row(double c47, double c49) { return c49 != 0 ? 0 : (c47 != 0 ? 1 : 2); }
+
+std::string num(double x, int prec = 4) {
+  if (std::isnan(x)) return "nan";
+  if (std::isinf(x)) return x > 0 ? "inf" : "-inf";
+  char buf[64];
+  std::snprintf(buf, sizeof buf, "%.*g", prec, x);
+  return buf;
+}
+std::string pct(double x) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.2f%%", 100 * x);
+  return buf;
+}
+const char* kConditionRows[3] = {"(47)-(49) hold", "(47) holds, (49) not", "(47) fails"};
+const char* kMarginNames[3] = {"Kv1/bound1", "Kv2/bound2", "lambda0"};
+}  // namespace
+
+Summary summarize(const TrialTable& t, const SummaryOptions& o) {
+  Summary s;
+  const std::size_t n = t.status.size();
+  s.n = static_cast<std::int64_t>(n);
+  s.total_trials = t.total_trials;
+  s.complete = t.complete;
+  std::array<std::vector<double>, 3> conv_m, fail_m;
+  for (std::size_t i = 0; i < n; ++i) {
+    const bool c = t.converged[i] != 0;
+    s.converged += c;
+    const int st = static_cast<int>(t.status[i]);
+    if (st >= 0 && st < kNumStatuses) ++s.status_counts[static_cast<std::size_t>(st)];
+    ++s.bounds.counts[condition_row(t.cond_47[i], t.cond_49[i])][c ? 0 : 1];
+    ++s.truth.counts[condition_row(t.cond_47[i], t.cond_49_true[i])][c ? 0 : 1];
+    auto& m = c ? conv_m : fail_m;
+    m[0].push_back(t.margin_kv1[i]);
+    m[1].push_back(t.margin_kv2[i]);
+    m[2].push_back(t.lambda0[i]);
+    if (!c && t.cond_49[i] != 0) s.contradictions.push_back(static_cast<std::int64_t>(t.trial[i]));
+    if (!c && t.cond_49_true[i] != 0) s.contradictions_true.push_back(static_cast<std::int64_t>(t.trial[i]));
+  }
+  s.wilson = wilson_interval(s.converged, s.n);
+  s.clopper_pearson = clopper_pearson_interval(s.converged, s.n);
+  for (int k = 0; k < 3; ++k) {
+    s.margins[0][k] = quantiles_of(conv_m[k]);
+    s.margins[1][k] = quantiles_of(fail_m[k]);
+  }
+
+  if (!t.by_name.empty() && n > 0) {
+    s.by_name = t.by_name;
+    std::vector<double> finite;
+    for (double x : t.by)
+      if (std::isfinite(x)) finite.push_back(x);
+    std::set<double> distinct(finite.begin(), finite.end());
+    std::vector<double> edges;
+    if (!finite.empty() && distinct.size() <= static_cast<std::size_t>(std::max(o.bins, 1))) {
+      s.binning = "values";
+      for (double v : distinct) s.bins.push_back(Bin{v, v, 0, 0});
+    } else if (!finite.empty()) {
+      const int nb = std::max(o.bins, 1);
+      const double lo = *std::min_element(finite.begin(), finite.end());
+      const double hi = *std::max_element(finite.begin(), finite.end());
+      s.binning = o.equal_width ? "equal-width" : "quantile";
+      for (int b = 0; b <= nb; ++b)
+        edges.push_back(o.equal_width ? lo + (hi - lo) * b / nb : quantile(finite, static_cast<double>(b) / nb));
+      edges.erase(std::unique(edges.begin(), edges.end()), edges.end());
+      for (std::size_t b = 0; b + 1 < edges.size(); ++b) s.bins.push_back(Bin{edges[b], edges[b + 1], 0, 0});
+      if (s.bins.empty()) s.bins.push_back(Bin{lo, hi, 0, 0});
+    }
+    for (std::size_t i = 0; i < n; ++i) {
+      const double x = t.by[i];
+      if (!std::isfinite(x)) continue;
+      std::size_t b = 0;
+      if (s.binning == "values") {
+        while (b < s.bins.size() && s.bins[b].lo != x) ++b;
+      } else {
+        while (b + 1 < s.bins.size() && x >= s.bins[b].hi) ++b;  // [lo, hi), last closed
+      }
+      if (b < s.bins.size()) {
+        ++s.bins[b].n;
+        s.bins[b].converged += t.converged[i] != 0;
+      }
+    }
+  }
+  return s;
+}
+
+std::string render_markdown(const Summary& s) {
+  std::ostringstream o;
+  o << "## Convergence\n\n";
+  if (!s.complete)
+    o << "**Incomplete sweep:** " << s.n << " of " << s.total_trials << " trials committed.\n\n";
+  o << "| trials | converged | rate | 95% Wilson interval |\n|---:|---:|---:|:---:|\n";
+  o << "| " << s.n << " | " << s.converged << " | " << pct(s.n ? double(s.converged) / s.n : 0) << " | ["
+    << pct(s.wilson.lo) << ", " << pct(s.wilson.hi) << "] |\n\n";
+  o << "| status | trials | share |\n|:---|---:|---:|\n";
+  for (int i = 0; i < kNumStatuses; ++i)
+    if (s.status_counts[i] > 0 || i == 0)
+      o << "| " << status_name(static_cast<Status>(i)) << " | " << s.status_counts[i] << " | "
+        << pct(s.n ? double(s.status_counts[i]) / s.n : 0) << " |\n";
+  auto table = [&](const ConditionTable& t, const char* title) {
+    o << "\n### Conditions x outcome, " << title << "\n\n"
+      << "| | converged | not converged | rate |\n|:---|---:|---:|---:|\n";
+    for (int r = 0; r < 3; ++r) {
+      const auto c = t.counts[r][0], f = t.counts[r][1];
+      o << "| " << kConditionRows[r] << " | " << c << " | " << f << " | "
+        << (c + f ? pct(double(c) / double(c + f)) : std::string("-")) << " |\n";
+    }
+  };
+  table(s.bounds, "(49) with the bounds z1_star_max, m1_star_norm_max");
+  table(s.truth, "(49) with the true z1*, ||m1*||");
+  if (!s.by_name.empty()) {
+    o << "\n### Rate by " << s.by_name << " (" << s.binning << " bins)\n\n"
+      << "| " << s.by_name << " | trials | converged | rate | 95% Wilson |\n|:---|---:|---:|---:|:---:|\n";
+    for (const Bin& b : s.bins) {
+      const Interval w = wilson_interval(b.converged, b.n);
+      o << "| " << (s.binning == "values" ? num(b.lo, 6) : "[" + num(b.lo) + ", " + num(b.hi) + ")") << " | "
+        << b.n << " | " << b.converged << " | " << (b.n ? pct(double(b.converged) / b.n) : std::string("-"))
+        << " | [" << pct(w.lo) << ", " << pct(w.hi) << "] |\n";
+    }
+  }
+  o << "\n### Margins (quantiles 5 / 25 / 50 / 75 / 95 %)\n\n| outcome | margin | n | 5% | 25% | 50% | 75% | 95% |\n"
+       "|:---|:---|---:|---:|---:|---:|---:|---:|\n";
+  for (int g = 0; g < 2; ++g)
+    for (int k = 0; k < 3; ++k) {
+      const Quantiles& q = s.margins[g][k];
+      o << "| " << (g == 0 ? "converged" : "failed") << " | " << kMarginNames[k] << " | " << q.n;
+      for (double x : q.q) o << " | " << num(x);
+      o << " |\n";
+    }
+  auto flag = [&](const std::vector<std::int64_t>& v, const char* what) {
+    if (v.empty()) return;
+    o << "\n**!!! " << v.size() << " trial(s) FAILED although " << what
+      << " hold: this contradicts Theorem 1 or is a bug. Trials:";
+    for (std::size_t i = 0; i < std::min<std::size_t>(v.size(), 20); ++i) o << " " << v[i];
+    if (v.size() > 20) o << " ...";
+    o << " !!!**\n";
+  };
+  flag(s.contradictions, "(47)-(49) with the bounds");
+  flag(s.contradictions_true, "(47)-(49) with the true z1*, ||m1*||");
+  if (s.contradictions.empty() && s.contradictions_true.empty())
+    o << "\nNo trial failed where (47)-(49) hold.\n";
+  return o.str();
+}
+
+std::string render_csv(const Summary& s) {
+  std::ostringstream o;
+  o << "table,row,column,value\n";
+  o << "overall,all,trials," << s.n << "\n";
+  o << "overall,all,converged," << s.converged << "\n";
+  o << "overall,all,rate," << num(s.n ? double(s.converged) / s.n : 0, 10) << "\n";
+  o << "overall,all,wilson_lo," << num(s.wilson.lo, 10) << "\noverall,all,wilson_hi," << num(s.wilson.hi, 10) << "\n";
+  for (int i = 0; i < kNumStatuses; ++i)
+    o << "status," << status_name(static_cast<Status>(i)) << ",trials," << s.status_counts[i] << "\n";
+  auto table = [&](const ConditionTable& t, const char* name) {
+    for (int r = 0; r < 3; ++r) {
+      o << name << ",\"" << kConditionRows[r] << "\",converged," << t.counts[r][0] << "\n";
+      o << name << ",\"" << kConditionRows[r] << "\",not_converged," << t.counts[r][1] << "\n";
+    }
+  };
+  table(s.bounds, "conditions_bounds");
+  table(s.truth, "conditions_true");
+  for (const Bin& b : s.bins) {
+    const std::string row = "\"[" + num(b.lo, 10) + "," + num(b.hi, 10) + "]\"";
+    o << "by_" << s.by_name << "," << row << ",trials," << b.n << "\n";
+    o << "by_" << s.by_name << "," << row << ",converged," << b.converged << "\n";
+  }
+  const char* ps[5] = {"q05", "q25", "q50", "q75", "q95"};
+  for (int g = 0; g < 2; ++g)
+    for (int k = 0; k < 3; ++k)
+      for (int i = 0; i < 5; ++i)
+        o << "margins_" << (g == 0 ? "converged" : "failed") << "," << kMarginNames[k] << "," << ps[i] << ","
+          << num(s.margins[g][k].q[i], 10) << "\n";
+  o << "flags,cond_49,failed_trials," << s.contradictions.size() << "\n";
+  o << "flags,cond_49_true,failed_trials," << s.contradictions_true.size() << "\n";
+  return o.str();
+}
+
+nlohmann::json render_json(const Summary& s) {
+  using nlohmann::json;
+  auto finite = [](double x) { return std::isfinite(x) ? json(x) : json(nullptr); };
+  json j;
+  j["trials"] = s.n;
+  j["trials_declared"] = s.total_trials;
+  j["complete"] = s.complete;
+  j["converged"] = s.converged;
+  j["rate"] = s.n ? double(s.converged) / s.n : 0.0;
+  j["wilson_95"] = {s.wilson.lo, s.wilson.hi};
+  j["clopper_pearson_95"] = {s.clopper_pearson.lo, s.clopper_pearson.hi};
+  for (int i = 0; i < kNumStatuses; ++i) j["status"][status_name(static_cast<Status>(i))] = s.status_counts[i];
+  auto table = [&](const ConditionTable& t) {
+    json a = json::array();
+    for (int r = 0; r < 3; ++r)
+      a.push_back({{"row", kConditionRows[r]}, {"converged", t.counts[r][0]}, {"not_converged", t.counts[r][1]}});
+    return a;
+  };
+  j["conditions_bounds"] = table(s.bounds);
+  j["conditions_true"] = table(s.truth);
+  if (!s.by_name.empty()) {
+    j["by"] = {{"column", s.by_name}, {"binning", s.binning}, {"bins", json::array()}};
+    for (const Bin& b : s.bins) {
+      const Interval w = wilson_interval(b.converged, b.n);
+      j["by"]["bins"].push_back({{"lo", b.lo}, {"hi", b.hi}, {"trials", b.n}, {"converged", b.converged},
+                                 {"rate", b.n ? double(b.converged) / b.n : 0.0}, {"wilson_95", {w.lo, w.hi}}});
+    }
+  }
+  const char* keys[3] = {"kv1_margin", "kv2_margin", "lambda0"};
+  for (int g = 0; g < 2; ++g)
+    for (int k = 0; k < 3; ++k) {
+      const Quantiles& q = s.margins[g][k];
+      json v = json::array();
+      for (double x : q.q) v.push_back(finite(x));
+      j["margins"][g == 0 ? "converged" : "failed"][keys[k]] = {{"n", q.n}, {"q05_q25_q50_q75_q95", v}};
+    }
+  j["failed_where_cond_49"] = s.contradictions;
+  j["failed_where_cond_49_true"] = s.contradictions_true;
+  return j;
+}
+
+}  // namespace vsrobust

@@ -1,0 +1,36 @@
+find_package(Catch2 2 REQUIRED)
+include(Catch)
+
+add_executable(vsrobust_tests
+  test_main.cpp
+  test_geometry.cpp
+  test_camera.cpp
+  test_homography.cpp
+  test_estimator.cpp
+  test_conditions.cpp
+  test_simulator.cpp
+  test_paper.cpp
+  test_experiment.cpp
+  test_sampling.cpp
+  test_results.cpp
+  test_summary.cpp
+  test_runner.cpp)
+target_link_libraries(vsrobust_tests PRIVATE vsrobust_core Catch2::Catch2 vsrobust_warnings)
+target_compile_definitions(vsrobust_tests PRIVATE VSROBUST_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+catch_discover_tests(vsrobust_tests)
+
+# The no-allocation test needs Eigen's malloc guard compiled into the code it calls.
+add_executable(vsrobust_nomalloc_test test_nomalloc.cpp
+  ${PROJECT_SOURCE_DIR}/src/geometry.cpp ${PROJECT_SOURCE_DIR}/src/camera.cpp
+  ${PROJECT_SOURCE_DIR}/src/scene.cpp ${PROJECT_SOURCE_DIR}/src/estimator.cpp
+  ${PROJECT_SOURCE_DIR}/src/simulator.cpp ${PROJECT_SOURCE_DIR}/src/random.cpp)
+target_include_directories(vsrobust_nomalloc_test PRIVATE ${PROJECT_SOURCE_DIR}/include)
+target_include_directories(vsrobust_nomalloc_test SYSTEM PRIVATE ${RANDOM123_INCLUDE_DIR})
+target_compile_definitions(vsrobust_nomalloc_test PRIVATE EIGEN_RUNTIME_NO_MALLOC)
+target_link_libraries(vsrobust_nomalloc_test PRIVATE Eigen3::Eigen Catch2::Catch2 vsrobust_warnings)
+catch_discover_tests(vsrobust_nomalloc_test)
+
+# The command line, end to end (exit codes, messages, files).
+add_test(NAME cli_end_to_end
+  COMMAND ${CMAKE_COMMAND} -E env VSROBUST=$<TARGET_FILE:vsrobust> PYTHON=/usr/bin/python3
+          bash ${PROJECT_SOURCE_DIR}/tests/cli_test.sh ${PROJECT_SOURCE_DIR})

@@ -1,0 +1,113 @@
+#include <catch2/catch.hpp>
+#include <random>
+
+#include "tolerances.hpp"
+#include "vsrobust/geometry.hpp"
+
+using namespace vsrobust;
+using namespace vsrobust::test;
+
+namespace {
+Vector3d random_unit(std::mt19937_64& g) {
+  std::normal_distribution<double> n;
+  return Vector3d(n(g), n(g), n(g)).normalized();
+}
+// Hand-picked edge cases and seeded random rotations (angle, axis).
+std::vector<std::pair<double, Vector3d>> rotations() {
+  std::vector<std::pair<double, Vector3d>> r = {
+      {0.0, Vector3d::UnitX()}, {1e-12, Vector3d::UnitY()}, {1e-6, Vector3d(1, 1, 0).normalized()},
+      {kPi / 2, Vector3d::UnitZ()}, {kPi - 1e-9, Vector3d(1, 2, 3).normalized()},
+      {kPi, Vector3d::UnitX()}, {kPi, Vector3d(0, 1, 1).normalized()}, {kPi - 1e-4, Vector3d(-1, 0.2, 0.5).normalized()}};
+  std::mt19937_64 g(42);
+  std::uniform_real_distribution<double> a(0, kPi);
+  for (int i = 0; i < 500; ++i) r.push_back({a(g), random_unit(g)});
+  return r;
+}
+}  // namespace
+
+TEST_CASE("(21) R(q) of the quaternion of R gives R back, also near theta = pi", "[geometry]") {
+  for (const auto& [theta, u] : rotations()) {
+    const Matrix3d R = so3_exp(-theta * u);  // (21): R(q) = exp(-theta [u]x)
+    const Vector4d q = quaternion_from_rotation(R);
+    CHECK((rotation_from_quaternion(q) - R).norm() < kRotation);
+    CHECK(q.norm() == Approx(1.0).margin(kMachine));
+  }
+}
+
+TEST_CASE("(25)-(26) q0 = cos(theta/2) >= 0 and q_v = u sin(theta/2)", "[geometry]") {
+  for (const auto& [theta, u] : rotations()) {
+    if (theta > kPi - 1e-3) continue;  // at pi, q_v = +-u: the sign is not defined
+    const Vector4d q = quaternion_from_rotation(so3_exp(-theta * u));
+    CHECK(q(0) >= 0.0);
+    CHECK(q(0) == Approx(std::cos(theta / 2)).margin(kRotation));
+    CHECK((q.tail<3>() - u * std::sin(theta / 2)).norm() < kRotation);
+  }
+}
+
+TEST_CASE("(27) R' - R = 4 q0 [q_v]x", "[geometry]") {
+  for (const auto& [theta, u] : rotations()) {
+    const Matrix3d R = so3_exp(-theta * u);
+    const Vector4d q = quaternion_from_rotation(R);
+    CHECK((R.transpose() - R - 4 * q(0) * skew(q.tail<3>())).norm() < kRotation);
+  }
+}
+
+TEST_CASE("(37) quaternion kinematics agree with Rdot = -[w_c]x R", "[geometry]") {
+  std::mt19937_64 g(7);
+  for (int i = 0; i < 50; ++i) {
+    const Matrix3d R = so3_exp(2.5 * random_unit(g));
+    const Vector3d w = random_unit(g);
+    const double h = 1e-6;
+    const Matrix3d R2 = so3_exp(-h * w) * R;  // Rdot = -[w]x R
+    Vector4d q1 = quaternion_from_rotation(R), q2 = quaternion_from_rotation(R2);
+    if (q1.dot(q2) < 0) q2 = -q2;
+    const Vector4d qdot = (q2 - q1) / h;
+    Vector4d expected;
+    expected(0) = -0.5 * q1.tail<3>().dot(w);
+    expected.tail<3>() = 0.5 * (q1(0) * Matrix3d::Identity() + skew(q1.tail<3>())) * w;
+    CHECK((qdot - expected).norm() < 1e-5);  // first-order finite difference, h = 1e-6
+  }
+}
+
+TEST_CASE("exact SE(3) pose update under zero-order hold matches a fine RK4 integration", "[geometry]") {
+  std::mt19937_64 g(3);
+  for (int i = 0; i < 20; ++i) {
+    Matrix3d R = so3_exp(random_unit(g) * 1.3);
+    Vector3d x_f = random_unit(g) * 2.0;
+    const Vector3d v = random_unit(g) * 0.7, w = random_unit(g) * 3.0;
+    const double dt = 0.05;
+    // RK4 on Rdot = -[w]x R, x_f' = -v - w x x_f with 1e5 sub-steps.
+    Matrix3d Ri = R;
+    Vector3d xi = x_f;
+    const int n = 100000;
+    const double h = dt / n;
+    const Matrix3d W = skew(w);
+    for (int k = 0; k < n; ++k) {
+      auto fR = [&](const Matrix3d& M) -> Matrix3d { return -W * M; };
+      auto fx = [&](const Vector3d& x) -> Vector3d { return -v - w.cross(x); };
+      const Matrix3d k1 = fR(Ri), k2 = fR(Ri + 0.5 * h * k1), k3 = fR(Ri + 0.5 * h * k2), k4 = fR(Ri + h * k3);
+      const Vector3d l1 = fx(xi), l2 = fx(xi + 0.5 * h * l1), l3 = fx(xi + 0.5 * h * l2), l4 = fx(xi + h * l3);
+      Ri += h / 6 * (k1 + 2 * k2 + 2 * k3 + k4);
+      xi += h / 6 * (l1 + 2 * l2 + 2 * l3 + l4);
+    }
+    pose_update_zoh(R, x_f, v, w, dt);
+    CHECK((R - Ri).norm() < kFineIntegration);
+    CHECK((x_f - xi).norm() < kFineIntegration);
+  }
+}
+
+TEST_CASE("so3_exp is a rotation and accurate as theta -> 0", "[geometry]") {
+  for (double t : {0.0, 1e-10, 1e-5, 1e-3, 0.5, 3.0}) {
+    const Vector3d w = t * Vector3d(1, -2, 0.5).normalized();
+    const Matrix3d R = so3_exp(w);
+    CHECK((R.transpose() * R - Matrix3d::Identity()).norm() < kMachine);
+    CHECK(R.determinant() == Approx(1.0).margin(kMachine));
+    CHECK(rotation_angle(R) == Approx(t).margin(1e-9));
+  }
+}
+
+TEST_CASE("elementary rotations are right-handed", "[geometry]") {
+  CHECK((Rz(kPi / 2) * Vector3d::UnitX() - Vector3d::UnitY()).norm() < kMachine);
+  CHECK((Rx(kPi / 2) * Vector3d::UnitY() - Vector3d::UnitZ()).norm() < kMachine);
+  CHECK((Ry(kPi / 2) * Vector3d::UnitZ() - Vector3d::UnitX()).norm() < kMachine);
+}

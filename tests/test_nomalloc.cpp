@@ -1,0 +1,32 @@
+// No heap allocation inside a control step (EIGEN_RUNTIME_NO_MALLOC): this executable is
+// compiled with the guard, so any Eigen allocation inside observe/advance aborts the test.
+#define CATCH_CONFIG_MAIN
+#include <catch2/catch.hpp>
+
+#include "vsrobust/scene.hpp"
+#include "vsrobust/simulator.hpp"
+
+using namespace vsrobust;
+
+TEST_CASE("a closed-loop step allocates nothing (EIGEN_RUNTIME_NO_MALLOC)", "[simulator][alloc]") {
+  const Scene scene = paper_scene();
+  const RelativePose pose = relative_pose(paper_initial_camera(), scene.desired);
+  for (MeasurementMode mode : {MeasurementMode::image, MeasurementMode::oracle}) {
+    for (SignPolicy sign : {SignPolicy::resolved, SignPolicy::continuity}) {
+      SimulationOptions o;
+      o.measurement = mode;
+      o.sign = sign;
+      o.pixel_noise_px = mode == MeasurementMode::image ? 0.01 : 0.0;  // the noise path too
+      const LoopSetup L = make_loop_setup(scene, paper_A_hat(1), Gains{5, 2, 3}, o, NoiseKey{7, 3});
+      LoopState s = initial_state(L, pose);
+      Eigen::internal::set_is_malloc_allowed(false);
+      Status st = Status::converged;
+      for (int k = 0; k < 2000 && st == Status::converged; ++k) {
+        st = observe(L, s);
+        advance(L, s);
+      }
+      Eigen::internal::set_is_malloc_allowed(true);
+      CHECK(st == Status::converged);
+    }
+  }
+}
