@@ -69,3 +69,8 @@ if(VSROBUST_BUILD_TESTS)
   enable_testing()
   add_subdirectory(tests)
 endif()
+
+if(VSROBUST_BUILD_BENCH)
+  find_package(benchmark REQUIRED)
+  add_subdirectory(tests/bench)
+endif()

@@ -13,6 +13,8 @@ DesiredView make_desired_view(const Matrix3d& A_hat, const PixelSet& p_star,
     v.m_hat_star[i] = v.A_hat_inv * p_star[i];
     v.m_hat_v_star[i] = v.A_hat_inv * p_v_star[i];
   }
+  v.targets = prepare_source(v.m_hat_star);
+  v.vanishing = prepare_source(v.m_hat_v_star);
   return v;
 }
 
@@ -71,15 +73,15 @@ Measurement measure_image(const DesiredView& view, const PixelSet& p, const Pixe
     m_hat[i].noalias() = view.A_hat_inv * p[i];  // (8)
     m_hat_v[i].noalias() = view.A_hat_inv * p_v[i];
   }
-  const HomographyEstimate hv = homography_4pt(view.m_hat_v_star, m_hat_v);
-  const HomographyEstimate hp = homography_4pt(view.m_hat_star, m_hat);
+  const HomographyEstimate hv = homography_4pt(view.vanishing, m_hat_v);
+  const HomographyEstimate hp = homography_4pt(view.targets, m_hat);
   Measurement m;
   m.R_hat = hv.G / std::cbrt(hv.G.determinant());
   const Matrix3d H_hat = hp.G / rank_one_scale(m.R_hat, hp.G);
   m.m_hat_1 = m_hat[0] / m_hat[0].z();
   m.m_hat_1_star = view.m_hat_star[0] / view.m_hat_star[0].z();
   m.z_ratio = H_hat.row(2).dot(m.m_hat_1_star);  // third row of (11)
-  m.conditioning = std::fmin(hv.conditioning, hp.conditioning);
+  m.conditioning = std::min(hv.conditioning, hp.conditioning);
   return m;
 }
 

@@ -77,11 +77,11 @@ std::string paper_report() {
   const Scene s = paper_scene();
   const Vector3d x1_star = points_in_desired(s)[0];
   const double z1 = x1_star.z(), m1 = normalise(x1_star).norm();
-  o << "\n## Sufficient gains (49)\n\nBounds as in §8: z1* <= 3, ||m1*|| <= 1. True values: z1* = " << f(z1, 3)
-    << ", ||m1*|| = " << f(m1, 3)
+  o << "\n## Sufficient gains (49)\n\nBounds as in §8: z1* <= 3, ‖m1*‖ <= 1. True values: z1* = " << f(z1, 3)
+    << ", ‖m1*‖ = " << f(m1, 3)
     << " (the paper prints 2.53 and 0.75, impossible since ||m|| >= 1 for m = [x/z, y/z, 1]); so the\n"
     << "\"upper bounds\" 3 and 1 do not bound this scene and (49) with them does not carry Theorem 1's guarantee.\n\n"
-    << "| sim | K_omega | lambda0 | lambda1 | Kv1 bound | Kv2 bound | printed | with K_omega = 5 | true z1*, ||m1*|| | gains used |\n"
+    << "| sim | K_omega | lambda0 | lambda1 | Kv1 bound | Kv2 bound | printed | with K_omega = 5 | true z1*, ‖m1*‖ | gains used |\n"
     << "|---:|---:|---:|---:|---:|---:|:---|:---|:---|:---|\n";
   for (int n = 1; n <= 3; ++n) {
     const Vector3d g = paper_gains(n);
@@ -92,7 +92,7 @@ std::string paper_report() {
     gain_bounds(c.lambda0, c.eig_min_AtA, c.eig_max_AtA, 5.0, 3.0, 1.0, k1, k2);
     const Vector2d pr = printed_sufficient_gains(n);
     o << "| " << n << " | " << f(g(0), 0) << " | " << f(c.lambda0, 3) << " | " << f(c.lambda1, 3) << " | "
-      << f(c.kv1_bound) << " | " << f(c.kv2_bound) << " | " << f(pr(0)) << " / " << f(pr(1)) << " | " << f(k1)
+      << f(c.kv1_bound) << " | " << f(c.kv2_bound) << " | " << (n == 2 ? f(pr(0), 0) + " / " + f(pr(1), 0) : f(pr(0)) + " / " + f(pr(1))) << " | " << f(k1)
       << " / " << f(k2) << " | " << f(c.kv1_bound_true) << " / " << f(c.kv2_bound_true) << " | " << f(g(1), 0)
       << " / " << f(g(2), 0) << " |\n";
   }
@@ -101,7 +101,7 @@ std::string paper_report() {
     << "The gains used are far below every bound: (49) is sufficient, not necessary.\n";
 
   o << "\n## The three simulations (image mode, sign resolved, dt = 1 ms, tolerance 1e-6 held 1 s)\n\n"
-    << "| sim | status | t_conv (s) | final ||q_v|| | final ||e|| | largest V increase | decay rate (1/s) |\n"
+    << "| sim | status | t_conv (s) | final ‖q_v‖ | final ‖e‖ | largest V increase | decay rate (1/s) |\n"
     << "|---:|:---|---:|---:|---:|---:|---:|\n";
   const RelativePose pose = relative_pose(paper_initial_camera(), s.desired);
   for (int n = 1; n <= 3; ++n) {

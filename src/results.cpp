@@ -160,8 +160,7 @@ bool read_string_attr(hid_t obj, const char* name, std::string& out) {
   bool ok = false;
   if (H5Tget_class(ftype) == H5T_STRING) {
     if (H5Tis_variable_str(ftype) > 0) {
-      hid_t type = H5Tcopy(H5T_C_S1);
-      H5Tset_size(type, H5T_VARIABLE);
+      hid_t type = H5Tcopy(ftype);  // same size and character set as stored
       char* s = nullptr;
       if (H5Aread(a, type, &s) >= 0 && s) {
         out = s;

@@ -69,18 +69,20 @@ Status observe(const LoopSetup& L, LoopState& s) {
   const SimulationOptions& o = L.options;
   if (!s.R.allFinite() || !s.x_f.allFinite()) return Status::numerical;
 
-  // True geometry: target points in F, their pixels, the vanishing points' pixels.
-  Points x;
+  // True geometry: the pixels of the target points and of the vanishing points. Since the
+  // last row of A is e3', the third entry of A x is the depth z of x.
+  const Matrix3d AR = L.A * s.R;
+  const Vector3d Ax_f = L.A * s.x_f;
   PixelSet p, p_v;
   bool outside = false;
   for (int i = 0; i < 4; ++i) {
-    x[i].noalias() = s.R * L.x_star[i];
-    x[i] += s.x_f;
-    if (!(x[i].z() > o.depth_min_m)) return Status::depth;
-    p[i] = project(L.A, x[i]);
+    Vector3d h = Ax_f;
+    h.noalias() += AR * L.x_star[i];  // A x_i, x_i = R x_i* + x_f
+    if (!(h.z() > o.depth_min_m)) return Status::depth;
+    p[i] = h / h.z();  // (6)
     s.pixels[i] = p[i].head<2>();
     outside = outside || p[i].x() < 0 || p[i].x() > L.width || p[i].y() < 0 || p[i].y() > L.height;
-    Vector3d w = L.A * (s.R * L.m_v_star[i]);
+    const Vector3d w = AR * L.m_v_star[i];
     if (!(std::abs(w.z()) > kAtInfinity * w.norm())) return Status::degenerate;
     p_v[i] = w / w.z();
   }
@@ -89,7 +91,9 @@ Status observe(const LoopSetup& L, LoopState& s) {
   // True quaternion (q0 >= 0) and one kept continuous in time for Remark 1's V.
   s.q = quaternion_from_rotation(s.R);
   s.q_cont = s.q.dot(s.q_cont) >= 0.0 ? s.q : Vector4d(-s.q);
-  s.e = x[0] / L.z1_star - L.m1_star;  // (23): (z1/z1*) m1 - m1* = x1/z1* - m1*
+  Vector3d x1 = s.x_f;
+  x1.noalias() += s.R * L.x_star[0];
+  s.e = x1 / L.z1_star - L.m1_star;  // (23): (z1/z1*) m1 - m1* = x1/z1* - m1*
   const bool minus_v = o.sign == SignPolicy::continuity && o.initial_branch == Branch::minus;
   const double one_q0 = minus_v ? 1.0 + s.q_cont(0) : 1.0 - s.q_cont(0);
   s.V = s.q_cont.tail<3>().squaredNorm() + one_q0 * one_q0 + s.e.squaredNorm();  // (50)
@@ -112,7 +116,7 @@ Status observe(const LoopSetup& L, LoopState& s) {
     m = measure_image(L.view, p, p_v);
     if (!(m.conditioning >= o.degenerate_tol)) return Status::degenerate;
   } else {
-    m = measure_oracle(L.A_tilde, L.A_tilde_inv, s.R, x[0], L.x_star[0]);
+    m = measure_oracle(L.A_tilde, L.A_tilde_inv, s.R, x1, L.x_star[0]);
   }
   if (!m.R_hat.allFinite() || !std::isfinite(m.z_ratio)) return Status::numerical;
 

@@ -181,7 +181,7 @@ std::string render_markdown(const Summary& s) {
     }
   };
   table(s.bounds, "(49) with the bounds z1_star_max, m1_star_norm_max");
-  table(s.truth, "(49) with the true z1*, ||m1*||");
+  table(s.truth, "(49) with the true z1*, ‖m1*‖");
   if (!s.by_name.empty()) {
     o << "\n### Rate by " << s.by_name << " (" << s.binning << " bins)\n\n"
       << "| " << s.by_name << " | trials | converged | rate | 95% Wilson |\n|:---|---:|---:|---:|:---:|\n";
@@ -210,7 +210,7 @@ std::string render_markdown(const Summary& s) {
     o << " !!!**\n";
   };
   flag(s.contradictions, "(47)-(49) with the bounds");
-  flag(s.contradictions_true, "(47)-(49) with the true z1*, ||m1*||");
+  flag(s.contradictions_true, "(47)-(49) with the true z1*, ‖m1*‖");
   if (s.contradictions.empty() && s.contradictions_true.empty())
     o << "\nNo trial failed where (47)-(49) hold.\n";
   return o.str();

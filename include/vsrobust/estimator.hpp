@@ -16,6 +16,7 @@ struct DesiredView {
   Matrix3d A_hat_inv;  // A_hat^-1
   PixelSet m_hat_star;    // m_hat_i* = A_hat^-1 p_i* (9)
   PixelSet m_hat_v_star;  // m_hat_vi* = A_hat^-1 p_vi*
+  HomographySource targets, vanishing;  // the desired side of both homographies
 };
 
 DesiredView make_desired_view(const Matrix3d& A_hat, const PixelSet& p_star,

@@ -13,6 +13,7 @@
 #include <Eigen/Geometry>
 #include <Eigen/SVD>
 #include <Eigen/LU>
+#include <algorithm>
 #include <array>
 #include <cmath>
 
@@ -32,15 +33,22 @@ struct HomographyEstimate {
 /// points to 0 and scale their mean distance to sqrt(2). Returns T with x_n = T x.
 template <std::size_t N>
 Matrix3d hartley_normalisation(const std::array<Vector3d, N>& x) {
+  std::array<double, N> u, v;
   double cx = 0, cy = 0;
-  for (const auto& p : x) {
-    cx += p.x() / p.z();
-    cy += p.y() / p.z();
+  for (std::size_t i = 0; i < N; ++i) {
+    const double w = 1.0 / x[i].z();
+    u[i] = x[i].x() * w;
+    v[i] = x[i].y() * w;
+    cx += u[i];
+    cy += v[i];
   }
   cx /= N;
   cy /= N;
   double mean_dist = 0;
-  for (const auto& p : x) mean_dist += std::hypot(p.x() / p.z() - cx, p.y() / p.z() - cy);
+  for (std::size_t i = 0; i < N; ++i) {
+    const double du = u[i] - cx, dv = v[i] - cy;
+    mean_dist += std::sqrt(du * du + dv * dv);
+  }
   mean_dist /= N;
   const double s = mean_dist > 0 ? std::sqrt(2.0) / mean_dist : 1.0;
   Matrix3d T;
@@ -57,42 +65,70 @@ inline Matrix3d hartley_inverse(const Matrix3d& T) {
 }
 
 namespace detail {
-/// Smallest |det| of three of four unit-normalised points.
-inline double four_point_conditioning(const std::array<Vector3d, 4>& x) {
-  std::array<Vector3d, 4> u;
-  for (int i = 0; i < 4; ++i) u[i] = x[i].normalized();
-  const double d0 = std::abs(u[0].dot(u[1].cross(u[2])));
-  const double d1 = std::abs(u[0].dot(u[1].cross(u[3])));
-  const double d2 = std::abs(u[0].dot(u[2].cross(u[3])));
-  const double d3 = std::abs(u[1].dot(u[2].cross(u[3])));
-  return std::fmin(std::fmin(d0, d1), std::fmin(d2, d3));
+/// The homography (up to scale) that takes e1, e2, e3, (1,1,1) to x1..x4:
+/// [l1 x1, l2 x2, l3 x3] with [x1 x2 x3] l = x4, by Cramer's rule (l scaled by det[x1 x2 x3]).
+/// `conditioning` receives the smallest |det| of three of the four points over the product of
+/// their norms: the same four determinants.
+inline Matrix3d from_projective_basis(const std::array<Vector3d, 4>& x, double& conditioning) {
+  const Vector3d c23 = x[1].cross(x[2]), c31 = x[2].cross(x[0]), c12 = x[0].cross(x[1]);
+  const double D0 = x[0].dot(c23);  // det[x1 x2 x3]
+  const double D1 = x[3].dot(c23);  // det[x4 x2 x3]
+  const double D2 = x[3].dot(c31);  // det[x1 x4 x3]
+  const double D3 = x[3].dot(c12);  // det[x1 x2 x4]
+  const double n0 = x[0].norm(), n1 = x[1].norm(), n2 = x[2].norm(), n3 = x[3].norm();
+  conditioning = std::min(std::min(std::abs(D0) / (n0 * n1 * n2), std::abs(D1) / (n3 * n1 * n2)),
+                          std::min(std::abs(D2) / (n0 * n3 * n2), std::abs(D3) / (n0 * n1 * n3)));
+  Matrix3d B;
+  B << D1 * x[0], D2 * x[1], D3 * x[2];
+  return B;
 }
 
-/// The homography that takes e1, e2, e3, (1,1,1) to x1..x4: [l1 x1, l2 x2, l3 x3] with
-/// [x1 x2 x3] l = x4.
-inline Matrix3d from_projective_basis(const std::array<Vector3d, 4>& x) {
-  Matrix3d B;
-  B << x[0], x[1], x[2];
-  const Vector3d l = B.inverse() * x[3];
-  return B * l.asDiagonal();
+/// Smallest |det| of three of four unit-normalised points.
+inline double four_point_conditioning(const std::array<Vector3d, 4>& x) {
+  double c = 0;
+  from_projective_basis(x, c);
+  return c;
 }
 }  // namespace detail
 
-/// The homography y_i ~ G x_i through exactly four pairs (the DLT solution for N = 4).
+/// The fixed side of a four-point homography (the desired image): its normalisation and the
+/// inverse of its projective basis, computed once per run.
+struct HomographySource {
+  Matrix3d to_basis = Matrix3d::Identity();  // (B(T x))^-1 T
+  double conditioning = 0;
+};
+
+inline HomographySource prepare_source(const std::array<Vector3d, 4>& x) {
+  const Matrix3d T = hartley_normalisation(x);
+  std::array<Vector3d, 4> xn;
+  for (int i = 0; i < 4; ++i) xn[i] = T * x[i];
+  HomographySource s;
+  s.to_basis = detail::from_projective_basis(xn, s.conditioning).inverse() * T;
+  return s;
+}
+
+/// The homography y_i ~ G x_i through exactly four pairs (the DLT solution for N = 4), with
+/// the x side prepared once.
+inline HomographyEstimate homography_4pt(const HomographySource& x, const std::array<Vector3d, 4>& y) {
+  const Matrix3d Ty = hartley_normalisation(y);
+  const double s = Ty(0, 0), tx = Ty(0, 2), ty = Ty(1, 2);
+  std::array<Vector3d, 4> yn;
+  for (int i = 0; i < 4; ++i) yn[i] << s * y[i].x() + tx * y[i].z(), s * y[i].y() + ty * y[i].z(), y[i].z();
+  HomographyEstimate h;
+  double cy = 0;
+  Matrix3d B = detail::from_projective_basis(yn, cy);
+  h.conditioning = std::min(x.conditioning, cy);
+  // Ty^-1 B in closed form: Ty^-1 = [[1/s, 0, -tx/s], [0, 1/s, -ty/s], [0, 0, 1]].
+  B.row(0) = (B.row(0) - tx * B.row(2)) / s;
+  B.row(1) = (B.row(1) - ty * B.row(2)) / s;
+  h.G.noalias() = B * x.to_basis;
+  return h;
+}
+
+/// The homography y_i ~ G x_i through exactly four pairs.
 inline HomographyEstimate homography_4pt(const std::array<Vector3d, 4>& x,
                                          const std::array<Vector3d, 4>& y) {
-  const Matrix3d Tx = hartley_normalisation(x), Ty = hartley_normalisation(y);
-  std::array<Vector3d, 4> xn, yn;
-  for (int i = 0; i < 4; ++i) {
-    xn[i] = Tx * x[i];
-    yn[i] = Ty * y[i];
-  }
-  HomographyEstimate h;
-  h.conditioning =
-      std::fmin(detail::four_point_conditioning(xn), detail::four_point_conditioning(yn));
-  const Matrix3d Gn = detail::from_projective_basis(yn) * detail::from_projective_basis(xn).inverse();
-  h.G.noalias() = hartley_inverse(Ty) * Gn * Tx;
-  return h;
+  return homography_4pt(prepare_source(x), y);
 }
 
 /// The normalised DLT for N >= 4 pairs (least squares in the algebraic error for N > 4).
@@ -126,8 +162,7 @@ HomographyEstimate homography_dlt(const std::array<Vector3d, N>& x,
     x4[i] = Tx * x[i];
     y4[i] = Ty * y[i];
   }
-  h.conditioning =
-      std::fmin(detail::four_point_conditioning(x4), detail::four_point_conditioning(y4));
+  h.conditioning = std::min(detail::four_point_conditioning(x4), detail::four_point_conditioning(y4));
   return h;
 }
 

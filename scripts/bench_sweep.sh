@@ -1,0 +1,128 @@
+#!/usr/bin/env bash
+# Sweep timing: trials/s of `vsrobust run experiments/order-of-magnitude.json` with 1 and 2
+# OpenMP threads, the 2-thread speed-up, and the peak resident set size at 10 000 and
+# 100 000 trials. Prints a Markdown table at the end.
+#
+# Usage: scripts/bench_sweep.sh [--trials N] [--no-build]
+#   --trials N   trials of the two timing runs (default 10000; e.g. 1000 for a quick check).
+#                The RSS runs always use 10 000 and 100 000 trials.
+#   --no-build   do not call scripts/build.sh (use the binary already in BUILD_DIR).
+# Environment: BUILD_DIR (default <repo>/build), passed on to scripts/build.sh.
+#
+# The RSS runs pass --set simulation.t_max=2 so that the 100 000-trial run is short: the
+# memory of a sweep does not depend on t_max (the experiment records no trajectories), only
+# its run time does, apart from simulate()'s per-thread ln V buffer (8 bytes per step:
+# 0.3 MB per thread at t_max = 40 s). The timing runs use the experiment's t_max.
+set -euo pipefail
+ROOT="$(cd "$(dirname "$0")/.." && pwd)"
+export BUILD_DIR="${BUILD_DIR:-$ROOT/build}"
+EXPERIMENT="$ROOT/experiments/order-of-magnitude.json"
+
+TRIALS=10000
+BUILD=1
+while [[ $# -gt 0 ]]; do
+  case "$1" in
+    --trials)
+      [[ $# -ge 2 && "$2" =~ ^[1-9][0-9]*$ ]] || { echo "bench_sweep.sh: --trials needs a positive integer" >&2; exit 2; }
+      TRIALS="$2"; shift 2 ;;
+    --trials=*)
+      TRIALS="${1#--trials=}"
+      [[ "$TRIALS" =~ ^[1-9][0-9]*$ ]] || { echo "bench_sweep.sh: --trials needs a positive integer" >&2; exit 2; }
+      shift ;;
+    --no-build) BUILD=0; shift ;;
+    -h|--help) awk 'NR > 1 && /^#/ { sub(/^# ?/, ""); print; next } NR > 1 { exit }' "$0"; exit 0 ;;
+    *) echo "bench_sweep.sh: unknown option '$1' (see --help)" >&2; exit 2 ;;
+  esac
+done
+RSS_TRIALS=(10000 100000)
+RSS_TMAX=2
+RSS_THREADS=2
+
+# /usr/bin/time (GNU time) for the peak RSS; bash's `time` cannot report it.
+command -v /usr/bin/time >/dev/null || apt-get install -y -qq time >/dev/null
+HAVE_GNU_TIME=0
+if [[ -x /usr/bin/time ]] && /usr/bin/time -v true >/dev/null 2>&1; then HAVE_GNU_TIME=1; fi
+if [[ $HAVE_GNU_TIME -eq 0 ]]; then
+  echo "bench_sweep.sh: /usr/bin/time -v is not available: wall times only, no peak RSS" >&2
+fi
+
+if [[ $BUILD -eq 1 ]]; then
+  echo "== building ($BUILD_DIR)" >&2
+  "$ROOT/scripts/build.sh"
+fi
+VSROBUST="$BUILD_DIR/vsrobust"
+[[ -x "$VSROBUST" ]] || { echo "bench_sweep.sh: no binary at $VSROBUST (build first)" >&2; exit 1; }
+
+TMP="$(mktemp -d "${TMPDIR:-/tmp}/bench_sweep.XXXXXX")"
+trap 'rm -rf "$TMP"' EXIT
+
+# run_sweep LABEL THREADS TRIALS [extra args...]: sets WALL (s), RSS_KB, CPU (user+sys, s).
+run_sweep() {
+  local label="$1" threads="$2" trials="$3"
+  shift 3
+  local cmd=("$VSROBUST" run "$EXPERIMENT" -o "$TMP/x.h5" --force --quiet --threads "$threads" --trials "$trials" "$@")
+  echo "== $label: ${cmd[*]}" >&2
+  local t0 t1 rc=0
+  t0=$(date +%s.%N)
+  if [[ $HAVE_GNU_TIME -eq 1 ]]; then
+    /usr/bin/time -v -o "$TMP/time.txt" "${cmd[@]}" >"$TMP/out.txt" 2>"$TMP/err.txt" || rc=$?
+  else
+    "${cmd[@]}" >"$TMP/out.txt" 2>"$TMP/err.txt" || rc=$?
+  fi
+  t1=$(date +%s.%N)
+  if [[ $rc -ne 0 ]]; then
+    echo "bench_sweep.sh: '$label' failed (exit $rc):" >&2
+    cat "$TMP/err.txt" >&2
+    exit 1
+  fi
+  WALL=$(awk -v a="$t0" -v b="$t1" 'BEGIN { printf "%.3f", b - a }')
+  RSS_KB="n/a"
+  CPU="n/a"
+  if [[ $HAVE_GNU_TIME -eq 1 ]]; then
+    RSS_KB=$(awk -F': ' '/Maximum resident set size/ { print $2 }' "$TMP/time.txt")
+    CPU=$(awk -F': ' '/User time \(seconds\)/ { u = $2 } /System time \(seconds\)/ { s = $2 }
+                      END { printf "%.2f", u + s }' "$TMP/time.txt")
+  fi
+  echo "   wall ${WALL} s, cpu ${CPU} s, peak RSS ${RSS_KB} kB" >&2
+}
+
+mib() { [[ "$1" == "n/a" ]] && echo "n/a" || awk -v k="$1" 'BEGIN { printf "%.1f", k / 1024 }'; }
+rate() { awk -v n="$1" -v w="$2" 'BEGIN { printf "%.0f", (w > 0 ? n / w : 0) }'; }
+
+ROWS=()
+row() {  # label threads trials t_max
+  ROWS+=("| $1 | $2 | $3 | $4 | $WALL | $CPU | $(rate "$3" "$WALL") | $(mib "$RSS_KB") |")
+}
+
+TMAX_EXP=$(python3 -c 'import json,sys; print(json.load(open(sys.argv[1]))["simulation"]["t_max"])' "$EXPERIMENT" 2>/dev/null || echo "experiment")
+
+run_sweep "timing, 1 thread" 1 "$TRIALS"
+W1=$WALL; row "timing" 1 "$TRIALS" "$TMAX_EXP"
+run_sweep "timing, 2 threads" 2 "$TRIALS"
+W2=$WALL; row "timing" 2 "$TRIALS" "$TMAX_EXP"
+for n in "${RSS_TRIALS[@]}"; do
+  run_sweep "peak RSS, $n trials" "$RSS_THREADS" "$n" --set "simulation.t_max=$RSS_TMAX"
+  row "RSS" "$RSS_THREADS" "$n" "$RSS_TMAX"
+done
+
+R1=$(rate "$TRIALS" "$W1")
+R2=$(rate "$TRIALS" "$W2")
+SPEEDUP=$(awk -v a="$W1" -v b="$W2" 'BEGIN { printf "%.2f", (b > 0 ? a / b : 0) }')
+
+echo
+echo "## vsrobust sweep timing: $(basename "$EXPERIMENT")"
+echo
+echo "Host: $(nproc) CPUs, $(uname -m); load average at end: $(cut -d' ' -f1-3 /proc/loadavg)."
+echo "Binary: $VSROBUST"
+echo
+echo "- 1 thread:  $R1 trials/s ($TRIALS trials in $W1 s)"
+echo "- 2 threads: $R2 trials/s ($TRIALS trials in $W2 s)"
+echo "- 2-thread speed-up: ${SPEEDUP}x"
+echo "- RSS runs use --set simulation.t_max=$RSS_TMAX and --threads $RSS_THREADS: peak RSS does not depend"
+echo "  on t_max (only the run time does; the exception is simulate()'s per-thread ln V buffer,"
+echo "  8 bytes per step, 0.3 MB per thread at t_max = 40 s), so a short t_max keeps the"
+echo "  100 000-trial run short."
+echo
+echo "| run | threads | trials | t_max (s) | wall (s) | cpu (s) | trials/s | peak RSS (MiB) |"
+echo "|---|---:|---:|---:|---:|---:|---:|---:|"
+printf '%s\n' "${ROWS[@]}"
