@@ -89,9 +89,11 @@ run_sweep() {
 mib() { [[ "$1" == "n/a" ]] && echo "n/a" || awk -v k="$1" 'BEGIN { printf "%.1f", k / 1024 }'; }
 rate() { awk -v n="$1" -v w="$2" 'BEGIN { printf "%.0f", (w > 0 ? n / w : 0) }'; }
 
+cores() { [[ "$1" == "n/a" ]] && echo "n/a" || awk -v c="$1" -v w="$2" 'BEGIN { printf "%.2f", (w > 0 ? c / w : 0) }'; }
+
 ROWS=()
 row() {  # label threads trials t_max
-  ROWS+=("| $1 | $2 | $3 | $4 | $WALL | $CPU | $(rate "$3" "$WALL") | $(mib "$RSS_KB") |")
+  ROWS+=("| $1 | $2 | $3 | $4 | $WALL | $CPU | $(cores "$CPU" "$WALL") | $(rate "$3" "$WALL") | $(mib "$RSS_KB") |")
 }
 
 TMAX_EXP=$(python3 -c 'import json,sys; print(json.load(open(sys.argv[1]))["simulation"]["t_max"])' "$EXPERIMENT" 2>/dev/null || echo "experiment")
@@ -99,7 +101,7 @@ TMAX_EXP=$(python3 -c 'import json,sys; print(json.load(open(sys.argv[1]))["simu
 run_sweep "timing, 1 thread" 1 "$TRIALS"
 W1=$WALL; row "timing" 1 "$TRIALS" "$TMAX_EXP"
 run_sweep "timing, 2 threads" 2 "$TRIALS"
-W2=$WALL; row "timing" 2 "$TRIALS" "$TMAX_EXP"
+W2=$WALL; C2=$CPU; row "timing" 2 "$TRIALS" "$TMAX_EXP"
 for n in "${RSS_TRIALS[@]}"; do
   run_sweep "peak RSS, $n trials" "$RSS_THREADS" "$n" --set "simulation.t_max=$RSS_TMAX"
   row "RSS" "$RSS_THREADS" "$n" "$RSS_TMAX"
@@ -118,11 +120,18 @@ echo
 echo "- 1 thread:  $R1 trials/s ($TRIALS trials in $W1 s)"
 echo "- 2 threads: $R2 trials/s ($TRIALS trials in $W2 s)"
 echo "- 2-thread speed-up: ${SPEEDUP}x"
+if [[ "$C2" != "n/a" ]]; then
+  USED2=$(cores "$C2" "$W2")
+  if awk -v u="$USED2" 'BEGIN { exit !(u < 1.5) }'; then
+    echo "- WARNING: the 2-thread run got only $USED2 cores on average (cpu/wall): other load on the"
+    echo "  host limited it, so the speed-up above measures the host, not the program."
+  fi
+fi
 echo "- RSS runs use --set simulation.t_max=$RSS_TMAX and --threads $RSS_THREADS: peak RSS does not depend"
 echo "  on t_max (only the run time does; the exception is simulate()'s per-thread ln V buffer,"
 echo "  8 bytes per step, 0.3 MB per thread at t_max = 40 s), so a short t_max keeps the"
 echo "  100 000-trial run short."
 echo
-echo "| run | threads | trials | t_max (s) | wall (s) | cpu (s) | trials/s | peak RSS (MiB) |"
-echo "|---|---:|---:|---:|---:|---:|---:|---:|"
+echo "| run | threads | trials | t_max (s) | wall (s) | cpu (s) | cores used | trials/s | peak RSS (MiB) |"
+echo "|---|---:|---:|---:|---:|---:|---:|---:|---:|"
 printf '%s\n' "${ROWS[@]}"

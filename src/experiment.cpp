@@ -100,14 +100,15 @@ std::string show(const json& v) {
   return s;
 }
 
-[[noreturn]] void fail(const std::string& path, const json& value, const std::string& rule) {
-  throw ConfigError(path + " = " + show(value) + ": " + rule);
-}
-
 std::string fmt(double x) {
   std::ostringstream o;
+  o.precision(15);
   o << x;
   return o.str();
+}
+
+[[noreturn]] void fail(const std::string& path, const json& value, const std::string& rule) {
+  throw ConfigError(path + " = " + (value.is_number_float() ? fmt(value.get<double>()) : show(value)) + ": " + rule);
 }
 
 // One JSON object of the file, at `path`.
@@ -226,7 +227,8 @@ Distribution read_distribution(const json& v, const std::string& path, const Ran
     return Reader::as_number(v.at(k), path + "/" + k);
   };
   if (v.contains("values")) {
-    if (v.contains("dist")) throw ConfigError(path + ": give either \"dist\" or \"values\", not both");
+    for (const char* k : {"dist", "min", "max", "mean", "sd"})
+      if (v.contains(k)) throw ConfigError(path + "/" + k + ": not allowed beside \"values\"");
     const json& a = v.at("values");
     if (!a.is_array() || a.empty()) fail(path + "/values", a, "must be a non-empty array of numbers");
     d.kind = Distribution::Kind::values;
@@ -405,6 +407,11 @@ nlohmann::json parse_json_text(const std::string& text, const std::string& sourc
     std::string what = e.what();
     const auto pos = what.find("parse error");
     throw ConfigError(source + ": malformed JSON: " + (pos == std::string::npos ? what : what.substr(pos)));
+  } catch (const json::out_of_range& e) {  // e.g. 1e400: "number overflow parsing '1e400'"
+    std::string what = e.what();
+    const auto pos = what.find("] ");
+    throw ConfigError(source + ": malformed JSON: " + (pos == std::string::npos ? what : what.substr(pos + 2)) +
+                      " (numbers must be finite doubles)");
   }
 }
 
@@ -429,9 +436,13 @@ Experiment load_experiment(const json& j) {
   const Reader root(j, "");
   e.name = root.text("name", e.name);
   if (root.has("description")) root.text("description", "");
-  const std::int64_t seed = root.integer("seed", 1);
-  if (seed < 0) fail("/seed", seed, "must be >= 0");
-  e.seed = static_cast<std::uint64_t>(seed);
+  if (root.has("seed") && root.at("seed").is_number_unsigned()) {
+    e.seed = root.at("seed").get<std::uint64_t>();
+  } else {
+    const std::int64_t seed = root.integer("seed", 1);
+    if (seed < 0) fail("/seed", seed, "must be >= 0");
+    e.seed = static_cast<std::uint64_t>(seed);
+  }
   e.trials_given = root.has("trials");
   e.trials = root.integer("trials", e.trials);
   if (e.trials < 1) fail("/trials", e.trials, "must be >= 1");
@@ -546,9 +557,9 @@ Experiment load_experiment(const json& j) {
     const auto n = r.integer("trajectories", e.record.trajectories);
     if (n < 0 || n > 100000) fail("/record/trajectories", n, "must be in [0, 100000]");
     const auto every = r.integer("every", e.record.every);
-    if (every < 1) fail("/record/every", every, "must be >= 1");
+    if (every < 1 || every > 1'000'000'000) fail("/record/every", every, "must be in [1, 1e9]");
     e.record.trajectories = static_cast<int>(n);
-    e.record.every = static_cast<int>(std::min<std::int64_t>(every, 1'000'000'000));
+    e.record.every = static_cast<int>(every);
   }
   return e;
 }
@@ -571,8 +582,8 @@ void apply_override(json& j, const std::string& assignment) {
     const auto dot = key.find('.', start);
     const std::string part = key.substr(start, dot == std::string::npos ? std::string::npos : dot - start);
     if (part.empty()) throw ConfigError("--set " + assignment + ": empty key component");
+    if (!node->is_object()) throw ConfigError("--set " + key + ": " + (path.empty() ? "/" : path) + " is not an object");
     path += "/" + part;
-    if (!node->is_object()) throw ConfigError("--set " + key + ": " + path + " is not an object");
     if (dot == std::string::npos) {
       (*node)[part] = value;
       return;
@@ -664,18 +675,24 @@ json preset_json(const std::string& preset) {
 }
 
 json default_sweep_json() {
-  return {{"name", "default: paper scene under calibration error"},
+  return {{"name", "default: the paper's scene under calibration error and sampled gains"},
+          {"description", "vsrobust run with no experiment file. Focal scale log-uniform in [0.1, 10], "
+                          "aspect, skew and principal-point errors, K_v1 and K_v2 log-uniform; bounds "
+                          "that really bound the scene (z1* = 3.54, ||m1*|| = 1.07)."},
           {"seed", 1},
           {"trials", 2000},
           {"sampler", "sobol"},
           {"scene", {{"preset", "paper"}}},
           {"calibration", {{"alpha_scale", {{"dist", "loguniform"}, {"min", 0.1}, {"max", 10.0}}},
-                           {"beta_scale", {{"dist", "loguniform"}, {"min", 0.5}, {"max", 2.0}}},
+                           {"beta_scale", {{"dist", "loguniform"}, {"min", 0.1}, {"max", 10.0}}},
                            {"phi_offset_deg", {{"dist", "uniform"}, {"min", -5.0}, {"max", 5.0}}},
                            {"u0_offset_px", {{"dist", "uniform"}, {"min", -40.0}, {"max", 40.0}}},
                            {"v0_offset_px", {{"dist", "uniform"}, {"min", -40.0}, {"max", 40.0}}}}},
-          {"gains", {{"k_omega", 5}, {"k_v1", 2}, {"k_v2", 3}}},
+          {"gains", {{"k_omega", 5},
+                     {"k_v1", {{"dist", "loguniform"}, {"min", 1.0}, {"max", 100.0}}},
+                     {"k_v2", {{"dist", "loguniform"}, {"min", 1.0}, {"max", 100.0}}}}},
           {"initial_pose", {{"preset", "paper"}}},
+          {"bounds", {{"z1_star_max", 3.6}, {"m1_star_norm_max", 1.1}}},
           {"simulation", {{"t_max", 30}, {"tol_qv", 1e-5}, {"tol_e", 1e-5}}}};
 }
 

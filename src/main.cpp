@@ -194,6 +194,8 @@ int run_main(int argc, char** argv) {
   }
   if (*val) {
     const Experiment e = load_experiment(experiment_json(val_file, "", sets));
+    const TrialSampler sampler(e);  // the sampler's own checks (grid axes)
+    check_initial_poses(e, sampler);
     std::cout << to_json(e).dump(2) << "\n";
     return 0;
   }

@@ -27,9 +27,9 @@ namespace vsrobust {
   X(decay_rate, "1/s", f64, "slope of -ln V over the last quarter of the run")                \
   X(max_pixel_error, "px", f64, "largest ||p_i - p_i*|| over the run")                        \
   X(t_end, "s", f64, "time at which the run stopped")                                         \
-  X(k_omega, "1/s", f64, "K_omega (38)")                                                      \
-  X(k_v1, "1/s", f64, "K_v1 (41)")                                                            \
-  X(k_v2, "1/s", f64, "K_v2 (41)")                                                            \
+  X(k_omega, "rad/s", f64, "K_omega (38)")                                                      \
+  X(k_v1, "m/s", f64, "K_v1 (41)")                                                            \
+  X(k_v2, "m/s", f64, "K_v2 (41)")                                                            \
   X(at11, "1", f64, "A_tilde(1,1) (10)")                                                      \
   X(at12, "1", f64, "A_tilde(1,2) (10)")                                                      \
   X(at13, "1", f64, "A_tilde(1,3) (10)")                                                      \
@@ -44,10 +44,10 @@ namespace vsrobust {
   X(lambda1, "1", f64, "lambda_max(1/2 (A~ + A~')) (48)")                                      \
   X(eig_min_AtA, "1", f64, "lambda_min(A~' A~)")                                              \
   X(eig_max_AtA, "1", f64, "lambda_max(A~' A~)")                                              \
-  X(kv1_bound, "1/s", f64, "(49) bound on K_v1 with z1_star_max, m1_star_norm_max")           \
-  X(kv2_bound, "1/s", f64, "(49) bound on K_v2 with z1_star_max, m1_star_norm_max")           \
-  X(kv1_bound_true, "1/s", f64, "(49) bound on K_v1 with the true z1*, ||m1*||")              \
-  X(kv2_bound_true, "1/s", f64, "(49) bound on K_v2 with the true z1*, ||m1*||")              \
+  X(kv1_bound, "m/s", f64, "(49) bound on K_v1 with z1_star_max, m1_star_norm_max")           \
+  X(kv2_bound, "m/s", f64, "(49) bound on K_v2 with z1_star_max, m1_star_norm_max")           \
+  X(kv1_bound_true, "m/s", f64, "(49) bound on K_v1 with the true z1*, ||m1*||")              \
+  X(kv2_bound_true, "m/s", f64, "(49) bound on K_v2 with the true z1*, ||m1*||")              \
   X(cond_47, "1", u8, "lambda0 > 0 (47)")                                                     \
   X(cond_49, "1", u8, "(47), (49) with the bounds, and the bounds hold")                      \
   X(cond_49_true, "1", u8, "(47) and (49) with the true z1*, ||m1*||")                        \

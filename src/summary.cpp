@@ -36,6 +36,7 @@ TrialTable read_trial_table(const ResultsReader& r, const std::string& by) {
   t.cond_49 = r.column("cond_49");
   t.cond_49_true = r.column("cond_49_true");
   t.lambda0 = r.column("lambda0");
+  t.decay_rate = r.column("decay_rate");
   const auto kv1 = r.column("k_v1"), kv2 = r.column("k_v2");
   const auto b1 = r.column("kv1_bound"), b2 = r.column("kv2_bound");
   t.margin_kv1.resize(kv1.size());
@@ -98,11 +99,16 @@ Summary summarize(const TrialTable& t, const SummaryOptions& o) {
   s.total_trials = t.total_trials;
   s.complete = t.complete;
   std::array<std::vector<double>, 3> conv_m, fail_m;
+  std::vector<double> timeout_decay;
   for (std::size_t i = 0; i < n; ++i) {
     const bool c = t.converged[i] != 0;
     s.converged += c;
     const int st = static_cast<int>(t.status[i]);
     if (st >= 0 && st < kNumStatuses) ++s.status_counts[static_cast<std::size_t>(st)];
+    if (st == static_cast<int>(Status::timeout) && i < t.decay_rate.size()) {
+      timeout_decay.push_back(t.decay_rate[i]);
+      s.timeouts_decaying += t.decay_rate[i] > kStillDecaying;
+    }
     ++s.bounds.counts[condition_row(t.cond_47[i], t.cond_49[i])][c ? 0 : 1];
     ++s.truth.counts[condition_row(t.cond_47[i], t.cond_49_true[i])][c ? 0 : 1];
     auto& m = c ? conv_m : fail_m;
@@ -112,6 +118,7 @@ Summary summarize(const TrialTable& t, const SummaryOptions& o) {
     if (!c && t.cond_49[i] != 0) s.contradictions.push_back(static_cast<std::int64_t>(t.trial[i]));
     if (!c && t.cond_49_true[i] != 0) s.contradictions_true.push_back(static_cast<std::int64_t>(t.trial[i]));
   }
+  s.timeout_decay_rate = quantiles_of(timeout_decay);
   s.wilson = wilson_interval(s.converged, s.n);
   s.clopper_pearson = clopper_pearson_interval(s.converged, s.n);
   for (int k = 0; k < 3; ++k) {
@@ -171,6 +178,11 @@ std::string render_markdown(const Summary& s) {
     if (s.status_counts[i] > 0 || i == 0)
       o << "| " << status_name(static_cast<Status>(i)) << " | " << s.status_counts[i] << " | "
         << pct(s.n ? double(s.status_counts[i]) / s.n : 0) << " |\n";
+  const auto timeouts = s.status_counts[static_cast<int>(Status::timeout)];
+  if (timeouts > 0)
+    o << "\nOf the " << timeouts << " timeouts, " << s.timeouts_decaying << " still had V decaying at t_max "
+      << "(decay_rate > " << kStillDecaying << "/s; median " << num(s.timeout_decay_rate.q[2])
+      << "/s): slow rather than stuck; a longer simulation.t_max would tell.\n";
   auto table = [&](const ConditionTable& t, const char* title) {
     o << "\n### Conditions x outcome, " << title << "\n\n"
       << "| | converged | not converged | rate |\n|:---|---:|---:|---:|\n";
@@ -244,6 +256,7 @@ std::string render_csv(const Summary& s) {
       for (int i = 0; i < 5; ++i)
         o << "margins_" << (g == 0 ? "converged" : "failed") << "," << kMarginNames[k] << "," << ps[i] << ","
           << num(s.margins[g][k].q[i], 10) << "\n";
+  o << "timeouts,decaying,trials," << s.timeouts_decaying << "\n";
   o << "flags,cond_49,failed_trials," << s.contradictions.size() << "\n";
   o << "flags,cond_49_true,failed_trials," << s.contradictions_true.size() << "\n";
   return o.str();
@@ -285,6 +298,7 @@ nlohmann::json render_json(const Summary& s) {
       for (double x : q.q) v.push_back(finite(x));
       j["margins"][g == 0 ? "converged" : "failed"][keys[k]] = {{"n", q.n}, {"q05_q25_q50_q75_q95", v}};
     }
+  j["timeouts_still_decaying"] = s.timeouts_decaying;
   j["failed_where_cond_49"] = s.contradictions;
   j["failed_where_cond_49_true"] = s.contradictions_true;
   return j;

@@ -1,1 +1,190 @@
+// The experiment file: every config error case with its message, defaults, --set, the schema.
 #include <catch2/catch.hpp>
+#include <filesystem>
+#include <functional>
+#include <fstream>
+#include <set>
+
+#include "vsrobust/experiment.hpp"
+#include "vsrobust/sampling.hpp"
+
+using namespace vsrobust;
+using Catch::Contains;
+using nlohmann::json;
+
+namespace {
+std::string error_of(const std::string& text) {
+  try {
+    load_experiment_text(text, "test.json");
+  } catch (const ConfigError& e) {
+    return e.what();
+  }
+  return "(no error)";
+}
+std::string error_of_sampler(const std::string& text) {
+  try {
+    const Experiment e = load_experiment_text(text, "test.json");
+    TrialSampler s(e);
+  } catch (const ConfigError& e) {
+    return e.what();
+  }
+  return "(no error)";
+}
+}  // namespace
+
+TEST_CASE("an empty experiment is filled with every default", "[experiment]") {
+  const Experiment e = load_experiment_text("{}", "test.json");
+  CHECK(e.trials == 1000);
+  CHECK(e.seed == 1);
+  CHECK(e.sampler == SamplerKind::random);
+  CHECK(e.simulation.dt == 0.001);
+  CHECK(e.simulation.t_max == 30);
+  CHECK(e.simulation.sign == SignPolicy::resolved);
+  CHECK(e.bounds.z1_star_max == 3.0);
+  CHECK(e.initial_pose.paper);
+  const json filled = to_json(e);
+  for (const char* k : {"name", "seed", "trials", "sampler", "scene", "calibration", "gains", "initial_pose",
+                        "bounds", "simulation", "record"})
+    CHECK(filled.contains(k));
+  CHECK(filled["simulation"].size() == 14);
+  // The filled-in file loads to the same experiment.
+  CHECK(to_json(load_experiment(filled)) == filled);
+}
+
+TEST_CASE("malformed JSON is reported with line and column", "[experiment][errors]") {
+  CHECK_THAT(error_of("{\n  \"trials\": 10,\n}"), Contains("test.json: malformed JSON") && Contains("line 3"));
+  CHECK_THAT(error_of("{\"trials\": 10"), Contains("malformed JSON") && Contains("column"));
+}
+
+TEST_CASE("unknown keys and enum values name the nearest valid one", "[experiment][errors]") {
+  CHECK(error_of(R"({"trails": 10})") == "/trails: unknown key; did you mean \"trials\"?");
+  CHECK(error_of(R"({"simulation": {"tmax": 3}})") == "/simulation/tmax: unknown key; did you mean \"t_max\"?");
+  CHECK_THAT(error_of(R"({"sampler": "sobbol"})"), Contains("/sampler = \"sobbol\"") && Contains("did you mean \"sobol\"?"));
+  CHECK_THAT(error_of(R"({"simulation": {"measurement": "imag"}})"), Contains("did you mean \"image\"?"));
+  CHECK_THAT(error_of(R"({"gains": {"k_omega": {"dist": "unifrom", "min": 1, "max": 2}}})"),
+             Contains("/gains/k_omega/dist") && Contains("did you mean \"uniform\"?"));
+  CHECK_THAT(error_of(R"({"gains": {"k_v1": {"values": [1, 2], "min": 0}}})"),
+             Contains("/gains/k_v1/min: not allowed beside \"values\""));
+}
+
+TEST_CASE("wrong types name the path, the value and the rule", "[experiment][errors]") {
+  CHECK(error_of(R"({"trials": "many"})") == "/trials = \"many\": must be an integer");
+  CHECK(error_of(R"({"simulation": {"dt": "fast"}})") == "/simulation/dt = \"fast\": must be a number");
+  CHECK(error_of(R"({"simulation": {"stop_on_convergence": 1}})") == "/simulation/stop_on_convergence = 1: must be true or false");
+  CHECK(error_of(R"({"gains": [1, 2, 3]})") == "/gains = [1,2,3]: must be an object");
+  CHECK(error_of(R"({"trials": 2.5})") == "/trials = 2.5: must be an integer");
+}
+
+TEST_CASE("out-of-range values: non-positive dt, t_max, trials, gains; min > max; huge and non-finite", "[experiment][errors]") {
+  CHECK(error_of(R"({"simulation": {"dt": 0}})") == "/simulation/dt = 0: must be > 0");
+  CHECK(error_of(R"({"simulation": {"dt": -0.001}})") == "/simulation/dt = -0.001: must be > 0");
+  CHECK(error_of(R"({"simulation": {"t_max": -1}})") == "/simulation/t_max = -1: must be > 0");
+  CHECK(error_of(R"({"simulation": {"dt": 2, "t_max": 1}})") == "/simulation/dt = 2: must be <= t_max = 1");
+  CHECK(error_of(R"({"trials": 0})") == "/trials = 0: must be >= 1");
+  CHECK(error_of(R"({"trials": 10000000000})") == "/trials = 10000000000: must be <= 1000000000");
+  CHECK(error_of(R"({"gains": {"k_omega": -1}})") == "/gains/k_omega = -1: must be > 0");
+  CHECK(error_of(R"({"gains": {"k_v2": {"dist": "uniform", "min": -1, "max": 2}}})") == "/gains/k_v2/min = -1: must be > 0");
+  CHECK(error_of(R"({"calibration": {"alpha_scale": {"dist": "uniform", "min": 2, "max": 1}}})") ==
+        "/calibration/alpha_scale: min = 2 > max = 1: must have min <= max");
+  CHECK_THAT(error_of(R"({"gains": {"k_v1": {"dist": "normal", "mean": 5, "sd": 1}}})"),
+             Contains("/gains/k_v1/min") && Contains("must be truncated"));
+  CHECK_THAT(error_of(R"({"simulation": {"t_max": 1e400}})"), Contains("/simulation/t_max") || Contains("malformed JSON"));
+  CHECK(error_of(R"({"simulation": {"t_max": 1e12}})") == "/simulation/t_max = 1000000000000: must be <= 1e9 control periods (dt = 0.001)");
+  CHECK_THAT(error_of(R"({"simulation": {"measurement": "oracle", "pixel_noise_px": 1}})"),
+             Contains("/simulation/pixel_noise_px = 1: must be 0 with measurement \"oracle\""));
+}
+
+TEST_CASE("A_hat singular or with a non-positive diagonal is rejected", "[experiment][errors]") {
+  CHECK_THAT(error_of(R"({"calibration": {"A_hat": [[0, 0, 80], [0, 100, 110], [0, 0, 1]]}})"),
+             Contains("/calibration/A_hat") && Contains("must have a positive diagonal"));
+  CHECK_THAT(error_of(R"({"calibration": {"A_hat": [[-100, 0, 80], [0, 100, 110], [0, 0, 1]]}})"),
+             Contains("must have a positive diagonal"));
+  CHECK_THAT(error_of(R"({"calibration": {"A_hat": [[100, 0, 80], [0, 100, 110], [0, 1, 1]]}})"),
+             Contains("must be upper triangular"));
+  CHECK_THAT(error_of(R"({"calibration": {"A_hat": [[100, 0], [0, 100, 110], [0, 0, 1]]}})"),
+             Contains("/calibration/A_hat/0") && Contains("must be an array of 3 numbers"));
+  CHECK_THAT(error_of(R"({"calibration": {"A_tilde": {"a11": 0}}})"), Contains("/calibration/A_tilde/a11 = 0: must be > 0"));
+  CHECK_THAT(error_of(R"({"calibration": {"A_hat": [[100, 0, 80], [0, 100, 110], [0, 0, 1]], "alpha_scale": 2}})"),
+             Contains("/calibration: give one of"));
+}
+
+TEST_CASE("a degenerate custom scene (collinear or coincident points) is rejected", "[experiment][errors]") {
+  const std::string scene = R"({"scene": {"A": [[122.5, -3.77, 100], [0, 122.56, 100], [0, 0, 1]],
+      "points": [[0.05, 0.05, 0], [0.05, -0.05, 0], [0.05, 0.0, 0], [-0.05, 0.05, 0]],
+      "vanishing": [[0.02, 0.02, 1], [0.02, -0.02, 1], [-0.02, -0.02, 1], [-0.02, 0.02, 1]],
+      "desired_pose": {"rotation_sequence_deg": [["x", 120], ["z", 80], ["y", -20]], "translation_m": [1, 1, 3.5]}}})";
+  CHECK_THAT(error_of(scene), Contains("/scene/points") && Contains("collinear or coincide"));
+  std::string coincident = scene;
+  coincident.replace(coincident.find("[0.05, 0.0, 0]"), 14, "[0.05, 0.05, 0]");
+  CHECK_THAT(error_of(coincident), Contains("collinear or coincide"));
+  std::string good = scene;
+  good.replace(good.find("[0.05, 0.0, 0]"), 14, "[-0.05, -0.05, 0]");
+  const Experiment e = load_experiment_text(good, "test.json");
+  // The custom scene equal to the preset gives the preset's desired pose.
+  CHECK((e.scene.desired.R - paper_scene().desired.R).norm() < 1e-12);
+}
+
+TEST_CASE("grid needs a values axis; initial poses that can never be visible give a clear error", "[experiment][errors]") {
+  CHECK_THAT(error_of_sampler(R"({"sampler": "grid"})"), Contains("needs at least one {\"values\": [...]} axis"));
+  const Experiment e = load_experiment_text(
+      R"({"trials": 4, "initial_pose": {"rotation_angle_deg": 179, "translation_offset_m": 50, "max_redraws": 100}})", "t");
+  const TrialSampler s(e);
+  CHECK_FALSE(s.sample(0).pose_visible);
+}
+
+TEST_CASE("--set overrides any field, creating objects, and its errors go through the loader", "[experiment][set]") {
+  json j = json::object();
+  apply_override(j, "simulation.dt=0.002");
+  apply_override(j, "gains.k_v1={\"dist\": \"uniform\", \"min\": 1, \"max\": 3}");
+  apply_override(j, "simulation.measurement=oracle");
+  apply_override(j, "name=my sweep");
+  const Experiment e = load_experiment(j);
+  CHECK(e.simulation.dt == 0.002);
+  CHECK(e.gains.k_v1.kind == Distribution::Kind::uniform);
+  CHECK(e.simulation.measurement == MeasurementMode::oracle);
+  CHECK(e.name == "my sweep");
+  json bad = json::object();
+  apply_override(bad, "simulation.dt=abc");
+  CHECK_THROWS_WITH(load_experiment(bad), "/simulation/dt = \"abc\": must be a number");
+  json unknown = json::object();
+  apply_override(unknown, "simulation.dtt=1");
+  CHECK_THROWS_WITH(load_experiment(unknown), "/simulation/dtt: unknown key; did you mean \"dt\"?");
+  json x = json::object();
+  CHECK_THROWS_WITH(apply_override(x, "nodot"), Contains("must be key.path=value"));
+  json y = {{"trials", 3}};
+  CHECK_THROWS_WITH(apply_override(y, "trials.x=1"), Contains("/trials is not an object"));
+}
+
+TEST_CASE("presets: paper-1..3 load, an unknown preset is an error", "[experiment]") {
+  for (const char* p : {"paper-1", "paper-2", "paper-3"}) CHECK_NOTHROW(load_experiment(preset_json(p)));
+  CHECK_THROWS_WITH(preset_json("paper-4"), Contains("unknown preset"));
+  CHECK_NOTHROW(TrialSampler(load_experiment(default_sweep_json())));
+}
+
+TEST_CASE("every experiment in experiments/ loads, and schema.json documents exactly the loader's keys", "[experiment][schema]") {
+  namespace fs = std::filesystem;
+  const fs::path dir = fs::path(VSROBUST_SOURCE_DIR) / "experiments";
+  int loaded = 0;
+  for (const auto& entry : fs::directory_iterator(dir)) {
+    if (entry.path().extension() != ".json" || entry.path().filename() == "schema.json") continue;
+    INFO(entry.path());
+    const Experiment e = load_experiment_file(entry.path().string());
+    CHECK_NOTHROW(TrialSampler(e));
+    ++loaded;
+  }
+  CHECK(loaded >= 7);
+  // Object key paths of the schema: walk "properties" of objects, not into $defs/$ref leaves.
+  const json schema = read_json_file((dir / "schema.json").string());
+  std::set<std::string> schema_keys;
+  std::function<void(const json&, const std::string&)> walk = [&](const json& node, const std::string& path) {
+    if (!node.is_object() || !node.contains("properties")) return;
+    for (const auto& kv : node["properties"].items()) {
+      schema_keys.insert(path + "/" + kv.key());
+      walk(kv.value(), path + "/" + kv.key());
+    }
+  };
+  walk(schema, "");
+  const std::vector<std::string> accepted = accepted_keys();
+  const std::set<std::string> loader_keys(accepted.begin(), accepted.end());
+  CHECK(schema_keys == loader_keys);
+}

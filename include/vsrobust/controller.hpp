@@ -8,9 +8,9 @@ namespace vsrobust {
 using Eigen::Vector3d;
 
 struct Gains {
-  double k_omega = 5;  // K_omega (38), 1/s
-  double k_v1 = 2;     // K_v1 (41), 1/s
-  double k_v2 = 3;     // K_v2 (41), 1/s
+  double k_omega = 5;  // K_omega (38), rad/s (q_hat_v is dimensionless)
+  double k_v1 = 2;     // K_v1 (41), m/s (e_hat is dimensionless)
+  double k_v2 = 3;     // K_v2 (41), m/s
 };
 
 /// (42)

@@ -64,9 +64,9 @@ struct CalibrationSpec {
 };
 
 struct GainSpec {
-  Distribution k_omega = Distribution::fixed(5);  // 1/s
-  Distribution k_v1 = Distribution::fixed(2);     // 1/s
-  Distribution k_v2 = Distribution::fixed(3);     // 1/s
+  Distribution k_omega = Distribution::fixed(5);  // rad/s
+  Distribution k_v1 = Distribution::fixed(2);     // m/s
+  Distribution k_v2 = Distribution::fixed(3);     // m/s
 };
 
 struct InitialPoseSpec {

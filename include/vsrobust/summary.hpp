@@ -23,7 +23,7 @@ Interval clopper_pearson_interval(std::int64_t k, std::int64_t n, double alpha =
 /// The columns a summary needs, one value per trial.
 struct TrialTable {
   std::vector<double> status, converged, cond_47, cond_49, cond_49_true, margin_kv1, margin_kv2,
-      lambda0, trial;
+      lambda0, trial, decay_rate;
   std::vector<double> by;  // the --by column, if any
   std::string by_name;
   std::int64_t total_trials = 0;  // as declared in the file
@@ -57,9 +57,15 @@ struct Summary {
   std::vector<Bin> bins;
   // margins: [converged, failed] x [kv1, kv2, lambda0]
   std::array<std::array<Quantiles, 3>, 2> margins{};
+  // Timeouts whose V was still decaying (decay_rate > kStillDecaying) at t_max: slow, not stuck.
+  std::int64_t timeouts_decaying = 0;
+  Quantiles timeout_decay_rate;
   std::vector<std::int64_t> contradictions;       // failed where cond_49 holds
   std::vector<std::int64_t> contradictions_true;  // failed where cond_49_true holds
 };
+
+/// A timeout whose V decays faster than this (1/s: V halves within ~7 s) is still converging.
+constexpr double kStillDecaying = 0.1;
 
 struct SummaryOptions {
   std::string by;
