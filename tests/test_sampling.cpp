@@ -1,1 +1,154 @@
+// Samplers and distributions: LHS strata, Sobol against the reference sequence, grid product,
+// counter-based reproducibility, initial poses.
 #include <catch2/catch.hpp>
+#include <set>
+
+#include "vsrobust/sampling.hpp"
+
+using namespace vsrobust;
+using nlohmann::json;
+
+namespace {
+Experiment experiment(const std::string& text) { return load_experiment_text(text, "test.json"); }
+}  // namespace
+
+TEST_CASE("permute_index is a bijection of [0, n)", "[sampling]") {
+  for (std::uint64_t n : {1u, 2u, 7u, 64u, 97u, 1000u}) {
+    std::set<std::uint64_t> seen;
+    for (std::uint64_t k = 0; k < n; ++k) seen.insert(permute_index(k, n, 5, 3));
+    CHECK(seen.size() == n);
+    CHECK(*seen.rbegin() == n - 1);
+  }
+  CHECK(permute_index(3, 97, 5, 0) != permute_index(3, 97, 5, 1));  // dimensions permuted independently
+}
+
+TEST_CASE("LHS: each stratum hit exactly once per dimension", "[sampling]") {
+  const Experiment e = experiment(R"({"trials": 97, "sampler": "lhs", "calibration": {
+      "alpha_scale": {"dist": "uniform", "min": 0.5, "max": 2}, "u0_offset_px": {"dist": "uniform", "min": -5, "max": 5}},
+      "gains": {"k_v1": {"dist": "loguniform", "min": 1, "max": 10}}})");
+  const TrialSampler s(e);
+  REQUIRE(s.dimensions() == 3);
+  for (std::size_t d = 0; d < 3; ++d) {
+    std::set<int> strata;
+    for (int k = 0; k < 97; ++k) {
+      const double u = s.unit_point(k)[d];
+      REQUIRE(u > 0);
+      REQUIRE(u < 1);
+      strata.insert(static_cast<int>(u * 97));
+    }
+    CHECK(strata.size() == 97);
+  }
+}
+
+TEST_CASE("Sobol points (unscrambled) match the Joe-Kuo reference sequence", "[sampling]") {
+  // Joe & Kuo's reference output (Gray-code order, the all-zero point skipped), d = 3.
+  const double ref[][3] = {{0.5, 0.5, 0.5},       {0.75, 0.25, 0.25},   {0.25, 0.75, 0.75},
+                           {0.375, 0.375, 0.625}, {0.875, 0.875, 0.125}, {0.625, 0.125, 0.875},
+                           {0.125, 0.625, 0.375}, {0.1875, 0.3125, 0.9375}};
+  for (int k = 0; k < 8; ++k) {
+    const std::vector<double> p = sobol_point(static_cast<std::uint64_t>(k), 3, {});
+    for (int j = 0; j < 3; ++j) CHECK(p[j] == Approx(ref[k][j]).margin(1e-12));
+  }
+}
+
+TEST_CASE("scrambled Sobol stays a net: points 1..63 fall in distinct 1/64 cells per dimension", "[sampling]") {
+  // With the all-zero point, the first 64 Sobol points hit each of 64 cells once per
+  // dimension; a digital shift permutes cells, so the 63 points after it hit 63 distinct cells.
+  const Experiment e = experiment(R"({"trials": 64, "sampler": "sobol", "calibration": {
+      "alpha_scale": {"dist": "uniform", "min": 0.5, "max": 2}}, "gains": {"k_v1": {"dist": "uniform", "min": 1, "max": 2}}})");
+  const TrialSampler s(e);
+  for (std::size_t d = 0; d < 2; ++d) {
+    std::set<int> cells;
+    for (int k = 0; k < 63; ++k) cells.insert(static_cast<int>(s.unit_point(k)[d] * 64));
+    CHECK(cells.size() == 63);
+  }
+  CHECK(s.unit_point(0)[0] != Approx(0.5));  // the digital shift moved it
+}
+
+TEST_CASE("grid covers the Cartesian product of the values axes exactly once", "[sampling]") {
+  const Experiment e = experiment(R"({"sampler": "grid", "calibration": {"alpha_scale": {"values": [0.5, 1, 2]}},
+      "gains": {"k_v1": {"values": [1, 10]}, "k_v2": {"values": [3, 30]}}})");
+  const TrialSampler s(e);
+  REQUIRE(s.trials() == 12);
+  std::set<std::tuple<double, double, double>> cells;
+  for (int k = 0; k < 12; ++k) {
+    const TrialParams p = s.sample(k);
+    cells.insert({p.alpha_scale, p.gains.k_v1, p.gains.k_v2});
+  }
+  CHECK(cells.size() == 12);
+}
+
+TEST_CASE("a trial's parameters depend on (seed, k) alone, not on the order of sampling", "[sampling]") {
+  for (const char* sampler : {"random", "lhs", "sobol"}) {
+    const Experiment e = experiment(std::string(R"({"trials": 50, "seed": 9, "sampler": ")") + sampler + R"(",
+        "calibration": {"alpha_scale": {"dist": "loguniform", "min": 0.1, "max": 10}},
+        "initial_pose": {"rotation_angle_deg": {"dist": "uniform", "min": 0, "max": 40}, "translation_offset_m": 0.1}})");
+    const TrialSampler a(e), b(e);
+    const TrialParams late = a.sample(37);
+    for (int k = 0; k < 37; ++k) b.sample(k);
+    const TrialParams again = b.sample(37);
+    CHECK(late.A_hat == again.A_hat);
+    CHECK(late.pose.R == again.pose.R);
+    CHECK(late.pose.x_f == again.pose.x_f);
+    const Experiment other = experiment(std::string(R"({"trials": 50, "seed": 10, "sampler": ")") + sampler + R"(",
+        "calibration": {"alpha_scale": {"dist": "loguniform", "min": 0.1, "max": 10}}})");
+    CHECK(TrialSampler(other).sample(37).A_hat != late.A_hat);
+  }
+}
+
+TEST_CASE("distributions map quantiles as specified", "[sampling]") {
+  Distribution u;
+  u.kind = Distribution::Kind::loguniform;
+  u.min = 0.1;
+  u.max = 10;
+  CHECK(u.at(0.5) == Approx(1.0));
+  CHECK(u.at(0.0) == Approx(0.1));
+  Distribution n;
+  n.kind = Distribution::Kind::normal;
+  n.mean = 2;
+  n.sd = 0.5;
+  CHECK(n.at(0.5) == Approx(2.0));
+  CHECK(n.at(0.8413447460685429) == Approx(2.5).epsilon(1e-9));
+  n.truncated = true;
+  n.min = 1.9;
+  n.max = 3;
+  for (double q : {1e-9, 0.3, 0.999999}) {
+    CHECK(n.at(q) >= 1.9);
+    CHECK(n.at(q) <= 3);
+  }
+  Distribution v;
+  v.kind = Distribution::Kind::values;
+  v.values = {1, 2, 3};
+  CHECK(v.at(0.1) == 1);
+  CHECK(v.at(0.5) == 2);
+  CHECK(v.at(0.99) == 3);
+}
+
+TEST_CASE("random initial poses: the sampled angle, every feature visible, redraws counted", "[sampling]") {
+  const Experiment e = experiment(R"({"trials": 40, "scene": {"preset": "paper", "image_size": [400, 400]},
+      "initial_pose": {"rotation_angle_deg": {"dist": "uniform", "min": 0, "max": 179}, "translation_offset_m": 0.3}})");
+  const TrialSampler s(e);
+  int redrawn = 0;
+  for (int k = 0; k < 40; ++k) {
+    const TrialParams p = s.sample(k);
+    REQUIRE(p.pose_visible);
+    CHECK(rad2deg(rotation_angle(p.pose.R)) == Approx(p.init_angle_deg).margin(1e-6));
+    CHECK(p.pose.x_f.norm() == Approx(0.3));
+    CHECK(all_features_visible(e.scene, p.pose, e.simulation.depth_min_m));
+    redrawn += p.init_redraws > 0;
+  }
+  CHECK(redrawn > 0);
+}
+
+TEST_CASE("calibration by intrinsics and by A_tilde entries", "[sampling]") {
+  const Experiment e = experiment(R"({"calibration": {"alpha_scale": 2, "beta_scale": "same", "u0_offset_px": 5}})");
+  const TrialParams p = TrialSampler(e).sample(0);
+  CHECK(p.A_hat(0, 0) == Approx(2 * 122.5));
+  CHECK(p.A_hat(0, 2) == Approx(105));
+  CHECK(p.beta_scale == 2);
+  const Experiment t = experiment(R"({"calibration": {"A_tilde": {"a11": 1.5, "a12": 0.1, "a22": 0.8}}})");
+  const Matrix3d At = calibration_error(TrialSampler(t).sample(0).A_hat, t.scene.A);
+  CHECK(At(0, 0) == Approx(1.5));
+  CHECK(At(0, 1) == Approx(0.1));
+  CHECK(At(1, 1) == Approx(0.8));
+}
