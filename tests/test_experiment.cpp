@@ -132,7 +132,7 @@ TEST_CASE("grid needs a values axis; initial poses that can never be visible giv
   CHECK_FALSE(s.sample(0).pose_visible);
 }
 
-TEST_CASE("--set overrides any field, creating objects, and its errors go through the loader", "[experiment][set]") {
+TEST_CASE("overrides (--set) set any field, creating objects, and its errors go through the loader", "[experiment][set]") {
   json j = json::object();
   apply_override(j, "simulation.dt=0.002");
   apply_override(j, "gains.k_v1={\"dist\": \"uniform\", \"min\": 1, \"max\": 3}");
