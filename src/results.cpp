@@ -88,7 +88,6 @@ void set_column(TrialRow& r, std::size_t i, double v) {
 #undef X
 }
 
-constexpr hsize_t kChunk = 4096;
 
 hid_t h5_type(ColumnType t) {
   switch (t) {
@@ -224,11 +223,13 @@ std::string config_hash(const std::string& s) {
 }
 
 ResultsWriter ResultsWriter::create(const std::string& path, const std::string& config_json,
-                                    std::uint64_t seed, std::int64_t trials, bool force) {
+                                    std::uint64_t seed, std::int64_t trials, bool force,
+                                    std::int64_t block_rows) {
   if (!force && exists(path))
     throw ConfigError(path + ": the results file exists; use --force to overwrite or --resume to continue it");
   ResultsWriter w;
   w.path_ = path;
+  w.chunk_ = static_cast<hsize_t>(std::max<std::int64_t>(1, block_rows));
   w.file_ = H5Fcreate(path.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT);
   if (w.file_ < 0) throw ConfigError(path + ": cannot create the results file (" + std::strerror(errno) + ")");
   write_string_attr(w.file_, "format", kResultsFormat);
@@ -242,7 +243,7 @@ ResultsWriter ResultsWriter::create(const std::string& path, const std::string& 
   hid_t tg = H5Gcreate2(w.file_, "trajectories", H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT);
   H5Gclose(tg);
   for (const Column& c : trial_columns()) {
-    hsize_t dims = 0, maxdims = H5S_UNLIMITED, chunk = kChunk;
+    hsize_t dims = 0, maxdims = H5S_UNLIMITED, chunk = w.chunk_;
     hid_t space = H5Screate_simple(1, &dims, &maxdims);
     hid_t dcpl = H5Pcreate(H5P_DATASET_CREATE);
     H5Pset_chunk(dcpl, 1, &chunk);
@@ -272,42 +273,61 @@ ResultsWriter ResultsWriter::create(const std::string& path, const std::string& 
   return w;
 }
 
-ResultsWriter ResultsWriter::resume(const std::string& path, const std::string& config_json) {
+ResultsWriter ResultsWriter::resume(const std::string& path, const std::string& config_json,
+                                    std::int64_t block_rows) {
+  // A writer killed mid-block may leave metadata half-written after the last commit, so the
+  // file is not written into again: its committed rows and trajectories are copied into a
+  // fresh file, which then replaces it (rename is atomic), and the sweep continues there.
+  std::int64_t committed = 0;
+  std::uint64_t seed = 0;
+  std::int64_t trials = 0;
+  const std::string tmp = path + ".resume-tmp";
+  {
+    const ResultsReader old(path);
+    std::string hash;
+    if (!old.config_hash(hash) || hash != config_hash(config_json))
+      throw ConfigError(path + ": made from a different experiment (config hash " + hash + " != " +
+                        config_hash(config_json) + "); refusing to resume");
+    committed = old.rows();
+    seed = old.seed();
+    trials = old.trials();
+    ResultsWriter fresh = create(tmp, config_json, seed, trials, true, block_rows);
+    for (std::int64_t first = 0; first < committed; first += block_rows)
+      fresh.append(old.read_rows(first, block_rows));
+    old.copy_trajectories(fresh.file_, committed);
+  }
+  if (std::rename(tmp.c_str(), path.c_str()) != 0)
+    throw ConfigError(path + ": cannot replace it with the resumed copy (" + std::strerror(errno) + ")");
   ResultsWriter w;
   w.path_ = path;
-  if (!exists(path)) throw ConfigError(path + ": no results file to resume");
-  if (H5Fis_hdf5(path.c_str()) <= 0) throw ConfigError(path + ": not an HDF5 file (cannot resume)");
+  w.chunk_ = static_cast<hsize_t>(block_rows);
   w.file_ = H5Fopen(path.c_str(), H5F_ACC_RDWR, H5P_DEFAULT);
-  if (w.file_ < 0) throw ConfigError(path + ": cannot open for resume (truncated or unflushed file?)");
-  std::string format, hash;
-  if (!read_string_attr(w.file_, "format", format) || format != kResultsFormat)
-    throw ConfigError(path + ": not a vsrobust results file (format attribute '" + format + "')");
-  if (!read_string_attr(w.file_, "config_hash", hash) || hash != config_hash(config_json))
-    throw ConfigError(path + ": made from a different experiment (config hash " + hash + " != " +
-                      config_hash(config_json) + "); refusing to resume");
-  if (!read_scalar_attr(w.file_, "rows_committed", H5T_NATIVE_INT64, w.committed_))
-    throw ConfigError(path + ": has no rows_committed attribute");
+  if (w.file_ < 0) throw ConfigError(path + ": cannot reopen the resumed file");
+  w.committed_ = committed;
   w.open_datasets();
-  // Discard rows beyond the last commit.
-  for (hid_t d : w.datasets_) {
-    hsize_t n = static_cast<hsize_t>(w.committed_);
-    check(H5Dset_extent(d, &n), "truncating to rows_committed");
-  }
-  write_scalar_attr(w.file_, "complete", H5T_NATIVE_INT32, 0);
-  commit(w.file_, w.committed_);
   return w;
 }
 
 void ResultsWriter::open_datasets() {
+  // Rows are appended in order: a chunk cache of two chunks per dataset is enough, and keeps
+  // memory flat (HDF5's default 1 MiB per dataset would grow with the trial count up to
+  // ~45 MiB for our 43 columns).
+  hid_t dapl = H5Pcreate(H5P_DATASET_ACCESS);
+  H5Pset_chunk_cache(dapl, 11, 2 * chunk_ * sizeof(double), 1.0);
   for (const Column& c : trial_columns()) {
-    hid_t d = H5Dopen2(file_, (std::string("/trials/") + c.name).c_str(), H5P_DEFAULT);
-    if (d < 0) throw ConfigError(path_ + ": missing dataset /trials/" + c.name);
+    hid_t d = H5Dopen2(file_, (std::string("/trials/") + c.name).c_str(), dapl);
+    if (d < 0) {
+      H5Pclose(dapl);
+      throw ConfigError(path_ + ": missing dataset /trials/" + c.name);
+    }
     datasets_.push_back(d);
   }
+  H5Pclose(dapl);
 }
 
 ResultsWriter::ResultsWriter(ResultsWriter&& o) noexcept
-    : file_(o.file_), datasets_(std::move(o.datasets_)), committed_(o.committed_), path_(std::move(o.path_)) {
+    : file_(o.file_), datasets_(std::move(o.datasets_)), committed_(o.committed_), chunk_(o.chunk_),
+      path_(std::move(o.path_)) {
   o.file_ = -1;
   o.datasets_.clear();
 }
@@ -407,6 +427,7 @@ ResultsReader::ResultsReader(const std::string& path) : path_(path) {
     throw ConfigError(path + ": not a vsrobust results file (format '" + format + "', expected '" + kResultsFormat + "')");
   }
   read_string_attr(file_, "config", config_);
+  has_hash_ = read_string_attr(file_, "config_hash", hash_);
   read_scalar_attr(file_, "seed", H5T_NATIVE_UINT64, seed_);
   read_scalar_attr(file_, "trials", H5T_NATIVE_INT64, trials_);
   std::int32_t c = 0;
@@ -441,23 +462,28 @@ bool ResultsReader::has_column(const std::string& name) const {
 }
 
 std::vector<double> ResultsReader::column(const std::string& name) const {
+  return column(name, 0, rows_);
+}
+
+std::vector<double> ResultsReader::column(const std::string& name, std::int64_t first, std::int64_t count) const {
   if (!has_column(name)) {
     std::string list;
     for (const Column& c : trial_columns()) list += std::string(list.empty() ? "" : ", ") + c.name;
     throw ConfigError("--by " + name + ": no such column; columns are " + list);
   }
-  std::vector<double> out(static_cast<std::size_t>(rows_));
-  if (rows_ == 0) return out;
+  count = std::max<std::int64_t>(0, std::min(count, rows_ - first));
+  std::vector<double> out(static_cast<std::size_t>(count));
+  if (count == 0) return out;
   hid_t d = H5Dopen2(file_, ("/trials/" + name).c_str(), H5P_DEFAULT);
   hid_t fspace = H5Dget_space(d);
-  const hsize_t start = 0, count = static_cast<hsize_t>(rows_);
-  H5Sselect_hyperslab(fspace, H5S_SELECT_SET, &start, nullptr, &count, nullptr);
-  hid_t mspace = H5Screate_simple(1, &count, nullptr);
+  const hsize_t start = static_cast<hsize_t>(first), n = static_cast<hsize_t>(count);
+  H5Sselect_hyperslab(fspace, H5S_SELECT_SET, &start, nullptr, &n, nullptr);
+  hid_t mspace = H5Screate_simple(1, &n, nullptr);
   const herr_t s = H5Dread(d, H5T_NATIVE_DOUBLE, mspace, fspace, H5P_DEFAULT, out.data());
   H5Sclose(mspace);
   H5Sclose(fspace);
   H5Dclose(d);
-  if (s < 0) throw ConfigError(path_ + ": reading /trials/" + name + " failed (truncated file?)");
+  if (s < 0) throw ConfigError(path_ + ": reading /trials/" + name + " failed (truncated or corrupt file)");
   return out;
 }
 
@@ -466,10 +492,20 @@ std::vector<TrialRow> ResultsReader::read_rows(std::int64_t first, std::int64_t 
   std::vector<TrialRow> rows(static_cast<std::size_t>(count));
   const auto& cols = trial_columns();
   for (std::size_t c = 0; c < cols.size(); ++c) {
-    const std::vector<double> all = column(cols[c].name);
-    for (std::int64_t i = 0; i < count; ++i) set_column(rows[i], c, all[first + i]);
+    const std::vector<double> part = column(cols[c].name, first, count);
+    for (std::int64_t i = 0; i < count; ++i) set_column(rows[static_cast<std::size_t>(i)], c, part[static_cast<std::size_t>(i)]);
   }
   return rows;
+}
+
+void ResultsReader::copy_trajectories(hid_t destination, std::int64_t below) const {
+  for (std::int64_t k = 0; k < below; ++k) {
+    const std::string name = "/trajectories/" + std::to_string(k);
+    if (H5Lexists(file_, "/trajectories", H5P_DEFAULT) <= 0) return;
+    if (H5Lexists(file_, name.c_str(), H5P_DEFAULT) <= 0) continue;
+    if (H5Ocopy(file_, name.c_str(), destination, name.c_str(), H5P_DEFAULT, H5P_DEFAULT) < 0)
+      throw ConfigError(path_ + ": copying " + name + " failed (corrupt file?)");
+  }
 }
 
 }  // namespace vsrobust

@@ -132,8 +132,8 @@ RunOutcome run_sweep(const Experiment& e, const std::string& config_json, const 
   const TrialSampler sampler(e);
   check_initial_poses(e, sampler);
   const auto t0 = std::chrono::steady_clock::now();
-  ResultsWriter w = opt.resume ? ResultsWriter::resume(opt.output, config_json)
-                               : ResultsWriter::create(opt.output, config_json, e.seed, sampler.trials(), opt.force);
+  ResultsWriter w = opt.resume ? ResultsWriter::resume(opt.output, config_json, opt.block)
+                               : ResultsWriter::create(opt.output, config_json, e.seed, sampler.trials(), opt.force, opt.block);
   if (opt.threads > 0) omp_set_num_threads(opt.threads);
   const std::int64_t total = sampler.trials();
   const std::int64_t n_traj = std::min<std::int64_t>(e.record.trajectories, total);
@@ -142,12 +142,13 @@ RunOutcome run_sweep(const Experiment& e, const std::string& config_json, const 
   std::vector<TrialRow> block;
   std::vector<Trajectory> trajectories;
   const PixelSet p_star = make_loop_setup(e.scene, e.scene.A, Gains{}, e.simulation).p_star;
-  for (std::int64_t first = w.rows_committed(); first < total; first += opt.block) {
+  for (std::int64_t first = w.rows_committed(), n = 0; first < total; first += n) {
     if (g_stop_requested.load()) {
       out.interrupted = true;
       break;
     }
-    const std::int64_t n = std::min(opt.block, total - first);
+    // Blocks end on chunk boundaries (multiples of opt.block), also after a resume.
+    n = std::min(opt.block - first % opt.block, total - first);
     block.assign(static_cast<std::size_t>(n), TrialRow{});
     const std::int64_t n_tr = std::max<std::int64_t>(0, std::min(n, n_traj - first));
     trajectories.assign(static_cast<std::size_t>(n_tr), Trajectory{});

@@ -124,12 +124,18 @@ Status observe(const LoopSetup& L, LoopState& s) {
   const QuaternionEstimate qh = estimate_quaternion(m.R_hat);
   Vector3d u = qh.u_plus;
   if (o.sign == SignPolicy::continuity) {
+    // The paper's rule: choose the branch at t = 0, then keep u_hat continuous. Continuity is
+    // taken against the last u_hat whose direction was resolvable: below that (theta at the
+    // numerical floor) u_hat is noise, and following it step by step would lock in a random
+    // branch, an instability of the implementation rather than of the controller.
     if (s.k == 0 || s.u_prev.squaredNorm() == 0.0)
       u = o.initial_branch == Branch::plus ? qh.u_plus : Vector3d(-qh.u_plus);
     else if (u.dot(s.u_prev) < 0.0)
       u = -u;
+    if (s.k == 0 || qh.sign_strength > kSignResolvable) s.u_prev = u;
+  } else {
+    s.u_prev = u;
   }
-  s.u_prev = u;
   s.branch = u.dot(qh.u_plus) >= 0.0 ? 1 : -1;
   s.sign_strength = qh.sign_strength;
   const Vector3d q_hat_v = qh.half_chord * u;  // (29)

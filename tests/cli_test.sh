@@ -1,1 +1,161 @@
-exit 0
+#!/usr/bin/env bash
+# End-to-end tests of the vsrobust command line: exit codes, messages, files written or not,
+# results readable without our code (h5py), kill -9 / SIGINT and --resume, the analysis scripts.
+# Usage: VSROBUST=path/to/vsrobust PYTHON=/usr/bin/python3 cli_test.sh SOURCE_DIR
+set -u
+SRC="$1"
+V="${VSROBUST:?}"
+PY="${PYTHON:-/usr/bin/python3}"
+T="$(mktemp -d)"
+trap 'rm -rf "$T"' EXIT
+pass=0
+fail=0
+ok() { pass=$((pass + 1)); }
+bad() { fail=$((fail + 1)); echo "FAIL: $*" >&2; }
+
+# expect CODE NEEDLE -- command...: exit code and a message on stdout/stderr
+expect() {
+  local code="$1" needle="$2"
+  shift 3
+  local out rc
+  out="$("$@" 2>&1)"
+  rc=$?
+  if [ "$rc" -ne "$code" ]; then bad "exit $rc (want $code): $*"$'\n'"$out"; return; fi
+  if [ -n "$needle" ] && ! grep -qF -- "$needle" <<<"$out"; then bad "no '$needle' in output of: $*"$'\n'"$out"; return; fi
+  ok
+}
+
+expect 0 "vsrobust 0." -- "$V" --version
+expect 0 "Largest difference from the printed table" -- "$V" paper
+expect 0 "| status | converged |" -- "$V" simulate --preset paper-1
+expect 0 "\"status_name\": \"converged\"" -- "$V" simulate --preset paper-3 --format json
+expect 0 "K_v1 > 617.075" -- "$V" conditions --preset paper-2
+
+# Bad input: exit 2, a message naming the problem, nothing written.
+expect 2 "unknown preset" -- "$V" simulate --preset paper-4 -o "$T/p4.h5"
+[ ! -e "$T/p4.h5" ] && ok || bad "file written for a bad preset"
+expect 2 '/simulation/dtt: unknown key; did you mean "dt"?' -- "$V" simulate --preset paper-1 --set simulation.dtt=1 -o "$T/s.h5"
+expect 2 '/simulation/dt = "abc": must be a number' -- "$V" simulate --preset paper-1 --set simulation.dt=abc
+[ ! -e "$T/s.h5" ] && ok || bad "file written for a bad --set"
+expect 2 "cannot create the results file" -- "$V" simulate --preset paper-1 -o /nonexistent-dir/x.h5
+expect 2 "--format xml: must be one of" -- "$V" simulate --preset paper-1 --format xml
+printf '{\n  "trials": 10,\n}\n' > "$T/malformed.json"
+expect 2 "line 3" -- "$V" run "$T/malformed.json" -o "$T/m.h5"
+echo '{"trails": 10}' > "$T/typo.json"
+expect 2 'did you mean "trials"?' -- "$V" run "$T/typo.json" -o "$T/m.h5"
+expect 2 'did you mean "trials"?' -- "$V" validate "$T/typo.json"
+[ ! -e "$T/m.h5" ] && ok || bad "file written for a bad experiment"
+expect 2 "no such file" -- "$V" summarize "$T/none.h5"
+echo "plain text" > "$T/text.h5"
+expect 2 "not an HDF5 file" -- "$V" summarize "$T/text.h5"
+expect 2 "" -- "$V" run --threads 0 -o "$T/z.h5"
+
+# A trajectory file, readable with h5py; refuse to overwrite without --force.
+expect 0 "converged" -- "$V" simulate --preset paper-1 -o "$T/traj.h5"
+sum_before="$(md5sum < "$T/traj.h5")"
+expect 2 "use --force" -- "$V" simulate --preset paper-2 -o "$T/traj.h5"
+[ "$sum_before" = "$(md5sum < "$T/traj.h5")" ] && ok || bad "existing file changed without --force"
+"$PY" - "$T/traj.h5" <<'PYEOF' && ok || bad "trajectory layout"
+import sys, h5py, numpy as np
+f = h5py.File(sys.argv[1], "r")
+g = f["trajectories/0"]
+n = g["t"].shape[0]
+assert g["q"].shape == (n, 4) and g["qhat"].shape == (n, 4) and g["e"].shape == (n, 3)
+assert g["v"].shape == (n, 3) and g["omega"].shape == (n, 3) and g["pixels"].shape == (n, 4, 2) and g["V"].shape == (n,)
+assert abs(g["pixels"][0, 0, 0] - 126.50) < 0.01 and abs(g["pixels"][0, 0, 1] - 123.64) < 0.01  # p1(0) of section 8
+assert np.linalg.norm(g["q"][-1, 1:]) < 1e-5 and np.linalg.norm(g["e"][-1]) < 1e-5
+assert f.attrs["format"] == "vsrobust-trials/1" and f.attrs["complete"] == 1
+PYEOF
+
+# The smoke sweep: summary, results readable with h5py, formats.
+expect 0 "" -- "$V" run "$SRC/experiments/smoke.json" -o "$T/smoke.h5" --quiet --threads 2
+[ -z "$("$V" run "$SRC/experiments/smoke.json" -o "$T/smoke.h5" --quiet --force 2>&1)" ] && ok || bad "--quiet printed something"
+expect 0 "## Convergence" -- "$V" run "$SRC/experiments/smoke.json" -o "$T/smoke.h5" --force
+"$PY" - "$T/smoke.h5" <<'PYEOF' && ok || bad "results layout"
+import sys, json, h5py, numpy as np
+f = h5py.File(sys.argv[1], "r")
+t = f["trials"]
+n = int(f.attrs["trials"])
+assert f.attrs["complete"] == 1 and int(f.attrs["rows_committed"]) == n
+assert list(t["trial"][:]) == list(range(n))
+names = [x.decode() if isinstance(x, bytes) else x for x in t["status"].attrs["names"]]
+assert names[:3] == ["converged", "timeout", "depth"], names
+assert t["k_v1"].attrs["units"] in ("m/s", b"m/s")
+assert t["status"].chunks is not None and t["status"].compression == "gzip"
+conv = t["converged"][:]
+assert ((t["status"][:] == 0) == (conv == 1)).all()
+assert np.isnan(t["t_conv"][:][conv == 0]).all() and not np.isnan(t["t_conv"][:][conv == 1]).any()
+cfg = json.loads(f.attrs["config"])
+assert cfg["name"] == "smoke" and cfg["simulation"]["dt"] == 0.002
+for col in ["at11", "lambda0", "kv1_bound", "cond_49_true", "bounds_hold", "init_angle_deg", "z1_star", "m1_star_norm", "decay_rate"]:
+    assert t[col].shape == (n,), col
+PYEOF
+expect 0 "\"wilson_95\"" -- "$V" summarize "$T/smoke.h5" --format json
+"$V" summarize "$T/smoke.h5" --format json | "$PY" -c "import json,sys; d=json.load(sys.stdin); assert d['trials']==200" && ok || bad "summary json"
+expect 0 "overall,all,trials,200" -- "$V" summarize "$T/smoke.h5" --format csv
+expect 0 "Rate by k_v1 (quantile bins)" -- "$V" summarize "$T/smoke.h5" --by k_v1 --bins 4
+expect 0 "equal-width" -- "$V" summarize "$T/smoke.h5" --by alpha_scale --bins 4 --equal-width
+expect 2 "no such column" -- "$V" summarize "$T/smoke.h5" --by nothing
+
+# simulate EXPERIMENT --trial K reproduces row K exactly.
+"$V" simulate "$SRC/experiments/smoke.json" --trial 17 --format json > "$T/row17.json" && ok || bad "simulate --trial"
+"$PY" - "$T/smoke.h5" "$T/row17.json" <<'PYEOF' && ok || bad "simulate --trial 17 differs from row 17"
+import sys, json, math, h5py
+f = h5py.File(sys.argv[1], "r")
+row = json.load(open(sys.argv[2]))
+for k, v in row.items():
+    if k == "status_name": continue
+    x = f["trials"][k][17]
+    if v is None: assert math.isnan(x) or math.isinf(x), (k, x)
+    elif isinstance(v, bool): assert bool(x) == v, (k, x, v)
+    else: assert float(x) == float(v) or abs(float(x) - float(v)) <= 1e-15 * abs(float(v)), (k, x, v)
+PYEOF
+
+# kill -9 at several points, then --resume: every row equals an uninterrupted run's.
+SWEEP="$SRC/experiments/order-of-magnitude.json"
+ARGS=(--trials 3000 --set simulation.t_max=0.5 --block 64 --quiet)
+"$V" run "$SWEEP" -o "$T/full.h5" "${ARGS[@]}" --threads 2 >/dev/null || bad "uninterrupted run"
+for delay in 0.3 0.8 1.5; do
+  rm -f "$T/killed.h5"
+  "$V" run "$SWEEP" -o "$T/killed.h5" "${ARGS[@]}" --threads 2 >/dev/null 2>&1 &
+  pid=$!
+  sleep "$delay"
+  kill -9 "$pid" 2>/dev/null
+  wait "$pid" 2>/dev/null
+  if [ -e "$T/killed.h5" ]; then
+    expect 2 "made from a different experiment" -- "$V" run "$SWEEP" -o "$T/killed.h5" --resume --trials 3000 --set simulation.t_max=0.6 --quiet
+    "$V" run "$SWEEP" -o "$T/killed.h5" "${ARGS[@]}" --threads 1 --resume >/dev/null || bad "resume after kill at $delay s"
+    "$PY" - "$T/full.h5" "$T/killed.h5" <<'PYEOF' && ok || bad "resumed file differs from the uninterrupted run (kill at $delay s)"
+import sys, h5py, numpy as np
+a, b = h5py.File(sys.argv[1], "r"), h5py.File(sys.argv[2], "r")
+assert b.attrs["complete"] == 1
+for k in a["trials"]:
+    x, y = a["trials"][k][:], b["trials"][k][:]
+    assert x.shape == y.shape, k
+    assert x.tobytes() == y.tobytes(), k
+PYEOF
+  else
+    ok  # killed before the file existed: nothing to resume
+  fi
+done
+
+# SIGINT: the current block is finished and committed, exit 130, the resume command printed.
+"$V" run "$SWEEP" -o "$T/int.h5" --trials 3000 --set simulation.t_max=2 --quiet >"$T/int.out" 2>&1 &
+pid=$!
+sleep 1
+kill -INT "$pid"
+wait "$pid"
+rc=$?
+[ "$rc" -eq 130 ] && ok || bad "SIGINT exit code $rc (want 130)"
+grep -q -- "--resume" "$T/int.out" && ok || bad "no resume command after SIGINT: $(cat "$T/int.out")"
+"$PY" -c "import h5py,sys; f=h5py.File('$T/int.h5','r'); assert f.attrs['complete']==0 and 0 < f.attrs['rows_committed'] < 3000" && ok || bad "interrupted file state"
+
+# The analysis scripts on real output.
+if "$PY" -c "import h5py, matplotlib" 2>/dev/null; then
+  "$PY" "$SRC/analysis/plot_paper_figures.py" "$T/traj.h5" -o "$T/fig" >/dev/null && [ -s "$T/fig/quaternion_error.png" ] && ok || bad "plot_paper_figures.py"
+  "$PY" "$SRC/analysis/plot_region.py" "$T/smoke.h5" --x alpha_scale --y k_v1 -o "$T/region.png" >/dev/null && [ -s "$T/region.png" ] && ok || bad "plot_region.py"
+  "$PY" "$SRC/analysis/report.py" "$T/smoke.h5" -o "$T/report" >/dev/null && [ -s "$T/report/index.html" ] && ok || bad "report.py"
+fi
+
+echo "cli: $pass passed, $fail failed"
+[ "$fail" -eq 0 ]

@@ -54,7 +54,7 @@ TEST_CASE("the paper's bounds z1* <= 3, ||m1*|| <= 1 do not hold in its own scen
   CHECK(normalise(x1).norm() == Approx(1.07).margin(0.005));
 }
 
-TEST_CASE("(47) fails when the symmetric part of A_tilde is indefinite; (49) bounds are then infinite", "[conditions]") {
+TEST_CASE("(47) fails when the symmetric part of A_tilde is indefinite, (49) bounds are then infinite", "[conditions]") {
   Matrix3d At;
   At << 1, 5, 0, 0, 1, 0, 0, 0, 1;
   const ConditionReport c = check_conditions(At, Gains{1, 1e9, 1e9}, Bounds{}, 1, 1);

@@ -75,7 +75,7 @@ TEST_CASE("wrong types name the path, the value and the rule", "[experiment][err
   CHECK(error_of(R"({"trials": 2.5})") == "/trials = 2.5: must be an integer");
 }
 
-TEST_CASE("out-of-range values: non-positive dt, t_max, trials, gains; min > max; huge and non-finite", "[experiment][errors]") {
+TEST_CASE("out-of-range values: non-positive dt, t_max, trials, gains, min > max, huge and non-finite", "[experiment][errors]") {
   CHECK(error_of(R"({"simulation": {"dt": 0}})") == "/simulation/dt = 0: must be > 0");
   CHECK(error_of(R"({"simulation": {"dt": -0.001}})") == "/simulation/dt = -0.001: must be > 0");
   CHECK(error_of(R"({"simulation": {"t_max": -1}})") == "/simulation/t_max = -1: must be > 0");
@@ -124,7 +124,7 @@ TEST_CASE("a degenerate custom scene (collinear or coincident points) is rejecte
   CHECK((e.scene.desired.R - paper_scene().desired.R).norm() < 1e-12);
 }
 
-TEST_CASE("grid needs a values axis; initial poses that can never be visible give a clear error", "[experiment][errors]") {
+TEST_CASE("grid needs a values axis, initial poses that can never be visible give a clear error", "[experiment][errors]") {
   CHECK_THAT(error_of_sampler(R"({"sampler": "grid"})"), Contains("needs at least one {\"values\": [...]} axis"));
   const Experiment e = load_experiment_text(
       R"({"trials": 4, "initial_pose": {"rotation_angle_deg": 179, "translation_offset_m": 50, "max_redraws": 100}})", "t");

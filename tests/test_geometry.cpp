@@ -44,7 +44,7 @@ TEST_CASE("(25)-(26) q0 = cos(theta/2) >= 0 and q_v = u sin(theta/2)", "[geometr
   }
 }
 
-TEST_CASE("(27) R' - R = 4 q0 [q_v]x", "[geometry]") {
+TEST_CASE("(27) R' - R = 4 q0 skew(q_v)", "[geometry]") {
   for (const auto& [theta, u] : rotations()) {
     const Matrix3d R = so3_exp(-theta * u);
     const Vector4d q = quaternion_from_rotation(R);
@@ -52,7 +52,7 @@ TEST_CASE("(27) R' - R = 4 q0 [q_v]x", "[geometry]") {
   }
 }
 
-TEST_CASE("(37) quaternion kinematics agree with Rdot = -[w_c]x R", "[geometry]") {
+TEST_CASE("(37) quaternion kinematics agree with Rdot = -skew(w_c) R", "[geometry]") {
   std::mt19937_64 g(7);
   for (int i = 0; i < 50; ++i) {
     const Matrix3d R = so3_exp(2.5 * random_unit(g));

@@ -33,7 +33,7 @@ TrialRow row(std::int64_t k) {
 }
 }  // namespace
 
-TEST_CASE("results: rows written in blocks read back exactly; rows_committed; complete", "[results]") {
+TEST_CASE("results: rows written in blocks read back exactly, rows_committed, complete", "[results]") {
   const std::string path = temp_path("rows.h5");
   {
     ResultsWriter w = ResultsWriter::create(path, "{\"x\": 1}", 7, 10, false);

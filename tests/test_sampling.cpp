@@ -12,7 +12,7 @@ namespace {
 Experiment experiment(const std::string& text) { return load_experiment_text(text, "test.json"); }
 }  // namespace
 
-TEST_CASE("permute_index is a bijection of [0, n)", "[sampling]") {
+TEST_CASE("permute_index is a bijection of 0..n-1", "[sampling]") {
   for (std::uint64_t n : {1u, 2u, 7u, 64u, 97u, 1000u}) {
     std::set<std::uint64_t> seen;
     for (std::uint64_t k = 0; k < n; ++k) seen.insert(permute_index(k, n, 5, 3));

@@ -50,7 +50,7 @@ TEST_CASE("Theorem 1 (46): the three simulations of section 8 converge within 30
     }
 }
 
-TEST_CASE("Remark 1: continuity with either initial branch converges; the minus branch turns the long way round", "[simulator][paper]") {
+TEST_CASE("Remark 1: continuity with either initial branch converges, the minus branch turns the long way round", "[simulator][paper]") {
   for (int sim = 1; sim <= 3; ++sim) {
     SimulationOptions o = converge_options();
     o.sign = SignPolicy::continuity;

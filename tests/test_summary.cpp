@@ -68,7 +68,7 @@ TEST_CASE("summarize a hand-made table of known counts gives the known table", "
   CHECK_THAT(render_csv(s), Contains("overall,all,converged,6"));
 }
 
-TEST_CASE("quantile bins put equal counts in each bin; equal-width bins split the range", "[summary]") {
+TEST_CASE("quantile bins put equal counts in each bin, equal-width bins split the range", "[summary]") {
   TrialTable t;
   for (int k = 0; k < 100; ++k) {
     t.trial.push_back(k);

@@ -2,9 +2,13 @@
 // The results file of SPEC §5 (HDF5): root attributes, /trials/<column> (1-D, chunked,
 // compressed, units as attributes) and /trajectories/<trial>/.
 //
-// Crash safety: rows are appended in blocks; after each block the file is flushed and then
-// the root attribute rows_committed is written and flushed, so a reader (or --resume) trusts
-// exactly the rows below rows_committed.
+// Crash safety: rows are appended in blocks of exactly one chunk (chunk size = block size,
+// blocks aligned to chunk boundaries), so a committed chunk is written once and never
+// rewritten: a compressed chunk that is rewritten moves on disk, and a writer killed while
+// moving it would take committed rows with it. After each block the file is flushed, then the
+// root attribute rows_committed is written and flushed, so a reader (or --resume) trusts
+// exactly the rows below rows_committed. --resume never writes into a killed file: it copies
+// the committed rows into a fresh file that replaces it.
 #include <hdf5.h>
 
 #include <cstdint>
@@ -53,17 +57,21 @@ class ResultsWriter {
  public:
   /// Create `path` (fails with ConfigError if it exists and !force, or cannot be created).
   static ResultsWriter create(const std::string& path, const std::string& config_json,
-                              std::uint64_t seed, std::int64_t trials, bool force);
-  /// Reopen a file for --resume (checks format and config hash); rows beyond rows_committed
-  /// are discarded.
-  static ResultsWriter resume(const std::string& path, const std::string& config_json);
+                              std::uint64_t seed, std::int64_t trials, bool force,
+                              std::int64_t block_rows = 256);
+  /// Continue a file for --resume (checks format and config hash): its committed rows and
+  /// trajectories are copied into a fresh file that atomically replaces it; rows beyond
+  /// rows_committed are dropped.
+  static ResultsWriter resume(const std::string& path, const std::string& config_json,
+                              std::int64_t block_rows = 256);
   ResultsWriter(ResultsWriter&&) noexcept;
   ResultsWriter& operator=(ResultsWriter&&) = delete;
   ResultsWriter(const ResultsWriter&) = delete;
   ~ResultsWriter();
 
   std::int64_t rows_committed() const { return committed_; }
-  /// Append rows (trial order) and commit them: flush, then rows_committed, flush.
+  /// Append rows (trial order) and commit them: flush, then rows_committed, flush. For crash
+  /// safety each call should end on a chunk boundary (a multiple of block_rows) or the end.
   void append(const std::vector<TrialRow>& rows);
   void write_trajectory(std::int64_t trial, const Trajectory& tr, const PixelSet& p_star);
   void set_complete();
@@ -74,6 +82,7 @@ class ResultsWriter {
   hid_t file_ = -1;
   std::vector<hid_t> datasets_;
   std::int64_t committed_ = 0;
+  hsize_t chunk_ = 256;
   std::string path_;
 };
 
@@ -91,10 +100,19 @@ class ResultsReader {
   std::uint64_t seed() const { return seed_; }
   bool has_column(const std::string& name) const;
   std::vector<double> column(const std::string& name) const;  // first rows() values
+  std::vector<double> column(const std::string& name, std::int64_t first, std::int64_t count) const;
   std::vector<TrialRow> read_rows(std::int64_t first, std::int64_t count) const;
+  bool config_hash(std::string& out) const {
+    out = hash_;
+    return has_hash_;
+  }
+  /// Copy /trajectories/<k> for k < below into another open file.
+  void copy_trajectories(hid_t destination, std::int64_t below) const;
 
  private:
   hid_t file_ = -1;
+  std::string hash_;
+  bool has_hash_ = false;
   std::int64_t rows_ = 0, trials_ = 0;
   bool complete_ = false;
   std::string config_;

@@ -76,7 +76,7 @@ struct LoopState {
   Matrix3d R = Matrix3d::Identity();  // F* -> F
   Vector3d x_f = Vector3d::Zero();
   std::uint64_t k = 0;                // step index, t = k dt
-  Vector3d u_prev = Vector3d::Zero(); // applied u_hat of the previous step (continuity)
+  Vector3d u_prev = Vector3d::Zero(); // last resolvable applied u_hat (continuity)
   Vector4d q_cont = Vector4d(1, 0, 0, 0);  // true quaternion kept continuous in time
   // observed at step k
   Vector4d q = Vector4d(1, 0, 0, 0);       // true quaternion, q0 >= 0 (25)
