@@ -56,7 +56,8 @@ namespace vsrobust {
   X(init_translation_m, "m", f64, "initial translation offset")                               \
   X(init_redraws, "1", i32, "rejected initial poses before a visible one")                    \
   X(z1_star, "m", f64, "true z1*")                                                            \
-  X(m1_star_norm, "1", f64, "true ||m1*||")
+  X(m1_star_norm, "1", f64, "true ||m1*||")                                                   \
+  X(dt_gain, "1", f64, "dt (K_v1 + K_v2) sigma_max(A~) / z1*: above ~2 the sampled loop is unstable")
 
 const std::vector<Column>& trial_columns() {
   static const std::vector<Column> cols = {
@@ -196,6 +197,21 @@ void commit(hid_t file, std::int64_t rows) {
   check(H5Fflush(file, H5F_SCOPE_GLOBAL), "flush");
 }
 
+// File access for writing: HDF5's metadata cache grows adaptively up to 32 MiB; capped at
+// 2 MiB (it holds the chunk index nodes of the 43 columns) a sweep's memory stays small.
+hid_t writer_access() {
+  hid_t fapl = H5Pcreate(H5P_FILE_ACCESS);
+  H5AC_cache_config_t mdc;
+  mdc.version = H5AC__CURR_CACHE_CONFIG_VERSION;
+  H5Pget_mdc_config(fapl, &mdc);
+  mdc.set_initial_size = true;
+  mdc.initial_size = 1 << 20;
+  mdc.min_size = 1 << 20;
+  mdc.max_size = 2 << 20;
+  H5Pset_mdc_config(fapl, &mdc);
+  return fapl;
+}
+
 bool exists(const std::string& path) {
   struct stat st;
   return ::stat(path.c_str(), &st) == 0;
@@ -230,7 +246,9 @@ ResultsWriter ResultsWriter::create(const std::string& path, const std::string& 
   ResultsWriter w;
   w.path_ = path;
   w.chunk_ = static_cast<hsize_t>(std::max<std::int64_t>(1, block_rows));
-  w.file_ = H5Fcreate(path.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT);
+  const hid_t fapl = writer_access();
+  w.file_ = H5Fcreate(path.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, fapl);
+  H5Pclose(fapl);
   if (w.file_ < 0) throw ConfigError(path + ": cannot create the results file (" + std::strerror(errno) + ")");
   write_string_attr(w.file_, "format", kResultsFormat);
   write_string_attr(w.file_, "config", config_json);
@@ -301,7 +319,9 @@ ResultsWriter ResultsWriter::resume(const std::string& path, const std::string& 
   ResultsWriter w;
   w.path_ = path;
   w.chunk_ = static_cast<hsize_t>(block_rows);
-  w.file_ = H5Fopen(path.c_str(), H5F_ACC_RDWR, H5P_DEFAULT);
+  const hid_t fapl = writer_access();
+  w.file_ = H5Fopen(path.c_str(), H5F_ACC_RDWR, fapl);
+  H5Pclose(fapl);
   if (w.file_ < 0) throw ConfigError(path + ": cannot reopen the resumed file");
   w.committed_ = committed;
   w.open_datasets();

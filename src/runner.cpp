@@ -48,6 +48,7 @@ TrialRow condition_row(const Experiment& e, const TrialParams& p) {
   row.cond_49 = c.cond_49;
   row.cond_49_true = c.cond_49_true;
   row.bounds_hold = c.bounds_hold;
+  row.dt_gain = e.simulation.dt * (p.gains.k_v1 + p.gains.k_v2) * std::sqrt(c.eig_max_AtA) / row.z1_star;
   return row;
 }
 

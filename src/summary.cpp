@@ -37,6 +37,7 @@ TrialTable read_trial_table(const ResultsReader& r, const std::string& by) {
   t.cond_49_true = r.column("cond_49_true");
   t.lambda0 = r.column("lambda0");
   t.decay_rate = r.column("decay_rate");
+  t.dt_gain = r.column("dt_gain");
   const auto kv1 = r.column("k_v1"), kv2 = r.column("k_v2");
   const auto b1 = r.column("kv1_bound"), b2 = r.column("kv2_bound");
   t.margin_kv1.resize(kv1.size());
@@ -115,8 +116,11 @@ Summary summarize(const TrialTable& t, const SummaryOptions& o) {
     m[0].push_back(t.margin_kv1[i]);
     m[1].push_back(t.margin_kv2[i]);
     m[2].push_back(t.lambda0[i]);
-    if (!c && t.cond_49[i] != 0) s.contradictions.push_back(static_cast<std::int64_t>(t.trial[i]));
-    if (!c && t.cond_49_true[i] != 0) s.contradictions_true.push_back(static_cast<std::int64_t>(t.trial[i]));
+    const bool sampled = i < t.dt_gain.size() && t.dt_gain[i] > kSampledLoopLimit;
+    const auto k = static_cast<std::int64_t>(t.trial[i]);
+    if (!c && (t.cond_49[i] != 0 || t.cond_49_true[i] != 0) && sampled) s.sampled_instabilities.push_back(k);
+    if (!c && t.cond_49[i] != 0 && !sampled) s.contradictions.push_back(k);
+    if (!c && t.cond_49_true[i] != 0 && !sampled) s.contradictions_true.push_back(k);
   }
   s.timeout_decay_rate = quantiles_of(timeout_decay);
   s.wilson = wilson_interval(s.converged, s.n);
@@ -133,7 +137,7 @@ Summary summarize(const TrialTable& t, const SummaryOptions& o) {
       if (std::isfinite(x)) finite.push_back(x);
     std::set<double> distinct(finite.begin(), finite.end());
     std::vector<double> edges;
-    if (!finite.empty() && distinct.size() <= static_cast<std::size_t>(std::max(o.bins, 1))) {
+    if (!finite.empty() && distinct.size() <= static_cast<std::size_t>(std::max(o.bins, kValueBins))) {
       s.binning = "values";
       for (double v : distinct) s.bins.push_back(Bin{v, v, 0, 0});
     } else if (!finite.empty()) {
@@ -195,9 +199,10 @@ std::string render_markdown(const Summary& s) {
   table(s.bounds, "(49) with the bounds z1_star_max, m1_star_norm_max");
   table(s.truth, "(49) with the true z1*, ‖m1*‖");
   if (!s.by_name.empty()) {
-    o << "\n### Rate by " << s.by_name << " (" << s.binning << " bins)\n\n"
+    o << "\n### Rate by " << s.by_name << (s.binning == "values" ? std::string(" (one row per value)") : " (" + s.binning + " bins)") << "\n\n"
       << "| " << s.by_name << " | trials | converged | rate | 95% Wilson |\n|:---|---:|---:|---:|:---:|\n";
     for (const Bin& b : s.bins) {
+      if (b.n == 0) continue;  // quantile edges can coincide on tied values
       const Interval w = wilson_interval(b.converged, b.n);
       o << "| " << (s.binning == "values" ? num(b.lo, 6) : "[" + num(b.lo) + ", " + num(b.hi) + ")") << " | "
         << b.n << " | " << b.converged << " | " << (b.n ? pct(double(b.converged) / b.n) : std::string("-"))
@@ -223,8 +228,15 @@ std::string render_markdown(const Summary& s) {
   };
   flag(s.contradictions, "(47)-(49) with the bounds");
   flag(s.contradictions_true, "(47)-(49) with the true z1*, ‖m1*‖");
+  if (!s.sampled_instabilities.empty()) {
+    o << "\n" << s.sampled_instabilities.size() << " trial(s) failed where (47)-(49) hold but the control period is too "
+      << "long for the gains (dt_gain > " << kSampledLoopLimit << "): a sampled-data instability, outside Theorem 1, "
+      << "which is for continuous time. Trials:";
+    for (std::size_t i = 0; i < std::min<std::size_t>(s.sampled_instabilities.size(), 20); ++i) o << " " << s.sampled_instabilities[i];
+    o << (s.sampled_instabilities.size() > 20 ? " ...\n" : "\n");
+  }
   if (s.contradictions.empty() && s.contradictions_true.empty())
-    o << "\nNo trial failed where (47)-(49) hold.\n";
+    o << "\nNo trial failed where (47)-(49) hold (with dt_gain <= " << kSampledLoopLimit << ").\n";
   return o.str();
 }
 
@@ -259,6 +271,7 @@ std::string render_csv(const Summary& s) {
   o << "timeouts,decaying,trials," << s.timeouts_decaying << "\n";
   o << "flags,cond_49,failed_trials," << s.contradictions.size() << "\n";
   o << "flags,cond_49_true,failed_trials," << s.contradictions_true.size() << "\n";
+  o << "flags,sampled_instability,failed_trials," << s.sampled_instabilities.size() << "\n";
   return o.str();
 }
 
@@ -301,6 +314,7 @@ nlohmann::json render_json(const Summary& s) {
   j["timeouts_still_decaying"] = s.timeouts_decaying;
   j["failed_where_cond_49"] = s.contradictions;
   j["failed_where_cond_49_true"] = s.contradictions_true;
+  j["failed_sampled_instability"] = s.sampled_instabilities;
   return j;
 }
 

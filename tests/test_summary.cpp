@@ -91,3 +91,24 @@ TEST_CASE("quantile bins put equal counts in each bin, equal-width bins split th
   REQUIRE(w.bins.size() == 4);
   CHECK(w.bins[0].n == 50);  // k*k < 2450.25 for k <= 49
 }
+
+TEST_CASE("a failure where (47)-(49) hold with a too long control period is a sampled-data instability, not a contradiction", "[summary]") {
+  TrialTable t;
+  for (int k = 0; k < 2; ++k) {
+    t.trial.push_back(k);
+    t.converged.push_back(0);
+    t.status.push_back(4);
+    t.cond_47.push_back(1);
+    t.cond_49.push_back(1);
+    t.cond_49_true.push_back(1);
+    t.margin_kv1.push_back(2);
+    t.margin_kv2.push_back(2);
+    t.lambda0.push_back(1);
+    t.decay_rate.push_back(0);
+    t.dt_gain.push_back(k == 0 ? 3.0 : 0.01);  // trial 0: dt (Kv1 + Kv2) sigma_max / z1* = 3
+  }
+  const Summary s = summarize(t, SummaryOptions{});
+  CHECK(s.sampled_instabilities == std::vector<std::int64_t>{0});
+  CHECK(s.contradictions == std::vector<std::int64_t>{1});
+  CHECK_THAT(render_markdown(s), Contains("sampled-data instability"));
+}

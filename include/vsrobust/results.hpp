@@ -38,6 +38,10 @@ struct TrialRow {
   double init_angle_deg = 0, init_translation_m = 0;
   int init_redraws = 0;
   double z1_star = 0, m1_star_norm = 0;
+  // Theorem 1 is for continuous time; under a zero-order hold the translation loop's step
+  // factor is dt (K_v1 + K_v2) sigma_max(A~) / z1*, and the sampled loop is unstable well
+  // before that reaches 2 whatever (47)-(49) say.
+  double dt_gain = 0;
 };
 
 enum class ColumnType { i64, i32, u8, f64 };

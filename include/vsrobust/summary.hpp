@@ -23,7 +23,7 @@ Interval clopper_pearson_interval(std::int64_t k, std::int64_t n, double alpha =
 /// The columns a summary needs, one value per trial.
 struct TrialTable {
   std::vector<double> status, converged, cond_47, cond_49, cond_49_true, margin_kv1, margin_kv2,
-      lambda0, trial, decay_rate;
+      lambda0, trial, decay_rate, dt_gain;
   std::vector<double> by;  // the --by column, if any
   std::string by_name;
   std::int64_t total_trials = 0;  // as declared in the file
@@ -60,12 +60,22 @@ struct Summary {
   // Timeouts whose V was still decaying (decay_rate > kStillDecaying) at t_max: slow, not stuck.
   std::int64_t timeouts_decaying = 0;
   Quantiles timeout_decay_rate;
+  // Failed where (47)-(49) hold: with dt_gain below kSampledLoopLimit these contradict
+  // Theorem 1 (or are bugs); above it they are sampled-data instabilities the continuous-time
+  // theorem does not cover, reported apart.
   std::vector<std::int64_t> contradictions;       // failed where cond_49 holds
   std::vector<std::int64_t> contradictions_true;  // failed where cond_49_true holds
+  std::vector<std::int64_t> sampled_instabilities;  // failed where cond_49 or cond_49_true holds, dt_gain large
 };
 
 /// A timeout whose V decays faster than this (1/s: V halves within ~7 s) is still converging.
 constexpr double kStillDecaying = 0.1;
+
+/// dt_gain above which a failure is attributed to the sampling, not to Theorem 1.
+constexpr double kSampledLoopLimit = 1.0;
+
+/// A --by column with at most this many distinct values (a grid axis) is binned by value.
+constexpr int kValueBins = 30;
 
 struct SummaryOptions {
   std::string by;
