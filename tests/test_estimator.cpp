@@ -1,6 +1,7 @@
 #include <catch2/catch.hpp>
 #include <random>
 
+#include "test_util.hpp"
 #include "tolerances.hpp"
 #include "vsrobust/estimator.hpp"
 #include "vsrobust/simulator.hpp"
@@ -9,10 +10,6 @@ using namespace vsrobust;
 using namespace vsrobust::test;
 
 namespace {
-Vector3d random_unit(std::mt19937_64& g) {
-  std::normal_distribution<double> n;
-  return Vector3d(n(g), n(g), n(g)).normalized();
-}
 // A random calibration error: focal errors up to 20x either way, skew and principal point.
 Matrix3d random_A_tilde(std::mt19937_64& g) {
   std::uniform_real_distribution<double> logf(std::log(1.0 / 20), std::log(20.0)), off(-1, 1);

@@ -1,6 +1,7 @@
 #include <catch2/catch.hpp>
 #include <random>
 
+#include "test_util.hpp"
 #include "tolerances.hpp"
 #include "vsrobust/geometry.hpp"
 
@@ -8,10 +9,6 @@ using namespace vsrobust;
 using namespace vsrobust::test;
 
 namespace {
-Vector3d random_unit(std::mt19937_64& g) {
-  std::normal_distribution<double> n;
-  return Vector3d(n(g), n(g), n(g)).normalized();
-}
 // Hand-picked edge cases and seeded random rotations (angle, axis).
 std::vector<std::pair<double, Vector3d>> rotations() {
   std::vector<std::pair<double, Vector3d>> r = {

@@ -6,6 +6,7 @@
 #include <filesystem>
 #include <fstream>
 
+#include "test_util.hpp"
 #include "vsrobust/experiment.hpp"
 #include "vsrobust/results.hpp"
 
@@ -14,11 +15,7 @@ using Catch::Contains;
 namespace fs = std::filesystem;
 
 namespace {
-std::string temp_path(const std::string& name) {
-  const fs::path p = fs::temp_directory_path() / ("vsrobust_test_" + std::to_string(::getpid()) + "_" + name);
-  fs::remove(p);
-  return p.string();
-}
+using vsrobust::test::temp_path;
 TrialRow row(std::int64_t k) {
   TrialRow r;
   r.trial = k;

@@ -6,6 +6,7 @@
 #include <cstring>
 #include <filesystem>
 
+#include "test_util.hpp"
 #include "vsrobust/runner.hpp"
 #include "vsrobust/summary.hpp"
 
@@ -13,11 +14,7 @@ using namespace vsrobust;
 namespace fs = std::filesystem;
 
 namespace {
-std::string temp_path(const std::string& name) {
-  const fs::path p = fs::temp_directory_path() / ("vsrobust_runner_" + std::to_string(::getpid()) + "_" + name);
-  fs::remove(p);
-  return p.string();
-}
+using vsrobust::test::temp_path;
 const char* kSweep = R"({"name": "determinism", "seed": 11, "trials": 60, "sampler": "random",
   "calibration": {"alpha_scale": {"dist": "loguniform", "min": 0.3, "max": 3}, "u0_offset_px": {"dist": "uniform", "min": -20, "max": 20}},
   "gains": {"k_v1": {"dist": "loguniform", "min": 1, "max": 20}},

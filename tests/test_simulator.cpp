@@ -166,3 +166,63 @@ TEST_CASE("trajectory rows: every k steps, the state before that period's contro
   const Vector4d q0 = quaternion_from_rotation(relative_pose(paper_initial_camera(), paper_scene().desired).R);
   CHECK((r.trajectory.q[0] - q0).norm() < kMachine);
 }
+
+namespace {
+bool finite_trajectory(const Trajectory& t) {
+  for (std::size_t i = 0; i < t.size(); ++i)
+    if (!t.v[i].allFinite() || !t.omega[i].allFinite() || !t.q_hat[i].allFinite()) return false;
+  return true;
+}
+RunResult run_hostile(const RelativePose& pose, SimulationOptions o, Trajectory& tr, std::uint64_t trial = 0) {
+  const Scene scene = paper_scene();
+  const LoopSetup L = make_loop_setup(scene, paper_A_hat(1), Gains{5, 2, 3}, o, NoiseKey{3, trial});
+  return simulate(L, pose, &tr, 1);
+}
+}  // namespace
+
+TEST_CASE("numerical robustness: 2 px noise, 179.9 degrees, R_hat = I, edge-on views end in a status, never NaN", "[simulator][robustness]") {
+  const Scene scene = paper_scene();
+  const RelativePose paper_pose = relative_pose(paper_initial_camera(), scene.desired);
+  SimulationOptions o;
+  o.t_max = 3;
+  Trajectory tr;
+  SECTION("pixel noise up to 2 px") {
+    for (double sigma : {0.5, 1.0, 2.0})
+      for (std::uint64_t trial = 0; trial < 5; ++trial) {
+        o.pixel_noise_px = sigma;
+        const RunResult r = run_hostile(paper_pose, o, tr, trial);
+        CHECK(static_cast<int>(r.status) < kNumStatuses);
+        CHECK(finite_trajectory(tr));
+      }
+  }
+  SECTION("a rotation of 179.9 degrees about the ray to the target") {
+    const Vector3d ray = points_in_desired(scene)[0].normalized();
+    for (double deg : {179.0, 179.9, 179.99, 180.0}) {
+      RelativePose pose;
+      pose.R = so3_exp(-deg2rad(deg) * ray);
+      const RunResult r = run_hostile(pose, o, tr);
+      CHECK(static_cast<int>(r.status) < kNumStatuses);
+      CHECK(finite_trajectory(tr));
+    }
+  }
+  SECTION("R_hat at the identity: starting at the desired pose") {
+    const RunResult r = run_hostile(RelativePose{}, o, tr);
+    CHECK(r.status == Status::converged);
+    CHECK(r.t_conv == 0.0);
+    CHECK(finite_trajectory(tr));
+  }
+  SECTION("near-degenerate views: the target plane seen almost edge-on") {
+    const Vector3d centre = 0.25 * (points_in_desired(scene)[0] + points_in_desired(scene)[1] +
+                                    points_in_desired(scene)[2] + points_in_desired(scene)[3]);
+    const Vector3d in_plane = scene.desired.R.col(0);
+    for (double deg : {80.0, 89.0, 89.9}) {
+      // Orbit the camera about the target's centre so that it sees the plane at a grazing angle.
+      RelativePose pose;
+      pose.R = so3_exp(deg2rad(deg) * in_plane);
+      pose.x_f = centre - pose.R * centre;
+      const RunResult r = run_hostile(pose, o, tr);
+      CHECK(static_cast<int>(r.status) < kNumStatuses);
+      CHECK(finite_trajectory(tr));
+    }
+  }
+}

@@ -3,6 +3,30 @@
 
 #include "vsrobust/summary.hpp"
 
+namespace {
+// One hand-made trial row of a summary table.
+struct HandRow {
+  bool converged = false;
+  int status = 1;
+  bool cond_47 = true, cond_49 = false, cond_49_true = false;
+  double margin_kv1 = 1, margin_kv2 = 1, lambda0 = 1, decay_rate = 0, dt_gain = 0, by = 0;
+};
+void add(vsrobust::TrialTable& t, const HandRow& r) {
+  t.trial.push_back(static_cast<double>(t.trial.size()));
+  t.converged.push_back(r.converged);
+  t.status.push_back(r.status);
+  t.cond_47.push_back(r.cond_47);
+  t.cond_49.push_back(r.cond_49);
+  t.cond_49_true.push_back(r.cond_49_true);
+  t.margin_kv1.push_back(r.margin_kv1);
+  t.margin_kv2.push_back(r.margin_kv2);
+  t.lambda0.push_back(r.lambda0);
+  t.decay_rate.push_back(r.decay_rate);
+  t.dt_gain.push_back(r.dt_gain);
+  t.by.push_back(r.by);
+}
+}  // namespace
+
 using namespace vsrobust;
 using Catch::Contains;
 
@@ -22,18 +46,18 @@ TEST_CASE("summarize a hand-made table of known counts gives the known table", "
   // (47) fails for 8, 9 (neither converges); trial 8 is a timeout still decaying.
   TrialTable t;
   for (int k = 0; k < 10; ++k) {
-    const bool c = k < 6;
-    t.trial.push_back(k);
-    t.converged.push_back(c);
-    t.status.push_back(c ? 0 : (k == 8 || k == 6 ? 1 : 4));
-    t.cond_47.push_back(k < 8);
-    t.cond_49.push_back(k < 4);
-    t.cond_49_true.push_back(k < 5 || k == 7);  // trial 7 fails where the true-value form holds
-    t.margin_kv1.push_back(1.0 + k);
-    t.margin_kv2.push_back(2.0);
-    t.lambda0.push_back(k < 8 ? 0.5 : -0.1);
-    t.decay_rate.push_back(k == 8 ? 0.5 : 0.0);
-    t.by.push_back(k < 5 ? 1.0 : 2.0);
+    HandRow r;
+    r.converged = k < 6;
+    r.status = r.converged ? 0 : (k == 8 || k == 6 ? 1 : 4);
+    r.cond_47 = k < 8;
+    r.cond_49 = k < 4;
+    r.cond_49_true = k < 5 || k == 7;  // trial 7 fails where the true-value form holds
+    r.margin_kv1 = 1.0 + k;
+    r.margin_kv2 = 2.0;
+    r.lambda0 = k < 8 ? 0.5 : -0.1;
+    r.decay_rate = k == 8 ? 0.5 : 0.0;
+    r.by = k < 5 ? 1.0 : 2.0;
+    add(t, r);
   }
   t.by_name = "alpha_scale";
   t.total_trials = 10;
@@ -71,17 +95,11 @@ TEST_CASE("summarize a hand-made table of known counts gives the known table", "
 TEST_CASE("quantile bins put equal counts in each bin, equal-width bins split the range", "[summary]") {
   TrialTable t;
   for (int k = 0; k < 100; ++k) {
-    t.trial.push_back(k);
-    t.converged.push_back(k % 2);
-    t.status.push_back(k % 2 ? 0 : 1);
-    t.cond_47.push_back(1);
-    t.cond_49.push_back(0);
-    t.cond_49_true.push_back(0);
-    t.margin_kv1.push_back(1);
-    t.margin_kv2.push_back(1);
-    t.lambda0.push_back(1);
-    t.decay_rate.push_back(0);
-    t.by.push_back(k * k);  // skewed
+    HandRow r;
+    r.converged = k % 2;
+    r.status = r.converged ? 0 : 1;
+    r.by = k * k;  // skewed
+    add(t, r);
   }
   t.by_name = "x";
   const Summary q = summarize(t, SummaryOptions{"x", 4, false});
@@ -95,17 +113,11 @@ TEST_CASE("quantile bins put equal counts in each bin, equal-width bins split th
 TEST_CASE("a failure where (47)-(49) hold with a too long control period is a sampled-data instability, not a contradiction", "[summary]") {
   TrialTable t;
   for (int k = 0; k < 2; ++k) {
-    t.trial.push_back(k);
-    t.converged.push_back(0);
-    t.status.push_back(4);
-    t.cond_47.push_back(1);
-    t.cond_49.push_back(1);
-    t.cond_49_true.push_back(1);
-    t.margin_kv1.push_back(2);
-    t.margin_kv2.push_back(2);
-    t.lambda0.push_back(1);
-    t.decay_rate.push_back(0);
-    t.dt_gain.push_back(k == 0 ? 3.0 : 0.01);  // trial 0: dt (Kv1 + Kv2) sigma_max / z1* = 3
+    HandRow r;
+    r.status = 4;
+    r.cond_49 = r.cond_49_true = true;
+    r.dt_gain = k == 0 ? 3.0 : 0.01;  // trial 0: dt (Kv1 + Kv2) sigma_max / z1* = 3
+    add(t, r);
   }
   const Summary s = summarize(t, SummaryOptions{});
   CHECK(s.sampled_instabilities == std::vector<std::int64_t>{0});

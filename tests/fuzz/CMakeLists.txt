@@ -1,0 +1,11 @@
+# libFuzzer (clang only): the experiment loader and sampler, with ASan + UBSan.
+add_executable(vsrobust_fuzz_experiment fuzz_experiment.cpp
+  ${PROJECT_SOURCE_DIR}/src/experiment.cpp ${PROJECT_SOURCE_DIR}/src/sampling.cpp
+  ${PROJECT_SOURCE_DIR}/src/geometry.cpp ${PROJECT_SOURCE_DIR}/src/camera.cpp
+  ${PROJECT_SOURCE_DIR}/src/scene.cpp ${PROJECT_SOURCE_DIR}/src/random.cpp
+  ${PROJECT_SOURCE_DIR}/src/simulator.cpp ${PROJECT_SOURCE_DIR}/src/estimator.cpp)
+target_include_directories(vsrobust_fuzz_experiment PRIVATE ${PROJECT_SOURCE_DIR}/include)
+target_include_directories(vsrobust_fuzz_experiment SYSTEM PRIVATE ${RANDOM123_INCLUDE_DIR})
+target_link_libraries(vsrobust_fuzz_experiment PRIVATE Eigen3::Eigen nlohmann_json::nlohmann_json Boost::headers)
+target_compile_options(vsrobust_fuzz_experiment PRIVATE -fsanitize=fuzzer,address,undefined -g -O1)
+target_link_options(vsrobust_fuzz_experiment PRIVATE -fsanitize=fuzzer,address,undefined)
