@@ -12,6 +12,7 @@ option(VSROBUST_BUILD_TESTS "Build the Catch2 test suite" ON)
 option(VSROBUST_BUILD_BENCH "Build the Google Benchmark programs" ON)
 option(VSROBUST_SANITIZE "Build with AddressSanitizer + UndefinedBehaviorSanitizer" OFF)
 option(VSROBUST_FUZZ "Build the libFuzzer target of the experiment loader (clang)" OFF)
+option(VSROBUST_MPI "Build the MPI runner when MPI is found" ON)
 
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(HDF5 REQUIRED COMPONENTS C)
@@ -24,7 +25,9 @@ find_path(RANDOM123_INCLUDE_DIR Random123/philox.h REQUIRED)
 add_library(vsrobust_warnings INTERFACE)
 target_compile_options(vsrobust_warnings INTERFACE -Wall -Wextra -Wpedantic)
 if(VSROBUST_SANITIZE)
-  target_compile_options(vsrobust_warnings INTERFACE -fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
+  # -Wno-maybe-uninitialized: GCC 12 reports false positives in libstdc++ <regex> under ASan.
+  target_compile_options(vsrobust_warnings INTERFACE -fsanitize=address,undefined -fno-omit-frame-pointer
+                         -fno-sanitize-recover=undefined -Wno-maybe-uninitialized)
   target_link_options(vsrobust_warnings INTERFACE -fsanitize=address,undefined)
 endif()
 
@@ -62,6 +65,18 @@ target_compile_features(vsrobust_core PUBLIC cxx_std_17)
 target_link_libraries(vsrobust_core
   PUBLIC Eigen3::Eigen nlohmann_json::nlohmann_json hdf5::hdf5 OpenMP::OpenMP_CXX
   PRIVATE Boost::headers vsrobust_warnings)
+
+if(VSROBUST_MPI)
+  find_package(MPI COMPONENTS CXX QUIET)
+endif()
+if(VSROBUST_MPI AND MPI_CXX_FOUND)
+  message(STATUS "vsrobust: MPI runner enabled (${MPI_CXX_LIBRARY_VERSION_STRING})")
+  target_sources(vsrobust_core PRIVATE src/mpi_runner.cpp)
+  target_link_libraries(vsrobust_core PUBLIC MPI::MPI_CXX)
+  target_compile_definitions(vsrobust_core PUBLIC VSROBUST_HAVE_MPI)
+else()
+  message(STATUS "vsrobust: MPI runner disabled (MPI not found or VSROBUST_MPI=OFF)")
+endif()
 
 add_executable(vsrobust src/main.cpp)
 target_link_libraries(vsrobust PRIVATE vsrobust_core CLI11::CLI11 vsrobust_warnings)

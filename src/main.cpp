@@ -6,6 +6,9 @@
 #include <iostream>
 
 #include "vsrobust/experiment.hpp"
+#ifdef VSROBUST_HAVE_MPI
+#include "vsrobust/mpi_runner.hpp"
+#endif
 #include "vsrobust/paper.hpp"
 #include "vsrobust/report.hpp"
 #include "vsrobust/runner.hpp"
@@ -50,7 +53,7 @@ void write_single(const std::string& path, bool force, const Experiment& e, cons
   w.set_complete();
 }
 
-int run_main(int argc, char** argv) {
+int run_main(int argc, char** argv, int rank, int ranks, const void* mpi) {
   CLI::App app{"vsrobust: Monte-Carlo robustness of quaternion visual servoing under calibration error "
                "(Hu, Gans, Dixon, IJRNC 2010)"};
   app.require_subcommand(0, 1);
@@ -127,8 +130,13 @@ int run_main(int argc, char** argv) {
     return kExitBadInput;
   }
 
+  if (rank != 0 && !run->parsed()) return 0;  // under mpirun only `run` uses the other ranks
   if (show_version) {
-    std::cout << "vsrobust " << version() << "\n";
+#ifdef VSROBUST_HAVE_MPI
+    std::cout << "vsrobust " << version() << " (MPI runner: yes)\n";
+#else
+    std::cout << "vsrobust " << version() << " (MPI runner: no)\n";
+#endif
     return 0;
   }
   if (*run) {
@@ -139,7 +147,16 @@ int run_main(int argc, char** argv) {
     ro.progress = !quiet;
     std::signal(SIGINT, on_signal);
     std::signal(SIGTERM, on_signal);
+    ro.progress = ro.progress && rank == 0;
+#ifdef VSROBUST_HAVE_MPI
+    const RunOutcome out = ranks > 1 ? run_sweep_mpi(e, config_text(e), ro, *static_cast<const MpiSession*>(mpi))
+                                     : run_sweep(e, config_text(e), ro);
+#else
+    (void)mpi;
+    (void)ranks;
     const RunOutcome out = run_sweep(e, config_text(e), ro);
+#endif
+    if (rank != 0) return 0;
     if (out.interrupted) {
       std::cerr << "interrupted: " << out.trials << " trials committed to " << run_out << "; continue with\n  vsrobust run "
                 << (run_file.empty() ? "" : run_file + " ") << "-o " << run_out << " --resume";
@@ -206,13 +223,24 @@ int run_main(int argc, char** argv) {
 }  // namespace
 
 int main(int argc, char** argv) {
+#ifdef VSROBUST_HAVE_MPI
+  MpiSession mpi(argc, argv);
+  const int rank = mpi.rank(), ranks = mpi.size();
+  const void* session = &mpi;
+#else
+  const int rank = 0, ranks = 1;
+  const void* session = nullptr;
+#endif
   try {
-    return run_main(argc, argv);
+    return run_main(argc, argv, rank, ranks, session);
   } catch (const ConfigError& e) {
-    std::cerr << "vsrobust: error: " << e.what() << "\n";
+    if (rank == 0) std::cerr << "vsrobust: error: " << e.what() << "\n";
     return kExitBadInput;
   } catch (const std::exception& e) {
-    std::cerr << "vsrobust: internal error: " << e.what() << "\n";
+    std::cerr << "vsrobust: internal error (rank " << rank << "): " << e.what() << "\n";
+#ifdef VSROBUST_HAVE_MPI
+    if (ranks > 1) mpi.abort(1);  // a failing rank ends the job; committed blocks stay intact
+#endif
     return 1;
   }
 }

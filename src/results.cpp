@@ -77,8 +77,7 @@ double column_value(const TrialRow& r, std::size_t i) {
   return std::nan("");
 }
 
-namespace {
-void set_column(TrialRow& r, std::size_t i, double v) {
+void set_column_value(TrialRow& r, std::size_t i, double v) {
   std::size_t j = 0;
 #define X(n, u, t, d)                          \
   if (j++ == i) {                              \
@@ -89,7 +88,7 @@ void set_column(TrialRow& r, std::size_t i, double v) {
 #undef X
 }
 
-
+namespace {
 hid_t h5_type(ColumnType t) {
   switch (t) {
     case ColumnType::i64: return H5T_NATIVE_INT64;
@@ -513,7 +512,7 @@ std::vector<TrialRow> ResultsReader::read_rows(std::int64_t first, std::int64_t 
   const auto& cols = trial_columns();
   for (std::size_t c = 0; c < cols.size(); ++c) {
     const std::vector<double> part = column(cols[c].name, first, count);
-    for (std::int64_t i = 0; i < count; ++i) set_column(rows[static_cast<std::size_t>(i)], c, part[static_cast<std::size_t>(i)]);
+    for (std::int64_t i = 0; i < count; ++i) set_column_value(rows[static_cast<std::size_t>(i)], c, part[static_cast<std::size_t>(i)]);
   }
   return rows;
 }

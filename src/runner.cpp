@@ -100,66 +100,77 @@ void check_initial_poses(const Experiment& e, const TrialSampler& sampler) {
   }
 }
 
-namespace {
-class Progress {
- public:
-  Progress(std::int64_t done, std::int64_t total, bool enabled)
-      : start_done_(done), total_(total), enabled_(enabled && isatty(STDERR_FILENO)),
-        t0_(std::chrono::steady_clock::now()) {}
-  void update(std::int64_t done) {
-    if (!enabled_) return;
-    const double el = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0_).count();
-    const double rate = el > 0 ? static_cast<double>(done - start_done_) / el : 0;
-    const double eta = rate > 0 ? static_cast<double>(total_ - done) / rate : 0;
-    const int width = 30;
-    const int fill = total_ > 0 ? static_cast<int>(width * done / total_) : width;
-    std::fprintf(stderr, "\r[%-*s] %lld/%lld  %.0f trials/s  ETA %.0f s ", width,
-                 std::string(static_cast<std::size_t>(fill), '#').c_str(),
-                 static_cast<long long>(done), static_cast<long long>(total_), rate, eta);
-    std::fflush(stderr);
-  }
-  void finish() {
-    if (enabled_) std::fprintf(stderr, "\n");
-  }
+Progress::Progress(std::int64_t done, std::int64_t total, bool enabled)
+    : start_done_(done), total_(total), enabled_(enabled && isatty(STDERR_FILENO)),
+      t0_(std::chrono::steady_clock::now()) {}
 
- private:
-  std::int64_t start_done_, total_;
-  bool enabled_;
-  std::chrono::steady_clock::time_point t0_;
-};
-}  // namespace
+void Progress::update(std::int64_t done) {
+  if (!enabled_) return;
+  const double el = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0_).count();
+  const double rate = el > 0 ? static_cast<double>(done - start_done_) / el : 0;
+  const double eta = rate > 0 ? static_cast<double>(total_ - done) / rate : 0;
+  const int width = 30;
+  const int fill = total_ > 0 ? static_cast<int>(width * done / total_) : width;
+  std::fprintf(stderr, "\r[%-*s] %lld/%lld  %.0f trials/s  ETA %.0f s ", width,
+               std::string(static_cast<std::size_t>(fill), '#').c_str(), static_cast<long long>(done),
+               static_cast<long long>(total_), rate, eta);
+  std::fflush(stderr);
+}
+
+void Progress::finish() {
+  if (enabled_) std::fprintf(stderr, "\n");
+}
+
+std::int64_t block_length(std::int64_t first, std::int64_t block, std::int64_t total) {
+  return std::min(block - first % block, total - first);
+}
+
+void compute_block(const Experiment& e, const TrialSampler& sampler, std::int64_t first, std::int64_t n,
+                   std::vector<TrialRow>& rows, std::vector<Trajectory>& trajectories) {
+  const std::int64_t n_traj = std::min<std::int64_t>(e.record.trajectories, sampler.trials());
+  rows.assign(static_cast<std::size_t>(n), TrialRow{});
+  const std::int64_t n_tr = std::max<std::int64_t>(0, std::min(n, n_traj - first));
+  trajectories.assign(static_cast<std::size_t>(n_tr), Trajectory{});
+#pragma omp parallel for schedule(dynamic, 1)
+  for (std::int64_t i = 0; i < n; ++i) {
+    Trajectory* tr = i < n_tr ? &trajectories[static_cast<std::size_t>(i)] : nullptr;
+    rows[static_cast<std::size_t>(i)] = run_trial(e, sampler, first + i, tr);
+  }
+}
+
+ResultsWriter open_results(const Experiment& e, const TrialSampler& sampler, const std::string& config_json,
+                           const RunOptions& opt) {
+  return opt.resume ? ResultsWriter::resume(opt.output, config_json, opt.block)
+                    : ResultsWriter::create(opt.output, config_json, e.seed, sampler.trials(), opt.force, opt.block);
+}
+
+void commit_block(ResultsWriter& w, const Experiment& e, std::int64_t first, const std::vector<TrialRow>& rows,
+                  const std::vector<Trajectory>& trajectories) {
+  const PixelSet p_star = make_loop_setup(e.scene, e.scene.A, Gains{}, e.simulation).p_star;
+  for (std::size_t i = 0; i < trajectories.size(); ++i)
+    w.write_trajectory(first + static_cast<std::int64_t>(i), trajectories[i], p_star);
+  w.append(rows);
+}
 
 RunOutcome run_sweep(const Experiment& e, const std::string& config_json, const RunOptions& opt) {
   const TrialSampler sampler(e);
   check_initial_poses(e, sampler);
   const auto t0 = std::chrono::steady_clock::now();
-  ResultsWriter w = opt.resume ? ResultsWriter::resume(opt.output, config_json, opt.block)
-                               : ResultsWriter::create(opt.output, config_json, e.seed, sampler.trials(), opt.force, opt.block);
+  ResultsWriter w = open_results(e, sampler, config_json, opt);
   if (opt.threads > 0) omp_set_num_threads(opt.threads);
   const std::int64_t total = sampler.trials();
-  const std::int64_t n_traj = std::min<std::int64_t>(e.record.trajectories, total);
   RunOutcome out;
   Progress progress(w.rows_committed(), total, opt.progress);
-  std::vector<TrialRow> block;
+  std::vector<TrialRow> rows;
   std::vector<Trajectory> trajectories;
-  const PixelSet p_star = make_loop_setup(e.scene, e.scene.A, Gains{}, e.simulation).p_star;
   for (std::int64_t first = w.rows_committed(), n = 0; first < total; first += n) {
     if (g_stop_requested.load()) {
       out.interrupted = true;
       break;
     }
-    // Blocks end on chunk boundaries (multiples of opt.block), also after a resume.
-    n = std::min(opt.block - first % opt.block, total - first);
-    block.assign(static_cast<std::size_t>(n), TrialRow{});
-    const std::int64_t n_tr = std::max<std::int64_t>(0, std::min(n, n_traj - first));
-    trajectories.assign(static_cast<std::size_t>(n_tr), Trajectory{});
-#pragma omp parallel for schedule(dynamic, 1)
-    for (std::int64_t i = 0; i < n; ++i) {
-      Trajectory* tr = i < n_tr ? &trajectories[static_cast<std::size_t>(i)] : nullptr;
-      block[static_cast<std::size_t>(i)] = run_trial(e, sampler, first + i, tr);
-    }
-    for (std::int64_t i = 0; i < n_tr; ++i) w.write_trajectory(first + i, trajectories[static_cast<std::size_t>(i)], p_star);
-    w.append(block);
+    n = block_length(first, opt.block, total);
+    compute_block(e, sampler, first, n, rows, trajectories);
+    commit_block(w, e, first, rows, trajectories);
     progress.update(w.rows_committed());
   }
   progress.finish();

@@ -150,6 +150,44 @@ rc=$?
 grep -q -- "--resume" "$T/int.out" && ok || bad "no resume command after SIGINT: $(cat "$T/int.out")"
 "$PY" -c "import h5py,sys; f=h5py.File('$T/int.h5','r'); assert f.attrs['complete']==0 and 0 < f.attrs['rows_committed'] < 3000" && ok || bad "interrupted file state"
 
+# MPI: 2 and 3 ranks (dynamic blocks, rank 0 computing too) give every row of the serial run;
+# --resume after a kill -9 under MPI too.
+if "$V" --version | grep -q "MPI runner: yes" && command -v mpirun >/dev/null; then
+  MPIRUN=(mpirun --oversubscribe --allow-run-as-root)
+  "$V" run "$SRC/experiments/smoke.json" -o "$T/serial.h5" --quiet --block 16 >/dev/null || bad "serial smoke"
+  for np in 2 3; do
+    "${MPIRUN[@]}" -np "$np" "$V" run "$SRC/experiments/smoke.json" -o "$T/mpi$np.h5" --quiet --threads 1 --block 16 \
+      >/dev/null 2>&1 && ok || bad "mpirun -np $np"
+    "$PY" - "$T/serial.h5" "$T/mpi$np.h5" <<'PYEOF' && ok || bad "MPI rows differ from the serial run (np $np)"
+import sys, h5py
+a, b = h5py.File(sys.argv[1], "r"), h5py.File(sys.argv[2], "r")
+assert b.attrs["complete"] == 1
+for k in a["trials"]:
+    assert a["trials"][k][:].tobytes() == b["trials"][k][:].tobytes(), k
+assert sorted(b["trajectories"].keys()) == sorted(a["trajectories"].keys())
+PYEOF
+  done
+  rm -f "$T/mk.h5"
+  "${MPIRUN[@]}" -np 2 "$V" run "$SWEEP" -o "$T/mk.h5" "${ARGS[@]}" --threads 1 >/dev/null 2>&1 &
+  pid=$!
+  sleep 1.2
+  kill -9 "$pid" 2>/dev/null
+  pkill -9 -f "vsrobust run $SWEEP -o $T/mk.h5" 2>/dev/null
+  wait "$pid" 2>/dev/null
+  if [ -e "$T/mk.h5" ]; then
+    "${MPIRUN[@]}" -np 2 "$V" run "$SWEEP" -o "$T/mk.h5" "${ARGS[@]}" --threads 1 --resume >/dev/null 2>&1 || bad "MPI resume"
+    "$PY" - "$T/full.h5" "$T/mk.h5" <<'PYEOF' && ok || bad "MPI resume differs from the uninterrupted run"
+import sys, h5py
+a, b = h5py.File(sys.argv[1], "r"), h5py.File(sys.argv[2], "r")
+assert b.attrs["complete"] == 1
+for k in a["trials"]:
+    assert a["trials"][k][:].tobytes() == b["trials"][k][:].tobytes(), k
+PYEOF
+  fi
+else
+  echo "cli: MPI tests skipped (no MPI runner in this build)"
+fi
+
 # The analysis scripts on real output.
 if "$PY" -c "import h5py, matplotlib" 2>/dev/null; then
   "$PY" "$SRC/analysis/plot_paper_figures.py" "$T/traj.h5" -o "$T/fig" >/dev/null && [ -s "$T/fig/quaternion_error.png" ] && ok || bad "plot_paper_figures.py"

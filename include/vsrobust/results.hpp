@@ -53,8 +53,10 @@ struct Column {
 };
 /// Every column of /trials, in file order.
 const std::vector<Column>& trial_columns();
-/// A row's value of a column as a double (for summaries and comparisons).
+/// A row's value of a column as a double (for summaries, comparisons and MPI messages:
+/// every column's values are exactly representable as doubles).
 double column_value(const TrialRow& r, std::size_t column_index);
+void set_column_value(TrialRow& r, std::size_t column_index, double value);
 
 /// Writes a results file; owns the HDF5 handle.
 class ResultsWriter {

@@ -2,6 +2,8 @@
 // The Monte-Carlo runner: every trial of an experiment, OpenMP over trials, rows streamed to
 // the results file in trial order in blocks (memory does not grow with the trial count).
 #include <atomic>
+#include <chrono>
+#include <vector>
 #include <cstdint>
 #include <string>
 
@@ -41,5 +43,33 @@ RunOutcome run_sweep(const Experiment& e, const std::string& config_json, const 
 
 /// Fails with a ConfigError when the first trials' initial poses cannot be made visible.
 void check_initial_poses(const Experiment& e, const TrialSampler& sampler);
+
+// The pieces of a sweep, shared by the single-process and the MPI runner.
+
+/// Rows of the block starting at `first`: blocks end on multiples of `block` (one HDF5 chunk
+/// each, see results.hpp), also after a resume from any row.
+std::int64_t block_length(std::int64_t first, std::int64_t block, std::int64_t total);
+/// Run trials [first, first + n) with OpenMP; trajectories for those below record.trajectories.
+void compute_block(const Experiment& e, const TrialSampler& sampler, std::int64_t first, std::int64_t n,
+                   std::vector<TrialRow>& rows, std::vector<Trajectory>& trajectories);
+/// Create the results file, or continue it with --resume.
+ResultsWriter open_results(const Experiment& e, const TrialSampler& sampler, const std::string& config_json,
+                           const RunOptions& opt);
+/// Write a block's trajectories, then its rows (committed).
+void commit_block(ResultsWriter& w, const Experiment& e, std::int64_t first, const std::vector<TrialRow>& rows,
+                  const std::vector<Trajectory>& trajectories);
+
+/// A progress bar with rate and ETA on stderr, only when stderr is a terminal.
+class Progress {
+ public:
+  Progress(std::int64_t done, std::int64_t total, bool enabled);
+  void update(std::int64_t done);
+  void finish();
+
+ private:
+  std::int64_t start_done_, total_;
+  bool enabled_;
+  std::chrono::steady_clock::time_point t0_;
+};
 
 }  // namespace vsrobust

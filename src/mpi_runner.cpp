@@ -1,0 +1,205 @@
+#include "vsrobust/mpi_runner.hpp"
+
+#include <mpi.h>
+#include <omp.h>
+
+#include <cstdlib>
+#include <map>
+#include <optional>
+
+namespace vsrobust {
+
+namespace {
+enum Tag : int { kRequest = 1, kAssign = 2, kDone = 3, kResult = 4, kReady = 5 };
+constexpr int kPrefetch = 2;  // blocks in flight per worker
+
+bool launched_by_mpi() {
+  for (const char* v : {"OMPI_COMM_WORLD_SIZE", "PMI_SIZE", "PMIX_RANK", "SLURM_STEP_NUM_TASKS"})
+    if (std::getenv(v)) return true;
+  return false;
+}
+
+std::vector<double> pack(std::int64_t first, const std::vector<TrialRow>& rows) {
+  const std::size_t nc = trial_columns().size();
+  std::vector<double> buf(1 + rows.size() * nc);
+  buf[0] = static_cast<double>(first);
+  for (std::size_t i = 0; i < rows.size(); ++i)
+    for (std::size_t c = 0; c < nc; ++c) buf[1 + i * nc + c] = column_value(rows[i], c);
+  return buf;
+}
+
+std::vector<TrialRow> unpack(const std::vector<double>& buf, std::int64_t& first) {
+  const std::size_t nc = trial_columns().size();
+  first = static_cast<std::int64_t>(buf[0]);
+  std::vector<TrialRow> rows((buf.size() - 1) / nc);
+  for (std::size_t i = 0; i < rows.size(); ++i)
+    for (std::size_t c = 0; c < nc; ++c) set_column_value(rows[i], c, buf[1 + i * nc + c]);
+  return rows;
+}
+
+struct Block {
+  std::int64_t first, n;
+};
+
+void worker(const Experiment& e, const TrialSampler& sampler) {
+  for (int i = 0; i < kPrefetch; ++i) MPI_Send(nullptr, 0, MPI_INT64_T, 0, kRequest, MPI_COMM_WORLD);
+  std::vector<TrialRow> rows;
+  std::vector<Trajectory> trajectories;
+  while (true) {
+    std::int64_t b[2];
+    MPI_Status st;
+    MPI_Recv(b, 2, MPI_INT64_T, 0, MPI_ANY_TAG, MPI_COMM_WORLD, &st);
+    if (st.MPI_TAG == kDone) return;
+    compute_block(e, sampler, b[0], b[1], rows, trajectories);
+    const std::vector<double> buf = pack(b[0], rows);
+    MPI_Send(buf.data(), static_cast<int>(buf.size()), MPI_DOUBLE, 0, kResult, MPI_COMM_WORLD);
+  }
+}
+}  // namespace
+
+MpiSession::MpiSession(int& argc, char**& argv) {
+  if (!launched_by_mpi()) return;
+  int provided = 0;
+  MPI_Init_thread(&argc, &argv, MPI_THREAD_FUNNELED, &provided);  // OpenMP threads never call MPI
+  active_ = true;
+  MPI_Comm_rank(MPI_COMM_WORLD, &rank_);
+  MPI_Comm_size(MPI_COMM_WORLD, &size_);
+}
+
+MpiSession::~MpiSession() {
+  if (active_) MPI_Finalize();
+}
+
+void MpiSession::abort(int code) const {
+  if (active_) MPI_Abort(MPI_COMM_WORLD, code);
+  std::exit(code);
+}
+
+RunOutcome run_sweep_mpi(const Experiment& e, const std::string& config_json, const RunOptions& opt,
+                         const MpiSession& mpi) {
+  const TrialSampler sampler(e);
+  check_initial_poses(e, sampler);  // deterministic: every rank accepts or rejects alike
+  if (opt.threads > 0) omp_set_num_threads(opt.threads);
+  const auto t0 = std::chrono::steady_clock::now();
+  const int workers = mpi.size() - 1;
+
+  // Rank 0 opens the file; the others wait to hear whether that worked.
+  int ready = 0;
+  std::optional<ResultsWriter> w;
+  if (mpi.rank() == 0) {
+    try {
+      w.emplace(open_results(e, sampler, config_json, opt));
+      ready = 1;
+    } catch (...) {
+      MPI_Bcast(&ready, 1, MPI_INT, 0, MPI_COMM_WORLD);
+      throw;
+    }
+  }
+  MPI_Bcast(&ready, 1, MPI_INT, 0, MPI_COMM_WORLD);
+  RunOutcome out;
+  if (!ready) return out;  // rank 0 reports the error
+  if (mpi.rank() != 0) {
+    worker(e, sampler);
+    return out;
+  }
+
+  // Rank 0: hand out blocks, compute some itself, write in trial order.
+  const std::int64_t total = sampler.trials();
+  const std::int64_t n_traj = std::min<std::int64_t>(e.record.trajectories, total);
+  std::vector<Block> blocks;
+  for (std::int64_t first = w->rows_committed(), n = 0; first < total; first += n) {
+    n = block_length(first, opt.block, total);
+    blocks.push_back({first, n});
+  }
+  std::size_t next = 0, written = 0;
+  std::map<std::int64_t, std::pair<std::vector<TrialRow>, std::vector<Trajectory>>> done;
+  std::vector<std::int64_t> received(mpi.size(), 0), assigned(mpi.size(), 0), results(mpi.size(), 0);
+  std::vector<bool> done_sent(mpi.size(), false);
+  Progress progress(w->rows_committed(), total, opt.progress);
+  bool stopping = false;
+
+  auto commit_ready = [&] {
+    while (written < blocks.size() && done.count(blocks[written].first)) {
+      auto it = done.find(blocks[written].first);
+      commit_block(*w, e, it->first, it->second.first, it->second.second);
+      done.erase(it);
+      ++written;
+      progress.update(w->rows_committed());
+    }
+  };
+  auto reply = [&](int r) {  // one reply per message from a worker: a block, or DONE once
+    if (!stopping && next < blocks.size()) {
+      const std::int64_t b[2] = {blocks[next].first, blocks[next].n};
+      MPI_Send(b, 2, MPI_INT64_T, r, kAssign, MPI_COMM_WORLD);
+      ++assigned[r];
+      ++next;
+    } else if (!done_sent[r]) {
+      MPI_Send(nullptr, 0, MPI_INT64_T, r, kDone, MPI_COMM_WORLD);
+      done_sent[r] = true;
+    }
+  };
+  auto handle = [&](const MPI_Status& st) {
+    const int r = st.MPI_SOURCE;
+    ++received[r];
+    if (st.MPI_TAG == kResult) {
+      int count = 0;
+      MPI_Get_count(&st, MPI_DOUBLE, &count);
+      std::vector<double> buf(static_cast<std::size_t>(count));
+      MPI_Recv(buf.data(), count, MPI_DOUBLE, r, kResult, MPI_COMM_WORLD, MPI_STATUS_IGNORE);
+      std::int64_t first = 0;
+      std::vector<TrialRow> rows = unpack(buf, first);
+      done[first] = {std::move(rows), {}};
+      ++results[r];
+    } else {
+      MPI_Recv(nullptr, 0, MPI_INT64_T, r, kRequest, MPI_COMM_WORLD, MPI_STATUS_IGNORE);
+    }
+    reply(r);
+  };
+  auto outstanding = [&] {  // blocks out with workers
+    std::int64_t n = 0;
+    for (int r = 1; r <= workers; ++r) n += assigned[r] - results[r];
+    return n;
+  };
+  auto all_workers_finished = [&] {
+    for (int r = 1; r <= workers; ++r)
+      if (!done_sent[r] || received[r] != kPrefetch + assigned[r]) return false;
+    return true;
+  };
+
+  std::vector<TrialRow> rows;
+  std::vector<Trajectory> trajectories;
+  auto compute_own = [&] {
+    const Block b = blocks[next++];
+    compute_block(e, sampler, b.first, b.n, rows, trajectories);
+    done[b.first] = {rows, trajectories};
+  };
+  // The blocks with trajectories first, on rank 0, which writes them.
+  while (next < blocks.size() && blocks[next].first < n_traj) compute_own();
+  while (true) {
+    int flag = 1;
+    MPI_Status st;
+    while (true) {
+      MPI_Iprobe(MPI_ANY_SOURCE, MPI_ANY_TAG, MPI_COMM_WORLD, &flag, &st);
+      if (!flag) break;
+      handle(st);
+    }
+    commit_ready();
+    if (g_stop_requested.load()) stopping = true;
+    if (!stopping && next < blocks.size()) {  // rank 0 computes between serving the others
+      compute_own();
+      continue;
+    }
+    if ((written == blocks.size() || (stopping && outstanding() == 0)) && all_workers_finished()) break;
+    if (workers == 0) break;
+    MPI_Probe(MPI_ANY_SOURCE, MPI_ANY_TAG, MPI_COMM_WORLD, &st);
+    handle(st);
+  }
+  progress.finish();
+  out.trials = w->rows_committed();
+  out.interrupted = out.trials < total;
+  if (!out.interrupted) w->set_complete();
+  out.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  return out;
+}
+
+}  // namespace vsrobust
