@@ -51,8 +51,9 @@ namespace {
 // experiments/schema.json). Distribution objects are leaves.
 const std::map<std::string, std::vector<std::string>>& key_table() {
   static const std::map<std::string, std::vector<std::string>> t = {
-      {"", {"name", "description", "seed", "trials", "sampler", "scene", "calibration", "gains",
-            "initial_pose", "bounds", "simulation", "record"}},
+      {"", {"name", "description", "seed", "trials", "sampler", "controller", "controllers", "stop", "scene",
+            "calibration", "gains", "initial_pose", "bounds", "simulation", "record"}},
+      {"/stop", {"ci_half_width"}},
       {"/scene", {"preset", "A", "points", "vanishing", "desired_pose", "image_size"}},
       {"/scene/desired_pose", {"rotation", "rotation_sequence_deg", "translation_m"}},
       {"/calibration", {"alpha_scale", "beta_scale", "phi_offset_deg", "u0_offset_px",
@@ -157,15 +158,17 @@ class Reader {
   }
   template <class E>
   E choice(const std::string& k, E def, const std::vector<std::pair<std::string, E>>& names) const {
-    if (!has(k)) return def;
-    const json& v = at(k);
+    return has(k) ? choose(at(k), child(k), names) : def;
+  }
+  /// An enum string at `path`; unknown names get the nearest valid one.
+  template <class E>
+  static E choose(const json& v, const std::string& path, const std::vector<std::pair<std::string, E>>& names) {
     std::vector<std::string> valid;
     for (const auto& n : names) valid.push_back(n.first);
-    if (!v.is_string()) fail(child(k), v, "must be one of " + join(valid));
+    if (!v.is_string()) fail(path, v, "must be one of " + join(valid));
     for (const auto& n : names)
       if (n.first == v.get<std::string>()) return n.second;
-    fail(child(k), v, "must be one of " + join(valid) + "; did you mean \"" +
-                          nearest(v.get<std::string>(), valid) + "\"?");
+    fail(path, v, "must be one of " + join(valid) + "; did you mean \"" + nearest(v.get<std::string>(), valid) + "\"?");
   }
 
   static double as_number(const json& v, const std::string& path) {
@@ -451,6 +454,34 @@ Experiment load_experiment(const json& j) {
                                        {{"random", SamplerKind::random}, {"lhs", SamplerKind::lhs},
                                         {"sobol", SamplerKind::sobol}, {"grid", SamplerKind::grid}});
 
+  const std::vector<std::pair<std::string, ControllerKind>> controllers = {
+      {"quaternion", ControllerKind::quaternion},
+      {"axis_angle", ControllerKind::axis_angle},
+      {"calibrated_quaternion", ControllerKind::calibrated_quaternion}};
+  if (root.has("controller") && root.has("controllers"))
+    throw ConfigError("/controllers: give either \"controller\" or \"controllers\", not both");
+  if (root.has("controller")) e.controllers = {root.choice<ControllerKind>("controller", ControllerKind::quaternion, controllers)};
+  if (root.has("controllers")) {
+    const json& a = root.at("controllers");
+    if (!a.is_array() || a.empty()) fail("/controllers", a, "must be a non-empty array of controller names");
+    e.controllers.clear();
+    for (std::size_t i = 0; i < a.size(); ++i) {
+      const ControllerKind c = Reader::choose(a[i], "/controllers/" + std::to_string(i), controllers);
+      if (std::find(e.controllers.begin(), e.controllers.end(), c) != e.controllers.end())
+        fail("/controllers/" + std::to_string(i), a[i], "is listed twice");
+      e.controllers.push_back(c);
+    }
+  }
+  e.simulation.controller = e.controllers.front();
+
+  if (root.has("stop")) {
+    const Reader st(root.at("stop"), "/stop");
+    e.stop_ci_half_width = checked(st.number("ci_half_width", 0.0), "/stop/ci_half_width", Range{0, 0.5, true, true});
+    if (e.sampler == SamplerKind::lhs || e.sampler == SamplerKind::grid)
+      fail("/stop", root.at("stop"), std::string("needs sampler \"random\" or \"sobol\" (a prefix of an ") +
+                                         name_of(e.sampler) + " design is not a sample of it)");
+  }
+
   e.scene = read_scene(Reader(root.has("scene") ? root.at("scene") : json::object(), "/scene"), e.scene_preset);
 
   if (root.has("calibration")) {
@@ -600,6 +631,9 @@ json to_json(const Experiment& e) {
   j["seed"] = e.seed;
   j["trials"] = e.trials;
   j["sampler"] = name_of(e.sampler);
+  j["controllers"] = json::array();
+  for (ControllerKind c : e.controllers) j["controllers"].push_back(controller_name(c));
+  if (e.stop_ci_half_width > 0) j["stop"] = {{"ci_half_width", e.stop_ci_half_width}};
   json sc;
   sc["preset"] = e.scene_preset;
   if (e.scene_preset != "paper") {

@@ -48,7 +48,7 @@ void write_single(const std::string& path, bool force, const Experiment& e, cons
                   const Trajectory& tr) {
   ResultsWriter w = ResultsWriter::create(path, config_text(e), e.seed, 1, force);
   const PixelSet p_star = make_loop_setup(e.scene, e.scene.A, Gains{}, e.simulation).p_star;
-  w.write_trajectory(row.trial, tr, p_star);
+  w.write_trajectory(std::to_string(row.trial), tr, p_star);
   w.append({row});
   w.set_complete();
 }
@@ -97,6 +97,8 @@ int run_main(int argc, char** argv, int rank, int ranks, const void* mpi) {
   sim->add_option("experiment", sim_file, "experiment JSON");
   sim->add_option("--preset", sim_preset, "paper-1, paper-2 or paper-3");
   sim->add_option("--trial", sim_trial, "trial index of the experiment")->check(CLI::NonNegativeNumber);
+  std::string sim_controller;
+  sim->add_option("--controller", sim_controller, "which of the experiment's controllers (default: its first)");
   sim->add_option("--set", sets, "override a key (repeatable)");
   sim->add_option("-o,--output", sim_out, "write the trial's row and trajectory (HDF5)");
   sim->add_flag("--force", sim_force, "overwrite an existing output file");
@@ -168,18 +170,22 @@ int run_main(int argc, char** argv, int rank, int ranks, const void* mpi) {
     if (!quiet) {
       const ResultsReader r(run_out);
       std::cout << "# " << e.name << "\n\n" << out.trials << " trials in " << out.seconds << " s ("
-                << (out.seconds > 0 ? out.trials / out.seconds : 0) << " trials/s) -> " << run_out << "\n\n"
-                << render_markdown(summarize(read_trial_table(r, ""), so));
+                << (out.seconds > 0 ? out.trials / out.seconds : 0) << " trials/s) -> " << run_out << "\n\n";
+      if (out.stopped_early)
+        std::cout << "Stopped early: the 95% Wilson half-width of the rate fell below stop.ci_half_width = "
+                  << e.stop_ci_half_width << " after " << out.trials << " of at most " << e.trials << " trials.\n\n";
+      std::cout
+                << render_markdown(read_trial_table(r, ""), so);
     }
     return 0;
   }
   if (*sum) {
     check_format(format, {"md", "csv", "json"});
     const ResultsReader r(sum_file);
-    const Summary s = summarize(read_trial_table(r, so.by), so);
-    if (format == "json") std::cout << render_json(s).dump(2) << "\n";
-    else if (format == "csv") std::cout << render_csv(s);
-    else std::cout << render_markdown(s);
+    const TrialTable t = read_trial_table(r, so.by);
+    if (format == "json") std::cout << render_json(t, so).dump(2) << "\n";
+    else if (format == "csv") std::cout << render_csv(t, so);
+    else std::cout << render_markdown(t, so);
     return 0;
   }
   if (*sim || *cond) {
@@ -199,8 +205,21 @@ int run_main(int argc, char** argv, int rank, int ranks, const void* mpi) {
       std::cout << (format == "json" ? conditions_json(row).dump(2) + "\n" : conditions_markdown(row, title));
       return 0;
     }
+    ControllerKind controller = e.controllers.front();
+    if (!sim_controller.empty()) {
+      bool found = false;
+      std::string names;
+      for (ControllerKind c : e.controllers) {
+        names += std::string(names.empty() ? "" : ", ") + controller_name(c);
+        if (sim_controller == controller_name(c)) {
+          controller = c;
+          found = true;
+        }
+      }
+      if (!found) throw ConfigError("--controller " + sim_controller + ": the experiment's controllers are " + names);
+    }
     Trajectory tr;
-    const TrialRow row = run_trial(e, sampler, k, sim_out.empty() ? nullptr : &tr);
+    const TrialRow row = run_trial(e, sampler, k, sim_out.empty() ? nullptr : &tr, controller);
     if (!sim_out.empty()) write_single(sim_out, sim_force, e, row, tr);
     std::cout << (format == "json" ? row_json(row).dump(2) + "\n" : row_markdown(row, title));
     return 0;

@@ -107,7 +107,7 @@ RunOutcome run_sweep_mpi(const Experiment& e, const std::string& config_json, co
   const std::int64_t total = sampler.trials();
   const std::int64_t n_traj = std::min<std::int64_t>(e.record.trajectories, total);
   std::vector<Block> blocks;
-  for (std::int64_t first = w->rows_committed(), n = 0; first < total; first += n) {
+  for (std::int64_t first = trials_committed(*w, e), n = 0; first < total; first += n) {
     n = block_length(first, opt.block, total);
     blocks.push_back({first, n});
   }
@@ -115,16 +115,19 @@ RunOutcome run_sweep_mpi(const Experiment& e, const std::string& config_json, co
   std::map<std::int64_t, std::pair<std::vector<TrialRow>, std::vector<Trajectory>>> done;
   std::vector<std::int64_t> received(mpi.size(), 0), assigned(mpi.size(), 0), results(mpi.size(), 0);
   std::vector<bool> done_sent(mpi.size(), false);
-  Progress progress(w->rows_committed(), total, opt.progress);
-  bool stopping = false;
+  Progress progress(trials_committed(*w, e), total, opt.progress);
+  AdaptiveStop rule(e);
+  if (opt.resume) rule.add_committed(opt.output);
+  bool stopping = false, stopped_early = false;
 
-  auto commit_ready = [&] {
-    while (written < blocks.size() && done.count(blocks[written].first)) {
+  auto commit_ready = [&] {  // in trial order; nothing after the stop rule fired (as in the serial run)
+    while (!stopped_early && written < blocks.size() && done.count(blocks[written].first)) {
       auto it = done.find(blocks[written].first);
       commit_block(*w, e, it->first, it->second.first, it->second.second);
+      if (!stopped_early && rule.add(it->second.first)) stopped_early = stopping = true;
       done.erase(it);
       ++written;
-      progress.update(w->rows_committed());
+      progress.update(trials_committed(*w, e));
     }
   };
   auto reply = [&](int r) {  // one reply per message from a worker: a block, or DONE once
@@ -195,8 +198,9 @@ RunOutcome run_sweep_mpi(const Experiment& e, const std::string& config_json, co
     handle(st);
   }
   progress.finish();
-  out.trials = w->rows_committed();
-  out.interrupted = out.trials < total;
+  out.trials = trials_committed(*w, e);
+  out.stopped_early = stopped_early;
+  out.interrupted = out.trials < total && !stopped_early;
   if (!out.interrupted) w->set_complete();
   out.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   return out;

@@ -16,6 +16,7 @@ namespace vsrobust {
 // reading and summaries.
 #define VSROBUST_COLUMNS(X)                                                                   \
   X(trial, "1", i64, "trial index k")                                                         \
+  X(controller, "1", i32, "rotation law code; names in the attribute 'names'")                 \
   X(status, "1", i32, "outcome code; names in the attribute 'names'")                         \
   X(converged, "1", u8, "1 if converged (status 0)")                                          \
   X(t_conv, "s", f64, "start of the first dwell interval with ||q_v||, ||e|| below tolerance; NaN if never") \
@@ -270,11 +271,12 @@ ResultsWriter ResultsWriter::create(const std::string& path, const std::string& 
     if (d < 0) throw std::runtime_error(std::string("HDF5: creating /trials/") + c.name + " failed");
     write_string_attr(d, "units", c.unit);
     write_string_attr(d, "description", c.description);
-    if (std::string(c.name) == "status") {
+    const bool is_status = std::string(c.name) == "status", is_controller = std::string(c.name) == "controller";
+    if (is_status || is_controller) {  // code names, readable without our code
       std::vector<std::string> names;
       std::string codes;
-      for (int s = 0; s < kNumStatuses; ++s) {
-        names.push_back(status_name(static_cast<Status>(s)));
+      for (int s = 0; s < (is_status ? kNumStatuses : kNumControllers); ++s) {
+        names.push_back(is_status ? status_name(static_cast<Status>(s)) : controller_name(static_cast<ControllerKind>(s)));
         codes += (s ? ", " : "") + std::to_string(s) + " = " + names.back();
       }
       write_string_array_attr(d, "names", names);
@@ -393,8 +395,8 @@ void ResultsWriter::append(const std::vector<TrialRow>& rows) {
   commit(file_, committed_);
 }
 
-void ResultsWriter::write_trajectory(std::int64_t trial, const Trajectory& tr, const PixelSet& p_star) {
-  const std::string name = "/trajectories/" + std::to_string(trial);
+void ResultsWriter::write_trajectory(const std::string& group, const Trajectory& tr, const PixelSet& p_star) {
+  const std::string name = "/trajectories/" + group;
   if (H5Lexists(file_, name.c_str(), H5P_DEFAULT) > 0) H5Ldelete(file_, name.c_str(), H5P_DEFAULT);
   hid_t g = H5Gcreate2(file_, name.c_str(), H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT);
   if (g < 0) throw std::runtime_error("HDF5: creating " + name + " failed");
@@ -518,12 +520,21 @@ std::vector<TrialRow> ResultsReader::read_rows(std::int64_t first, std::int64_t 
 }
 
 void ResultsReader::copy_trajectories(hid_t destination, std::int64_t below) const {
-  for (std::int64_t k = 0; k < below; ++k) {
-    const std::string name = "/trajectories/" + std::to_string(k);
-    if (H5Lexists(file_, "/trajectories", H5P_DEFAULT) <= 0) return;
-    if (H5Lexists(file_, name.c_str(), H5P_DEFAULT) <= 0) continue;
-    if (H5Ocopy(file_, name.c_str(), destination, name.c_str(), H5P_DEFAULT, H5P_DEFAULT) < 0)
-      throw ConfigError(path_ + ": copying " + name + " failed (corrupt file?)");
+  if (H5Lexists(file_, "/trajectories", H5P_DEFAULT) <= 0) return;
+  hid_t g = H5Gopen2(file_, "/trajectories", H5P_DEFAULT);
+  hsize_t n = 0;
+  H5Gget_num_objs(g, &n);
+  std::vector<std::string> names;
+  for (hsize_t i = 0; i < n; ++i) {
+    char buf[256];
+    if (H5Gget_objname_by_idx(g, i, buf, sizeof buf) > 0) names.emplace_back(buf);
+  }
+  H5Gclose(g);
+  for (const auto& name : names) {  // "<trial>" or "<trial>_<controller>"
+    if (std::stoll(name) >= below) continue;
+    const std::string path = "/trajectories/" + name;
+    if (H5Ocopy(file_, path.c_str(), destination, path.c_str(), H5P_DEFAULT, H5P_DEFAULT) < 0)
+      throw ConfigError(path_ + ": copying " + path + " failed (corrupt file?)");
   }
 }
 

@@ -1,5 +1,7 @@
 #include "vsrobust/runner.hpp"
 
+#include "vsrobust/summary.hpp"
+
 #include <omp.h>
 #include <unistd.h>
 
@@ -53,10 +55,13 @@ TrialRow condition_row(const Experiment& e, const TrialParams& p) {
 }
 
 TrialRow run_trial(const Experiment& e, const TrialSampler& sampler, std::int64_t k,
-                   Trajectory* trajectory) {
+                   Trajectory* trajectory, ControllerKind controller) {
   const TrialParams p = sampler.sample(k);
   TrialRow row = condition_row(e, p);
-  const LoopSetup L = make_loop_setup(e.scene, p.A_hat, p.gains, e.simulation,
+  row.controller = static_cast<int>(controller);
+  SimulationOptions options = e.simulation;
+  options.controller = controller;
+  const LoopSetup L = make_loop_setup(e.scene, p.A_hat, p.gains, options,
                                       NoiseKey{e.seed, static_cast<std::uint64_t>(k)});
   if (!p.pose_visible) {  // no visible initial pose within max_redraws: a status, not a run
     constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
@@ -128,28 +133,68 @@ std::int64_t block_length(std::int64_t first, std::int64_t block, std::int64_t t
 void compute_block(const Experiment& e, const TrialSampler& sampler, std::int64_t first, std::int64_t n,
                    std::vector<TrialRow>& rows, std::vector<Trajectory>& trajectories) {
   const std::int64_t n_traj = std::min<std::int64_t>(e.record.trajectories, sampler.trials());
-  rows.assign(static_cast<std::size_t>(n), TrialRow{});
+  const auto nc = static_cast<std::int64_t>(e.controllers.size());
+  rows.assign(static_cast<std::size_t>(n * nc), TrialRow{});
   const std::int64_t n_tr = std::max<std::int64_t>(0, std::min(n, n_traj - first));
-  trajectories.assign(static_cast<std::size_t>(n_tr), Trajectory{});
+  trajectories.assign(static_cast<std::size_t>(n_tr * nc), Trajectory{});
 #pragma omp parallel for schedule(dynamic, 1)
-  for (std::int64_t i = 0; i < n; ++i) {
-    Trajectory* tr = i < n_tr ? &trajectories[static_cast<std::size_t>(i)] : nullptr;
-    rows[static_cast<std::size_t>(i)] = run_trial(e, sampler, first + i, tr);
+  for (std::int64_t j = 0; j < n * nc; ++j) {  // row j: trial first + j / nc, controller j % nc
+    const std::int64_t i = j / nc;
+    Trajectory* tr = i < n_tr ? &trajectories[static_cast<std::size_t>(j)] : nullptr;
+    rows[static_cast<std::size_t>(j)] = run_trial(e, sampler, first + i, tr, e.controllers[static_cast<std::size_t>(j % nc)]);
   }
 }
 
 ResultsWriter open_results(const Experiment& e, const TrialSampler& sampler, const std::string& config_json,
                            const RunOptions& opt) {
-  return opt.resume ? ResultsWriter::resume(opt.output, config_json, opt.block)
-                    : ResultsWriter::create(opt.output, config_json, e.seed, sampler.trials(), opt.force, opt.block);
+  const auto nc = static_cast<std::int64_t>(e.controllers.size());
+  ResultsWriter w = opt.resume ? ResultsWriter::resume(opt.output, config_json, opt.block * nc)
+                               : ResultsWriter::create(opt.output, config_json, e.seed, sampler.trials(), opt.force,
+                                                       opt.block * nc);
+  if (w.rows_committed() % nc != 0)
+    throw ConfigError(opt.output + ": rows_committed is not a whole number of trials x controllers");
+  return w;
+}
+
+std::int64_t trials_committed(const ResultsWriter& w, const Experiment& e) {
+  return w.rows_committed() / static_cast<std::int64_t>(e.controllers.size());
+}
+
+std::string trajectory_name(std::int64_t trial, ControllerKind c, bool first_controller) {
+  return first_controller ? std::to_string(trial) : std::to_string(trial) + "_" + controller_name(c);
 }
 
 void commit_block(ResultsWriter& w, const Experiment& e, std::int64_t first, const std::vector<TrialRow>& rows,
                   const std::vector<Trajectory>& trajectories) {
   const PixelSet p_star = make_loop_setup(e.scene, e.scene.A, Gains{}, e.simulation).p_star;
-  for (std::size_t i = 0; i < trajectories.size(); ++i)
-    w.write_trajectory(first + static_cast<std::int64_t>(i), trajectories[i], p_star);
+  const std::size_t nc = e.controllers.size();
+  for (std::size_t j = 0; j < trajectories.size(); ++j)
+    w.write_trajectory(trajectory_name(first + static_cast<std::int64_t>(j / nc), e.controllers[j % nc], j % nc == 0),
+                       trajectories[j], p_star);
   w.append(rows);
+}
+
+double AdaptiveStop::half_width() const {
+  const Interval w = wilson_interval(converged_, n_);
+  return 0.5 * (w.hi - w.lo);
+}
+
+bool AdaptiveStop::add(const std::vector<TrialRow>& rows) {
+  for (std::size_t j = 0; j < rows.size(); j += nc_) {
+    ++n_;
+    converged_ += rows[j].converged;
+  }
+  return enabled() && half_width() < half_width_;
+}
+
+void AdaptiveStop::add_committed(const std::string& path) {
+  if (!enabled()) return;
+  const ResultsReader r(path);
+  const std::vector<double> c = r.column("converged");
+  for (std::size_t j = 0; j < c.size(); j += nc_) {
+    ++n_;
+    converged_ += c[j] != 0;
+  }
 }
 
 RunOutcome run_sweep(const Experiment& e, const std::string& config_json, const RunOptions& opt) {
@@ -160,10 +205,12 @@ RunOutcome run_sweep(const Experiment& e, const std::string& config_json, const 
   if (opt.threads > 0) omp_set_num_threads(opt.threads);
   const std::int64_t total = sampler.trials();
   RunOutcome out;
-  Progress progress(w.rows_committed(), total, opt.progress);
+  Progress progress(trials_committed(w, e), total, opt.progress);
+  AdaptiveStop stop(e);
+  if (opt.resume) stop.add_committed(opt.output);
   std::vector<TrialRow> rows;
   std::vector<Trajectory> trajectories;
-  for (std::int64_t first = w.rows_committed(), n = 0; first < total; first += n) {
+  for (std::int64_t first = trials_committed(w, e), n = 0; first < total; first += n) {
     if (g_stop_requested.load()) {
       out.interrupted = true;
       break;
@@ -171,11 +218,15 @@ RunOutcome run_sweep(const Experiment& e, const std::string& config_json, const 
     n = block_length(first, opt.block, total);
     compute_block(e, sampler, first, n, rows, trajectories);
     commit_block(w, e, first, rows, trajectories);
-    progress.update(w.rows_committed());
+    progress.update(trials_committed(w, e));
+    if (stop.add(rows)) {
+      out.stopped_early = true;
+      break;
+    }
   }
   progress.finish();
-  out.trials = w.rows_committed();
-  if (!out.interrupted && out.trials == total) w.set_complete();
+  out.trials = trials_committed(w, e);
+  if (!out.interrupted && (out.trials == total || out.stopped_early)) w.set_complete();
   out.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   return out;
 }

@@ -30,9 +30,19 @@ const char* status_name(Status s) {
   return "unknown";
 }
 
-LoopSetup make_loop_setup(const Scene& scene, const Matrix3d& A_hat, const Gains& gains,
+const char* controller_name(ControllerKind c) {
+  switch (c) {
+    case ControllerKind::quaternion: return "quaternion";
+    case ControllerKind::axis_angle: return "axis_angle";
+    case ControllerKind::calibrated_quaternion: return "calibrated_quaternion";
+  }
+  return "unknown";
+}
+
+LoopSetup make_loop_setup(const Scene& scene, const Matrix3d& A_hat_sampled, const Gains& gains,
                           const SimulationOptions& options, NoiseKey noise) {
   LoopSetup L;
+  const Matrix3d& A_hat = options.controller == ControllerKind::calibrated_quaternion ? scene.A : A_hat_sampled;
   L.A = scene.A;
   L.A_hat = A_hat;
   L.A_tilde = calibration_error(A_hat, scene.A);  // (10)
@@ -141,7 +151,10 @@ Status observe(const LoopSetup& L, LoopState& s) {
   const Vector3d q_hat_v = qh.half_chord * u;  // (29)
   s.q_hat << qh.q0, q_hat_v;
 
-  s.omega = angular_velocity(L.gains, q_hat_v);  // (38)
+  if (o.controller == ControllerKind::axis_angle)  // [21]: theta_hat from tr R_hat, as 2 atan2(sin, cos)
+    s.omega = angular_velocity_axis_angle(L.gains, 2.0 * std::atan2(qh.half_chord, qh.q0), u);
+  else
+    s.omega = angular_velocity(L.gains, q_hat_v);  // (38)
   s.v = linear_velocity(L.gains, translation_error_estimate(m.z_ratio, m.m_hat_1, m.m_hat_1_star));  // (41), (42)
   if (!s.omega.allFinite() || !s.v.allFinite()) return Status::numerical;
   return Status::converged;  // i.e. running

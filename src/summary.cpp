@@ -1,7 +1,9 @@
 #include "vsrobust/summary.hpp"
 
 #include <algorithm>
+#include <boost/math/distributions/binomial.hpp>
 #include <boost/math/special_functions/beta.hpp>
+#include <map>
 #include <cmath>
 #include <cstdio>
 #include <set>
@@ -38,6 +40,7 @@ TrialTable read_trial_table(const ResultsReader& r, const std::string& by) {
   t.lambda0 = r.column("lambda0");
   t.decay_rate = r.column("decay_rate");
   t.dt_gain = r.column("dt_gain");
+  t.controller = r.column("controller");
   const auto kv1 = r.column("k_v1"), kv2 = r.column("k_v2");
   const auto b1 = r.column("kv1_bound"), b2 = r.column("kv2_bound");
   t.margin_kv1.resize(kv1.size());
@@ -315,6 +318,117 @@ nlohmann::json render_json(const Summary& s) {
   j["failed_where_cond_49"] = s.contradictions;
   j["failed_where_cond_49_true"] = s.contradictions_true;
   j["failed_sampled_instability"] = s.sampled_instabilities;
+  return j;
+}
+
+TrialTable rows_of_controller(const TrialTable& t, int controller) {
+  TrialTable out;
+  out.by_name = t.by_name;
+  out.total_trials = t.total_trials;
+  out.complete = t.complete;
+  auto take = [](const std::vector<double>& from, std::vector<double>& to, std::size_t i) {
+    if (i < from.size()) to.push_back(from[i]);
+  };
+  for (std::size_t i = 0; i < t.status.size(); ++i) {
+    if (i < t.controller.size() && static_cast<int>(t.controller[i]) != controller) continue;
+    for (auto [from, to] : {std::pair{&t.status, &out.status}, {&t.converged, &out.converged}, {&t.cond_47, &out.cond_47},
+                            {&t.cond_49, &out.cond_49}, {&t.cond_49_true, &out.cond_49_true},
+                            {&t.margin_kv1, &out.margin_kv1}, {&t.margin_kv2, &out.margin_kv2},
+                            {&t.lambda0, &out.lambda0}, {&t.trial, &out.trial}, {&t.decay_rate, &out.decay_rate},
+                            {&t.dt_gain, &out.dt_gain}, {&t.controller, &out.controller}, {&t.by, &out.by}})
+      take(*from, *to, i);
+  }
+  return out;
+}
+
+std::vector<int> controllers_in(const TrialTable& t) {
+  std::vector<int> seen;
+  for (double c : t.controller)
+    if (std::find(seen.begin(), seen.end(), static_cast<int>(c)) == seen.end()) seen.push_back(static_cast<int>(c));
+  if (seen.empty()) seen.push_back(static_cast<int>(ControllerKind::quaternion));
+  return seen;
+}
+
+double mcnemar_exact_p(std::int64_t b, std::int64_t c) {
+  const std::int64_t n = b + c;
+  if (n == 0) return 1.0;
+  const boost::math::binomial_distribution<double> bin(static_cast<double>(n), 0.5);
+  const double tail = boost::math::cdf(bin, static_cast<double>(std::min(b, c)));
+  return std::min(1.0, 2.0 * tail);
+}
+
+std::vector<ControllerComparison> compare_controllers(const TrialTable& t) {
+  const std::vector<int> cs = controllers_in(t);
+  std::vector<ControllerComparison> out;
+  // converged[controller][trial]
+  std::map<int, std::map<std::int64_t, bool>> conv;
+  for (std::size_t i = 0; i < t.status.size(); ++i)
+    conv[i < t.controller.size() ? static_cast<int>(t.controller[i]) : 0][static_cast<std::int64_t>(t.trial[i])] =
+        t.converged[i] != 0;
+  for (std::size_t x = 0; x < cs.size(); ++x)
+    for (std::size_t y = x + 1; y < cs.size(); ++y) {
+      ControllerComparison c;
+      c.a = cs[x];
+      c.b = cs[y];
+      for (const auto& [trial, ca] : conv[c.a]) {
+        const auto it = conv[c.b].find(trial);
+        if (it == conv[c.b].end()) continue;  // paired trials only
+        ++c.trials;
+        c.a_converged += ca;
+        c.b_converged += it->second;
+        c.only_a += ca && !it->second;
+        c.only_b += !ca && it->second;
+      }
+      c.p_value = mcnemar_exact_p(c.only_a, c.only_b);
+      out.push_back(c);
+    }
+  return out;
+}
+
+namespace {
+const char* cname(int c) { return controller_name(static_cast<ControllerKind>(c)); }
+}  // namespace
+
+std::string render_markdown(const TrialTable& t, const SummaryOptions& o) {
+  const std::vector<int> cs = controllers_in(t);
+  if (cs.size() == 1) return render_markdown(summarize(t, o));
+  std::ostringstream out;
+  for (int c : cs) out << "# Controller: " << cname(c) << "\n\n" << render_markdown(summarize(rows_of_controller(t, c), o)) << "\n";
+  out << "# Controllers compared on the same trials (McNemar's exact test)\n\n"
+      << "| A | B | trials | rate A | rate B | A only | B only | p |\n|:---|:---|---:|---:|---:|---:|---:|---:|\n";
+  for (const ControllerComparison& c : compare_controllers(t))
+    out << "| " << cname(c.a) << " | " << cname(c.b) << " | " << c.trials << " | "
+        << pct(c.trials ? double(c.a_converged) / c.trials : 0) << " | " << pct(c.trials ? double(c.b_converged) / c.trials : 0)
+        << " | " << c.only_a << " | " << c.only_b << " | " << num(c.p_value) << " |\n";
+  return out.str();
+}
+
+std::string render_csv(const TrialTable& t, const SummaryOptions& o) {
+  const std::vector<int> cs = controllers_in(t);
+  if (cs.size() == 1) return render_csv(summarize(t, o));
+  std::ostringstream out;
+  for (int c : cs) {
+    std::istringstream body(render_csv(summarize(rows_of_controller(t, c), o)));
+    std::string line;
+    std::getline(body, line);  // header
+    if (c == cs.front()) out << "controller," << line << "\n";
+    while (std::getline(body, line)) out << cname(c) << "," << line << "\n";
+  }
+  for (const ControllerComparison& c : compare_controllers(t))
+    out << cname(c.a) << "_vs_" << cname(c.b) << ",mcnemar,all,p," << num(c.p_value, 10) << "\n";
+  return out.str();
+}
+
+nlohmann::json render_json(const TrialTable& t, const SummaryOptions& o) {
+  const std::vector<int> cs = controllers_in(t);
+  if (cs.size() == 1) return render_json(summarize(t, o));
+  nlohmann::json j;
+  for (int c : cs) j["controllers"][cname(c)] = render_json(summarize(rows_of_controller(t, c), o));
+  j["comparisons"] = nlohmann::json::array();
+  for (const ControllerComparison& c : compare_controllers(t))
+    j["comparisons"].push_back({{"a", cname(c.a)}, {"b", cname(c.b)}, {"trials", c.trials},
+                                {"a_converged", c.a_converged}, {"b_converged", c.b_converged},
+                                {"only_a", c.only_a}, {"only_b", c.only_b}, {"mcnemar_p", c.p_value}});
   return j;
 }
 

@@ -95,6 +95,12 @@ struct Experiment {
   Bounds bounds;
   SimulationOptions simulation;
   RecordSpec record;
+  // "controller": one law, or "controllers": several run on the same sampled trials (one row
+  // per trial and controller, trial-major). simulation.controller is set per row.
+  std::vector<ControllerKind> controllers = {ControllerKind::quaternion};
+  // "stop": {"ci_half_width": h}: end a random or Sobol sweep at the first block boundary where
+  // the 95% Wilson half-width of the (first controller's) rate is below h; trials stays the cap.
+  double stop_ci_half_width = 0;  // 0: run every trial
 };
 
 constexpr std::int64_t kMaxTrials = 1'000'000'000;  // a sane limit on one sweep

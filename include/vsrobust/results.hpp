@@ -24,6 +24,7 @@ constexpr const char* kResultsFormat = "vsrobust-trials/1";
 /// One row of /trials.
 struct TrialRow {
   std::int64_t trial = 0;
+  int controller = 0;  // ControllerKind
   int status = 0;
   bool converged = false;
   double t_conv = 0, final_qv_norm = 0, final_e_norm = 0, max_qv_after_conv = 0;
@@ -79,7 +80,7 @@ class ResultsWriter {
   /// Append rows (trial order) and commit them: flush, then rows_committed, flush. For crash
   /// safety each call should end on a chunk boundary (a multiple of block_rows) or the end.
   void append(const std::vector<TrialRow>& rows);
-  void write_trajectory(std::int64_t trial, const Trajectory& tr, const PixelSet& p_star);
+  void write_trajectory(const std::string& name, const Trajectory& tr, const PixelSet& p_star);
   void set_complete();
 
  private:

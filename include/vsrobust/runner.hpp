@@ -12,9 +12,10 @@
 
 namespace vsrobust {
 
-/// One trial: sample, check (47)-(49), simulate. A failed trial is a status, never a throw.
+/// One trial with one controller: sample, check (47)-(49), simulate. A failed trial is a
+/// status, never a throw.
 TrialRow run_trial(const Experiment& e, const TrialSampler& sampler, std::int64_t k,
-                   Trajectory* trajectory = nullptr);
+                   Trajectory* trajectory = nullptr, ControllerKind controller = ControllerKind::quaternion);
 
 /// A row with trial k's parameters and conditions (47)-(49) filled in, without simulating.
 TrialRow condition_row(const Experiment& e, const TrialParams& p);
@@ -29,8 +30,9 @@ struct RunOptions {
 };
 
 struct RunOutcome {
-  std::int64_t trials = 0;    // rows committed in the file at the end
+  std::int64_t trials = 0;    // trials committed in the file at the end
   bool interrupted = false;   // SIGINT / SIGTERM: the file is consistent, complete = 0
+  bool stopped_early = false; // the stop rule (stop.ci_half_width) was met
   double seconds = 0;
 };
 
@@ -49,15 +51,38 @@ void check_initial_poses(const Experiment& e, const TrialSampler& sampler);
 /// Rows of the block starting at `first`: blocks end on multiples of `block` (one HDF5 chunk
 /// each, see results.hpp), also after a resume from any row.
 std::int64_t block_length(std::int64_t first, std::int64_t block, std::int64_t total);
-/// Run trials [first, first + n) with OpenMP; trajectories for those below record.trajectories.
+/// Run trials [first, first + n) with every controller of the experiment (n x controllers
+/// rows, trial-major) with OpenMP; trajectories for the trials below record.trajectories.
 void compute_block(const Experiment& e, const TrialSampler& sampler, std::int64_t first, std::int64_t n,
                    std::vector<TrialRow>& rows, std::vector<Trajectory>& trajectories);
-/// Create the results file, or continue it with --resume.
+/// Create the results file, or continue it with --resume (chunks of block x controllers rows).
 ResultsWriter open_results(const Experiment& e, const TrialSampler& sampler, const std::string& config_json,
                            const RunOptions& opt);
+/// Trials whose rows (all controllers) are committed.
+std::int64_t trials_committed(const ResultsWriter& w, const Experiment& e);
+/// /trajectories/<trial> for the first controller, /trajectories/<trial>_<controller> for others.
+std::string trajectory_name(std::int64_t trial, ControllerKind c, bool first_controller);
 /// Write a block's trajectories, then its rows (committed).
 void commit_block(ResultsWriter& w, const Experiment& e, std::int64_t first, const std::vector<TrialRow>& rows,
                   const std::vector<Trajectory>& trajectories);
+
+/// The adaptive stop rule: the 95% Wilson half-width of the first controller's rate over the
+/// committed trials, checked at block boundaries.
+class AdaptiveStop {
+ public:
+  explicit AdaptiveStop(const Experiment& e) : half_width_(e.stop_ci_half_width), nc_(e.controllers.size()) {}
+  bool enabled() const { return half_width_ > 0; }
+  /// Count a committed block's rows; true once the rule is met.
+  bool add(const std::vector<TrialRow>& rows);
+  /// Count the rows already in a file being resumed.
+  void add_committed(const std::string& results_path);
+  double half_width() const;
+
+ private:
+  double half_width_;
+  std::size_t nc_;
+  std::int64_t n_ = 0, converged_ = 0;
+};
 
 /// A progress bar with rate and ETA on stderr, only when stderr is a terminal.
 class Progress {

@@ -15,6 +15,12 @@ enum class MeasurementMode { image, oracle };
 enum class SignPolicy { resolved, continuity };
 enum class Branch { plus, minus };
 enum class FovPolicy { ignore, fail };
+/// The rotation law. quaternion: the paper's (38). axis_angle: the uncalibrated 2.5D law of
+/// Malis & Chaumette (2002, the paper's [21]), omega = -K_omega theta_hat u_hat, singular at
+/// theta = pi. calibrated_quaternion: the paper's law measured with the true A (the ideal).
+enum class ControllerKind { quaternion = 0, axis_angle = 1, calibrated_quaternion = 2 };
+constexpr int kNumControllers = 3;
+const char* controller_name(ControllerKind c);
 
 /// Outcome of one closed loop; the numeric codes are stored in the results file.
 enum class Status : int {
@@ -41,6 +47,7 @@ struct SimulationOptions {
   double dwell_s = 1.0;                  // held for this long, s
   bool stop_on_convergence = true;
   FovPolicy fov = FovPolicy::ignore;
+  ControllerKind controller = ControllerKind::quaternion;
   double depth_min_m = 1e-3;       // delta_1 of (2), m
   double diverge_e = 1e3;          // ||e|| beyond which the loop has diverged
   double degenerate_tol = 1e-9;    // smallest admissible homography conditioning
@@ -67,6 +74,8 @@ struct LoopSetup {
   NoiseKey noise;
 };
 
+/// With options.controller = calibrated_quaternion the measurement uses the true A instead
+/// of A_hat (A_tilde = I).
 LoopSetup make_loop_setup(const Scene& scene, const Matrix3d& A_hat, const Gains& gains,
                           const SimulationOptions& options, NoiseKey noise = {});
 

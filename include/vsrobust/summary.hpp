@@ -23,7 +23,7 @@ Interval clopper_pearson_interval(std::int64_t k, std::int64_t n, double alpha =
 /// The columns a summary needs, one value per trial.
 struct TrialTable {
   std::vector<double> status, converged, cond_47, cond_49, cond_49_true, margin_kv1, margin_kv2,
-      lambda0, trial, decay_rate, dt_gain;
+      lambda0, trial, decay_rate, dt_gain, controller;
   std::vector<double> by;  // the --by column, if any
   std::string by_name;
   std::int64_t total_trials = 0;  // as declared in the file
@@ -84,6 +84,28 @@ struct SummaryOptions {
 };
 
 Summary summarize(const TrialTable& t, const SummaryOptions& o);
+
+/// The rows of one controller (ControllerKind code).
+TrialTable rows_of_controller(const TrialTable& t, int controller);
+/// The controller codes present, in order of first appearance.
+std::vector<int> controllers_in(const TrialTable& t);
+
+/// Two controllers on the same trials: rates and McNemar's exact test on the discordant pairs.
+struct ControllerComparison {
+  int a = 0, b = 0;
+  std::int64_t trials = 0, a_converged = 0, b_converged = 0;
+  std::int64_t only_a = 0, only_b = 0;  // converged with one and not the other
+  double p_value = 1;                   // two-sided exact binomial test of only_a vs only_b
+};
+std::vector<ControllerComparison> compare_controllers(const TrialTable& t);
+/// McNemar's exact two-sided p-value for discordant counts b, c.
+double mcnemar_exact_p(std::int64_t b, std::int64_t c);
+
+/// The whole summary of a results file: per controller when there are several, with the
+/// pairwise comparisons.
+std::string render_markdown(const TrialTable& t, const SummaryOptions& o);
+std::string render_csv(const TrialTable& t, const SummaryOptions& o);
+nlohmann::json render_json(const TrialTable& t, const SummaryOptions& o);
 std::string render_markdown(const Summary& s);
 std::string render_csv(const Summary& s);
 nlohmann::json render_json(const Summary& s);
