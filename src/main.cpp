@@ -35,8 +35,9 @@ void check_format(const std::string& format, const std::vector<std::string>& all
 
 // The experiment JSON from a file or a preset, with --trials and --set applied.
 json experiment_json(const std::string& file, const std::string& preset, const std::vector<std::string>& sets) {
-  if (!file.empty() && !preset.empty()) throw ConfigError("give either an experiment file or --preset, not both");
+  // A preset with a file: the file's keys are merged over the preset's (RFC 7386 merge patch).
   json j = !preset.empty() ? preset_json(preset) : (!file.empty() ? read_json_file(file) : default_sweep_json());
+  if (!preset.empty() && !file.empty()) j.merge_patch(read_json_file(file));
   for (const auto& s : sets) apply_override(j, s);
   return j;
 }

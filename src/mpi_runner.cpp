@@ -11,7 +11,11 @@ namespace vsrobust {
 
 namespace {
 enum Tag : int { kRequest = 1, kAssign = 2, kDone = 3, kResult = 4, kReady = 5 };
-constexpr int kPrefetch = 2;  // blocks in flight per worker
+constexpr int kPrefetch = 2;  // work units in flight per worker
+// Work goes out in units of a commit block / kUnitsPerBlock trials: small enough that a
+// worker's prefetched units and rank 0's own unit (during which it serves no one) are short,
+// while commits stay whole blocks, one HDF5 chunk each, as in the serial run.
+constexpr std::int64_t kUnitsPerBlock = 8;
 
 bool launched_by_mpi() {
   for (const char* v : {"OMPI_COMM_WORLD_SIZE", "PMI_SIZE", "PMIX_RANK", "SLURM_STEP_NUM_TASKS"})
@@ -39,21 +43,28 @@ std::vector<TrialRow> unpack(const std::vector<double>& buf, std::int64_t& first
 
 struct Block {
   std::int64_t first, n;
+  bool ends_commit_block = false;  // the last unit of its commit block
 };
 
 void worker(const Experiment& e, const TrialSampler& sampler) {
   for (int i = 0; i < kPrefetch; ++i) MPI_Send(nullptr, 0, MPI_INT64_T, 0, kRequest, MPI_COMM_WORLD);
   std::vector<TrialRow> rows;
   std::vector<Trajectory> trajectories;
-  while (true) {
+  // Results go back with MPI_Isend: a large message waits for rank 0 to receive it, which it
+  // does only between its own units; meanwhile this rank works on its prefetched unit.
+  std::vector<double> buf[kPrefetch];
+  MPI_Request sent[kPrefetch] = {MPI_REQUEST_NULL, MPI_REQUEST_NULL};
+  for (int slot = 0;; slot = (slot + 1) % kPrefetch) {
     std::int64_t b[2];
     MPI_Status st;
     MPI_Recv(b, 2, MPI_INT64_T, 0, MPI_ANY_TAG, MPI_COMM_WORLD, &st);
-    if (st.MPI_TAG == kDone) return;
+    if (st.MPI_TAG == kDone) break;
     compute_block(e, sampler, b[0], b[1], rows, trajectories);
-    const std::vector<double> buf = pack(b[0], rows);
-    MPI_Send(buf.data(), static_cast<int>(buf.size()), MPI_DOUBLE, 0, kResult, MPI_COMM_WORLD);
+    MPI_Wait(&sent[slot], MPI_STATUS_IGNORE);
+    buf[slot] = pack(b[0], rows);
+    MPI_Isend(buf[slot].data(), static_cast<int>(buf[slot].size()), MPI_DOUBLE, 0, kResult, MPI_COMM_WORLD, &sent[slot]);
   }
+  MPI_Waitall(kPrefetch, sent, MPI_STATUSES_IGNORE);
 }
 }  // namespace
 
@@ -106,10 +117,12 @@ RunOutcome run_sweep_mpi(const Experiment& e, const std::string& config_json, co
   // Rank 0: hand out blocks, compute some itself, write in trial order.
   const std::int64_t total = sampler.trials();
   const std::int64_t n_traj = std::min<std::int64_t>(e.record.trajectories, total);
-  std::vector<Block> blocks;
+  std::vector<Block> blocks;  // work units, in trial order
+  const std::int64_t unit = std::max<std::int64_t>(1, opt.block / kUnitsPerBlock);
   for (std::int64_t first = trials_committed(*w, e), n = 0; first < total; first += n) {
     n = block_length(first, opt.block, total);
-    blocks.push_back({first, n});
+    for (std::int64_t u = first; u < first + n; u += unit)
+      blocks.push_back({u, std::min(unit, first + n - u), u + unit >= first + n});
   }
   std::size_t next = 0, written = 0;
   std::map<std::int64_t, std::pair<std::vector<TrialRow>, std::vector<Trajectory>>> done;
@@ -120,13 +133,25 @@ RunOutcome run_sweep_mpi(const Experiment& e, const std::string& config_json, co
   if (opt.resume) rule.add_committed(opt.output);
   bool stopping = false, stopped_early = false;
 
+  std::int64_t pending_first = -1;  // the commit block being assembled from units
+  std::vector<TrialRow> pending_rows;
+  std::vector<Trajectory> pending_trajectories;
   auto commit_ready = [&] {  // in trial order; nothing after the stop rule fired (as in the serial run)
     while (!stopped_early && written < blocks.size() && done.count(blocks[written].first)) {
       auto it = done.find(blocks[written].first);
-      commit_block(*w, e, it->first, it->second.first, it->second.second);
-      if (!stopped_early && rule.add(it->second.first)) stopped_early = stopping = true;
+      if (pending_first < 0) pending_first = it->first;
+      auto& [unit_rows, unit_trajectories] = it->second;
+      pending_rows.insert(pending_rows.end(), unit_rows.begin(), unit_rows.end());
+      for (auto& t : unit_trajectories) pending_trajectories.push_back(std::move(t));
+      const bool ends = blocks[written].ends_commit_block;
       done.erase(it);
       ++written;
+      if (!ends) continue;
+      commit_block(*w, e, pending_first, pending_rows, pending_trajectories);
+      if (rule.add(pending_rows)) stopped_early = stopping = true;
+      pending_first = -1;
+      pending_rows.clear();
+      pending_trajectories.clear();
       progress.update(trials_committed(*w, e));
     }
   };
