@@ -18,6 +18,7 @@ const char* name_of(SamplerKind k) {
     case SamplerKind::lhs: return "lhs";
     case SamplerKind::sobol: return "sobol";
     case SamplerKind::grid: return "grid";
+    case SamplerKind::boundary: return "boundary";
   }
   return "?";
 }
@@ -51,8 +52,9 @@ namespace {
 // experiments/schema.json). Distribution objects are leaves.
 const std::map<std::string, std::vector<std::string>>& key_table() {
   static const std::map<std::string, std::vector<std::string>> t = {
-      {"", {"name", "description", "seed", "trials", "sampler", "controller", "controllers", "stop", "scene",
-            "calibration", "gains", "initial_pose", "bounds", "simulation", "record"}},
+      {"", {"name", "description", "seed", "trials", "sampler", "controller", "controllers", "stop", "boundary",
+            "scene", "calibration", "gains", "initial_pose", "bounds", "simulation", "record"}},
+      {"/boundary", {"parameter", "max_error", "tol"}},
       {"/stop", {"ci_half_width"}},
       {"/scene", {"preset", "A", "points", "vanishing", "desired_pose", "image_size"}},
       {"/scene/desired_pose", {"rotation", "rotation_sequence_deg", "translation_m"}},
@@ -452,7 +454,8 @@ Experiment load_experiment(const json& j) {
   if (e.trials > kMaxTrials) fail("/trials", e.trials, "must be <= " + std::to_string(kMaxTrials));
   e.sampler = root.choice<SamplerKind>("sampler", SamplerKind::random,
                                        {{"random", SamplerKind::random}, {"lhs", SamplerKind::lhs},
-                                        {"sobol", SamplerKind::sobol}, {"grid", SamplerKind::grid}});
+                                        {"sobol", SamplerKind::sobol}, {"grid", SamplerKind::grid},
+                                        {"boundary", SamplerKind::boundary}});
 
   const std::vector<std::pair<std::string, ControllerKind>> controllers = {
       {"quaternion", ControllerKind::quaternion},
@@ -474,6 +477,21 @@ Experiment load_experiment(const json& j) {
   }
   e.simulation.controller = e.controllers.front();
 
+  if (root.has("boundary") && e.sampler != SamplerKind::boundary)
+    fail("/boundary", root.at("boundary"), "needs \"sampler\": \"boundary\"");
+  if (root.has("boundary")) {
+    const Reader b(root.at("boundary"), "/boundary");
+    const std::vector<std::string> params = {"", "alpha_scale", "at11", "at12", "at13", "at22", "at23"};
+    e.boundary.parameter = b.text("parameter", "");
+    if (std::find(params.begin(), params.end(), e.boundary.parameter) == params.end())
+      fail("/boundary/parameter", e.boundary.parameter,
+           "must be one of \"alpha_scale\", \"at11\", \"at12\", \"at13\", \"at22\", \"at23\" (or absent: random "
+           "directions); did you mean \"" + nearest(e.boundary.parameter, params) + "\"?");
+    e.boundary.max_error = checked(b.number("max_error", e.boundary.max_error), "/boundary/max_error", kPositive);
+    e.boundary.tol = checked(b.number("tol", e.boundary.tol), "/boundary/tol", kPositive);
+    if (e.boundary.tol >= e.boundary.max_error)
+      fail("/boundary/tol", e.boundary.tol, "must be < max_error = " + fmt(e.boundary.max_error));
+  }
   if (root.has("stop")) {
     const Reader st(root.at("stop"), "/stop");
     e.stop_ci_half_width = checked(st.number("ci_half_width", 0.0), "/stop/ci_half_width", Range{0, 0.5, true, true});
@@ -634,6 +652,8 @@ json to_json(const Experiment& e) {
   j["controllers"] = json::array();
   for (ControllerKind c : e.controllers) j["controllers"].push_back(controller_name(c));
   if (e.stop_ci_half_width > 0) j["stop"] = {{"ci_half_width", e.stop_ci_half_width}};
+  if (e.sampler == SamplerKind::boundary)
+    j["boundary"] = {{"parameter", e.boundary.parameter}, {"max_error", e.boundary.max_error}, {"tol", e.boundary.tol}};
   json sc;
   sc["preset"] = e.scene_preset;
   if (e.scene_preset != "paper") {

@@ -58,7 +58,12 @@ namespace vsrobust {
   X(init_redraws, "1", i32, "rejected initial poses before a visible one")                    \
   X(z1_star, "m", f64, "true z1*")                                                            \
   X(m1_star_norm, "1", f64, "true ||m1*||")                                                   \
-  X(dt_gain, "1", f64, "dt (K_v1 + K_v2) sigma_max(A~) / z1*: above ~2 the sampled loop is unstable")
+  X(dt_gain, "1", f64, "dt (K_v1 + K_v2) sigma_max(A~) / z1*: above ~2 the sampled loop is unstable") \
+  X(edge_empirical, "1", f64, "boundary search: largest error s at which the loop converged")  \
+  X(edge_guaranteed, "1", f64, "boundary search: largest s at which (47)-(49) hold (bounds)")  \
+  X(edge_guaranteed_true, "1", f64, "boundary search: largest s at which (47)-(49) hold (true values)") \
+  X(edge_censored, "1", u8, "boundary search: converged up to max_error")                      \
+  X(edge_runs, "1", i32, "boundary search: closed loops used")
 
 const std::vector<Column>& trial_columns() {
   static const std::vector<Column> cols = {

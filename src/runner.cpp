@@ -1,5 +1,6 @@
 #include "vsrobust/runner.hpp"
 
+#include "vsrobust/boundary.hpp"
 #include "vsrobust/summary.hpp"
 
 #include <omp.h>
@@ -56,7 +57,12 @@ TrialRow condition_row(const Experiment& e, const TrialParams& p) {
 
 TrialRow run_trial(const Experiment& e, const TrialSampler& sampler, std::int64_t k,
                    Trajectory* trajectory, ControllerKind controller) {
-  const TrialParams p = sampler.sample(k);
+  if (e.sampler == SamplerKind::boundary) return run_boundary_trial(e, sampler, k, controller);
+  return simulate_trial(e, sampler.sample(k), k, controller, trajectory);
+}
+
+TrialRow simulate_trial(const Experiment& e, const TrialParams& p, std::int64_t k, ControllerKind controller,
+                        Trajectory* trajectory) {
   TrialRow row = condition_row(e, p);
   row.controller = static_cast<int>(controller);
   SimulationOptions options = e.simulation;

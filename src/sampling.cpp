@@ -125,7 +125,8 @@ std::vector<double> TrialSampler::unit_point(std::int64_t k) const {
   CounterRng rng(e_.seed, uk, Stream::kSampler);
   for (std::size_t j = 0; j < d; ++j) u[j] = rng.uniform();
   switch (e_.sampler) {
-    case SamplerKind::random: break;
+    case SamplerKind::random:
+    case SamplerKind::boundary: break;  // the other dimensions of a boundary search are random
     case SamplerKind::lhs: {
       const auto n = static_cast<std::uint64_t>(trials_);
       for (std::size_t j = 0; j < d; ++j) {

@@ -41,6 +41,10 @@ TrialTable read_trial_table(const ResultsReader& r, const std::string& by) {
   t.decay_rate = r.column("decay_rate");
   t.dt_gain = r.column("dt_gain");
   t.controller = r.column("controller");
+  t.edge_empirical = r.column("edge_empirical");
+  t.edge_guaranteed = r.column("edge_guaranteed");
+  t.edge_guaranteed_true = r.column("edge_guaranteed_true");
+  t.edge_censored = r.column("edge_censored");
   const auto kv1 = r.column("k_v1"), kv2 = r.column("k_v2");
   const auto b1 = r.column("kv1_bound"), b2 = r.column("kv2_bound");
   t.margin_kv1.resize(kv1.size());
@@ -126,6 +130,23 @@ Summary summarize(const TrialTable& t, const SummaryOptions& o) {
     if (!c && t.cond_49_true[i] != 0 && !sampled) s.contradictions_true.push_back(k);
   }
   s.timeout_decay_rate = quantiles_of(timeout_decay);
+  {
+    std::vector<double> emp, gua, gua_true, ratio;
+    for (std::size_t i = 0; i < t.edge_empirical.size() && i < n; ++i) {
+      if (!std::isfinite(t.edge_empirical[i])) continue;
+      ++s.boundary_directions;
+      s.boundary_censored += t.edge_censored[i] != 0;
+      emp.push_back(t.edge_empirical[i]);
+      gua.push_back(t.edge_guaranteed[i]);
+      gua_true.push_back(t.edge_guaranteed_true[i]);
+      if (t.edge_guaranteed_true[i] > 0) ratio.push_back(t.edge_empirical[i] / t.edge_guaranteed_true[i]);
+      else ++s.boundary_no_guarantee;
+    }
+    s.edge_empirical = quantiles_of(emp);
+    s.edge_guaranteed = quantiles_of(gua);
+    s.edge_guaranteed_true = quantiles_of(gua_true);
+    s.edge_ratio_true = quantiles_of(ratio);
+  }
   s.wilson = wilson_interval(s.converged, s.n);
   s.clopper_pearson = clopper_pearson_interval(s.converged, s.n);
   for (int k = 0; k < 3; ++k) {
@@ -221,6 +242,22 @@ std::string render_markdown(const Summary& s) {
       for (double x : q.q) o << " | " << num(x);
       o << " |\n";
     }
+  if (s.boundary_directions > 0) {
+    o << "\n### Boundary search: largest calibration error s, " << s.boundary_directions << " directions\n\n"
+      << "| edge | n | 5% | 25% | 50% | 75% | 95% |\n|:---|---:|---:|---:|---:|---:|---:|\n";
+    const std::pair<const char*, const Quantiles*> rows[] = {
+        {"empirical (converges)", &s.edge_empirical},
+        {"guaranteed, (47)-(49) with the bounds", &s.edge_guaranteed},
+        {"guaranteed, (47)-(49) with the true values", &s.edge_guaranteed_true},
+        {"ratio empirical / guaranteed (true values)", &s.edge_ratio_true}};
+    for (const auto& [name, q] : rows) {
+      o << "| " << name << " | " << q->n;
+      for (double x : q->q) o << " | " << num(x);
+      o << " |\n";
+    }
+    o << "\n" << s.boundary_censored << " direction(s) converged up to max_error (their edge is beyond it); "
+      << s.boundary_no_guarantee << " had no guaranteed region at all (s = 0 already violates (47)-(49)).\n";
+  }
   auto flag = [&](const std::vector<std::int64_t>& v, const char* what) {
     if (v.empty()) return;
     o << "\n**!!! " << v.size() << " trial(s) FAILED although " << what
@@ -315,6 +352,17 @@ nlohmann::json render_json(const Summary& s) {
       j["margins"][g == 0 ? "converged" : "failed"][keys[k]] = {{"n", q.n}, {"q05_q25_q50_q75_q95", v}};
     }
   j["timeouts_still_decaying"] = s.timeouts_decaying;
+  if (s.boundary_directions > 0) {
+    auto q = [&](const Quantiles& x) {
+      json v = json::array();
+      for (double y : x.q) v.push_back(finite(y));
+      return json{{"n", x.n}, {"q05_q25_q50_q75_q95", v}};
+    };
+    j["boundary"] = {{"directions", s.boundary_directions}, {"censored", s.boundary_censored},
+                     {"no_guarantee", s.boundary_no_guarantee}, {"empirical", q(s.edge_empirical)},
+                     {"guaranteed", q(s.edge_guaranteed)}, {"guaranteed_true", q(s.edge_guaranteed_true)},
+                     {"ratio_true", q(s.edge_ratio_true)}};
+  }
   j["failed_where_cond_49"] = s.contradictions;
   j["failed_where_cond_49_true"] = s.contradictions_true;
   j["failed_sampled_instability"] = s.sampled_instabilities;
@@ -335,7 +383,9 @@ TrialTable rows_of_controller(const TrialTable& t, int controller) {
                             {&t.cond_49, &out.cond_49}, {&t.cond_49_true, &out.cond_49_true},
                             {&t.margin_kv1, &out.margin_kv1}, {&t.margin_kv2, &out.margin_kv2},
                             {&t.lambda0, &out.lambda0}, {&t.trial, &out.trial}, {&t.decay_rate, &out.decay_rate},
-                            {&t.dt_gain, &out.dt_gain}, {&t.controller, &out.controller}, {&t.by, &out.by}})
+                            {&t.dt_gain, &out.dt_gain}, {&t.controller, &out.controller}, {&t.by, &out.by},
+                            {&t.edge_empirical, &out.edge_empirical}, {&t.edge_guaranteed, &out.edge_guaranteed},
+                            {&t.edge_guaranteed_true, &out.edge_guaranteed_true}, {&t.edge_censored, &out.edge_censored}})
       take(*from, *to, i);
   }
   return out;

@@ -5,6 +5,7 @@
 
 #include "test_util.hpp"
 #include "tolerances.hpp"
+#include "vsrobust/boundary.hpp"
 #include "vsrobust/runner.hpp"
 #include "vsrobust/summary.hpp"
 
@@ -146,4 +147,46 @@ TEST_CASE("a sweep with stop.ci_half_width ends early, complete, with fewer rows
   CHECK_THROWS_WITH(load_experiment_text(R"({"stop": {"ci_half_width": 0}})", "t"), Contains("/stop/ci_half_width = 0: must be > 0"));
   CHECK_THROWS_WITH(load_experiment_text(R"({"controllers": ["quaternion", "axis_angel"]})", "t"),
                     Contains("/controllers/1") && Contains("did you mean \"axis_angle\"?"));
+}
+
+TEST_CASE("boundary search: bisection finds a known edge to the stated tolerance", "[boundary]") {
+  for (double edge : {0.0, 0.3, 1.2345, 2.999}) {
+    int evaluations = 0;
+    bool censored = false;
+    const double found = largest_true([&](double s) { return s <= edge; }, 3.0, 1e-3, evaluations, censored);
+    CHECK(found <= edge);
+    CHECK(edge - found <= 1e-3);
+    CHECK_FALSE(censored);
+    CHECK(evaluations <= 2 + 12);  // log2(3 / 1e-3) = 11.6 halvings
+  }
+  int ev = 0;
+  bool censored = false;
+  CHECK(largest_true([](double) { return true; }, 3.0, 1e-3, ev, censored) == 3.0);
+  CHECK(censored);
+}
+
+TEST_CASE("boundary search: the guaranteed edge is where (47)-(49) stop holding, and the loop converges up to it", "[boundary]") {
+  const Experiment e = load_experiment_text(R"({"trials": 6, "seed": 4, "sampler": "boundary",
+    "boundary": {"max_error": 2.0, "tol": 0.01}, "gains": {"k_omega": 5, "k_v1": 20, "k_v2": 60},
+    "bounds": {"z1_star_max": 3.6, "m1_star_norm_max": 1.1},
+    "simulation": {"measurement": "oracle", "t_max": 20, "tol_qv": 1e-4, "tol_e": 1e-4, "dwell_s": 0.2}})", "t");
+  const TrialSampler sampler(e);
+  for (std::int64_t k = 0; k < 6; ++k) {
+    const TrialRow row = run_trial(e, sampler, k);
+    const TrialParams base = sampler.sample(k);
+    INFO("direction " << k);
+    REQUIRE(std::isfinite(row.edge_guaranteed));
+    // (47)-(49) hold just below the guaranteed edge and not one tolerance above it.
+    CHECK(condition_row(e, boundary_params(e, base, k, row.edge_guaranteed)).cond_49);
+    if (row.edge_guaranteed + 0.01 < boundary_limit(e, k))
+      CHECK_FALSE(condition_row(e, boundary_params(e, base, k, row.edge_guaranteed + 0.01)).cond_49);
+    // Theorem 1: the loop converges wherever (47)-(49) hold, so the empirical edge is beyond.
+    CHECK(row.edge_empirical >= row.edge_guaranteed_true - 0.01);
+    CHECK(row.converged);  // the row describes the trial at its empirical edge
+    CHECK(row.edge_runs >= 2);
+    if (!row.edge_censored) CHECK(row.edge_runs > 2);  // censored: 2 runs (s = 0 and max_error)
+  }
+  CHECK_THROWS_WITH(load_experiment_text(R"({"boundary": {"tol": 0.1}})", "t"), Contains("needs \"sampler\": \"boundary\""));
+  CHECK_THROWS_WITH(load_experiment_text(R"({"sampler": "boundary", "boundary": {"parameter": "alpha_scal"}})", "t"),
+                    Contains("did you mean \"alpha_scale\"?"));
 }

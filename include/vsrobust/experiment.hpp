@@ -43,7 +43,7 @@ struct Distribution {
   double at(double u) const;
 };
 
-enum class SamplerKind { random, lhs, sobol, grid };
+enum class SamplerKind { random, lhs, sobol, grid, boundary };
 
 struct CalibrationSpec {
   enum class Mode { intrinsics, A_hat, A_tilde };
@@ -81,6 +81,18 @@ struct RecordSpec {
   int every = 10;        // one row every N control periods
 };
 
+/// "sampler": "boundary": per trial, a direction in calibration-error space, and bisection for
+/// the largest error at which the loop still converges and the largest at which (47)-(49)
+/// still hold.
+struct BoundarySpec {
+  // "" : random unit directions D in the space of (a11, a12, a13, a22, a23), A_tilde = I + s D.
+  // "alpha_scale": alpha_hat = alpha e^{+-s} (beta scales with it), the sign alternating with k.
+  // "at11" ... "at23": A_tilde = I + s (+-e_entry), the sign alternating with k.
+  std::string parameter;
+  double max_error = 3.0;  // s searched in [0, max_error]
+  double tol = 0.01;       // bisection stops when the bracket is below tol
+};
+
 struct Experiment {
   std::string name = "unnamed";
   std::uint64_t seed = 1;
@@ -101,6 +113,7 @@ struct Experiment {
   // "stop": {"ci_half_width": h}: end a random or Sobol sweep at the first block boundary where
   // the 95% Wilson half-width of the (first controller's) rate is below h; trials stays the cap.
   double stop_ci_half_width = 0;  // 0: run every trial
+  BoundarySpec boundary;
 };
 
 constexpr std::int64_t kMaxTrials = 1'000'000'000;  // a sane limit on one sweep

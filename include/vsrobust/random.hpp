@@ -12,6 +12,7 @@ enum class Stream : std::uint64_t {
   kSampler = 1,      // the sampled parameters (random sampler, LHS permutations, scrambling)
   kInitialPose = 2,  // rotation axis, translation direction, rejection redraws
   kPixelNoise = 3,   // Gaussian pixel noise, counter = step
+  kBoundary = 4,     // the direction of a boundary search
 };
 
 /// Four uniforms in (0, 1) (53-bit, never 0 or 1) for (seed, trial, stream, counter).

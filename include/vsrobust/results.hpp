@@ -12,6 +12,7 @@
 #include <hdf5.h>
 
 #include <cstdint>
+#include <limits>
 #include <string>
 #include <vector>
 
@@ -43,6 +44,13 @@ struct TrialRow {
   // factor is dt (K_v1 + K_v2) sigma_max(A~) / z1*, and the sampled loop is unstable well
   // before that reaches 2 whatever (47)-(49) say.
   double dt_gain = 0;
+  // Boundary search (NaN / 0 otherwise): the largest calibration error s at which the loop
+  // converged, and at which (47)-(49) held with the bounds and with the true values.
+  double edge_empirical = std::numeric_limits<double>::quiet_NaN();
+  double edge_guaranteed = std::numeric_limits<double>::quiet_NaN();
+  double edge_guaranteed_true = std::numeric_limits<double>::quiet_NaN();
+  bool edge_censored = false;  // converged up to max_error: the edge lies beyond it
+  int edge_runs = 0;           // closed loops the bisection used
 };
 
 enum class ColumnType { i64, i32, u8, f64 };

@@ -17,6 +17,10 @@ namespace vsrobust {
 TrialRow run_trial(const Experiment& e, const TrialSampler& sampler, std::int64_t k,
                    Trajectory* trajectory = nullptr, ControllerKind controller = ControllerKind::quaternion);
 
+/// One closed loop of trial k at the given parameters (the body of run_trial).
+TrialRow simulate_trial(const Experiment& e, const TrialParams& p, std::int64_t k, ControllerKind controller,
+                        Trajectory* trajectory);
+
 /// A row with trial k's parameters and conditions (47)-(49) filled in, without simulating.
 TrialRow condition_row(const Experiment& e, const TrialParams& p);
 

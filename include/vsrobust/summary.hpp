@@ -24,6 +24,7 @@ Interval clopper_pearson_interval(std::int64_t k, std::int64_t n, double alpha =
 struct TrialTable {
   std::vector<double> status, converged, cond_47, cond_49, cond_49_true, margin_kv1, margin_kv2,
       lambda0, trial, decay_rate, dt_gain, controller;
+  std::vector<double> edge_empirical, edge_guaranteed, edge_guaranteed_true, edge_censored;
   std::vector<double> by;  // the --by column, if any
   std::string by_name;
   std::int64_t total_trials = 0;  // as declared in the file
@@ -63,6 +64,9 @@ struct Summary {
   // Failed where (47)-(49) hold: with dt_gain below kSampledLoopLimit these contradict
   // Theorem 1 (or are bugs); above it they are sampled-data instabilities the continuous-time
   // theorem does not cover, reported apart.
+  // Boundary search: quantiles of the edges and of empirical / guaranteed (true values).
+  std::int64_t boundary_directions = 0, boundary_censored = 0, boundary_no_guarantee = 0;
+  Quantiles edge_empirical, edge_guaranteed, edge_guaranteed_true, edge_ratio_true;
   std::vector<std::int64_t> contradictions;       // failed where cond_49 holds
   std::vector<std::int64_t> contradictions_true;  // failed where cond_49_true holds
   std::vector<std::int64_t> sampled_instabilities;  // failed where cond_49 or cond_49_true holds, dt_gain large

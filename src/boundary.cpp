@@ -1,0 +1,92 @@
+#include "vsrobust/boundary.hpp"
+
+#include <cmath>
+
+#include "vsrobust/random.hpp"
+#include "vsrobust/runner.hpp"
+
+namespace vsrobust {
+
+namespace {
+int entry_index(const std::string& p) {  // at11 at12 at13 at22 at23 -> 0..4
+  static const char* names[] = {"at11", "at12", "at13", "at22", "at23"};
+  for (int i = 0; i < 5; ++i)
+    if (p == names[i]) return i;
+  return -1;
+}
+
+// The unit direction D in (a11, a12, a13, a22, a23) space of trial k.
+Eigen::Matrix<double, 5, 1> direction(const Experiment& e, std::int64_t k) {
+  Eigen::Matrix<double, 5, 1> d = Eigen::Matrix<double, 5, 1>::Zero();
+  const int i = entry_index(e.boundary.parameter);
+  if (i >= 0) {
+    d(i) = k % 2 == 0 ? 1.0 : -1.0;
+    return d;
+  }
+  CounterRng rng(e.seed, static_cast<std::uint64_t>(k), Stream::kBoundary);
+  for (int j = 0; j < 5; ++j) d(j) = rng.normal();
+  return d.normalized();
+}
+
+Matrix3d A_tilde_of(const Eigen::Matrix<double, 5, 1>& d, double s) {
+  Matrix3d At;
+  At << 1 + s * d(0), s * d(1), s * d(2), 0, 1 + s * d(3), s * d(4), 0, 0, 1;
+  return At;
+}
+
+double finite_or_zero(double x) { return std::isfinite(x) ? x : 0.0; }
+}  // namespace
+
+double boundary_limit(const Experiment& e, std::int64_t k) {
+  double hi = e.boundary.max_error;
+  if (e.boundary.parameter == "alpha_scale") return hi;
+  const auto d = direction(e, k);
+  // Keep 1 + s d11 and 1 + s d22 above 1e-3 (a real camera's A_tilde has a positive diagonal).
+  for (int j : {0, 3})
+    if (d(j) < 0) hi = std::min(hi, (1.0 - 1e-3) / -d(j));
+  return hi;
+}
+
+TrialParams boundary_params(const Experiment& e, const TrialParams& base, std::int64_t k, double s) {
+  TrialParams p = base;
+  if (e.boundary.parameter == "alpha_scale") {
+    const double f = std::exp(k % 2 == 0 ? s : -s);
+    Intrinsics in = intrinsics_of(e.scene.A);
+    in.alpha *= f;
+    in.beta *= f;
+    in.phi += deg2rad(finite_or_zero(base.phi_offset_deg));
+    in.u0 += finite_or_zero(base.u0_offset_px);
+    in.v0 += finite_or_zero(base.v0_offset_px);
+    p.A_hat = calibration_matrix(in);
+    p.alpha_scale = p.beta_scale = f;
+    return p;
+  }
+  p.A_hat = e.scene.A * A_tilde_of(direction(e, k), s).inverse();  // A_tilde = A_hat^-1 A (10)
+  return p;
+}
+
+TrialRow run_boundary_trial(const Experiment& e, const TrialSampler& sampler, std::int64_t k,
+                            ControllerKind controller) {
+  const TrialParams base = sampler.sample(k);
+  const double hi = boundary_limit(e, k), tol = e.boundary.tol;
+  int runs = 0, cond_evals = 0;
+  bool censored = false, c1 = false, c2 = false;
+  auto converges = [&](double s) {
+    const TrialParams p = boundary_params(e, base, k, s);
+    return simulate_trial(e, p, k, controller, nullptr).converged;
+  };
+  const double empirical = largest_true(converges, hi, tol, runs, censored);
+  const double guaranteed = largest_true([&](double s) { return condition_row(e, boundary_params(e, base, k, s)).cond_49; },
+                                         hi, tol, cond_evals, c1);
+  const double guaranteed_true = largest_true(
+      [&](double s) { return condition_row(e, boundary_params(e, base, k, s)).cond_49_true; }, hi, tol, cond_evals, c2);
+  TrialRow row = simulate_trial(e, boundary_params(e, base, k, empirical), k, controller, nullptr);
+  row.edge_empirical = empirical;
+  row.edge_guaranteed = guaranteed;
+  row.edge_guaranteed_true = guaranteed_true;
+  row.edge_censored = censored;
+  row.edge_runs = runs;
+  return row;
+}
+
+}  // namespace vsrobust
