@@ -19,6 +19,7 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402  (after the backend is chosen)
 import numpy as np  # noqa: E402
 from matplotlib.patches import Patch  # noqa: E402
+from matplotlib.ticker import FuncFormatter, LogLocator, NullFormatter  # noqa: E402
 
 import vsresults  # noqa: E402
 
@@ -70,6 +71,15 @@ def bin_axis(values, bins, log):
     centres = inverse(0.5 * (s_edges[1:] + s_edges[:-1]))
     index = np.clip(np.searchsorted(edges, values, side="right") - 1, 0, bins - 1)
     return Axis(edges, centres, index, log)
+
+
+def readable_log_ticks(axis, lo, hi):
+    """Label a log axis (axis: ax.xaxis or ax.yaxis) spanning lo..hi with plain numbers;
+    under two decades, label 1, 1.5, 2, 3, 4, 5, 7 of each decade too."""
+    if hi / lo < 100:
+        axis.set_major_locator(LogLocator(subs=(1.0, 1.5, 2.0, 3.0, 4.0, 5.0, 7.0)))
+        axis.set_minor_formatter(NullFormatter())
+    axis.set_major_formatter(FuncFormatter(lambda v, _: f"{v:g}"))
 
 
 def cell_means(x_axis, y_axis, values):

@@ -7,10 +7,17 @@ the overall convergence rate with its 95% Wilson interval; the status breakdown;
 conditions x outcome for cond_49 (the user's bounds z1*_max, |m1*|_max) and cond_49_true
 (the trial's true z1*, |m1*|); quantiles of the margins Kv1/bound1, Kv2/bound2 and lambda0
 (47) for converged and failed trials; a loud warning listing every trial that failed where
-the sufficient conditions hold (it contradicts Theorem 1 or is a bug); and the root
-attribute `config`. Beside it: status_breakdown.png, region_cond_49.png and
+the sufficient conditions hold (it contradicts Theorem 1 or is a bug; only rows of the
+paper's quaternion law count, Theorem 1 says nothing of the other controllers); and the
+root attribute `config`. Beside it: status_breakdown.png, region_cond_49.png and
 region_cond_49_true.png (plot_region.py over the two sampled inputs with the largest
 spread), margins.png and t_conv.png.
+
+A sweep over several controllers (column `controller`) also gets a table of each
+controller's rate and controllers.png (plot_controllers.py against init_angle_deg if it
+varies, else against the first region-map column); the other tables pool all rows. A
+boundary sweep ("sampler": "boundary", finite edge_empirical) also gets a table of the
+edges and boundary.png (plot_boundary.py). Files without these columns get neither.
 """
 import argparse
 import html
@@ -24,6 +31,8 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402  (after the backend is chosen)
 import numpy as np  # noqa: E402
 
+import plot_boundary  # noqa: E402
+import plot_controllers  # noqa: E402
 import plot_region  # noqa: E402
 import vsresults  # noqa: E402
 
@@ -35,6 +44,10 @@ REGION_SECONDARY = ("at22", "at12", "at13", "at23", "k_v2", "init_translation_m"
 # Two inputs this correlated would draw a diagonal streak, not a region.
 MAX_REGION_CORRELATION = 0.95
 MAX_LISTED_CONTRADICTIONS = 200
+# The rotation law Theorem 1 is about: only its failures contradict it.
+THEOREM_CONTROLLER = "quaternion"
+# Preferred x column of the per-controller figure (the near-180° experiment's input).
+CONTROLLER_X = "init_angle_deg"
 # Columns shown for each listed contradiction, when the file has them.
 CONTRADICTION_COLUMNS = ("t_conv", "final_qv_norm", "final_e_norm", "decay_rate",
                          "max_V_increase")
@@ -78,8 +91,46 @@ def overall_section(trials):
     converged = trials.flag("converged")
     n, k = trials.n, int(converged.sum())
     rows = [[n, k, n - k] + rate_cells(k, n)]
+    several = len(trials.controllers()) > 1
     return "<h2>Overall</h2>\n" + html_table(
-        ["trials", "converged", "not converged", "rate", "95% Wilson interval"], rows)
+        ["rows (trials × controllers)" if several else "trials", "converged", "not converged",
+         "rate", "95% Wilson interval"], rows)
+
+
+def controllers_section(trials, controllers):
+    """The overall rate table, one row per controller."""
+    converged = trials.flag("converged")
+    t_conv = trials.column("t_conv").astype(float)
+    rows = []
+    for name, mask in controllers:
+        n, k = int(mask.sum()), int((mask & converged).sum())
+        times = t_conv[mask & converged & np.isfinite(t_conv)]
+        rows.append([name, n, k, n - k] + rate_cells(k, n)
+                    + [fmt(np.median(times)) if times.size else "–"])
+    note = (f"<p class='note'>{len(controllers)} controllers on the same sampled trials "
+            "(one row per trial and controller); the other tables of this page pool the "
+            "rows of all of them.</p>")
+    return "<h2>Controllers</h2>\n" + html_table(
+        ["controller", "trials", "converged", "not converged", "rate", "95% Wilson interval",
+         "median t_conv [s]"], rows) + note
+
+
+def boundary_section(trials):
+    """The boundary-search table (edges per controller)."""
+    headers, rows = plot_boundary.summary_rows(trials)
+    note = ("<p class='note'>Per direction: the empirical edge is the largest error size s "
+            "at which the loop converged, the guaranteed edges the largest at which (47)–(49) "
+            "hold (with the bounds, or the true z1*, ‖m1*‖); Theorem 1 says empirical ≥ "
+            "guaranteed (for the quaternion law). A censored direction converged up to the "
+            "search limit: its empirical edge, and so the medians marked ≥, are lower "
+            "bounds.</p>")
+    # Only the quaternion law's directions can contradict Theorem 1.
+    below = sum(row[-1] for row in rows if row[0] == THEOREM_CONTROLLER)
+    loud = (f"<div class='loud'><b>⚠ {below} direction(s) of the {THEOREM_CONTROLLER} law "
+            "with an empirical edge below the guaranteed edge (true values) by more than the "
+            "bisection tolerance: each contradicts Theorem 1 or is a bug. They are ringed in "
+            "red in boundary.png.</b></div>\n" if below else "")
+    return "<h2>Boundary search</h2>\n" + loud + html_table(headers, rows) + note
 
 
 def status_counts(trials):
@@ -141,6 +192,11 @@ def margins_section(trials, margin_values):
 def contradiction_section(trials, margin_values):
     """The loud warning: trials that failed where (47)-(49) hold; '' if there are none."""
     failed = ~trials.flag("converged")
+    theorem_rows = np.zeros(trials.n, dtype=bool)
+    for name, mask in trials.controllers():
+        if name == THEOREM_CONTROLLER:
+            theorem_rows |= mask
+    failed &= theorem_rows
     holds = {cond: condition_rows(trials, cond)[0][1] for cond in ("cond_49", "cond_49_true")}
     listed = np.flatnonzero(failed & (holds["cond_49"] | holds["cond_49_true"]))
     if listed.size == 0:
@@ -161,7 +217,9 @@ def contradiction_section(trials, margin_values):
             f"<p><b>{listed.size} trial(s) did not converge although (47)–(49) hold: "
             f"{counts['cond_49']} with the bounds z̄1*, m̄1* (cond_49), "
             f"{counts['cond_49_true']} with the true z1*, ‖m1*‖ (cond_49_true).</b></p>\n"
-            "<p>Each contradicts Theorem 1 or is a bug. A timeout with a clearly positive "
+            + (f"<p>Only rows of the {THEOREM_CONTROLLER} controller are counted: Theorem 1 "
+               "says nothing of the others.</p>\n" if len(trials.controllers()) > 1 else "")
+            + "<p>Each contradicts Theorem 1 or is a bug. A timeout with a clearly positive "
             "decay_rate may be a slow but converging trial (the theorem is asymptotic): "
             "compare t_max with 1/decay_rate.</p>\n"
             + html_table(["trial", "status"] + list(holds) + extra + list(margin_values), rows)
@@ -206,6 +264,19 @@ def region_columns(trials):
         if abs(np.corrcoef(a[ok], b[ok])[0, 1]) < MAX_REGION_CORRELATION:
             return tuple(sorted((first, second), key=order.index))
     return None
+
+
+def controller_x_column(trials, region_pair):
+    """x column of the per-controller figure: init_angle_deg if it varies, else the first
+    column of the region map, else the varying sampled input with the largest spread."""
+    if trials.has(CONTROLLER_X) and spread(trials.column(CONTROLLER_X).astype(float)):
+        return CONTROLLER_X
+    if region_pair:
+        return region_pair[0]
+    scored = [(spread(trials.column(c).astype(float)), c)
+              for c in list(REGION_PRIMARY) + list(REGION_SECONDARY) if trials.has(c)]
+    scored = [(sc, c) for sc, c in scored if sc is not None]
+    return max(scored)[1] if scored else None
 
 
 def status_figure(counts, filename):
@@ -330,6 +401,23 @@ def write_report(trials, out_dir):
     figures = ["<h2>Figures</h2>", img("status_breakdown.png", "status breakdown")]
 
     columns = region_columns(trials)
+    controllers = trials.controllers()
+    if len(controllers) > 1:
+        x = controller_x_column(trials, columns)
+        if x:
+            # An angle reads best on a linear axis; other inputs as plot_region chooses.
+            plot_controllers.save_controllers_figure(trials, x, target("controllers.png"),
+                                                     logx=False if x == CONTROLLER_X else None)
+            figures.append(f"<h3>Convergence of each controller against {html.escape(x)}</h3>\n"
+                           + img("controllers.png", "convergence rate per controller"))
+        else:
+            figures.append("<p>No per-controller figure: no sampled input varies.</p>")
+    boundary = trials.has_boundary()
+    if boundary:
+        plot_boundary.save_boundary_figure(trials, target("boundary.png"))
+        figures.append("<h3>Boundary search: guaranteed against empirical edge</h3>\n"
+                       + img("boundary.png", "boundary search edges"))
+
     if columns:
         for cond in ("cond_49", "cond_49_true"):
             name = f"region_{cond}.png"
@@ -354,6 +442,8 @@ def write_report(trials, out_dir):
         header_section(trials),
         contradiction_section(trials, margin_values),
         overall_section(trials),
+        controllers_section(trials, controllers) if len(controllers) > 1 else "",
+        boundary_section(trials) if boundary else "",
         status_section(counts, trials.n),
         "<h2>Conditions × outcome</h2>",
         conditions_section(trials, "cond_49", "cond_49: (49) with the bounds z̄1*, m̄1*"),

@@ -6,7 +6,9 @@ directory first on sys.path). It needs only numpy and h5py.
 Layout read here:
   root attributes   format, config (JSON), version, seed, trials, complete, and
                     optionally rows_committed (rows beyond it are not yet written)
-  /trials/<column>  1-D datasets of equal length, one per column
+  /trials/<column>  1-D datasets of equal length, one per column; a sweep over several
+                    controllers has one row per trial and controller (trial-major), the
+                    column `controller` naming them in its attribute `names` (by code)
   /trajectories/<trial>/...  per-trial time series (read by plot_paper_figures.py)
 """
 import json
@@ -28,8 +30,24 @@ DEFAULT_STATUS_NAMES = {
     6: "numerical",
 }
 
+# Rotation-law codes of the C++ enum vsrobust::ControllerKind, used when the file does not
+# name them (the `names` attribute of /trials/controller, indexed by code).
+DEFAULT_CONTROLLER_NAMES = {
+    0: "quaternion",
+    1: "axis_angle",
+    2: "calibrated_quaternion",
+}
+# The controller of a file without a `controller` column (older files): the paper's law.
+DEFAULT_CONTROLLER = "quaternion"
+
+# Columns written by "sampler": "boundary" (NaN in the rows of any other sampler).
+BOUNDARY_COLUMNS = ("edge_empirical", "edge_guaranteed", "edge_guaranteed_true",
+                    "edge_censored")
+
 # Attributes of /trials/status that may carry the code -> name mapping.
 _STATUS_NAME_ATTRS = ("names", "enum", "status_names")
+# Attributes of /trials/controller that may carry it.
+_CONTROLLER_NAME_ATTRS = ("names", "enum", "controller_names")
 # Sibling dataset of /trials/status that may carry the names, indexed by code.
 _STATUS_NAME_DATASET = "status_names"
 
@@ -208,6 +226,49 @@ class Trials:
     def status_name(self, code, names=None):
         names = self.status_names() if names is None else names
         return names.get(int(code), f"code {int(code)}")
+
+    def controller_names(self):
+        """Mapping controller code -> name, from the file if it says, else the default."""
+        dataset = self.group["controller"] if "controller" in self.group else None
+        if dataset is not None:
+            enum = h5py.check_enum_dtype(dataset.dtype)
+            if enum:
+                return dict(sorted((int(code), str(name)) for name, code in enum.items()))
+            for key in _CONTROLLER_NAME_ATTRS:
+                if key in dataset.attrs:
+                    names = _parse_status_names(dataset.attrs[key])
+                    if names:
+                        return names
+        return dict(DEFAULT_CONTROLLER_NAMES)
+
+    def controllers(self):
+        """[(name, mask)] of the controllers in the rows, in order of first appearance.
+
+        A sweep over several controllers has one row per trial and controller (trial-major),
+        so that order is the experiment's. A file without a `controller` column is one
+        controller: the experiment's "controller" if its config names one, else the paper's
+        quaternion law.
+        """
+        if not self.has("controller"):
+            config = self.config()
+            name = DEFAULT_CONTROLLER
+            if isinstance(config, dict):
+                listed = config.get("controllers")
+                if isinstance(listed, list) and len(listed) == 1:
+                    name = str(listed[0])
+                elif isinstance(config.get("controller"), str):
+                    name = config["controller"]
+            return [(name, np.ones(self.n, dtype=bool))]
+        codes = self.column("controller").astype(np.int64)
+        names = self.controller_names()
+        present, first = np.unique(codes, return_index=True)
+        return [(names.get(int(code), f"controller {int(code)}"), codes == code)
+                for code in present[np.argsort(first)]]
+
+    def has_boundary(self):
+        """True if the file has the boundary-search columns with a finite edge_empirical."""
+        return (all(self.has(c) for c in BOUNDARY_COLUMNS)
+                and bool(np.isfinite(self.column("edge_empirical").astype(float)).any()))
 
 
 def _parse_status_names(value):

@@ -53,7 +53,7 @@ namespace {
 const std::map<std::string, std::vector<std::string>>& key_table() {
   static const std::map<std::string, std::vector<std::string>> t = {
       {"", {"name", "description", "seed", "trials", "sampler", "controller", "controllers", "stop", "boundary",
-            "scene", "calibration", "gains", "initial_pose", "bounds", "simulation", "record"}},
+            "scene", "calibration", "gains", "initial_pose", "bounds", "simulation", "extrinsic", "record"}},
       {"/boundary", {"parameter", "max_error", "tol"}},
       {"/stop", {"ci_half_width"}},
       {"/scene", {"preset", "A", "points", "vanishing", "desired_pose", "image_size"}},
@@ -66,7 +66,9 @@ const std::map<std::string, std::vector<std::string>>& key_table() {
       {"/bounds", {"z1_star_max", "m1_star_norm_max"}},
       {"/simulation", {"dt", "t_max", "measurement", "pixel_noise_px", "sign", "initial_branch",
                        "tol_qv", "tol_e", "dwell_s", "stop_on_convergence", "fov",
-                       "depth_min_m", "diverge_e", "degenerate_tol"}},
+                       "depth_min_m", "diverge_e", "degenerate_tol", "frame_rate_hz", "latency_frames",
+                       "pixel_quantization", "v_max", "omega_max"}},
+      {"/extrinsic", {"rotation_deg", "lever_arm_m"}},
       {"/record", {"trajectories", "every"}},
   };
   return t;
@@ -597,8 +599,35 @@ Experiment load_experiment(const json& j) {
     o.depth_min_m = checked(s.number("depth_min_m", o.depth_min_m), "/simulation/depth_min_m", kPositive);
     o.diverge_e = checked(s.number("diverge_e", o.diverge_e), "/simulation/diverge_e", kPositive);
     o.degenerate_tol = checked(s.number("degenerate_tol", o.degenerate_tol), "/simulation/degenerate_tol", Range{0, 1, false, true});
+    LoopEffectsSpec& fx = e.effects;
+    auto d = [&](const char* k, Distribution def, const Range& r) {
+      return s.has(k) ? read_distribution(s.at(k), s.child(k), r) : def;
+    };
+    fx.frame_rate_hz = d("frame_rate_hz", fx.frame_rate_hz, kNonNegative);
+    fx.latency_frames = d("latency_frames", fx.latency_frames, Range{0, kMaxLatencyFrames, false, false});
+    {
+      const Distribution& L = fx.latency_frames;
+      auto integer_valued = [](double x) { return x == std::floor(x); };
+      const bool ok = (L.kind == Distribution::Kind::fixed && integer_valued(L.value)) ||
+                      (L.kind == Distribution::Kind::values &&
+                       std::all_of(L.values.begin(), L.values.end(), integer_valued));
+      if (!ok) fail("/simulation/latency_frames", s.at("latency_frames"), "must be a whole number of frames or {\"values\": [whole numbers]}");
+    }
+    o.pixel_quantization = s.boolean("pixel_quantization", o.pixel_quantization);
+    fx.v_max = d("v_max", fx.v_max, kNonNegative);
+    fx.omega_max = d("omega_max", fx.omega_max, kNonNegative);
+    if (o.measurement == MeasurementMode::oracle && o.pixel_quantization)
+      fail("/simulation/pixel_quantization", true, "needs measurement \"image\"");
     if (o.measurement == MeasurementMode::oracle && o.pixel_noise_px > 0)
       fail("/simulation/pixel_noise_px", o.pixel_noise_px, "must be 0 with measurement \"oracle\" (noise applies to the image mode only)");
+  }
+
+  if (root.has("extrinsic")) {
+    const Reader x(root.at("extrinsic"), "/extrinsic");
+    if (x.has("rotation_deg"))
+      e.effects.extrinsic_rotation_deg = read_distribution(x.at("rotation_deg"), x.child("rotation_deg"), Range{0, 180, false, true});
+    if (x.has("lever_arm_m"))
+      e.effects.extrinsic_lever_arm_m = read_distribution(x.at("lever_arm_m"), x.child("lever_arm_m"), kNonNegative);
   }
 
   if (root.has("record")) {
@@ -699,7 +728,14 @@ json to_json(const Experiment& e) {
                      {"tol_e", o.tol_e}, {"dwell_s", o.dwell_s},
                      {"stop_on_convergence", o.stop_on_convergence}, {"fov", name_of(o.fov)},
                      {"depth_min_m", o.depth_min_m}, {"diverge_e", o.diverge_e},
-                     {"degenerate_tol", o.degenerate_tol}};
+                     {"degenerate_tol", o.degenerate_tol},
+                     {"frame_rate_hz", distribution_json(e.effects.frame_rate_hz)},
+                     {"latency_frames", distribution_json(e.effects.latency_frames)},
+                     {"pixel_quantization", o.pixel_quantization},
+                     {"v_max", distribution_json(e.effects.v_max)},
+                     {"omega_max", distribution_json(e.effects.omega_max)}};
+  j["extrinsic"] = {{"rotation_deg", distribution_json(e.effects.extrinsic_rotation_deg)},
+                    {"lever_arm_m", distribution_json(e.effects.extrinsic_lever_arm_m)}};
   j["record"] = {{"trajectories", e.record.trajectories}, {"every", e.record.every}};
   return j;
 }

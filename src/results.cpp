@@ -63,7 +63,14 @@ namespace vsrobust {
   X(edge_guaranteed, "1", f64, "boundary search: largest s at which (47)-(49) hold (bounds)")  \
   X(edge_guaranteed_true, "1", f64, "boundary search: largest s at which (47)-(49) hold (true values)") \
   X(edge_censored, "1", u8, "boundary search: converged up to max_error")                      \
-  X(edge_runs, "1", i32, "boundary search: closed loops used")
+  X(edge_runs, "1", i32, "boundary search: closed loops used")                                \
+  X(frame_rate_hz, "Hz", f64, "camera frame rate (0: a frame every control period)")          \
+  X(latency_frames, "1", i32, "frames between capture and use of an image")                    \
+  X(pixel_quantization, "1", u8, "measured pixels rounded to whole pixels")                    \
+  X(v_max, "m/s", f64, "saturation of |v_c| (0: none)")                                        \
+  X(omega_max, "rad/s", f64, "saturation of |w_c| (0: none)")                                  \
+  X(extrinsic_rotation_deg, "deg", f64, "camera-to-effector rotation error")                   \
+  X(extrinsic_lever_arm_m, "m", f64, "camera-to-effector lever-arm error")
 
 const std::vector<Column>& trial_columns() {
   static const std::vector<Column> cols = {

@@ -29,6 +29,13 @@ TrialRow condition_row(const Experiment& e, const TrialParams& p) {
   row.init_angle_deg = p.init_angle_deg;
   row.init_translation_m = p.init_translation_m;
   row.init_redraws = p.init_redraws;
+  row.frame_rate_hz = p.frame_rate_hz;
+  row.latency_frames = p.latency_frames;
+  row.pixel_quantization = e.simulation.pixel_quantization;
+  row.v_max = p.v_max;
+  row.omega_max = p.omega_max;
+  row.extrinsic_rotation_deg = p.extrinsic_rotation_deg;
+  row.extrinsic_lever_arm_m = p.extrinsic_lever_arm_m;
   const Matrix3d A_tilde = calibration_error(p.A_hat, e.scene.A);  // (10)
   row.at11 = A_tilde(0, 0);
   row.at12 = A_tilde(0, 1);
@@ -67,6 +74,12 @@ TrialRow simulate_trial(const Experiment& e, const TrialParams& p, std::int64_t 
   row.controller = static_cast<int>(controller);
   SimulationOptions options = e.simulation;
   options.controller = controller;
+  options.frame_rate_hz = p.frame_rate_hz;
+  options.latency_frames = p.latency_frames;
+  options.v_max = p.v_max;
+  options.omega_max = p.omega_max;
+  options.extrinsic_R = p.extrinsic_R;
+  options.extrinsic_t = p.extrinsic_t;
   const LoopSetup L = make_loop_setup(e.scene, p.A_hat, p.gains, options,
                                       NoiseKey{e.seed, static_cast<std::uint64_t>(k)});
   if (!p.pose_visible) {  // no visible initial pose within max_redraws: a status, not a run

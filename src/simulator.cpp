@@ -62,6 +62,9 @@ LoopSetup make_loop_setup(const Scene& scene, const Matrix3d& A_hat_sampled, con
   L.gains = gains;
   L.options = options;
   L.noise = noise;
+  L.frame_period_steps = options.frame_rate_hz > 0.0
+                             ? static_cast<std::uint64_t>(std::max(1.0, std::round(1.0 / (options.frame_rate_hz * options.dt))))
+                             : 1;
   return L;
 }
 
@@ -109,8 +112,13 @@ Status observe(const LoopSetup& L, LoopState& s) {
   s.V = s.q_cont.tail<3>().squaredNorm() + one_q0 * one_q0 + s.e.squaredNorm();  // (50)
   if (!(s.e.norm() <= o.diverge_e)) return std::isfinite(s.e.norm()) ? Status::diverged : Status::numerical;
 
-  // What the controller measures.
-  Measurement m;
+  // The camera delivers a frame every frame_period_steps control periods; the controller
+  // then computes a command from the image of latency_frames frames ago and holds it until
+  // the next frame (zero-order hold), while the plant moves at dt.
+  const std::uint64_t period = L.frame_period_steps;
+  if (s.k % period != 0) return Status::converged;  // between frames: hold the last command
+  const std::uint64_t frame = s.k / period;
+  Snapshot& now = s.frames[frame % kFrameRing];
   if (o.measurement == MeasurementMode::image) {
     if (o.pixel_noise_px > 0.0) {
       for (int j = 0; j < 4; ++j) {
@@ -123,10 +131,31 @@ Status observe(const LoopSetup& L, LoopState& s) {
         b.y() += o.pixel_noise_px * n[3];
       }
     }
-    m = measure_image(L.view, p, p_v);
+    if (o.pixel_quantization)
+      for (int i = 0; i < 4; ++i) {
+        p[i].head<2>() = p[i].head<2>().array().round();
+        p_v[i].head<2>() = p_v[i].head<2>().array().round();
+      }
+    now.p = p;
+    now.p_v = p_v;
+  } else {
+    now.R = s.R;
+    now.x1 = x1;
+  }
+  if (frame < static_cast<std::uint64_t>(o.latency_frames)) {  // no image old enough yet: wait
+    s.v.setZero();
+    s.omega.setZero();
+    return Status::converged;
+  }
+  const Snapshot& seen = s.frames[(frame - static_cast<std::uint64_t>(o.latency_frames)) % kFrameRing];
+
+  // What the controller measures.
+  Measurement m;
+  if (o.measurement == MeasurementMode::image) {
+    m = measure_image(L.view, seen.p, seen.p_v);
     if (!(m.conditioning >= o.degenerate_tol)) return Status::degenerate;
   } else {
-    m = measure_oracle(L.A_tilde, L.A_tilde_inv, s.R, x1, L.x_star[0]);
+    m = measure_oracle(L.A_tilde, L.A_tilde_inv, seen.R, seen.x1, L.x_star[0]);
   }
   if (!m.R_hat.allFinite() || !std::isfinite(m.z_ratio)) return Status::numerical;
 
@@ -157,11 +186,24 @@ Status observe(const LoopSetup& L, LoopState& s) {
     s.omega = angular_velocity(L.gains, q_hat_v);  // (38)
   s.v = linear_velocity(L.gains, translation_error_estimate(m.z_ratio, m.m_hat_1, m.m_hat_1_star));  // (41), (42)
   if (!s.omega.allFinite() || !s.v.allFinite()) return Status::numerical;
+  // Saturation by uniform scaling of the twist (direction kept).
+  double scale = 1.0;
+  if (o.v_max > 0.0 && s.v.norm() > o.v_max) scale = o.v_max / s.v.norm();
+  if (o.omega_max > 0.0 && s.omega.norm() * scale > o.omega_max) scale = o.omega_max / s.omega.norm();
+  if (scale < 1.0) {
+    s.v *= scale;
+    s.omega *= scale;
+  }
   return Status::converged;  // i.e. running
 }
 
 void advance(const LoopSetup& L, LoopState& s) {
-  pose_update_zoh(s.R, s.x_f, s.v, s.omega, L.options.dt);
+  // The command is computed in the frame the controller believes is the camera; with an
+  // extrinsic error it acts on a frame rotated by R_e and offset by t_e from it: the camera's
+  // twist is then w = R_e w_c, v = R_e v_c + t_e x (R_e w_c). Zero error: the same numbers.
+  const Vector3d w = L.options.extrinsic_R * s.omega;
+  const Vector3d v = L.options.extrinsic_R * s.v + L.options.extrinsic_t.cross(w);
+  pose_update_zoh(s.R, s.x_f, v, w, L.options.dt);
   ++s.k;
 }
 

@@ -46,7 +46,8 @@ TEST_CASE("an empty experiment is filled with every default", "[experiment]") {
   for (const char* k : {"name", "seed", "trials", "sampler", "scene", "calibration", "gains", "initial_pose",
                         "bounds", "simulation", "record"})
     CHECK(filled.contains(k));
-  CHECK(filled["simulation"].size() == 14);
+  CHECK(filled["simulation"].size() == 19);
+  CHECK(filled.contains("extrinsic"));
   // The filled-in file loads to the same experiment.
   CHECK(to_json(load_experiment(filled)) == filled);
 }

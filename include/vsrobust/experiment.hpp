@@ -76,6 +76,17 @@ struct InitialPoseSpec {
   int max_redraws = 10000;  // bounded rejection until every feature is visible
 };
 
+/// Real-loop effects that can be sampled like any other quantity (SimulationOptions holds
+/// the per-trial values).
+struct LoopEffectsSpec {
+  Distribution frame_rate_hz = Distribution::fixed(0);   // Hz; 0: a frame every control period
+  Distribution latency_frames = Distribution::fixed(0);  // frames (integers, <= 15)
+  Distribution v_max = Distribution::fixed(0);           // m/s; 0: no saturation
+  Distribution omega_max = Distribution::fixed(0);       // rad/s; 0: no saturation
+  Distribution extrinsic_rotation_deg = Distribution::fixed(0);  // deg, about a random axis
+  Distribution extrinsic_lever_arm_m = Distribution::fixed(0);   // m, in a random direction
+};
+
 struct RecordSpec {
   int trajectories = 0;  // trajectories of the first N trials
   int every = 10;        // one row every N control periods
@@ -114,6 +125,7 @@ struct Experiment {
   // the 95% Wilson half-width of the (first controller's) rate is below h; trials stays the cap.
   double stop_ci_half_width = 0;  // 0: run every trial
   BoundarySpec boundary;
+  LoopEffectsSpec effects;
 };
 
 constexpr std::int64_t kMaxTrials = 1'000'000'000;  // a sane limit on one sweep

@@ -13,6 +13,7 @@ enum class Stream : std::uint64_t {
   kInitialPose = 2,  // rotation axis, translation direction, rejection redraws
   kPixelNoise = 3,   // Gaussian pixel noise, counter = step
   kBoundary = 4,     // the direction of a boundary search
+  kExtrinsic = 5,    // the axis of the extrinsic rotation error and the lever-arm direction
 };
 
 /// Four uniforms in (0, 1) (53-bit, never 0 or 1) for (seed, trial, stream, counter).

@@ -51,6 +51,11 @@ struct TrialRow {
   double edge_guaranteed_true = std::numeric_limits<double>::quiet_NaN();
   bool edge_censored = false;  // converged up to max_error: the edge lies beyond it
   int edge_runs = 0;           // closed loops the bisection used
+  // Real-loop effects of the trial.
+  double frame_rate_hz = 0;
+  int latency_frames = 0;
+  bool pixel_quantization = false;
+  double v_max = 0, omega_max = 0, extrinsic_rotation_deg = 0, extrinsic_lever_arm_m = 0;
 };
 
 enum class ColumnType { i64, i32, u8, f64 };

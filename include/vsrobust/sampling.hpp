@@ -21,6 +21,12 @@ struct TrialParams {
   bool pose_visible = true;   // false when max_redraws were exhausted
   // The intrinsic scale factors used (NaN when calibration is not given by intrinsics).
   double alpha_scale = 0, beta_scale = 0, phi_offset_deg = 0, u0_offset_px = 0, v0_offset_px = 0;
+  // Real-loop effects of this trial.
+  double frame_rate_hz = 0, v_max = 0, omega_max = 0;
+  int latency_frames = 0;
+  double extrinsic_rotation_deg = 0, extrinsic_lever_arm_m = 0;
+  Matrix3d extrinsic_R = Matrix3d::Identity();
+  Vector3d extrinsic_t = Vector3d::Zero();
 };
 
 /// Is every target point in front of the camera (z > depth_min) and inside the image, and

@@ -51,7 +51,15 @@ struct SimulationOptions {
   double depth_min_m = 1e-3;       // delta_1 of (2), m
   double diverge_e = 1e3;          // ||e|| beyond which the loop has diverged
   double degenerate_tol = 1e-9;    // smallest admissible homography conditioning
+  // Real-loop effects (defaults: the paper's ideal loop).
+  double frame_rate_hz = 0;        // camera frames per second; 0: a frame every control period
+  int latency_frames = 0;          // the controller sees the image of this many frames ago
+  bool pixel_quantization = false; // measured pixels rounded to whole pixels (after noise)
+  double v_max = 0, omega_max = 0; // saturation of |v_c| (m/s), |w_c| (rad/s); 0: none
+  Matrix3d extrinsic_R = Matrix3d::Identity();  // camera-to-effector rotation error
+  Vector3d extrinsic_t = Vector3d::Zero();      // lever-arm error, m
 };
+constexpr int kMaxLatencyFrames = 15;
 
 /// Where the pixel noise of a run comes from (counter-based: see random.hpp).
 struct NoiseKey {
@@ -72,7 +80,16 @@ struct LoopSetup {
   Gains gains;
   SimulationOptions options;
   NoiseKey noise;
+  std::uint64_t frame_period_steps = 1;  // round(1 / (frame_rate_hz dt)), at least 1
 };
+
+/// What one camera frame gave the controller (image mode: pixels; oracle: the state).
+struct Snapshot {
+  PixelSet p, p_v;
+  Matrix3d R = Matrix3d::Identity();
+  Vector3d x1 = Vector3d::Zero();
+};
+constexpr std::size_t kFrameRing = kMaxLatencyFrames + 1;
 
 /// With options.controller = calibrated_quaternion the measurement uses the true A instead
 /// of A_hat (A_tilde = I).
@@ -96,6 +113,7 @@ struct LoopState {
   double V = 0;               // (50), or Remark 1's form on the minus branch
   int branch = 1;             // +1: applied q_hat_v = +gamma A~ q_v (45); -1: the minus branch
   double sign_strength = 0;   // how well the branch is resolved at this step
+  std::array<Snapshot, kFrameRing> frames;  // the last frames, for latency
 };
 
 /// Observe the state, measure, compute the commands; returns the terminal status if the step

@@ -1,0 +1,311 @@
+"""Theorem 1's guaranteed edge against the real edge of the convergence region.
+
+    /usr/bin/python3 analysis/plot_boundary.py OUT.h5 -o FILE.png
+
+For a "sampler": "boundary" sweep: each trial is a direction in calibration-error space (or
+along boundary.parameter), bisected for the largest error size s at which the loop still
+converges (edge_empirical) and at which (47)-(49) still hold, with the true z1*, |m1*|
+(edge_guaranteed_true) or with the user's bounds (edge_guaranteed).
+
+Left panel: one point per direction, x the guaranteed edge (filled circle: true values;
+hollow diamond: bounds; a faint line joins a direction's two), y the empirical edge, and
+the line y = x: Theorem 1 says every point is on or above it (up to the bisection
+tolerance; points below it by more than that are ringed in red). A direction whose loop
+still converged at the search limit is censored (edge_censored): its empirical edge is only
+a lower bound, and is drawn as an upward arrow. Right panel: histogram of
+edge_empirical / edge_guaranteed_true (log axis), censored directions stacked in their own
+colour. The title gives the number of directions and the median ratio ("≥" when some are
+censored: the median of lower bounds is a lower bound). A sweep over several controllers
+gets one row of panels per controller.
+
+Exits with 2 if the file has no finite edge_empirical (not a boundary sweep).
+"""
+import argparse
+from dataclasses import dataclass
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402  (after the backend is chosen)
+import numpy as np  # noqa: E402
+from matplotlib.collections import LineCollection  # noqa: E402
+from matplotlib.lines import Line2D  # noqa: E402
+from matplotlib.patches import Patch  # noqa: E402
+
+import plot_region  # noqa: E402
+import vsresults  # noqa: E402
+
+DPI = 120
+TRUE_COLOUR = "tab:blue"      # edge_guaranteed_true
+BOUNDS_COLOUR = "tab:orange"  # edge_guaranteed
+CENSORED_COLOUR = "tab:gray"  # censored directions in the histogram
+ARROW = r"$\uparrow$"         # marker of a censored (lower-bound) empirical edge
+HIST_BINS = 30
+# What the error size s measures, by boundary.parameter (see experiments/schema.json).
+ERROR_MEANING = {
+    "": r"$\tilde A = I + s\,D$, $D$ a random unit direction",
+    "alpha_scale": r"$s = |\ln \hat\alpha/\alpha|$",
+}
+
+
+@dataclass
+class Edges:
+    """The boundary-search columns of one controller's directions (finite edge_empirical)."""
+    controller: str
+    trial: np.ndarray
+    empirical: np.ndarray
+    guaranteed: np.ndarray
+    guaranteed_true: np.ndarray
+    censored: np.ndarray
+
+    @property
+    def directions(self):
+        return int(np.unique(self.trial).size)
+
+    def ratio(self):
+        """edge_empirical / edge_guaranteed_true, NaN where the latter is not positive."""
+        with np.errstate(divide="ignore", invalid="ignore"):
+            r = self.empirical / self.guaranteed_true
+        return np.where(np.isfinite(r) & (self.guaranteed_true > 0), r, np.nan)
+
+    def below(self, tol):
+        """Mask of directions whose empirical edge is below edge_guaranteed_true by > tol."""
+        with np.errstate(invalid="ignore"):
+            return self.empirical < self.guaranteed_true - tol
+
+
+@dataclass
+class Search:
+    """The boundary settings of the experiment (None where the config does not say)."""
+    parameter: str
+    max_error: float
+    tol: float
+
+
+def search_settings(trials):
+    config = trials.config()
+    boundary = config.get("boundary") if isinstance(config, dict) else None
+    boundary = boundary if isinstance(boundary, dict) else {}
+
+    def number(key):
+        value = boundary.get(key)
+        return float(value) if isinstance(value, (int, float)) else None
+
+    return Search(str(boundary.get("parameter") or ""), number("max_error"), number("tol"))
+
+
+def error_label(search):
+    meaning = ERROR_MEANING.get(search.parameter)
+    if meaning is None:  # at11 ... at23
+        meaning = rf"$\tilde A = I \pm s\,e$ on {search.parameter}"
+    return f"error size s ({meaning})"
+
+
+def read_edges(trials):
+    """[Edges] per controller; InputError if no row has a finite edge_empirical."""
+    missing = [c for c in vsresults.BOUNDARY_COLUMNS if not trials.has(c)]
+    if missing:
+        raise vsresults.InputError(
+            f"{trials.path}: no boundary-search columns ({', '.join(missing)} missing); "
+            "run the sweep with \"sampler\": \"boundary\"")
+    empirical = trials.column("edge_empirical").astype(float)
+    finite = np.isfinite(empirical)
+    if not finite.any():
+        raise vsresults.InputError(
+            f"{trials.path}: no finite edge_empirical values (the sweep did not use "
+            "\"sampler\": \"boundary\")")
+    trial = trials.column("trial") if trials.has("trial") else np.arange(trials.n)
+    out = []
+    for name, mask in trials.controllers():
+        rows = mask & finite
+        if rows.any():
+            out.append(Edges(
+                name, trial[rows], empirical[rows],
+                trials.column("edge_guaranteed").astype(float)[rows],
+                trials.column("edge_guaranteed_true").astype(float)[rows],
+                trials.flag("edge_censored")[rows]))
+    return out
+
+
+def median_text(edges):
+    """'median ratio 2.9' or 'median ratio ≥ 2.9 (k of n censored)'."""
+    ratio = edges.ratio()
+    ratio = ratio[np.isfinite(ratio)]
+    if not ratio.size:
+        return "no finite ratio"
+    k = int(edges.censored.sum())
+    if k:
+        return f"median ratio ≥ {np.median(ratio):.3g} ({k} of {edges.empirical.size} censored)"
+    return f"median ratio {np.median(ratio):.3g}"
+
+
+def summary_rows(trials):
+    """Rows of a summary table per controller (for report.py) and its headers."""
+    search = search_settings(trials)
+    tol = search.tol or 0.0
+    headers = ["controller", "directions", "censored", "median edge_empirical",
+               "median edge_guaranteed", "median edge_guaranteed_true",
+               "median ratio (empirical / guaranteed_true)",
+               f"below y = x by > tol ({tol:g})"]
+    rows = []
+    for e in read_edges(trials):
+        ratio = e.ratio()
+        ratio = ratio[np.isfinite(ratio)]
+        k = int(e.censored.sum())
+        med = f"{np.median(ratio):.3g}" if ratio.size else "–"
+        rows.append([e.controller, e.directions, k,
+                     f"{'≥ ' if k else ''}{np.nanmedian(e.empirical):.3g}",
+                     f"{np.nanmedian(e.guaranteed):.3g}",
+                     f"{np.nanmedian(e.guaranteed_true):.3g}",
+                     f"{'≥ ' if k else ''}{med}", int(e.below(tol).sum())])
+    return headers, rows
+
+
+def draw_scatter(ax, edges, search):
+    """Guaranteed (x) against empirical (y) edges, the line y = x, censored as arrows.
+
+    Returns the legend handles (the legend goes under the panel, where it hides nothing).
+    """
+    e = edges
+    # A faint line joins a direction's two guaranteed edges (same y).
+    pairs = [((g, y), (gt, y)) for g, gt, y in zip(e.guaranteed, e.guaranteed_true, e.empirical)
+             if np.isfinite(g) and np.isfinite(gt)]
+    ax.add_collection(LineCollection(pairs, colors="0.6", linewidths=0.6, alpha=0.5, zorder=1))
+    for values, colour, marker in ((e.guaranteed, BOUNDS_COLOUR, "D"),
+                                   (e.guaranteed_true, TRUE_COLOUR, "o")):
+        hollow = marker == "D"
+        ok = ~e.censored
+        ax.scatter(values[ok], e.empirical[ok], s=26, marker=marker, zorder=3,
+                   facecolors="none" if hollow else colour, edgecolors=colour,
+                   linewidths=1.1, alpha=0.85)
+        ax.scatter(values[~ok], e.empirical[~ok], s=110, marker=ARROW, color=colour,
+                   zorder=3, alpha=0.85)
+
+    tol = search.tol or 0.0
+    below = e.below(tol)
+    if below.any():
+        ax.scatter(e.guaranteed_true[below], e.empirical[below], s=140, marker="o",
+                   facecolors="none", edgecolors="red", linewidths=1.8, zorder=4)
+
+    values = np.concatenate([e.empirical, e.guaranteed, e.guaranteed_true])
+    values = values[np.isfinite(values)]
+    top = max(values.max(), search.max_error or 0.0) * 1.06
+    ax.fill_between([0, top], [0, 0], [0, top], color="red", alpha=0.06, lw=0, zorder=0)
+    ax.plot([0, top], [0, top], color="k", lw=1.2, zorder=2)
+    if search.max_error:
+        ax.axhline(search.max_error, color="0.35", ls=":", lw=1, zorder=1)
+    ax.set_xlim(0, top)
+    ax.set_ylim(0, top)
+    ax.set_aspect("equal")
+    ax.set_xlabel(f"guaranteed edge: largest s where (47)–(49) hold\n{error_label(search)}")
+    ax.set_ylabel("empirical edge: largest s where the loop converges")
+    ax.grid(alpha=0.25)
+
+    handles = [
+        Line2D([], [], ls="", marker="o", color=TRUE_COLOUR, label="x = edge_guaranteed_true "
+               r"(true $z_1^*$, $\|m_1^*\|$)"),
+        Line2D([], [], ls="", marker="D", mfc="none", color=BOUNDS_COLOUR,
+               label=r"x = edge_guaranteed (bounds $\bar z_1^*$, $\bar m_1^*$)"),
+        Line2D([], [], ls="", marker=ARROW, ms=11, color="0.3",
+               label=f"censored ({int(e.censored.sum())}): converged up to the search "
+                     "limit, y is a lower bound"),
+        Line2D([], [], color="k", lw=1.2, label="y = x (Theorem 1: points on or above)"),
+    ]
+    if search.max_error:
+        handles.append(Line2D([], [], color="0.35", ls=":", lw=1,
+                              label=f"search limit max_error = {search.max_error:g}"))
+    handles.append(Patch(facecolor="red", alpha=0.12, label="below y = x: contradicts Theorem 1"))
+    if below.any():
+        handles.append(Line2D([], [], ls="", marker="o", mfc="none", mec="red", mew=1.8, ms=10,
+                              label=f"{int(below.sum())} below y = x by more than "
+                                    f"tol = {tol:g}"))
+    return handles
+
+
+def draw_ratio_histogram(ax, edges):
+    """Histogram of edge_empirical / edge_guaranteed_true, censored stacked on top."""
+    ratio = edges.ratio()
+    usable = np.isfinite(ratio)
+    if not usable.any():
+        ax.text(0.5, 0.5, "no direction with edge_guaranteed_true > 0", ha="center",
+                transform=ax.transAxes)
+        return
+    lo, hi = ratio[usable].min(), ratio[usable].max()
+    if hi <= lo * 1.0001:
+        lo, hi = lo / 1.1, hi * 1.1
+    bins = np.logspace(np.log10(min(lo, 1.0) / 1.02), np.log10(hi * 1.02), HIST_BINS + 1)
+    groups = [(ratio[usable & ~edges.censored], TRUE_COLOUR, "not censored"),
+              (ratio[usable & edges.censored], CENSORED_COLOUR,
+               "censored (ratio is a lower bound)")]
+    ax.hist([g for g, _, _ in groups], bins=bins, stacked=True,
+            color=[c for _, c, _ in groups],
+            label=[f"{label} ({g.size})" for g, _, label in groups])
+    median = np.median(ratio[usable])
+    ax.axvline(1.0, color="k", lw=1.2, label="ratio 1: Theorem 1 needs ≥ 1")
+    ax.axvline(median, color="tab:red", ls="--", lw=1.2,
+               label=f"median {'≥ ' if edges.censored.any() else ''}{median:.3g}")
+    ax.set_xscale("log")
+    plot_region.readable_log_ticks(ax.xaxis, bins[0], bins[-1])
+    hidden = int((~usable).sum())
+    ax.set_xlabel("edge_empirical / edge_guaranteed_true"
+                  + (f"\n({hidden} directions with edge_guaranteed_true ≤ 0 or NaN not shown)"
+                     if hidden else ""))
+    ax.set_ylabel("directions")
+    ax.legend(fontsize="small", loc="upper left", framealpha=0.9)
+    ax.margins(y=0.15)
+
+
+def save_boundary_figure(trials, filename):
+    """Draw the boundary figure of a results file and save it as filename."""
+    per_controller = read_edges(trials)
+    search = search_settings(trials)
+    rows = len(per_controller)
+    height = 7.4 * rows
+    fig = plt.figure(figsize=(14, height))
+    # Per controller: the scatter over its legend (left), the histogram (right).
+    grid = fig.add_gridspec(2 * rows, 2, height_ratios=[1.0, 0.2] * rows)
+    for i, edges in enumerate(per_controller):
+        scatter_ax = fig.add_subplot(grid[2 * i, 0])
+        legend_ax = fig.add_subplot(grid[2 * i + 1, 0])
+        hist_ax = fig.add_subplot(grid[2 * i, 1])
+        handles = draw_scatter(scatter_ax, edges, search)
+        legend_ax.axis("off")
+        legend_ax.legend(handles=handles, loc="center", ncol=2, fontsize="small",
+                         frameon=False)
+        draw_ratio_histogram(hist_ax, edges)
+        if rows > 1:
+            scatter_ax.set_title(f"{edges.controller}: {edges.directions} directions, "
+                                 f"{median_text(edges)}", fontsize="medium")
+    directions = max(e.directions for e in per_controller)
+    if rows == 1:
+        title = f"Boundary search: {directions} directions, {median_text(per_controller[0])}"
+    else:
+        title = f"Boundary search: {directions} directions × {rows} controllers"
+    fig.suptitle(title + "\n(ratio = edge_empirical / edge_guaranteed_true)")
+    fig.tight_layout(rect=(0, 0, 1, 1 - 0.7 / height))  # keep 0.7 in for the title
+    fig.savefig(filename, dpi=DPI)
+    plt.close(fig)
+
+
+def main():
+    parser = argparse.ArgumentParser(
+        description="Guaranteed against empirical edge of the convergence region "
+                    "(a \"sampler\": \"boundary\" sweep).")
+    parser.add_argument("results", metavar="OUT.h5", help="results file with /trials")
+    parser.add_argument("-o", "--output", required=True, metavar="FILE.png",
+                        help="image to write")
+    args = parser.parse_args()
+
+    with vsresults.Trials(args.results) as trials:
+        if trials.n == 0:
+            raise vsresults.InputError(f"{args.results}: no committed trials")
+        try:
+            save_boundary_figure(trials, args.output)
+        except OSError as err:
+            raise vsresults.InputError(f"cannot write {args.output}: {err}") from err
+    print(args.output)
+    return 0
+
+
+if __name__ == "__main__":
+    vsresults.run_main(main)
