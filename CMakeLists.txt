@@ -59,6 +59,7 @@ add_library(vsrobust_core STATIC
   src/random.cpp
   src/report.cpp
   src/boundary.cpp
+  src/sensitivity.cpp
   ${CMAKE_CURRENT_BINARY_DIR}/version.cpp)
 target_include_directories(vsrobust_core PUBLIC include PRIVATE src)
 target_include_directories(vsrobust_core SYSTEM PRIVATE ${RANDOM123_INCLUDE_DIR})

@@ -154,11 +154,16 @@ def summary_rows(trials):
         k = int(e.censored.sum())
         med = f"{np.median(ratio):.3g}" if ratio.size else "–"
         rows.append([e.controller, e.directions, k,
-                     f"{'≥ ' if k else ''}{np.nanmedian(e.empirical):.3g}",
-                     f"{np.nanmedian(e.guaranteed):.3g}",
-                     f"{np.nanmedian(e.guaranteed_true):.3g}",
+                     f"{'≥ ' if k else ''}{median_of(e.empirical)}",
+                     median_of(e.guaranteed), median_of(e.guaranteed_true),
                      f"{'≥ ' if k else ''}{med}", int(e.below(tol).sum())])
     return headers, rows
+
+
+def median_of(values):
+    """The median of the finite values as text ('–' if there are none)."""
+    values = values[np.isfinite(values)]
+    return f"{np.median(values):.3g}" if values.size else "–"
 
 
 def draw_scatter(ax, edges, search):
@@ -260,7 +265,7 @@ def save_boundary_figure(trials, filename):
     per_controller = read_edges(trials)
     search = search_settings(trials)
     rows = len(per_controller)
-    height = 7.4 * rows
+    height = 7.2 * rows
     fig = plt.figure(figsize=(14, height))
     # Per controller: the scatter over its legend (left), the histogram (right).
     grid = fig.add_gridspec(2 * rows, 2, height_ratios=[1.0, 0.2] * rows)
@@ -282,7 +287,8 @@ def save_boundary_figure(trials, filename):
     else:
         title = f"Boundary search: {directions} directions × {rows} controllers"
     fig.suptitle(title + "\n(ratio = edge_empirical / edge_guaranteed_true)")
-    fig.tight_layout(rect=(0, 0, 1, 1 - 0.7 / height))  # keep 0.7 in for the title
+    # (tight_layout leaves the suptitle touching the first row's panel title: 0.3 in more)
+    fig.tight_layout(rect=(0, 0, 1, 1 - 0.3 / height) if rows > 1 else None)
     fig.savefig(filename, dpi=DPI)
     plt.close(fig)
 

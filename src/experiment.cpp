@@ -19,6 +19,7 @@ const char* name_of(SamplerKind k) {
     case SamplerKind::sobol: return "sobol";
     case SamplerKind::grid: return "grid";
     case SamplerKind::boundary: return "boundary";
+    case SamplerKind::saltelli: return "saltelli";
   }
   return "?";
 }
@@ -457,7 +458,7 @@ Experiment load_experiment(const json& j) {
   e.sampler = root.choice<SamplerKind>("sampler", SamplerKind::random,
                                        {{"random", SamplerKind::random}, {"lhs", SamplerKind::lhs},
                                         {"sobol", SamplerKind::sobol}, {"grid", SamplerKind::grid},
-                                        {"boundary", SamplerKind::boundary}});
+                                        {"boundary", SamplerKind::boundary}, {"saltelli", SamplerKind::saltelli}});
 
   const std::vector<std::pair<std::string, ControllerKind>> controllers = {
       {"quaternion", ControllerKind::quaternion},
@@ -497,7 +498,7 @@ Experiment load_experiment(const json& j) {
   if (root.has("stop")) {
     const Reader st(root.at("stop"), "/stop");
     e.stop_ci_half_width = checked(st.number("ci_half_width", 0.0), "/stop/ci_half_width", Range{0, 0.5, true, true});
-    if (e.sampler == SamplerKind::lhs || e.sampler == SamplerKind::grid)
+    if (e.sampler == SamplerKind::lhs || e.sampler == SamplerKind::grid || e.sampler == SamplerKind::saltelli)
       fail("/stop", root.at("stop"), std::string("needs sampler \"random\" or \"sobol\" (a prefix of an ") +
                                          name_of(e.sampler) + " design is not a sample of it)");
   }

@@ -1,6 +1,7 @@
 // vsrobust: the command line (CLI11). Exit codes: 0 ok, 1 internal error, 2 bad input,
 // 130 interrupted.
 #include <CLI/CLI.hpp>
+#include <cmath>
 #include <csignal>
 #include <cstdio>
 #include <iostream>
@@ -12,6 +13,7 @@
 #include "vsrobust/paper.hpp"
 #include "vsrobust/report.hpp"
 #include "vsrobust/runner.hpp"
+#include "vsrobust/sensitivity.hpp"
 #include "vsrobust/summary.hpp"
 #include "vsrobust/version.hpp"
 
@@ -114,6 +116,15 @@ int run_main(int argc, char** argv, int rank, int ranks, const void* mpi) {
   cond->add_option("--trial", cond_trial, "trial index of the experiment")->check(CLI::NonNegativeNumber);
   cond->add_option("--set", sets, "override a key (repeatable)");
   cond->add_option("--format", format, "md or json");
+
+  // sensitivity
+  auto* sens = app.add_subcommand("sensitivity", "first-order and total Sobol indices of a saltelli sweep");
+  std::string sens_file, sens_output = "converged";
+  int sens_bootstrap = 500;
+  sens->add_option("results", sens_file, "results file of a \"sampler\": \"saltelli\" sweep")->required();
+  sens->add_option("--output", sens_output, "converged, t_conv or decay_rate");
+  sens->add_option("--bootstrap", sens_bootstrap, "bootstrap resamples for the 95% intervals")->check(CLI::Range(0, 100000));
+  sens->add_option("--format", format, "md or json");
 
   // paper, validate
   auto* paper = app.add_subcommand("paper", "Section 8 of the paper reproduced");
@@ -223,6 +234,31 @@ int run_main(int argc, char** argv, int rank, int ranks, const void* mpi) {
     const TrialRow row = run_trial(e, sampler, k, sim_out.empty() ? nullptr : &tr, controller);
     if (!sim_out.empty()) write_single(sim_out, sim_force, e, row, tr);
     std::cout << (format == "json" ? row_json(row).dump(2) + "\n" : row_markdown(row, title));
+    return 0;
+  }
+  if (*sens) {
+    check_format(format, {"md", "json"});
+    if (sens_output != "converged" && sens_output != "t_conv" && sens_output != "decay_rate")
+      throw ConfigError("--output " + sens_output + ": must be one of converged, t_conv, decay_rate");
+    const ResultsReader r(sens_file);
+    const Experiment e = load_experiment(parse_json_text(r.config(), sens_file + ":/config"));
+    if (e.sampler != SamplerKind::saltelli)
+      throw ConfigError(sens_file + ": sampler is \"" + std::string(name_of(e.sampler)) + "\"; Sobol indices need \"saltelli\"");
+    const TrialSampler sampler(e);
+    const std::size_t d = sampler.dimensions(), nc = e.controllers.size();
+    const std::vector<double> y = r.column(sens_output), t_end = r.column("t_end");
+    std::vector<double> f;  // first controller's rows; whole Saltelli groups only
+    for (std::size_t j = 0; j < y.size(); j += nc) {
+      double v = y[j];
+      if (!std::isfinite(v)) v = sens_output == "t_conv" ? t_end[j] : 0.0;  // never converged: censored at t_end
+      f.push_back(v);
+    }
+    f.resize(f.size() / (d + 2) * (d + 2));
+    const auto groups = static_cast<std::int64_t>(f.size() / (d + 2));
+    if (groups < 2) throw ConfigError(sens_file + ": fewer than 2 complete Saltelli groups of " + std::to_string(d + 2) + " trials");
+    const auto idx = sobol_indices(f, d, sampler.dimension_names(), sens_bootstrap, e.seed);
+    if (format == "json") std::cout << sensitivity_json(idx, sens_output, groups).dump(2) << "\n";
+    else std::cout << sensitivity_markdown(idx, sens_output, groups);
     return 0;
   }
   if (*paper) {

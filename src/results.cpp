@@ -443,6 +443,11 @@ void ResultsWriter::write_trajectory(const std::string& group, const Trajectory&
   check(H5Fflush(file_, H5F_SCOPE_GLOBAL), "flush");
 }
 
+void ResultsWriter::set_text_attribute(const std::string& name, const std::string& value) {
+  write_string_attr(file_, name.c_str(), value);
+  check(H5Fflush(file_, H5F_SCOPE_GLOBAL), "flush");
+}
+
 void ResultsWriter::set_complete() {
   write_scalar_attr(file_, "complete", H5T_NATIVE_INT32, 1);
   check(H5Fflush(file_, H5F_SCOPE_GLOBAL), "flush");

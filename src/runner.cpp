@@ -172,6 +172,8 @@ ResultsWriter open_results(const Experiment& e, const TrialSampler& sampler, con
                                                        opt.block * nc);
   if (w.rows_committed() % nc != 0)
     throw ConfigError(opt.output + ": rows_committed is not a whole number of trials x controllers");
+  // The sampled parameters in sampler order (the d of Saltelli's scheme, for readers).
+  w.set_text_attribute("sampled_parameters", nlohmann::json(sampler.dimension_names()).dump());
   return w;
 }
 

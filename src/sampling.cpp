@@ -73,6 +73,15 @@ std::vector<double> sobol_point(std::uint64_t k, std::size_t d, const std::vecto
   return u;
 }
 
+std::vector<double> saltelli_point(std::uint64_t k, std::size_t d, const std::vector<std::uint64_t>& shift) {
+  const std::uint64_t g = k / (d + 2), j = k % (d + 2);
+  const std::vector<double> ab = sobol_point(g, 2 * d, shift);
+  std::vector<double> u(ab.begin(), ab.begin() + static_cast<std::ptrdiff_t>(d));
+  if (j == 1) u.assign(ab.begin() + static_cast<std::ptrdiff_t>(d), ab.end());
+  if (j >= 2) u[j - 2] = ab[d + j - 2];
+  return u;
+}
+
 TrialSampler::TrialSampler(const Experiment& e) : e_(e) {
   auto add = [&](const Distribution& d, const char* name) {
     if (d.sampled()) {
@@ -107,9 +116,12 @@ TrialSampler::TrialSampler(const Experiment& e) : e_(e) {
   add(e.effects.omega_max, "omega_max");
   add(e.effects.extrinsic_rotation_deg, "extrinsic_rotation_deg");
   add(e.effects.extrinsic_lever_arm_m, "extrinsic_lever_arm_m");
-  if (e.sampler == SamplerKind::sobol) {
-    for (std::size_t j = 0; j < dims_.size(); ++j) shift_.push_back(mix64(e.seed ^ mix64(0x50B01ull + j)));
+  if (e.sampler == SamplerKind::sobol || e.sampler == SamplerKind::saltelli) {
+    const std::size_t words = e.sampler == SamplerKind::saltelli ? 2 * dims_.size() : dims_.size();
+    for (std::size_t j = 0; j < words; ++j) shift_.push_back(mix64(e.seed ^ mix64(0x50B01ull + j)));
   }
+  if (e.sampler == SamplerKind::saltelli && dims_.empty())
+    throw ConfigError("/sampler = \"saltelli\": needs at least one sampled parameter (a distribution)");
   if (e.sampler == SamplerKind::grid) {
     for (std::size_t j = 0; j < dims_.size(); ++j)
       if (dims_[j]->kind == Distribution::Kind::values) {
@@ -122,6 +134,13 @@ TrialSampler::TrialSampler(const Experiment& e) : e_(e) {
       throw ConfigError("/sampler = \"grid\": needs at least one {\"values\": [...]} axis");
   }
   trials_ = e.sampler == SamplerKind::grid && !e.trials_given ? cells_ : e.trials;
+  if (e.sampler == SamplerKind::saltelli) {
+    const auto per = static_cast<std::int64_t>(dims_.size()) + 2;
+    if (e.trials > kMaxTrials / per)
+      throw ConfigError("/trials = " + std::to_string(e.trials) + ": with sampler \"saltelli\" the sweep runs trials x (d + 2) = " +
+                        "more than " + std::to_string(kMaxTrials) + " closed loops");
+    trials_ = e.trials * per;
+  }
 }
 
 std::vector<double> TrialSampler::unit_point(std::int64_t k) const {
@@ -142,6 +161,7 @@ std::vector<double> TrialSampler::unit_point(std::int64_t k) const {
       break;
     }
     case SamplerKind::sobol: u = sobol_point(uk, d, shift_); break;
+    case SamplerKind::saltelli: u = saltelli_point(uk, d, shift_); break;
     case SamplerKind::grid: {
       // Mixed radix over the values axes, the last axis fastest; cell k mod cells.
       std::int64_t cell = k % cells_;

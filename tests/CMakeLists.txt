@@ -16,7 +16,8 @@ add_executable(vsrobust_tests
   test_summary.cpp
   test_runner.cpp
   test_controllers.cpp
-  test_loop_effects.cpp)
+  test_loop_effects.cpp
+  test_sensitivity.cpp)
 target_link_libraries(vsrobust_tests PRIVATE vsrobust_core Catch2::Catch2 vsrobust_warnings)
 target_compile_definitions(vsrobust_tests PRIVATE VSROBUST_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 catch_discover_tests(vsrobust_tests)

@@ -43,7 +43,7 @@ struct Distribution {
   double at(double u) const;
 };
 
-enum class SamplerKind { random, lhs, sobol, grid, boundary };
+enum class SamplerKind { random, lhs, sobol, grid, boundary, saltelli };
 
 struct CalibrationSpec {
   enum class Mode { intrinsics, A_hat, A_tilde };

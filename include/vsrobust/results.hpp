@@ -95,6 +95,8 @@ class ResultsWriter {
   void append(const std::vector<TrialRow>& rows);
   void write_trajectory(const std::string& name, const Trajectory& tr, const PixelSet& p_star);
   void set_complete();
+  /// A root attribute holding text (e.g. sampled_parameters, a JSON list).
+  void set_text_attribute(const std::string& name, const std::string& value);
 
  private:
   ResultsWriter() = default;

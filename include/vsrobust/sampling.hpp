@@ -41,10 +41,16 @@ std::uint64_t permute_index(std::uint64_t k, std::uint64_t n, std::uint64_t seed
 /// dimension, or empty) is a random digital shift (XOR) that scrambles the sequence.
 std::vector<double> sobol_point(std::uint64_t k, std::size_t d, const std::vector<std::uint64_t>& shift);
 
+/// Saltelli's scheme on scrambled Sobol points: trial k is row j = k mod (d + 2) of group
+/// g = k div (d + 2), where the 2d-dimensional Sobol point g gives A (its first d coordinates)
+/// and B (the last d): j = 0 is A, j = 1 is B, j = 2 + i is A with coordinate i from B.
+std::vector<double> saltelli_point(std::uint64_t k, std::size_t d, const std::vector<std::uint64_t>& shift);
+
 class TrialSampler {
  public:
   explicit TrialSampler(const Experiment& e);
-  /// Number of trials: the experiment's, or for grid (when not given) the number of cells.
+  /// Number of trials: the experiment's; for grid (when not given) the number of cells; for
+  /// saltelli, trials base points times (d + 2).
   std::int64_t trials() const { return trials_; }
   std::size_t dimensions() const { return dims_.size(); }
   const std::vector<std::string>& dimension_names() const { return names_; }
