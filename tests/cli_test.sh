@@ -97,6 +97,20 @@ expect 0 "Rate by k_v1 (quantile bins)" -- "$V" summarize "$T/smoke.h5" --by k_v
 expect 0 "equal-width" -- "$V" summarize "$T/smoke.h5" --by alpha_scale --bins 4 --equal-width
 expect 2 "no such column" -- "$V" summarize "$T/smoke.h5" --by nothing
 
+# Issue 6 and 7 commands: controllers compared, boundary search, Sobol indices.
+printf '{"trials": 6, "controllers": ["quaternion", "axis_angle"], "simulation": {"t_max": 3}}' > "$T/ctl.json"
+"$V" run "$T/ctl.json" -o "$T/ctl.h5" --quiet && ok || bad "run with two controllers"
+expect 0 "McNemar" -- "$V" summarize "$T/ctl.h5"
+expect 0 "# Controller: axis_angle" -- "$V" summarize "$T/ctl.h5"
+printf '{"trials": 4, "sampler": "boundary", "boundary": {"max_error": 1.0, "tol": 0.05}, "gains": {"k_v1": 20, "k_v2": 60}, "bounds": {"z1_star_max": 3.6, "m1_star_norm_max": 1.1}, "simulation": {"measurement": "oracle", "t_max": 10, "tol_qv": 1e-4, "tol_e": 1e-4, "dwell_s": 0.2}}' > "$T/bnd.json"
+"$V" run "$T/bnd.json" -o "$T/bnd.h5" --quiet && ok || bad "boundary run"
+expect 0 "Boundary search: largest calibration error s, 4 directions" -- "$V" summarize "$T/bnd.h5"
+printf '{"trials": 16, "sampler": "saltelli", "calibration": {"alpha_scale": {"dist": "loguniform", "min": 0.5, "max": 2}}, "gains": {"k_v1": {"dist": "uniform", "min": 1, "max": 10}}, "simulation": {"t_max": 5, "tol_qv": 1e-3, "tol_e": 1e-3, "dwell_s": 0.2}}' > "$T/sal.json"
+"$V" run "$T/sal.json" -o "$T/sal.h5" --quiet && ok || bad "saltelli run"
+expect 0 "Sobol indices of t_conv" -- "$V" sensitivity "$T/sal.h5" --output t_conv
+expect 2 "need \"saltelli\"" -- "$V" sensitivity "$T/smoke.h5"
+expect 2 "--output speed: must be one of" -- "$V" sensitivity "$T/sal.h5" --output speed
+
 # simulate EXPERIMENT --trial K reproduces row K exactly.
 "$V" simulate "$SRC/experiments/smoke.json" --trial 17 --format json > "$T/row17.json" && ok || bad "simulate --trial"
 "$PY" - "$T/smoke.h5" "$T/row17.json" <<'PYEOF' && ok || bad "simulate --trial 17 differs from row 17"
