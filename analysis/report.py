@@ -17,7 +17,11 @@ A sweep over several controllers (column `controller`) also gets a table of each
 controller's rate and controllers.png (plot_controllers.py against init_angle_deg if it
 varies, else against the first region-map column); the other tables pool all rows. A
 boundary sweep ("sampler": "boundary", finite edge_empirical) also gets a table of the
-edges and boundary.png (plot_boundary.py). Files without these columns get neither.
+edges and boundary.png (plot_boundary.py). A Saltelli sweep ("sampler": "saltelli", root
+attribute sampled_parameters) also gets a "Global sensitivity" section: first-order and
+total Sobol indices with bootstrap 95% intervals of converged and of t_conv (censored at
+t_end), as tables and as sensitivity_converged.png and sensitivity_t_conv.png
+(plot_sensitivity.py). Files without these columns get none of these.
 """
 import argparse
 import html
@@ -34,6 +38,7 @@ import numpy as np  # noqa: E402
 import plot_boundary  # noqa: E402
 import plot_controllers  # noqa: E402
 import plot_region  # noqa: E402
+import plot_sensitivity  # noqa: E402
 import vsresults  # noqa: E402
 
 QUANTILES = (5, 25, 50, 75, 95)  # percent
@@ -51,6 +56,8 @@ CONTROLLER_X = "init_angle_deg"
 # Columns shown for each listed contradiction, when the file has them.
 CONTRADICTION_COLUMNS = ("t_conv", "final_qv_norm", "final_e_norm", "decay_rate",
                          "max_V_increase")
+# Outputs whose Sobol indices a Saltelli sweep's report shows.
+SENSITIVITY_OUTPUTS = ("converged", "t_conv")
 DPI = 120
 
 
@@ -131,6 +138,45 @@ def boundary_section(trials):
             "bisection tolerance: each contradicts Theorem 1 or is a bug. They are ringed in "
             "red in boundary.png.</b></div>\n" if below else "")
     return "<h2>Boundary search</h2>\n" + loud + html_table(headers, rows) + note
+
+
+def sensitivity_section(trials, target):
+    """Sobol indices of SENSITIVITY_OUTPUTS: a table and a bar chart (written via target)
+    for each."""
+    out = ["<h2>Global sensitivity</h2>"]
+    first = None
+    for output in SENSITIVITY_OUTPUTS:
+        try:
+            s = plot_sensitivity.sensitivity(trials, output)
+        except vsresults.InputError as err:
+            out.append(f"<p class='partial'>No Sobol indices of {html.escape(output)}: "
+                       f"{html.escape(str(err))}</p>")
+            continue
+        first = first or s
+        name = f"sensitivity_{output}.png"
+        plot_sensitivity.save_sensitivity_figure(s, target(name), trials)
+        headers, rows = plot_sensitivity.summary_rows(s)
+        flat = (" <b>It does not vary: all indices are set to 0.</b>"
+                if not s.variance > 0 else "")
+        out += [f"<h3>{html.escape(plot_sensitivity.output_description(s, trials))}</h3>",
+                f"<p class='note'>mean {fmt(s.mean)}, variance V = {fmt(s.variance)}; "
+                f"ΣS_i = {s.first.sum():.3f}, ΣST_i = {s.total.sum():.3f}.{flat}</p>",
+                html_table(headers, rows), img(name, f"Sobol indices of {output}")]
+    if first is not None:
+        controller = (f" Only the rows of {html.escape(first.controller)}, the first of "
+                      f"{first.controllers} controllers, are used."
+                      if first.controllers > 1 else "")
+        out.insert(1, (
+            f"<p class='note'>Saltelli's scheme over the d = {first.d} sampled parameters, "
+            f"N = {first.groups} base points (whole groups of d + 2 = {first.d + 2} trials: "
+            "A, B, and A with coordinate i taken from B)." + controller + " First order "
+            "S_i = mean(f_B (f_ABi − f_A)) / V (the share of the variance due to the "
+            "parameter alone), total ST_i = mean((f_A − f_ABi)²) / (2V) (alone and in "
+            "interactions), V the variance of f_A and f_B; 95% intervals are bootstrap "
+            f"percentiles over {plot_sensitivity.BOOTSTRAP} resamples of the groups. "
+            "ST_i near 0: the output does not depend on the parameter. Negative S_i and "
+            "ΣS_i > 1 are estimation noise.</p>"))
+    return "\n".join(out)
 
 
 def status_counts(trials):
@@ -418,6 +464,9 @@ def write_report(trials, out_dir):
         figures.append("<h3>Boundary search: guaranteed against empirical edge</h3>\n"
                        + img("boundary.png", "boundary search edges"))
 
+    saltelli = plot_sensitivity.is_saltelli(trials)
+    sensitivity = sensitivity_section(trials, target) if saltelli else ""
+
     if columns:
         for cond in ("cond_49", "cond_49_true"):
             name = f"region_{cond}.png"
@@ -444,6 +493,7 @@ def write_report(trials, out_dir):
         overall_section(trials),
         controllers_section(trials, controllers) if len(controllers) > 1 else "",
         boundary_section(trials) if boundary else "",
+        sensitivity,
         status_section(counts, trials.n),
         "<h2>Conditions × outcome</h2>",
         conditions_section(trials, "cond_49", "cond_49: (49) with the bounds z̄1*, m̄1*"),

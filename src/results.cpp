@@ -221,6 +221,10 @@ hid_t writer_access() {
   mdc.min_size = 1 << 20;
   mdc.max_size = 2 << 20;
   H5Pset_mdc_config(fapl, &mdc);
+  // Each column is opened for its block's write and closed after: with evict-on-close its
+  // chunk index (a v1 B-tree, ~280 bytes a chunk) leaves memory, which would otherwise grow
+  // with the number of blocks written.
+  H5Pset_evict_on_close(fapl, 1);
   return fapl;
 }
 
@@ -341,32 +345,27 @@ ResultsWriter ResultsWriter::resume(const std::string& path, const std::string& 
   return w;
 }
 
-void ResultsWriter::open_datasets() {
-  // Rows are appended in order: a chunk cache of two chunks per dataset is enough, and keeps
-  // memory flat (HDF5's default 1 MiB per dataset would grow with the trial count up to
-  // ~45 MiB for our 43 columns).
+hid_t ResultsWriter::open_column(const Column& c) const {
+  // Rows are appended in order: a chunk cache of two chunks is enough, and keeps memory flat
+  // (HDF5's default is 1 MiB per dataset).
   hid_t dapl = H5Pcreate(H5P_DATASET_ACCESS);
   H5Pset_chunk_cache(dapl, 11, 2 * chunk_ * sizeof(double), 1.0);
-  for (const Column& c : trial_columns()) {
-    hid_t d = H5Dopen2(file_, (std::string("/trials/") + c.name).c_str(), dapl);
-    if (d < 0) {
-      H5Pclose(dapl);
-      throw ConfigError(path_ + ": missing dataset /trials/" + c.name);
-    }
-    datasets_.push_back(d);
-  }
+  const hid_t d = H5Dopen2(file_, (std::string("/trials/") + c.name).c_str(), dapl);
   H5Pclose(dapl);
+  if (d < 0) throw ConfigError(path_ + ": missing dataset /trials/" + c.name);
+  return d;
+}
+
+void ResultsWriter::open_datasets() {
+  for (const Column& c : trial_columns()) H5Dclose(open_column(c));  // every column is there
 }
 
 ResultsWriter::ResultsWriter(ResultsWriter&& o) noexcept
-    : file_(o.file_), datasets_(std::move(o.datasets_)), committed_(o.committed_), chunk_(o.chunk_),
-      path_(std::move(o.path_)) {
+    : file_(o.file_), committed_(o.committed_), chunk_(o.chunk_), path_(std::move(o.path_)) {
   o.file_ = -1;
-  o.datasets_.clear();
 }
 
 ResultsWriter::~ResultsWriter() {
-  for (hid_t d : datasets_) H5Dclose(d);
   if (file_ >= 0) {
     H5Fflush(file_, H5F_SCOPE_GLOBAL);
     H5Fclose(file_);
@@ -383,7 +382,7 @@ void ResultsWriter::append(const std::vector<TrialRow>& rows) {
   std::vector<std::int32_t> i32(count);
   std::vector<std::uint8_t> u8(count);
   for (std::size_t c = 0; c < cols.size(); ++c) {
-    hid_t d = datasets_[c];
+    const hid_t d = open_column(cols[c]);
     check(H5Dset_extent(d, &total), "extending a dataset");
     hid_t fspace = H5Dget_space(d);
     H5Sselect_hyperslab(fspace, H5S_SELECT_SET, &start, nullptr, &count, nullptr);
@@ -401,6 +400,7 @@ void ResultsWriter::append(const std::vector<TrialRow>& rows) {
     const herr_t s = H5Dwrite(d, h5_type(cols[c].type), mspace, fspace, H5P_DEFAULT, buf);
     H5Sclose(mspace);
     H5Sclose(fspace);
+    H5Dclose(d);
     if (s < 0) throw std::runtime_error(path_ + ": writing /trials/" + cols[c].name + " failed (disk full?)");
   }
   committed_ = static_cast<std::int64_t>(total);

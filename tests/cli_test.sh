@@ -154,7 +154,7 @@ PYEOF
 done
 
 # SIGINT: the current block is finished and committed, exit 130, the resume command printed.
-"$V" run "$SWEEP" -o "$T/int.h5" --trials 3000 --set simulation.t_max=2 --quiet >"$T/int.out" 2>&1 &
+"$V" run "$SWEEP" -o "$T/int.h5" --trials 20000 --block 64 --set simulation.t_max=2 --quiet >"$T/int.out" 2>&1 &
 pid=$!
 sleep 1
 kill -INT "$pid"
@@ -162,7 +162,7 @@ wait "$pid"
 rc=$?
 [ "$rc" -eq 130 ] && ok || bad "SIGINT exit code $rc (want 130)"
 grep -q -- "--resume" "$T/int.out" && ok || bad "no resume command after SIGINT: $(cat "$T/int.out")"
-"$PY" -c "import h5py,sys; f=h5py.File('$T/int.h5','r'); assert f.attrs['complete']==0 and 0 < f.attrs['rows_committed'] < 3000" && ok || bad "interrupted file state"
+"$PY" -c "import h5py,sys; f=h5py.File('$T/int.h5','r'); assert f.attrs['complete']==0 and 0 < f.attrs['rows_committed'] < 20000" && ok || bad "interrupted file state"
 
 # MPI: 2 and 3 ranks (dynamic blocks, rank 0 computing too) give every row of the serial run;
 # --resume after a kill -9 under MPI too.

@@ -17,6 +17,11 @@ TEST_CASE("a closed-loop step allocates nothing (EIGEN_RUNTIME_NO_MALLOC)", "[si
       o.measurement = mode;
       o.sign = sign;
       o.pixel_noise_px = mode == MeasurementMode::image ? 0.01 : 0.0;  // the noise path too
+      o.pixel_quantization = false;
+      o.latency_frames = sign == SignPolicy::continuity ? 2 : 0;    // the real-loop paths too
+      o.frame_rate_hz = sign == SignPolicy::continuity ? 100 : 0;
+      o.v_max = 1.0;
+      o.extrinsic_t = Vector3d(0.001, 0, 0);
       const LoopSetup L = make_loop_setup(scene, paper_A_hat(1), Gains{5, 2, 3}, o, NoiseKey{7, 3});
       LoopState s = initial_state(L, pose);
       Eigen::internal::set_is_malloc_allowed(false);

@@ -78,12 +78,12 @@ class ResultsWriter {
   /// Create `path` (fails with ConfigError if it exists and !force, or cannot be created).
   static ResultsWriter create(const std::string& path, const std::string& config_json,
                               std::uint64_t seed, std::int64_t trials, bool force,
-                              std::int64_t block_rows = 256);
+                              std::int64_t block_rows = 1024);
   /// Continue a file for --resume (checks format and config hash): its committed rows and
   /// trajectories are copied into a fresh file that atomically replaces it; rows beyond
   /// rows_committed are dropped.
   static ResultsWriter resume(const std::string& path, const std::string& config_json,
-                              std::int64_t block_rows = 256);
+                              std::int64_t block_rows = 1024);
   ResultsWriter(ResultsWriter&&) noexcept;
   ResultsWriter& operator=(ResultsWriter&&) = delete;
   ResultsWriter(const ResultsWriter&) = delete;
@@ -101,10 +101,10 @@ class ResultsWriter {
  private:
   ResultsWriter() = default;
   void open_datasets();
+  hid_t open_column(const Column& c) const;
   hid_t file_ = -1;
-  std::vector<hid_t> datasets_;
   std::int64_t committed_ = 0;
-  hsize_t chunk_ = 256;
+  hsize_t chunk_ = 1024;
   std::string path_;
 };
 

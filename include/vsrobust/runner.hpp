@@ -30,7 +30,7 @@ struct RunOptions {
   bool resume = false;
   bool force = false;
   bool progress = true;       // a progress bar on stderr (only when it is a terminal)
-  std::int64_t block = 256;   // rows per committed block
+  std::int64_t block = 1024;  // trials per committed block (one HDF5 chunk; ~30 ms of writing each)
 };
 
 struct RunOutcome {
