@@ -292,6 +292,12 @@ int main(int argc, char** argv) {
   } catch (const ConfigError& e) {
     if (rank == 0) std::cerr << "vsrobust: error: " << e.what() << "\n";
     return kExitBadInput;
+  } catch (const ResultsWriteError& e) {
+    std::cerr << "vsrobust: error: " << e.what() << "\n";
+#ifdef VSROBUST_HAVE_MPI
+    if (ranks > 1) mpi.abort(1);
+#endif
+    return 1;
   } catch (const std::exception& e) {
     std::cerr << "vsrobust: internal error (rank " << rank << "): " << e.what() << "\n";
 #ifdef VSROBUST_HAVE_MPI

@@ -2,6 +2,7 @@
 
 #include <sys/stat.h>
 
+#include <cerrno>
 #include <cmath>
 #include <cstdio>
 #include <cstring>
@@ -118,7 +119,7 @@ struct ErrorSilencer {  // HDF5 prints its own error stack by default; we report
 const ErrorSilencer silence_hdf5;
 
 void check(herr_t s, const std::string& what) {
-  if (s < 0) throw std::runtime_error("HDF5: " + what + " failed");
+  if (s < 0) throw ResultsWriteError("HDF5: " + what + " failed" + (errno ? std::string(" (") + std::strerror(errno) + ")" : ""));
 }
 
 void write_string_attr(hid_t obj, const char* name, const std::string& value) {
@@ -237,9 +238,13 @@ template <class T>
 void write_matrix(hid_t group, const char* name, const std::vector<T>& data, std::vector<hsize_t> dims) {
   hid_t space = H5Screate_simple(static_cast<int>(dims.size()), dims.data(), nullptr);
   hid_t d = H5Dcreate2(group, name, H5T_NATIVE_DOUBLE, space, H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT);
-  check(H5Dwrite(d, H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, data.data()), name);
-  H5Dclose(d);
+  errno = 0;
+  const bool ok = d >= 0 && H5Dwrite(d, H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, data.data()) >= 0;
+  const bool closed = d >= 0 && H5Dclose(d) >= 0;
   H5Sclose(space);
+  if (!ok || !closed)
+    throw ResultsWriteError(std::string("writing trajectory dataset ") + name + " failed (" +
+                            (errno ? std::strerror(errno) : "HDF5 error") + ")");
 }
 }  // namespace
 
@@ -397,11 +402,16 @@ void ResultsWriter::append(const std::vector<TrialRow>& rows) {
         case ColumnType::u8: u8[i] = static_cast<std::uint8_t>(v); buf = u8.data(); break;
       }
     }
-    const herr_t s = H5Dwrite(d, h5_type(cols[c].type), mspace, fspace, H5P_DEFAULT, buf);
+    errno = 0;
+    herr_t s = H5Dwrite(d, h5_type(cols[c].type), mspace, fspace, H5P_DEFAULT, buf);
     H5Sclose(mspace);
     H5Sclose(fspace);
-    H5Dclose(d);
-    if (s < 0) throw std::runtime_error(path_ + ": writing /trials/" + cols[c].name + " failed (disk full?)");
+    // The compressed chunk reaches the disk when the dataset is closed: check that too.
+    if (H5Dclose(d) < 0) s = -1;
+    if (s < 0)
+      throw ResultsWriteError(path_ + ": writing trials " + std::to_string(start) + ".." + std::to_string(total - 1) +
+                              " failed (" + (errno ? std::strerror(errno) : "HDF5 error") + "); the " +
+                              std::to_string(committed_) + " rows committed before are intact: continue with --resume");
   }
   committed_ = static_cast<std::int64_t>(total);
   commit(file_, committed_);

@@ -7,7 +7,7 @@ SRC="$1"
 V="${VSROBUST:?}"
 PY="${PYTHON:-/usr/bin/python3}"
 T="$(mktemp -d)"
-trap 'rm -rf "$T"' EXIT
+trap 'umount "$T/full" 2>/dev/null; rm -rf "$T"' EXIT
 pass=0
 fail=0
 ok() { pass=$((pass + 1)); }
@@ -200,6 +200,23 @@ PYEOF
   fi
 else
   echo "cli: MPI tests skipped (no MPI runner in this build)"
+fi
+
+# A full disk: a clear error, exit 1, the committed rows intact (needs a tmpfs mount: root).
+mkdir -p "$T/full"
+if mount -t tmpfs -o size=600k tmpfs "$T/full" 2>/dev/null; then
+  expect 1 "No space left on device" -- "$V" run "$SWEEP" -o "$T/full/x.h5" --trials 20000 --block 1024 --set simulation.t_max=0.01 --quiet
+  "$PY" - "$T/full/x.h5" <<'PYEOF' && ok || bad "rows committed before the disk filled are not intact"
+import sys, h5py, numpy as np
+f = h5py.File(sys.argv[1], "r")
+n = int(f.attrs["rows_committed"])
+assert f.attrs["complete"] == 0 and 0 < n < 20000
+assert (f["trials/trial"][:n] == np.arange(n)).all()
+assert not np.isnan(f["trials/final_e_norm"][:n]).any()
+PYEOF
+  umount "$T/full"
+else
+  echo "cli: full-disk test skipped (cannot mount a tmpfs)"
 fi
 
 # The analysis scripts on real output.

@@ -13,6 +13,7 @@
 
 #include <cstdint>
 #include <limits>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
@@ -21,6 +22,13 @@
 namespace vsrobust {
 
 constexpr const char* kResultsFormat = "vsrobust-trials/1";
+
+/// Writing the results file failed (a full disk, an I/O error): the rows committed before are
+/// intact. main reports it with exit code 1.
+class ResultsWriteError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
 
 /// One row of /trials.
 struct TrialRow {
