@@ -56,7 +56,22 @@ void write_single(const std::string& path, bool force, const Experiment& e, cons
   w.set_complete();
 }
 
-int run_main(int argc, char** argv, int rank, int ranks, const void* mpi) {
+// How this process takes part: alone, or as one rank of an MPI job (only `run` uses ranks).
+struct Launch {
+  int rank = 0, ranks = 1;
+#ifdef VSROBUST_HAVE_MPI
+  const MpiSession* mpi = nullptr;
+#endif
+  RunOutcome run(const Experiment& e, const std::string& config, const RunOptions& o) const {
+#ifdef VSROBUST_HAVE_MPI
+    if (ranks > 1) return run_sweep_mpi(e, config, o, *mpi);
+#endif
+    return run_sweep(e, config, o);
+  }
+};
+
+int run_main(int argc, char** argv, const Launch& launch) {
+  const int rank = launch.rank;
   CLI::App app{"vsrobust: Monte-Carlo robustness of quaternion visual servoing under calibration error "
                "(Hu, Gans, Dixon, IJRNC 2010)"};
   app.require_subcommand(0, 1);
@@ -162,14 +177,7 @@ int run_main(int argc, char** argv, int rank, int ranks, const void* mpi) {
     std::signal(SIGINT, on_signal);
     std::signal(SIGTERM, on_signal);
     ro.progress = ro.progress && rank == 0;
-#ifdef VSROBUST_HAVE_MPI
-    const RunOutcome out = ranks > 1 ? run_sweep_mpi(e, config_text(e), ro, *static_cast<const MpiSession*>(mpi))
-                                     : run_sweep(e, config_text(e), ro);
-#else
-    (void)mpi;
-    (void)ranks;
-    const RunOutcome out = run_sweep(e, config_text(e), ro);
-#endif
+    const RunOutcome out = launch.run(e, config_text(e), ro);
     if (rank != 0) return 0;
     if (out.interrupted) {
       std::cerr << "interrupted: " << out.trials << " trials committed to " << run_out << "; continue with\n  vsrobust run "
@@ -279,29 +287,29 @@ int run_main(int argc, char** argv, int rank, int ranks, const void* mpi) {
 }  // namespace
 
 int main(int argc, char** argv) {
+  Launch launch;
 #ifdef VSROBUST_HAVE_MPI
   MpiSession mpi(argc, argv);
-  const int rank = mpi.rank(), ranks = mpi.size();
-  const void* session = &mpi;
-#else
-  const int rank = 0, ranks = 1;
-  const void* session = nullptr;
+  launch.rank = mpi.rank();
+  launch.ranks = mpi.size();
+  launch.mpi = &mpi;
 #endif
+  const int rank = launch.rank;
   try {
-    return run_main(argc, argv, rank, ranks, session);
+    return run_main(argc, argv, launch);
   } catch (const ConfigError& e) {
     if (rank == 0) std::cerr << "vsrobust: error: " << e.what() << "\n";
     return kExitBadInput;
   } catch (const ResultsWriteError& e) {
     std::cerr << "vsrobust: error: " << e.what() << "\n";
 #ifdef VSROBUST_HAVE_MPI
-    if (ranks > 1) mpi.abort(1);
+    if (launch.ranks > 1) mpi.abort(1);
 #endif
     return 1;
   } catch (const std::exception& e) {
     std::cerr << "vsrobust: internal error (rank " << rank << "): " << e.what() << "\n";
 #ifdef VSROBUST_HAVE_MPI
-    if (ranks > 1) mpi.abort(1);  // a failing rank ends the job; committed blocks stay intact
+    if (launch.ranks > 1) mpi.abort(1);  // a failing rank ends the job; committed blocks stay intact
 #endif
     return 1;
   }
