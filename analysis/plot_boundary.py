@@ -305,10 +305,7 @@ def main():
     with vsresults.Trials(args.results) as trials:
         if trials.n == 0:
             raise vsresults.InputError(f"{args.results}: no committed trials")
-        try:
-            save_boundary_figure(trials, args.output)
-        except OSError as err:
-            raise vsresults.InputError(f"cannot write {args.output}: {err}") from err
+        vsresults.write_figure(args.output, lambda: save_boundary_figure(trials, args.output))
     print(args.output)
     return 0
 

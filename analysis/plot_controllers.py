@@ -178,11 +178,8 @@ def main():
     with vsresults.Trials(args.results) as trials:
         if trials.n == 0:
             raise vsresults.InputError(f"{args.results}: no committed trials")
-        try:
-            save_controllers_figure(trials, args.x, args.output, bins=args.bins,
-                                    logx=args.logx)
-        except OSError as err:
-            raise vsresults.InputError(f"cannot write {args.output}: {err}") from err
+        vsresults.write_figure(args.output, lambda: save_controllers_figure(
+            trials, args.x, args.output, bins=args.bins, logx=args.logx))
     print(args.output)
     return 0
 

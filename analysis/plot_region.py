@@ -184,11 +184,8 @@ def main():
     with vsresults.Trials(args.results) as trials:
         if trials.n == 0:
             raise vsresults.InputError(f"{args.results}: no committed trials")
-        try:
-            save_region_map(trials, args.x, args.y, args.output, bins=args.bins,
-                            logx=args.logx, logy=args.logy, cond=args.cond)
-        except OSError as err:
-            raise vsresults.InputError(f"cannot write {args.output}: {err}") from err
+        vsresults.write_figure(args.output, lambda: save_region_map(
+            trials, args.x, args.y, args.output, bins=args.bins, logx=args.logx, logy=args.logy, cond=args.cond))
     print(args.output)
     return 0
 

@@ -304,10 +304,7 @@ def main():
         if trials.n == 0:
             raise vsresults.InputError(f"{args.results}: no committed trials")
         s = sensitivity(trials, args.output, args.bootstrap)
-        try:
-            save_sensitivity_figure(s, args.png, trials)
-        except OSError as err:
-            raise vsresults.InputError(f"cannot write {args.png}: {err}") from err
+        vsresults.write_figure(args.png, lambda: save_sensitivity_figure(s, args.png, trials))
     print(args.png)
     return 0
 

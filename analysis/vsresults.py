@@ -77,6 +77,14 @@ def open_h5(path):
         raise InputError(f"{path}: not a readable HDF5 file ({err})") from err
 
 
+def write_figure(path, draw):
+    """Call draw() to write the figure at path; a file that cannot be written is bad input."""
+    try:
+        draw()
+    except OSError as err:
+        raise InputError(f"cannot write {path}: {err}") from err
+
+
 def make_output_dir(path):
     """Create directory path (and parents) if needed; InputError if that is impossible."""
     try:
