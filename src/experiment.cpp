@@ -117,6 +117,8 @@ std::string fmt(double x) {
   throw ConfigError(path + " = " + (value.is_number_float() ? fmt(value.get<double>()) : show(value)) + ": " + rule);
 }
 
+struct Range;  // the support rules, below
+
 // One JSON object of the file, at `path`.
 class Reader {
  public:
@@ -141,6 +143,8 @@ class Reader {
     if (!has(k)) return def;
     return as_number(at(k), child(k));
   }
+  /// A distribution D at key k, or def when absent.
+  Distribution distribution(const std::string& k, const Distribution& def, const Range& r) const;
   bool boolean(const std::string& k, bool def) const {
     if (!has(k)) return def;
     if (!at(k).is_boolean()) fail(child(k), at(k), "must be true or false");
@@ -280,6 +284,10 @@ Distribution read_distribution(const json& v, const std::string& path, const Ran
   }
   fail(path + "/dist", kind, "must be one of \"uniform\", \"loguniform\", \"normal\"" +
                                  (ks.empty() ? std::string() : "; did you mean \"" + nearest(ks, kinds) + "\"?"));
+}
+
+Distribution Reader::distribution(const std::string& k, const Distribution& def, const Range& r) const {
+  return has(k) ? read_distribution(at(k), child(k), r) : def;
 }
 
 json distribution_json(const Distribution& d) {
@@ -519,42 +527,33 @@ Experiment load_experiment(const json& j) {
     } else if (c.has("A_tilde")) {
       cs.mode = CalibrationSpec::Mode::A_tilde;
       const Reader t(c.at("A_tilde"), "/calibration/A_tilde");
-      auto d = [&](const char* k, Distribution def, const Range& r) {
-        return t.has(k) ? read_distribution(t.at(k), t.child(k), r) : def;
-      };
-      cs.a11 = d("a11", cs.a11, kPositive);
-      cs.a12 = d("a12", cs.a12, kAny);
-      cs.a13 = d("a13", cs.a13, kAny);
-      cs.a22 = d("a22", cs.a22, kPositive);
-      cs.a23 = d("a23", cs.a23, kAny);
+      cs.a11 = t.distribution("a11", cs.a11, kPositive);
+      cs.a12 = t.distribution("a12", cs.a12, kAny);
+      cs.a13 = t.distribution("a13", cs.a13, kAny);
+      cs.a22 = t.distribution("a22", cs.a22, kPositive);
+      cs.a23 = t.distribution("a23", cs.a23, kAny);
     } else {
-      auto d = [&](const char* k, Distribution def, const Range& r) {
-        return c.has(k) ? read_distribution(c.at(k), c.child(k), r) : def;
-      };
-      cs.alpha_scale = d("alpha_scale", cs.alpha_scale, kPositive);
+      cs.alpha_scale = c.distribution("alpha_scale", cs.alpha_scale, kPositive);
       if (c.has("beta_scale") && c.at("beta_scale").is_string()) {
         if (c.at("beta_scale").get<std::string>() != "same")
           fail("/calibration/beta_scale", c.at("beta_scale"), "must be a number, a distribution or \"same\"");
         cs.beta_same = true;
       } else if (c.has("beta_scale")) {
         cs.beta_same = false;
-        cs.beta_scale = d("beta_scale", cs.beta_scale, kPositive);
+        cs.beta_scale = c.distribution("beta_scale", cs.beta_scale, kPositive);
       }
       const double phi = rad2deg(intrinsics_of(e.scene.A).phi);
-      cs.phi_offset_deg = d("phi_offset_deg", cs.phi_offset_deg, Range{-phi, 180 - phi, true, true});
-      cs.u0_offset_px = d("u0_offset_px", cs.u0_offset_px, kAny);
-      cs.v0_offset_px = d("v0_offset_px", cs.v0_offset_px, kAny);
+      cs.phi_offset_deg = c.distribution("phi_offset_deg", cs.phi_offset_deg, Range{-phi, 180 - phi, true, true});
+      cs.u0_offset_px = c.distribution("u0_offset_px", cs.u0_offset_px, kAny);
+      cs.v0_offset_px = c.distribution("v0_offset_px", cs.v0_offset_px, kAny);
     }
   }
 
   if (root.has("gains")) {
     const Reader g(root.at("gains"), "/gains");
-    auto d = [&](const char* k, Distribution def) {
-      return g.has(k) ? read_distribution(g.at(k), g.child(k), kPositive) : def;
-    };
-    e.gains.k_omega = d("k_omega", e.gains.k_omega);
-    e.gains.k_v1 = d("k_v1", e.gains.k_v1);
-    e.gains.k_v2 = d("k_v2", e.gains.k_v2);
+    e.gains.k_omega = g.distribution("k_omega", e.gains.k_omega, kPositive);
+    e.gains.k_v1 = g.distribution("k_v1", e.gains.k_v1, kPositive);
+    e.gains.k_v2 = g.distribution("k_v2", e.gains.k_v2, kPositive);
   }
 
   if (root.has("initial_pose")) {
@@ -566,10 +565,8 @@ Experiment load_experiment(const json& j) {
     if (preset == "paper" && random)
       throw ConfigError("/initial_pose: preset \"paper\" takes no rotation_angle_deg / translation_offset_m");
     e.initial_pose.paper = preset == "paper";
-    if (p.has("rotation_angle_deg"))
-      e.initial_pose.rotation_angle_deg = read_distribution(p.at("rotation_angle_deg"), p.child("rotation_angle_deg"), Range{0, 180, false, true});
-    if (p.has("translation_offset_m"))
-      e.initial_pose.translation_offset_m = read_distribution(p.at("translation_offset_m"), p.child("translation_offset_m"), kNonNegative);
+    e.initial_pose.rotation_angle_deg = p.distribution("rotation_angle_deg", e.initial_pose.rotation_angle_deg, Range{0, 180, false, true});
+    e.initial_pose.translation_offset_m = p.distribution("translation_offset_m", e.initial_pose.translation_offset_m, kNonNegative);
     const auto mr = p.integer("max_redraws", e.initial_pose.max_redraws);
     if (mr < 1 || mr > 100'000'000) fail("/initial_pose/max_redraws", mr, "must be in [1, 1e8]");
     e.initial_pose.max_redraws = static_cast<int>(mr);
@@ -601,11 +598,8 @@ Experiment load_experiment(const json& j) {
     o.diverge_e = checked(s.number("diverge_e", o.diverge_e), "/simulation/diverge_e", kPositive);
     o.degenerate_tol = checked(s.number("degenerate_tol", o.degenerate_tol), "/simulation/degenerate_tol", Range{0, 1, false, true});
     LoopEffectsSpec& fx = e.effects;
-    auto d = [&](const char* k, Distribution def, const Range& r) {
-      return s.has(k) ? read_distribution(s.at(k), s.child(k), r) : def;
-    };
-    fx.frame_rate_hz = d("frame_rate_hz", fx.frame_rate_hz, kNonNegative);
-    fx.latency_frames = d("latency_frames", fx.latency_frames, Range{0, kMaxLatencyFrames, false, false});
+    fx.frame_rate_hz = s.distribution("frame_rate_hz", fx.frame_rate_hz, kNonNegative);
+    fx.latency_frames = s.distribution("latency_frames", fx.latency_frames, Range{0, kMaxLatencyFrames, false, false});
     {
       const Distribution& L = fx.latency_frames;
       auto integer_valued = [](double x) { return x == std::floor(x); };
@@ -615,8 +609,8 @@ Experiment load_experiment(const json& j) {
       if (!ok) fail("/simulation/latency_frames", s.at("latency_frames"), "must be a whole number of frames or {\"values\": [whole numbers]}");
     }
     o.pixel_quantization = s.boolean("pixel_quantization", o.pixel_quantization);
-    fx.v_max = d("v_max", fx.v_max, kNonNegative);
-    fx.omega_max = d("omega_max", fx.omega_max, kNonNegative);
+    fx.v_max = s.distribution("v_max", fx.v_max, kNonNegative);
+    fx.omega_max = s.distribution("omega_max", fx.omega_max, kNonNegative);
     if (o.measurement == MeasurementMode::oracle && o.pixel_quantization)
       fail("/simulation/pixel_quantization", true, "needs measurement \"image\"");
     if (o.measurement == MeasurementMode::oracle && o.pixel_noise_px > 0)
@@ -625,10 +619,8 @@ Experiment load_experiment(const json& j) {
 
   if (root.has("extrinsic")) {
     const Reader x(root.at("extrinsic"), "/extrinsic");
-    if (x.has("rotation_deg"))
-      e.effects.extrinsic_rotation_deg = read_distribution(x.at("rotation_deg"), x.child("rotation_deg"), Range{0, 180, false, true});
-    if (x.has("lever_arm_m"))
-      e.effects.extrinsic_lever_arm_m = read_distribution(x.at("lever_arm_m"), x.child("lever_arm_m"), kNonNegative);
+    e.effects.extrinsic_rotation_deg = x.distribution("rotation_deg", e.effects.extrinsic_rotation_deg, Range{0, 180, false, true});
+    e.effects.extrinsic_lever_arm_m = x.distribution("lever_arm_m", e.effects.extrinsic_lever_arm_m, kNonNegative);
   }
 
   if (root.has("record")) {
