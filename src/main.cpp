@@ -50,7 +50,7 @@ std::string config_text(const Experiment& e) { return to_json(e).dump(); }
 void write_single(const std::string& path, bool force, const Experiment& e, const TrialRow& row,
                   const Trajectory& tr) {
   ResultsWriter w = ResultsWriter::create(path, config_text(e), e.seed, 1, force);
-  const PixelSet p_star = make_loop_setup(e.scene, e.scene.A, Gains{}, e.simulation).p_star;
+  const PixelSet p_star = desired_pixels(e.scene);
   w.write_trajectory(std::to_string(row.trial), tr, p_star);
   w.append({row});
   w.set_complete();

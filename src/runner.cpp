@@ -187,7 +187,7 @@ std::string trajectory_name(std::int64_t trial, ControllerKind c, bool first_con
 
 void commit_block(ResultsWriter& w, const Experiment& e, std::int64_t first, const std::vector<TrialRow>& rows,
                   const std::vector<Trajectory>& trajectories) {
-  const PixelSet p_star = make_loop_setup(e.scene, e.scene.A, Gains{}, e.simulation).p_star;
+  const PixelSet p_star = desired_pixels(e.scene);
   const std::size_t nc = e.controllers.size();
   for (std::size_t j = 0; j < trajectories.size(); ++j)
     w.write_trajectory(trajectory_name(first + static_cast<std::int64_t>(j / nc), e.controllers[j % nc], j % nc == 0),

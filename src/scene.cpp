@@ -17,6 +17,12 @@ Points points_in_desired(const Scene& s) {
   return x;
 }
 
+Points desired_pixels(const Scene& s) {
+  Points p = points_in_desired(s);
+  for (auto& x : p) x = project(s.A, x);
+  return p;
+}
+
 Scene paper_scene() {
   Scene s;
   s.A << 122.5, -3.77, 100, 0, 122.56, 100, 0, 0, 1;

@@ -49,11 +49,9 @@ LoopSetup make_loop_setup(const Scene& scene, const Matrix3d& A_hat_sampled, con
   L.A_tilde_inv = L.A_tilde.inverse();
   L.x_star = points_in_desired(scene);
   L.m_v_star = scene.m_v_star;
+  L.p_star = desired_pixels(scene);
   PixelSet p_v_star;
-  for (int i = 0; i < 4; ++i) {
-    L.p_star[i] = project(scene.A, L.x_star[i]);
-    p_v_star[i] = project(scene.A, scene.m_v_star[i]);
-  }
+  for (int i = 0; i < 4; ++i) p_v_star[i] = project(scene.A, scene.m_v_star[i]);
   L.view = make_desired_view(A_hat, L.p_star, p_v_star);
   L.m1_star = normalise(L.x_star[0]);
   L.z1_star = L.x_star[0].z();

@@ -34,6 +34,9 @@ RelativePose relative_pose(const Pose& current, const Pose& desired);
 /// Points in F*: x*_i = R2 O_i + x_f2.
 Points points_in_desired(const Scene& s);
 
+/// The desired pixels p_i* = A m_i* (6), homogeneous [u, v, 1].
+Points desired_pixels(const Scene& s);
+
 /// The §8 scene: A (7), O_i (55) with O3/O4 as the pixel table needs, m_v* = [+-0.02, +-0.02, 1],
 /// R2 = Rx(120) Rz(80) Ry(-20), x_f2 = [1, 1, 3.5] (the x-z-y order of SPEC §2).
 Scene paper_scene();
