@@ -302,9 +302,7 @@ def main():
                         help="image to write")
     args = parser.parse_args()
 
-    with vsresults.Trials(args.results) as trials:
-        if trials.n == 0:
-            raise vsresults.InputError(f"{args.results}: no committed trials")
+    with vsresults.committed_trials(args.results) as trials:
         vsresults.write_figure(args.output, lambda: save_boundary_figure(trials, args.output))
     print(args.output)
     return 0

@@ -175,9 +175,7 @@ def main():
     if args.bins < 1:
         raise vsresults.InputError(f"--bins {args.bins}: must be >= 1")
 
-    with vsresults.Trials(args.results) as trials:
-        if trials.n == 0:
-            raise vsresults.InputError(f"{args.results}: no committed trials")
+    with vsresults.committed_trials(args.results) as trials:
         vsresults.write_figure(args.output, lambda: save_controllers_figure(
             trials, args.x, args.output, bins=args.bins, logx=args.logx))
     print(args.output)

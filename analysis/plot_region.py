@@ -181,9 +181,7 @@ def main():
     if args.bins < 1:
         raise vsresults.InputError(f"--bins {args.bins}: must be >= 1")
 
-    with vsresults.Trials(args.results) as trials:
-        if trials.n == 0:
-            raise vsresults.InputError(f"{args.results}: no committed trials")
+    with vsresults.committed_trials(args.results) as trials:
         vsresults.write_figure(args.output, lambda: save_region_map(
             trials, args.x, args.y, args.output, bins=args.bins, logx=args.logx, logy=args.logy, cond=args.cond))
     print(args.output)

@@ -300,9 +300,7 @@ def main():
                              "< 2: none)")
     args = parser.parse_args()
 
-    with vsresults.Trials(args.results) as trials:
-        if trials.n == 0:
-            raise vsresults.InputError(f"{args.results}: no committed trials")
+    with vsresults.committed_trials(args.results) as trials:
         s = sensitivity(trials, args.output, args.bootstrap)
         vsresults.write_figure(args.png, lambda: save_sensitivity_figure(s, args.png, trials))
     print(args.png)

@@ -519,9 +519,7 @@ def main():
                         help="directory for index.html and its PNGs (created if needed)")
     args = parser.parse_args()
 
-    with vsresults.Trials(args.results) as trials:
-        if trials.n == 0:
-            raise vsresults.InputError(f"{args.results}: no committed trials")
+    with vsresults.committed_trials(args.results) as trials:
         out_dir = vsresults.make_output_dir(args.output)
         for name in write_report(trials, out_dir):
             print(name)

@@ -77,6 +77,15 @@ def open_h5(path):
         raise InputError(f"{path}: not a readable HDF5 file ({err})") from err
 
 
+def committed_trials(path):
+    """Trials(path), refusing a file with no committed rows (use as a context manager)."""
+    trials = Trials(path)
+    if trials.n == 0:
+        trials.file.close()
+        raise InputError(f"{path}: no committed trials")
+    return trials
+
+
 def write_figure(path, draw):
     """Call draw() to write the figure at path; a file that cannot be written is bad input."""
     try:
