@@ -106,16 +106,16 @@ TrialSampler::TrialSampler(const Experiment& e) : e_(e) {
   add(e.gains.k_omega, "k_omega");
   add(e.gains.k_v1, "k_v1");
   add(e.gains.k_v2, "k_v2");
-  if (!e.initial_pose.paper) {
-    add(e.initial_pose.rotation_angle_deg, "init_angle_deg");
-    add(e.initial_pose.translation_offset_m, "init_translation_m");
-  }
   add(e.effects.frame_rate_hz, "frame_rate_hz");
   add(e.effects.latency_frames, "latency_frames");
   add(e.effects.v_max, "v_max");
   add(e.effects.omega_max, "omega_max");
   add(e.effects.extrinsic_rotation_deg, "extrinsic_rotation_deg");
   add(e.effects.extrinsic_lever_arm_m, "extrinsic_lever_arm_m");
+  if (!e.initial_pose.paper) {
+    add(e.initial_pose.rotation_angle_deg, "init_angle_deg");
+    add(e.initial_pose.translation_offset_m, "init_translation_m");
+  }
   if (e.sampler == SamplerKind::sobol || e.sampler == SamplerKind::saltelli) {
     const std::size_t words = e.sampler == SamplerKind::saltelli ? 2 * dims_.size() : dims_.size();
     for (std::size_t j = 0; j < words; ++j) shift_.push_back(mix64(e.seed ^ mix64(0x50B01ull + j)));
@@ -214,26 +214,18 @@ TrialParams TrialSampler::sample(std::int64_t k) const {
   p.gains.k_v1 = draw(e_.gains.k_v1);
   p.gains.k_v2 = draw(e_.gains.k_v2);
 
-  // Real-loop effects: drawn here, after the calibration, gains and pose dimensions, in the
-  // order of the constructor's dimensions.
-  std::size_t pose_dims = 0;
-  if (!e_.initial_pose.paper)
-    pose_dims = e_.initial_pose.rotation_angle_deg.sampled() + e_.initial_pose.translation_offset_m.sampled();
-  {
-    std::size_t at = next + pose_dims;
-    auto draw_fx = [&](const Distribution& d) { return d.sampled() ? d.at(u[at++]) : d.value; };
-    p.frame_rate_hz = draw_fx(e_.effects.frame_rate_hz);
-    p.latency_frames = static_cast<int>(draw_fx(e_.effects.latency_frames));
-    p.v_max = draw_fx(e_.effects.v_max);
-    p.omega_max = draw_fx(e_.effects.omega_max);
-    p.extrinsic_rotation_deg = draw_fx(e_.effects.extrinsic_rotation_deg);
-    p.extrinsic_lever_arm_m = draw_fx(e_.effects.extrinsic_lever_arm_m);
-    if (p.extrinsic_rotation_deg > 0 || p.extrinsic_lever_arm_m > 0) {
-      CounterRng rng(e_.seed, static_cast<std::uint64_t>(k), Stream::kExtrinsic);
-      const double a1 = rng.uniform(), a2 = rng.uniform(), b1 = rng.uniform(), b2 = rng.uniform();
-      p.extrinsic_R = so3_exp(deg2rad(p.extrinsic_rotation_deg) * unit_vector(a1, a2));
-      p.extrinsic_t = p.extrinsic_lever_arm_m * unit_vector(b1, b2);
-    }
+  // Real-loop effects (drawn in the constructor's order of dimensions).
+  p.frame_rate_hz = draw(e_.effects.frame_rate_hz);
+  p.latency_frames = static_cast<int>(draw(e_.effects.latency_frames));
+  p.v_max = draw(e_.effects.v_max);
+  p.omega_max = draw(e_.effects.omega_max);
+  p.extrinsic_rotation_deg = draw(e_.effects.extrinsic_rotation_deg);
+  p.extrinsic_lever_arm_m = draw(e_.effects.extrinsic_lever_arm_m);
+  if (p.extrinsic_rotation_deg > 0 || p.extrinsic_lever_arm_m > 0) {
+    CounterRng rng(e_.seed, static_cast<std::uint64_t>(k), Stream::kExtrinsic);
+    const double a1 = rng.uniform(), a2 = rng.uniform(), b1 = rng.uniform(), b2 = rng.uniform();
+    p.extrinsic_R = so3_exp(deg2rad(p.extrinsic_rotation_deg) * unit_vector(a1, a2));
+    p.extrinsic_t = p.extrinsic_lever_arm_m * unit_vector(b1, b2);
   }
   if (e_.initial_pose.paper) {
     p.pose = relative_pose(paper_initial_camera(), e_.scene.desired);
