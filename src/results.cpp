@@ -153,17 +153,17 @@ void write_string_array_attr(hid_t obj, const char* name, const std::vector<std:
 
 template <class T>
 void write_scalar_attr(hid_t obj, const char* name, hid_t type, T value) {
-  hid_t space = H5Screate(H5S_SCALAR);
+  hid_t a = -1;
   if (H5Aexists(obj, name) > 0) {
-    hid_t a = H5Aopen(obj, name, H5P_DEFAULT);
-    check(H5Awrite(a, type, &value), std::string("writing attribute ") + name);
-    H5Aclose(a);
+    a = H5Aopen(obj, name, H5P_DEFAULT);
   } else {
-    hid_t a = H5Acreate2(obj, name, type, space, H5P_DEFAULT, H5P_DEFAULT);
-    check(H5Awrite(a, type, &value), std::string("writing attribute ") + name);
-    H5Aclose(a);
+    hid_t space = H5Screate(H5S_SCALAR);
+    a = H5Acreate2(obj, name, type, space, H5P_DEFAULT, H5P_DEFAULT);
+    H5Sclose(space);
   }
-  H5Sclose(space);
+  const herr_t s = H5Awrite(a, type, &value);
+  H5Aclose(a);
+  check(s, std::string("writing attribute ") + name);
 }
 
 bool read_string_attr(hid_t obj, const char* name, std::string& out) {
