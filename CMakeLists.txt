@@ -57,7 +57,7 @@ configure_file(src/version.cpp.in ${CMAKE_CURRENT_BINARY_DIR}/version.cpp @ONLY)
 # The closed loop alone (the maths layer): also compiled into the no-allocation test and the
 # fuzzer, with their own flags.
 set(VSROBUST_LOOP_SOURCES
-  src/geometry.cpp src/camera.cpp src/scene.cpp src/homography.cpp src/estimator.cpp src/controller.cpp src/simulator.cpp src/random.cpp)
+  src/geometry.cpp src/camera.cpp src/scene.cpp src/homography.cpp src/estimator.cpp src/controller.cpp src/simulator.cpp src/lens.cpp src/random.cpp)
 # The experiment loader and the sampler on top of it (the fuzzer's target).
 set(VSROBUST_EXPERIMENT_SOURCES src/experiment.cpp src/sampling.cpp)
 add_library(vsrobust_core STATIC

@@ -753,11 +753,70 @@ std::vector<Dimension> sampled_dimensions(const Experiment& e) {
     add(p.roll_deg, "init_roll_deg");
     add(p.tilt_deg, "init_tilt_deg");
   }
+  // Last (sampling.cpp reads them from the tail): the true lens's tangential terms and the
+  // controller's lens estimate.
+  add(e.distortion.p1, "distortion_p1");
+  add(e.distortion.p2, "distortion_p2");
+  add(e.calibration.distortion.k1, "distortion_hat_k1");
+  add(e.calibration.distortion.k2, "distortion_hat_k2");
+  add(e.calibration.distortion.p1, "distortion_hat_p1");
+  add(e.calibration.distortion.p2, "distortion_hat_p2");
   return dims;
 }
 
+namespace {
+// The extreme values a distribution takes (an untruncated normal: mean +- 4 sd).
+std::vector<double> extremes(const Distribution& d) {
+  switch (d.kind) {
+    case Distribution::Kind::fixed:
+      return {d.value};
+    case Distribution::Kind::values:
+      return {*std::min_element(d.values.begin(), d.values.end()),
+              *std::max_element(d.values.begin(), d.values.end())};
+    case Distribution::Kind::normal:
+      if (!d.truncated) return {d.mean - 4 * d.sd, d.mean + 4 * d.sd};
+      [[fallthrough]];
+    default:
+      return {d.min, d.max};
+  }
+}
+
+// Every lens a DistortionSpec can draw (at the corners of its coefficients' ranges) must be
+// invertible over the image of the scene's camera: on a 17 x 17 grid of pixels (corners and
+// edges included) the undistortion converges, distorts back onto the pixel and the map's
+// Jacobian there is positive. Otherwise a pixel of the image has no (or no unique) preimage.
+void check_lens(const DistortionSpec& d, const Scene& scene, const std::string& path) {
+  if (!d.active()) return;
+  constexpr int kGrid = 17;
+  for (double k1 : extremes(d.k1))
+    for (double k2 : extremes(d.k2))
+      for (double p1 : extremes(d.p1))
+        for (double p2 : extremes(d.p2)) {
+          const Lens lens{k1, k2, p1, p2};
+          for (int i = 0; i < kGrid; ++i)
+            for (int j = 0; j < kGrid; ++j) {
+              const Vector3d q(scene.image_width * i / (kGrid - 1.0),
+                               scene.image_height * j / (kGrid - 1.0), 1.0);
+              const Vector3d u = undistort_pixel(scene.A, lens, q);
+              const Vector3d n = scene.A.inverse() * u;
+              Eigen::Matrix2d J;
+              distort_normalised(lens, n.head<2>(), &J);
+              if (!u.allFinite() || !(J.determinant() > 0.0) ||
+                  !((distort_pixel(scene.A, lens, u) - q).norm() < 1e-6))
+                fail(path, as_json(d),
+                     "the lens (k1 = " + fmt(k1) + ", k2 = " + fmt(k2) + ", p1 = " + fmt(p1) +
+                         ", p2 = " + fmt(p2) + ") is not invertible over the image: the pixel (" +
+                         fmt(q.x()) + ", " + fmt(q.y()) +
+                         ") is the image of no point where the distortion map is one-to-one");
+            }
+        }
+}
+}  // namespace
+
 void validate(const Experiment& e) {
   const SimulationOptions& o = e.simulation;
+  check_lens(e.distortion, e.scene, "/scene/distortion");
+  check_lens(e.calibration.distortion, e.scene, "/calibration/distortion");
   // The loop.
   if (o.dt > o.t_max) fail("/simulation/dt", o.dt, "must be <= t_max = " + fmt(o.t_max));
   if (o.t_max / o.dt > 1e9)

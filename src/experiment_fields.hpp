@@ -162,12 +162,33 @@ template <class A>
 void fields(A& a, DistortionSpec& d) {
   a.distribution({"k1", "1",
                   "Brown's radial coefficient k1 of the true lens: a pixel at normalised "
-                  "coordinates (x, y) is seen "
-                  "at (f x, f y), f = 1 + k1 r^2 + k2 r^4 (negative: barrel); applied to every "
-                  "projected pixel before "
-                  "the pixel noise; the controller does not correct it"},
+                  "coordinates (x, y) is seen at (x', y') = (x f + 2 p1 x y + p2 (r^2 + 2 x^2), "
+                  "y f + p1 (r^2 + 2 y^2) + 2 p2 x y), f = 1 + k1 r^2 + k2 r^4 (OpenCV's "
+                  "convention; k1 < 0: barrel); applied to every projected pixel before the pixel "
+                  "noise; the controller corrects it only with calibration.distortion"},
                  d.k1);
   a.distribution({"k2", "1", "Brown's radial coefficient k2 (r^4 term) of the true lens"}, d.k2);
+  // The tangential terms are written back only when given (configs of earlier files unchanged).
+  a.only_if(DistortionSpec::nonzero(d.p1))
+      .distribution({"p1", "1", "tangential (decentring) coefficient p1 of the true lens"}, d.p1);
+  a.only_if(DistortionSpec::nonzero(d.p2))
+      .distribution({"p2", "1", "tangential (decentring) coefficient p2 of the true lens"}, d.p2);
+}
+
+/// The controller's lens estimate (calibration.distortion): the same coefficients, described as
+/// an estimate.
+struct LensEstimate {
+  DistortionSpec& d;
+};
+template <class A>
+void fields(A& a, LensEstimate& e) {
+  a.distribution({"k1", "1",
+                  "the controller's estimate of k1 (scene.distortion's model), with which it "
+                  "undistorts every measured pixel"},
+                 e.d.k1);
+  a.distribution({"k2", "1", "the controller's estimate of k2"}, e.d.k2);
+  a.distribution({"p1", "1", "the controller's estimate of p1"}, e.d.p1);
+  a.distribution({"p2", "1", "the controller's estimate of p2"}, e.d.p2);
 }
 
 /// The scene is an object with its preset, declared through this adaptor.
@@ -175,6 +196,7 @@ struct SceneWithPreset {
   Scene& scene;
   ScenePreset& preset;
   DistortionSpec& distortion;
+  DesiredImage& desired_image;
 };
 template <class A>
 void fields(A& a, SceneWithPreset& s) {
@@ -182,10 +204,19 @@ void fields(A& a, SceneWithPreset& s) {
   // Written back only when a lens distorts (the configs of earlier files stay what they were).
   a.only_if(s.distortion.active())
       .object({"distortion", "",
-               "radial lens distortion of the true camera (Brown's model, k1 and k2, each a "
-               "distribution; default "
-               "none): an error of the camera model that no A_hat can represent (docs/targets.md)"},
+               "Brown–Conrady lens distortion of the true camera (k1, k2 radial, p1, p2 "
+               "tangential, each a distribution; default none): an error of the camera model "
+               "that no A_hat can represent (docs/targets.md)"},
               s.distortion);
+  a.only_if(s.desired_image != DesiredImage::taught)
+      .choice({"desired_image", "",
+               "the desired image p*: \"taught\" (teach by showing: the image the camera "
+               "delivers at the desired pose, through the true lens, then undistorted with "
+               "calibration.distortion like every frame; the desired pose is an equilibrium "
+               "whatever the lens) or \"model\" (the pinhole projection of the desired pose "
+               "through the true A without a lens, as a goal rendered from a model: an "
+               "uncorrected lens then biases the goal)"},
+              s.desired_image);
 }
 
 /// The five entries of A~ live in CalibrationSpec; this names them as the object "A_tilde".
@@ -246,6 +277,15 @@ void fields(A& a, CalibrationSpec& c) {
                "a23], [0, 0, 1]], "
                "each entry a distribution; the controller uses A_hat = A A~^-1"},
               t);
+  LensEstimate lens{c.distortion};
+  a.only_if(c.distortion.active())
+      .object({"distortion", "",
+               "the controller's estimate of the lens (k1, k2, p1, p2 of scene.distortion's "
+               "model, each a distribution; default none: the lens is not corrected): every "
+               "measured pixel (targets and vanishing points, after noise and quantization) is "
+               "undistorted with A_hat and this lens, iteratively (Newton), before the "
+               "homographies; with any calibration mode"},
+              lens);
 }
 
 template <class A>
@@ -631,7 +671,7 @@ void fields(A& a, Experiment& e) {
               e.stop);
   a.only_if(e.sampler == SamplerKind::boundary)
       .object({"boundary", "", "settings of \"sampler\": \"boundary\" (only with it)"}, e.boundary);
-  SceneWithPreset scene{e.scene, e.scene_preset, e.distortion};
+  SceneWithPreset scene{e.scene, e.scene_preset, e.distortion, e.simulation.desired_image};
   a.object({"scene", "",
             "the viewed scene: the true camera A, N >= 4 coplanar target points, M >= 4 vanishing "
             "points, the "

@@ -191,8 +191,25 @@ TrialInputs TrialSampler::sample(std::int64_t k) const {
   p.effects.omega_max = draw(e_.effects.omega_max);
   p.extrinsic_rotation_deg = draw(e_.extrinsic.rotation_deg);
   p.extrinsic_lever_arm_m = draw(e_.extrinsic.lever_arm_m);
-  p.effects.distortion_k1 = draw(e_.distortion.k1);
-  p.effects.distortion_k2 = draw(e_.distortion.k2);
+  p.effects.lens.k1 = draw(e_.distortion.k1);
+  p.effects.lens.k2 = draw(e_.distortion.k2);
+  {
+    // The true lens's tangential terms and the controller's lens estimate came later: they are
+    // the last sampled dimensions (sampled_dimensions), read from the tail of the unit point, so
+    // that an experiment without them draws exactly what it drew before, and one with them
+    // draws every other quantity as it would without them.
+    const DistortionSpec &dt = e_.distortion, &dh = e_.calibration.distortion;
+    std::size_t tail = u.size();
+    for (const Distribution* d : {&dt.p1, &dt.p2, &dh.k1, &dh.k2, &dh.p1, &dh.p2})
+      tail -= d->sampled() ? 1 : 0;
+    auto draw_tail = [&](const Distribution& d) { return d.sampled() ? d.at(u[tail++]) : d.value; };
+    p.effects.lens.p1 = draw_tail(dt.p1);
+    p.effects.lens.p2 = draw_tail(dt.p2);
+    p.effects.lens_hat.k1 = draw_tail(dh.k1);
+    p.effects.lens_hat.k2 = draw_tail(dh.k2);
+    p.effects.lens_hat.p1 = draw_tail(dh.p1);
+    p.effects.lens_hat.p2 = draw_tail(dh.p2);
+  }
   if (p.extrinsic_rotation_deg > 0 || p.extrinsic_lever_arm_m > 0) {
     CounterRng rng(e_.seed, static_cast<std::uint64_t>(k), Stream::kExtrinsic);
     const double a1 = rng.uniform(), a2 = rng.uniform(), b1 = rng.uniform(), b2 = rng.uniform();

@@ -36,13 +36,16 @@ LoopSetup make_loop_setup(const Scene& scene, const Matrix3d& A_hat, const Gains
   L.reg = scene.regulated_point;
   PixelSet p_v_star(scene.m_v_star.size());
   for (int i = 0; i < scene.m_v_star.size(); ++i) p_v_star[i] = project(scene.A, scene.m_v_star[i]);
-  // The desired image is taken with the same lens (teach by showing): distorted like every
-  // frame, so that the desired pose stays an equilibrium; no distortion: the pixels as they are.
+  // The desired image (SimulationOptions::desired_image): taught, it is taken with the same
+  // lens and undistorted with the estimate like every frame (the desired pose stays an
+  // equilibrium); model, the pinhole pixels as they are. No lens: the pixels as they are.
   PixelSet p_star_seen = L.p_star;
-  for (auto& x : p_star_seen)
-    x = distort_pixel(scene.A, effects.distortion_k1, effects.distortion_k2, x);
-  for (auto& x : p_v_star)
-    x = distort_pixel(scene.A, effects.distortion_k1, effects.distortion_k2, x);
+  if (options.desired_image == DesiredImage::taught) {
+    for (auto& x : p_star_seen)
+      x = undistort_pixel(A_hat, effects.lens_hat, distort_pixel(scene.A, effects.lens, x));
+    for (auto& x : p_v_star)
+      x = undistort_pixel(A_hat, effects.lens_hat, distort_pixel(scene.A, effects.lens, x));
+  }
   L.view = make_desired_view(A_hat, p_star_seen, p_v_star, options.homography,
                              options.vanishing_homography, L.reg);
   L.m1_star = normalise(L.x_star[L.reg]);
@@ -70,13 +73,6 @@ LoopSetup make_loop_setup(const Scene& scene, const Matrix3d& A_hat, const Gains
   L.noise = noise;
   L.frame_period_steps = frame_period_steps(effects.frame_rate_hz, options.dt);
   return L;
-}
-
-Vector3d distort_pixel(const Matrix3d& A, double k1, double k2, const Vector3d& p) {
-  if (k1 == 0.0 && k2 == 0.0) return p;
-  const double y = (p.y() - A(1, 2)) / A(1, 1), x = (p.x() - A(0, 2) - A(0, 1) * y) / A(0, 0);
-  const double r2 = x * x + y * y, f = 1.0 + r2 * (k1 + k2 * r2);
-  return Vector3d(A(0, 0) * f * x + A(0, 1) * f * y + A(0, 2), A(1, 1) * f * y + A(1, 2), 1.0);
 }
 
 std::uint64_t frame_period_steps(double frame_rate_hz, double dt) {
@@ -223,16 +219,16 @@ std::optional<Status> observe(const LoopSetup& L, LoopState& s) {
   const bool in_front = n_p == 4 && n_v == 4 ? project_all(std::integral_constant<int, 4>{})
                                              : project_all(std::integral_constant<int, 0>{});
   if (!in_front) return Status::depth;
-  if (fx.distortion_k1 != 0.0 || fx.distortion_k2 != 0.0) {
+  if (!fx.lens.zero()) {
     // The lens: the camera sees the distorted pixels (the field of view too); s.pixels keeps
     // the pinhole projection, the geometry the pixel errors are taken on.
     outside = false;
     for (int i = 0; i < n_p; ++i) {
-      p[i] = distort_pixel(L.A, fx.distortion_k1, fx.distortion_k2, p[i]);
+      p[i] = distort_pixel(L.A, fx.lens, p[i]);
       outside = outside || !in_image(p[i], L);
     }
     for (int i = 0; i < n_v && !at_infinity; ++i)
-      p_v[i] = distort_pixel(L.A, fx.distortion_k1, fx.distortion_k2, p_v[i]);
+      p_v[i] = distort_pixel(L.A, fx.lens, p_v[i]);
   }
   bool vp_outside = false;
   for (int i = 0; i < n_v && !at_infinity; ++i) vp_outside = vp_outside || !in_image(p_v[i], L);
@@ -264,6 +260,7 @@ std::optional<Status> observe(const LoopSetup& L, LoopState& s) {
   Snapshot& now = s.frames[frame % kFrameRing];
   if (o.measurement == MeasurementMode::image) {
     corrupt_pixels(p, p_v, fx.pixel_noise_px, o.pixel_quantization, L.noise, s.k);
+    if (!fx.lens_hat.zero()) undistort_pixels(L.A_hat, fx.lens_hat, p, p_v, at_infinity);
     if (p.size() == 4 && p_v.size() == 4) {  // the paper's 4 + 4: copies of a known length
       now.p.resize(4);
       now.p_v.resize(4);

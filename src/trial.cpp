@@ -125,9 +125,19 @@ namespace vsrobust {
   X(extrinsic_lever_arm_m, "m", f64, "camera-to-effector lever-arm error",                         \
     in.extrinsic_lever_arm_m, 1)                                                                   \
   X(distortion_k1, "1", f64, "radial lens distortion k1 of the true camera (scene.distortion)",    \
-    in.effects.distortion_k1, 3)                                                                   \
-  X(distortion_k2, "1", f64, "radial lens distortion k2 of the true camera",                       \
-    in.effects.distortion_k2, 3)                                                                   \
+    in.effects.lens.k1, 3)                                                                         \
+  X(distortion_k2, "1", f64, "radial lens distortion k2 of the true camera", in.effects.lens.k2,   \
+    3)                                                                                             \
+  X(distortion_p1, "1", f64, "tangential lens distortion p1 of the true camera",                   \
+    in.effects.lens.p1, 4)                                                                         \
+  X(distortion_p2, "1", f64, "tangential lens distortion p2 of the true camera",                   \
+    in.effects.lens.p2, 4)                                                                         \
+  X(distortion_hat_k1, "1", f64,                                                                   \
+    "the controller's lens estimate k1 (calibration.distortion; 0: no correction)",                \
+    in.effects.lens_hat.k1, 4)                                                                     \
+  X(distortion_hat_k2, "1", f64, "the controller's lens estimate k2", in.effects.lens_hat.k2, 4)   \
+  X(distortion_hat_p1, "1", f64, "the controller's lens estimate p1", in.effects.lens_hat.p1, 4)   \
+  X(distortion_hat_p2, "1", f64, "the controller's lens estimate p2", in.effects.lens_hat.p2, 4)   \
   X(pixel_noise_px, "px", f64, "Gaussian pixel noise sigma of the trial",                          \
     in.effects.pixel_noise_px, 2)                                                                  \
   X(frames_rejected, "1", i64, "frames whose measurement was rejected (bad frames)",               \
@@ -309,7 +319,7 @@ bool in_theorem_scope(const Experiment& e, const TrialRow& row) {
          !row.in.pixel_quantization && frame_period_steps(fx.frame_rate_hz, e.simulation.dt) == 1 &&
          fx.latency_frames == 0 && fx.v_max == 0 && fx.omega_max == 0 &&
          row.in.extrinsic_rotation_deg == 0 && row.in.extrinsic_lever_arm_m == 0 &&
-         fx.distortion_k1 == 0 && fx.distortion_k2 == 0 && row.run.frames_rejected == 0 &&
+         fx.lens.zero() && fx.lens_hat.zero() && row.run.frames_rejected == 0 &&
          row.run.sign_flips == 0 && row.cond.dt_gain <= 1.0;
 }
 
@@ -326,10 +336,13 @@ TrialRow simulate_trial(const Experiment& e, const TrialInputs& in, ControllerKi
     return row;
   }
   // The calibrated ideal measures with the true A: A_tilde = I.
-  const Matrix3d& A_hat = control_law(controller).calibrated ? e.scene.A : in.A_hat;
-  const LoopSetup L =
-      make_loop_setup(e.scene, A_hat, in.gains, e.simulation, in.effects, controller,
-                      NoiseKey{e.seed, static_cast<std::uint64_t>(in.trial)});
+  // The calibrated ideal measures with the true A (A_tilde = I) and corrects the true lens.
+  const bool calibrated = control_law(controller).calibrated;
+  const Matrix3d& A_hat = calibrated ? e.scene.A : in.A_hat;
+  LoopEffects fx = in.effects;
+  if (calibrated) fx.lens_hat = fx.lens;
+  const LoopSetup L = make_loop_setup(e.scene, A_hat, in.gains, e.simulation, fx, controller,
+                                      NoiseKey{e.seed, static_cast<std::uint64_t>(in.trial)});
   row.run = simulate(L, in.pose, trajectory, e.record.every);
   row.in_theorem_scope = in_theorem_scope(e, row);
   return row;

@@ -23,7 +23,8 @@ add_executable(vsrobust_tests
   test_compare.cpp
   test_sweep.cpp
   test_sensitivity.cpp
-  test_targets.cpp)
+  test_targets.cpp
+  test_lens.cpp)
 # The results tests also reach below the boundary (src/h5.hpp) to make damaged files.
 target_include_directories(vsrobust_tests PRIVATE ${PROJECT_SOURCE_DIR}/src)
 target_link_libraries(vsrobust_tests PRIVATE vsrobust_core HDF5::HDF5 Catch2::Catch2 vsrobust_warnings)

@@ -83,3 +83,33 @@ TEST_CASE("a step with N > 4 target points and M > 4 vanishing points (dlt) allo
     CHECK(s.pixels.size() == cols * rows);
   }
 }
+
+TEST_CASE("a step with a true lens and the controller's lens estimate allocates nothing",
+          "[simulator][alloc][lens]") {
+  // The lab scene, a lens with tangential terms, its (slightly wrong) estimate undistorting
+  // every measured pixel by Newton's iteration, the model's desired image, 0.5 px noise.
+  for (const bool model : {false, true}) {
+    const Scene scene = lab_scene();
+    SimulationOptions o;
+    o.desired_image = model ? DesiredImage::model : DesiredImage::taught;
+    LoopEffects fx;
+    fx.pixel_noise_px = 0.5;
+    fx.lens = Lens{-0.25, 0.05, 1e-3, -1e-3};
+    fx.lens_hat = Lens{-0.2, 0.0, 0.0, 0.0};
+    RelativePose pose;
+    pose.R = so3_exp(Vector3d(0.1, -0.05, 0.2));
+    pose.x_f = Vector3d(0.01, 0.02, 0.03);
+    const LoopSetup L = make_loop_setup(scene, scene.A, Gains{5, 2, 3}, o, fx,
+                                        ControllerKind::quaternion, NoiseKey{7, 3});
+    LoopState s = initial_state(L, pose);
+    Eigen::internal::set_is_malloc_allowed(false);
+    std::optional<Status> stop;
+    for (int k = 0; k < 1000 && !stop; ++k) {
+      stop = observe(L, s);
+      advance(L, s);
+    }
+    Eigen::internal::set_is_malloc_allowed(true);
+    CHECK_FALSE(stop.has_value());
+    CHECK_FALSE(s.rejected.has_value());
+  }
+}

@@ -382,12 +382,12 @@ TEST_CASE(
     "[simulator][targets][distortion]") {
   const Matrix3d A = lab_scene().A;
   const Vector3d p(500.25, 77.5, 1.0);
-  CHECK(distort_pixel(A, 0.0, 0.0, p) == p);  // bitwise: no lens, no change
-  CHECK(distort_pixel(A, -0.2, 0.05, Vector3d(320, 240, 1)) ==
+  CHECK(distort_pixel(A, Lens{}, p) == p);  // bitwise: no lens, no change
+  CHECK(distort_pixel(A, Lens{-0.2, 0.05}, Vector3d(320, 240, 1)) ==
         Vector3d(320, 240, 1));  // the centre stays
   const double x = (500.25 - 320) / 800, y = (77.5 - 240) / 800, r2 = x * x + y * y,
                f = 1 - 0.2 * r2 + 0.05 * r2 * r2;
-  const Vector3d d = distort_pixel(A, -0.2, 0.05, p);
+  const Vector3d d = distort_pixel(A, Lens{-0.2, 0.05}, p);
   CHECK(d.x() == Approx(320 + 800 * f * x).epsilon(kMachine));
   CHECK(d.y() == Approx(240 + 800 * f * y).epsilon(kMachine));
   CHECK((d - Vector3d(320, 240, 1)).norm() <
@@ -401,7 +401,7 @@ TEST_CASE(
   o.t_max = 10;
   o.tol_qv = o.tol_e = 1e-5;
   LoopEffects fx;
-  fx.distortion_k1 = -0.3;
+  fx.lens.k1 = -0.3;
   RelativePose pose;
   pose.R = so3_exp(Vector3d(0.1, -0.1, 0.3));
   pose.x_f = Vector3d(0.02, -0.01, 0.05);

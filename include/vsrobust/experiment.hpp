@@ -59,6 +59,19 @@ VSROBUST_ENUM_NAMED(PoseModel, VSROBUST_POSE_MODELS)
 #define VSROBUST_CALIBRATION_MODES(X) X(intrinsics) X(A_hat) X(A_tilde)
 VSROBUST_ENUM(CalibrationMode, VSROBUST_CALIBRATION_MODES)
 
+/// A lens as distributions (include/vsrobust/lens.hpp: Brown–Conrady, OpenCV's convention):
+/// the true camera's ("scene.distortion") or the controller's estimate
+/// ("calibration.distortion", with which it undistorts every measured pixel). Each
+/// coefficient a distribution, 0 by default (no lens; no correction).
+struct DistortionSpec {
+  Distribution k1 = Distribution::fixed(0);  // 1 (per unit r^2 in normalised coordinates)
+  Distribution k2 = Distribution::fixed(0);  // 1 (per unit r^4)
+  Distribution p1 = Distribution::fixed(0);  // 1 (tangential)
+  Distribution p2 = Distribution::fixed(0);  // 1 (tangential)
+  static bool nonzero(const Distribution& d) { return d.sampled() || d.value != 0; }
+  bool active() const { return nonzero(k1) || nonzero(k2) || nonzero(p1) || nonzero(p2); }
+};
+
 struct CalibrationSpec {
   CalibrationMode mode = CalibrationMode::intrinsics;
   // intrinsics: A_hat = (7) of (alpha * alpha_scale, beta * beta_scale, phi + phi_offset,
@@ -74,6 +87,7 @@ struct CalibrationSpec {
   Distribution a11 = Distribution::fixed(1), a12 = Distribution::fixed(0),
                a13 = Distribution::fixed(0), a22 = Distribution::fixed(1),
                a23 = Distribution::fixed(0);
+  DistortionSpec distortion;  // the lens estimate ("calibration.distortion"); none: uncorrected
 };
 
 struct GainSpec {
@@ -118,16 +132,6 @@ struct LoopEffectsSpec {
   Distribution latency_frames = Distribution::fixed(0);  // frames (integers, <= 15)
   Distribution v_max = Distribution::fixed(0);           // m/s; 0: no saturation
   Distribution omega_max = Distribution::fixed(0);       // rad/s; 0: no saturation
-};
-
-/// Radial lens distortion of the true camera (Brown's model, experiment key
-/// "scene.distortion"): a pixel at normalised coordinates (x, y) = A^-1 p is seen at
-/// A (f x, f y, 1) with f = 1 + k1 r^2 + k2 r^4, r^2 = x^2 + y^2. The controller's A_hat knows
-/// nothing of it (an uncorrected lens). Each coefficient a distribution.
-struct DistortionSpec {
-  Distribution k1 = Distribution::fixed(0);  // 1 (per unit r^2 in normalised coordinates)
-  Distribution k2 = Distribution::fixed(0);  // 1 (per unit r^4)
-  bool active() const { return k1.sampled() || k1.value != 0 || k2.sampled() || k2.value != 0; }
 };
 
 /// The camera-to-effector calibration error (experiment key "extrinsic").

@@ -13,6 +13,7 @@
 
 #include "vsrobust/controller.hpp"
 #include "vsrobust/estimator.hpp"
+#include "vsrobust/lens.hpp"
 #include "vsrobust/names.hpp"
 #include "vsrobust/scene.hpp"
 
@@ -26,6 +27,13 @@ VSROBUST_ENUM(SignPolicy, VSROBUST_SIGN_POLICIES)
 VSROBUST_ENUM(Branch, VSROBUST_BRANCHES)
 #define VSROBUST_FOV_POLICIES(X) X(ignore) X(fail)
 VSROBUST_ENUM(FovPolicy, VSROBUST_FOV_POLICIES)
+/// The desired image (experiment key scene.desired_image): "taught" is the image the camera
+/// delivers at the desired pose (teach by showing: through the true lens, then undistorted by
+/// the controller's lens estimate like every frame); "model" is the pinhole projection of the
+/// desired pose through the true A without any lens (a goal image rendered from a model), used
+/// as it is.
+#define VSROBUST_DESIRED_IMAGES(X) X(taught) X(model)
+VSROBUST_ENUM(DesiredImage, VSROBUST_DESIRED_IMAGES)
 /// What the loop does with a rejected frame (SPEC §3, "bad frames"): keep the last command,
 /// stop the camera, or end the trial (status degenerate).
 #define VSROBUST_BAD_FRAME_POLICIES(X) X(hold) X(zero) X(fail)
@@ -92,6 +100,7 @@ struct SimulationOptions {
   // dlt above (default_homography_method).
   HomographyMethod homography = HomographyMethod::minimal;
   HomographyMethod vanishing_homography = HomographyMethod::minimal;
+  DesiredImage desired_image = DesiredImage::taught;  // experiment key scene.desired_image
 };
 
 /// Real-loop effects of one trial (sampled per trial; defaults: the paper's ideal loop).
@@ -102,14 +111,11 @@ struct LoopEffects {
   double v_max = 0, omega_max = 0;  // saturation of |v_c| (m/s), |w_c| (rad/s); 0: none
   Matrix3d extrinsic_R = Matrix3d::Identity();  // camera-to-effector rotation error
   Vector3d extrinsic_t = Vector3d::Zero();      // lever-arm error, m
-  double distortion_k1 = 0,
-         distortion_k2 = 0;  // radial distortion of the true lens (distort_pixel)
+  Lens lens;      // the true camera's lens (scene.distortion): distort_pixel with A
+  Lens lens_hat;  // the controller's estimate (calibration.distortion): undistort_pixel with
+                  // A_hat on every measured pixel; zero: no correction
 };
 
-/// Brown's radial distortion of a pixel p = [u, v, 1] of a camera A (upper triangular, last
-/// row e3'): (x, y) = A^-1 p, f = 1 + k1 r^2 + k2 r^4 with r^2 = x^2 + y^2, and the seen pixel
-/// A [f x, f y, 1]. k1 = k2 = 0 returns p exactly.
-Vector3d distort_pixel(const Matrix3d& A, double k1, double k2, const Vector3d& p);
 constexpr int kMaxLatencyFrames = 15;
 
 /// Control periods per camera frame: round(1 / (frame_rate_hz dt)), at least 1 (1 for a
