@@ -227,8 +227,7 @@ std::optional<Status> observe(const LoopSetup& L, LoopState& s) {
       p[i] = distort_pixel(L.A, fx.lens, p[i]);
       outside = outside || !in_image(p[i], L);
     }
-    for (int i = 0; i < n_v && !at_infinity; ++i)
-      p_v[i] = distort_pixel(L.A, fx.lens, p_v[i]);
+    for (int i = 0; i < n_v && !at_infinity; ++i) p_v[i] = distort_pixel(L.A, fx.lens, p_v[i]);
   }
   bool vp_outside = false;
   for (int i = 0; i < n_v && !at_infinity; ++i) vp_outside = vp_outside || !in_image(p_v[i], L);

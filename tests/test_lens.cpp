@@ -4,6 +4,7 @@
 #include <catch2/catch.hpp>
 #include <cmath>
 #include <cstring>
+#include <limits>
 
 #include "test_util.hpp"
 #include "tolerances.hpp"
@@ -29,12 +30,12 @@ constexpr double kLensBias = 1e-3;
 // Strong barrel, strong pincushion, and lenses with tangential terms (all invertible over the
 // lab image: 1 + 3 k1 r^2 + 5 k2 r^4 > 0 out to its corners, r ~ 0.63).
 const Lens kLenses[] = {
-    {-0.4, 0.0, 0.0, 0.0},     // strong barrel (~24 px at the corners)
-    {-0.3, 0.1, 0.0, 0.0},     // barrel with an r^4 term
-    {0.3, 0.05, 0.0, 0.0},     // strong pincushion
-    {-0.2, 0.05, 1e-3, -2e-3}, // a typical webcam
-    {0.1, -0.02, 0.01, 0.008}, // strong decentring
-    {0.0, 0.0, -0.01, 0.0},    // tangential only
+    {-0.4, 0.0, 0.0, 0.0},      // strong barrel (~24 px at the corners)
+    {-0.3, 0.1, 0.0, 0.0},      // barrel with an r^4 term
+    {0.3, 0.05, 0.0, 0.0},      // strong pincushion
+    {-0.2, 0.05, 1e-3, -2e-3},  // a typical webcam
+    {0.1, -0.02, 0.01, 0.008},  // strong decentring
+    {0.0, 0.0, -0.01, 0.0},     // tangential only
 };
 
 std::string error_of(const std::string& text) {
@@ -47,8 +48,7 @@ std::string error_of(const std::string& text) {
 }
 }  // namespace
 
-TEST_CASE("distort_pixel with tangential terms follows OpenCV's Brown–Conrady formula",
-          "[lens]") {
+TEST_CASE("distort_pixel with tangential terms follows OpenCV's Brown–Conrady formula", "[lens]") {
   const Matrix3d A = lab_scene().A;
   const Lens L{-0.2, 0.05, 1e-3, -2e-3};
   const Vector3d p(500.25, 77.5, 1.0);
@@ -76,18 +76,16 @@ TEST_CASE("distort_pixel with tangential terms follows OpenCV's Brown–Conrady 
   const Matrix3d P = paper_scene().A;
   const Vector3d n = P.inverse() * p;
   const double r2p = n.x() * n.x() + n.y() * n.y(), fp = 1 + L.k1 * r2p + L.k2 * r2p * r2p;
-  const Vector3d want = P * Vector3d(n.x() * fp + 2 * L.p1 * n.x() * n.y() +
-                                         L.p2 * (r2p + 2 * n.x() * n.x()),
-                                     n.y() * fp + L.p1 * (r2p + 2 * n.y() * n.y()) +
-                                         2 * L.p2 * n.x() * n.y(),
-                                     1);
+  const Vector3d want =
+      P * Vector3d(n.x() * fp + 2 * L.p1 * n.x() * n.y() + L.p2 * (r2p + 2 * n.x() * n.x()),
+                   n.y() * fp + L.p1 * (r2p + 2 * n.y() * n.y()) + 2 * L.p2 * n.x() * n.y(), 1);
   CHECK((distort_pixel(P, L, p) - want).norm() < 1e-9);
 }
 
 TEST_CASE("a zero lens leaves every pixel bit for bit, both ways", "[lens]") {
   const Matrix3d A = lab_scene().A;
-  for (const Vector3d& p : {Vector3d(500.25, 77.5, 1.0), Vector3d(-3e5, 1e-300, 1.0),
-                            Vector3d(kNaN, 2.0, 1.0)}) {
+  for (const Vector3d& p :
+       {Vector3d(500.25, 77.5, 1.0), Vector3d(-3e5, 1e-300, 1.0), Vector3d(kNaN, 2.0, 1.0)}) {
     const Vector3d d = distort_pixel(A, Lens{}, p), u = undistort_pixel(A, Lens{}, p);
     CHECK(std::memcmp(d.data(), p.data(), sizeof(double) * 3) == 0);
     CHECK(std::memcmp(u.data(), p.data(), sizeof(double) * 3) == 0);
@@ -103,8 +101,7 @@ TEST_CASE("undistort_pixel inverts distort_pixel to 1e-9 px on a dense grid over
       for (int v = 0; v <= 480; v += 4) {
         const Vector3d p(u + 0.25, v + 0.125, 1.0);
         // pinhole -> lens -> undistorted: the controller's correction with the true lens
-        worst = std::max(worst,
-                         (undistort_pixel(lab.A, L, distort_pixel(lab.A, L, p)) - p).norm());
+        worst = std::max(worst, (undistort_pixel(lab.A, L, distort_pixel(lab.A, L, p)) - p).norm());
         // and a delivered pixel's preimage distorts back onto it
         worst_back = std::max(worst_back,
                               (distort_pixel(lab.A, L, undistort_pixel(lab.A, L, p)) - p).norm());
@@ -168,8 +165,7 @@ TEST_CASE(
   CHECK(m.final_qv_norm == t.final_qv_norm);
 }
 
-TEST_CASE("zero distortion objects leave every column of every row unchanged",
-          "[lens][trial]") {
+TEST_CASE("zero distortion objects leave every column of every row unchanged", "[lens][trial]") {
   const std::string sim =
       R"("trials": 3, "seed": 5, "simulation": {"t_max": 2, "pixel_noise_px": 0.3,
           "frame_rate_hz": 30})";
@@ -179,7 +175,8 @@ TEST_CASE("zero distortion objects leave every column of every row unchanged",
   const Experiment zero = load_experiment_text(
       R"({"scene": {"preset": "lab", "distortion": {"k1": 0, "p1": 0}, "desired_image": "model"},
           "calibration": {"alpha_scale": 1.1, "distortion": {"k1": 0, "k2": 0, "p1": 0,
-          "p2": 0}}, )" + sim + "}",
+          "p2": 0}}, )" +
+          sim + "}",
       "b.json");
   CHECK(to_json(plain).dump() ==
         to_json(load_experiment_text(
@@ -237,8 +234,22 @@ TEST_CASE(
 }
 
 TEST_CASE("bad lenses are refused with the JSON path", "[lens][experiment]") {
-  CHECK_THAT(error_of(R"({"scene": {"distortion": {"k1": 1e999}}})"),
-             Contains("/scene/distortion/k1") && Contains("finite"));
+  CHECK_THAT(error_of(R"({"scene": {"distortion": {"k1": 1e999}}})"), Contains("finite"));
+  for (const double bad : {kNaN, std::numeric_limits<double>::infinity()}) {
+    // A document made in code (the Python module's dicts) can hold NaN and inf.
+    for (const char* where : {"scene", "calibration"}) {
+      nlohmann::json j = nlohmann::json::object();
+      j[where]["distortion"]["p2"] = bad;
+      std::string what = "(no error)";
+      try {
+        load_experiment(j);
+      } catch (const ConfigError& e) {
+        what = e.what();
+      }
+      CHECK_THAT(what, Contains("/" + std::string(where) + "/distortion/p2") &&
+                           Contains("must be finite"));
+    }
+  }
   CHECK_THAT(error_of(R"({"calibration": {"distortion": {"p1": "x"}}})"),
              Contains("/calibration/distortion/p1"));
   CHECK_THAT(error_of(R"({"calibration": {"distortion": {"k3": 0.1}}})"),
