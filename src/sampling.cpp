@@ -22,9 +22,11 @@ Vector3d unit_vector(double u1, double u2) {  // uniform on the sphere
 }
 }  // namespace
 
-bool all_features_visible(const Scene& scene, const RelativePose& pose, double depth_min) {
+bool all_features_visible(const Scene& scene, const RelativePose& pose, double depth_min,
+                          const Lens& lens) {
   const Points xs = points_in_desired(scene);
-  auto inside = [&](const Vector3d& p) {
+  auto inside = [&](const Vector3d& pinhole) {
+    const Vector3d p = distort_pixel(scene.A, lens, pinhole);
     return p.x() >= 0 && p.x() <= scene.image_width && p.y() >= 0 && p.y() <= scene.image_height;
   };
   for (const auto& x_star : xs) {
@@ -235,7 +237,8 @@ TrialInputs TrialSampler::sample(std::int64_t k) const {
     p.pose =
         relative_pose(ip.poses[static_cast<std::size_t>(k) % ip.poses.size()], e_.scene.desired);
     describe();
-    p.pose_visible = all_features_visible(e_.scene, p.pose, e_.simulation.depth_min_m);
+    p.pose_visible =
+        all_features_visible(e_.scene, p.pose, e_.simulation.depth_min_m, p.effects.lens);
     return p;
   }
   CounterRng rng(e_.seed, static_cast<std::uint64_t>(k), Stream::kInitialPose);
@@ -249,7 +252,7 @@ TrialInputs TrialSampler::sample(std::int64_t k) const {
     const int redraws = p.orbit.tilt_deg > 0 ? ip.max_redraws : 0;
     for (p.init_redraws = 0; p.init_redraws <= redraws; ++p.init_redraws) {
       p.pose = orbit_pose(e_.scene, p.orbit, rng.uniform());
-      if (all_features_visible(e_.scene, p.pose, e_.simulation.depth_min_m)) {
+      if (all_features_visible(e_.scene, p.pose, e_.simulation.depth_min_m, p.effects.lens)) {
         describe();
         p.pose_visible = true;
         return p;
@@ -274,7 +277,7 @@ TrialInputs TrialSampler::sample(std::int64_t k) const {
     p.pose.R =
         fixed_axis ? so3_exp(-theta * ip.axis.normalized()) : so3_exp(theta * unit_vector(a1, a2));
     p.pose.x_f = p.init_translation_m * dir;
-    if (all_features_visible(e_.scene, p.pose, e_.simulation.depth_min_m)) {
+    if (all_features_visible(e_.scene, p.pose, e_.simulation.depth_min_m, p.effects.lens)) {
       p.pose_visible = true;
       const Vector4d q = quaternion_from_rotation(p.pose.R);
       p.init_axis =

@@ -263,3 +263,14 @@ TEST_CASE("bad lenses are refused with the JSON path", "[lens][experiment]") {
   CHECK_THAT(error_of(R"({"scene": {"desired_image": "cad"}})"),
              Contains("/scene/desired_image") && Contains("\"model\""));
 }
+
+TEST_CASE("initial poses are drawn visible through the true lens", "[lens][sampling]") {
+  // At the lab's desired pose the vanishing point (0.2, 0.2) is at 160 px from the centre in
+  // y (inside the 480 px image); a strong pincushion (f = 1 + 8 r^2 = 1.64) moves it to
+  // 262 px: outside.
+  const Scene lab = lab_scene();
+  RelativePose at_goal;
+  CHECK(all_features_visible(lab, at_goal, 1e-3));
+  CHECK(all_features_visible(lab, at_goal, 1e-3, Lens{-0.3}));
+  CHECK_FALSE(all_features_visible(lab, at_goal, 1e-3, Lens{8.0}));
+}

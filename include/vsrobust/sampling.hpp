@@ -51,7 +51,10 @@ struct TrialInputs {
 
 /// Is every target point in front of the camera (z > depth_min) and inside the image, and
 /// every vanishing point in front and inside the image, at this relative pose?
-bool all_features_visible(const Scene& scene, const RelativePose& pose, double depth_min);
+/// With a lens, "inside the image" is the image the lens delivers (distort_pixel with the
+/// scene's A); a zero lens is the pinhole test, as before the lens existed.
+bool all_features_visible(const Scene& scene, const RelativePose& pose, double depth_min,
+                          const Lens& lens = {});
 
 /// A bijection of [0, n) keyed by (seed, dim): a 4-round Feistel network with cycle walking.
 std::uint64_t permute_index(std::uint64_t k, std::uint64_t n, std::uint64_t seed,
