@@ -51,6 +51,7 @@ expect 2 "unknown preset" -- "$V" simulate --preset paper-4 -o "$T/p4.h5"
 [ ! -e "$T/p4.h5" ] && ok || bad "file written for a bad preset"
 expect 2 '/simulation/dtt: unknown key; did you mean "dt"?' -- "$V" simulate --preset paper-1 --set simulation.dtt=1 -o "$T/s.h5"
 expect 2 '/simulation/dt = "abc": must be a number' -- "$V" simulate --preset paper-1 --set simulation.dt=abc
+expect 2 '/calibration/distortion = {"k1":-1.5,"k2":0.0}: the lens (k1 = -1.5' -- "$V" validate "$SRC/experiments/lens-correction.json" --set calibration.distortion.k1=-1.5
 [ ! -e "$T/s.h5" ] && ok || bad "file written for a bad --set"
 expect 2 "cannot create the results file" -- "$V" simulate --preset paper-1 -o /nonexistent-dir/x.h5
 expect 2 "--format xml: must be one of" -- "$V" simulate --preset paper-1 --format xml
