@@ -38,7 +38,9 @@ namespace vsrobust {
     run.Vp_increase_ratio, 2)                                                                      \
   X(in_theorem_scope, "1", u8,                                                                     \
     "the trial is within Theorem 1's assumptions (the paper's law, exact pixels, a frame every "   \
-    "period, no latency, saturation, extrinsic error, rejected frame or sign flip, dt_gain <= 1)", \
+    "period, no latency, saturation, extrinsic error, lens (true or estimated), rejected frame "   \
+    "or "                                                                                          \
+    "sign flip, dt_gain <= 1)",                                                                    \
     in_theorem_scope, 2)                                                                           \
   X(decay_rate, "1/s", f64, "slope of -ln V over the last quarter of the run", run.decay_rate, 1)  \
   X(max_pixel_error, "px", f64, "largest ||p_i - p_i*|| over the run", run.max_pixel_error, 1)     \
