@@ -1,12 +1,21 @@
 #!/usr/bin/env python3
-"""Writes experiments/lab-checkerboard.json and lab-checkerboard-corners.json (issue 16).
+"""Writes experiments/lab-checkerboard.json, lab-checkerboard-3x3.json and lab-checkerboard-corners.json
+(issue 16).
 
 The lab scene (docs/scenes.md) with a 7 x 5 checkerboard of 3 cm squares (35 corners, centred on
 the target origin) and 12 vanishing directions evenly spaced on the circle through the lab's four
 ([+-0.2, +-0.2, 1]: radius 0.2 sqrt 2 about the optical axis, from 45 deg in 30 deg steps), the
 homographies by the normalised DLT; and the same trials with only the board's four outer corners,
 the lab's four vanishing directions and the minimal four-point solution. Point 0 of both is the
-corner (+0.09, +0.06), the regulated point. Run: python3 scripts/make_checkerboard_experiments.py
+corner (+0.09, +0.06), the regulated point.
+
+The N = 9 variant (lab-checkerboard-3x3) is a 3 x 3 board with the 7 x 5 board's outer extent
+(18 x 12 cm: spacing 9 cm in x, 6 cm in y), so its points are a subset of the 35 and contain the four
+corners (4 < 9 < 35 nested, the same extent and the same regulated point 0): a comparison of N, not of
+the board's size. It keeps the 7 x 5 board's 12 vanishing directions and the DLT, so against the 35-point
+board only the target points differ (the same directions, the same visibility, hence the same initial
+poses and redraws); the rotation error, which only the vanishing points feed, is the board's.
+Run: python3 scripts/make_checkerboard_experiments.py
 """
 import json
 import math
@@ -21,6 +30,10 @@ def board():
     xs = [0.09 - 0.03 * i for i in range(7)]
     ys = [0.06 - 0.03 * j for j in range(5)]
     return [[round(x, 10), round(y, 10), 0] for y in ys for x in xs]
+
+
+def board3x3():
+    return [[x, y, 0] for y in (0.06, 0.0, -0.06) for x in (0.09, 0.0, -0.09)]
 
 
 def corners():
@@ -80,6 +93,12 @@ def main():
             "A 7 x 5 checkerboard of 3 cm squares (35 corners) and 12 vanishing directions on the circle through "
             "the lab's four, both homographies by the normalised DLT: " + common.format(0.5),
             board(), circle(12), "dlt", 0.5),
+        "lab-checkerboard-3x3": experiment(
+            "lab-checkerboard-3x3",
+            "The same trials as lab-checkerboard with a 3 x 3 board of the same outer extent (9 corners: the "
+            "7 x 5 board's corners at x = +-0.09, 0 and y = +-0.06, 0 m), the same 12 vanishing directions, both "
+            "homographies by the normalised DLT: " + common.format(0.5),
+            board3x3(), circle(12), "dlt", 0.5),
         "lab-checkerboard-corners": experiment(
             "lab-checkerboard-corners",
             "The same trials as lab-checkerboard with only the board's four outer corners, the lab's four "
