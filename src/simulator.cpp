@@ -13,7 +13,8 @@ namespace vsrobust {
 
 namespace {
 bool in_image(const Vector3d& p, const LoopSetup& L) {
-  return p.x() >= 0 && p.x() <= L.width && p.y() >= 0 && p.y() <= L.height;
+  // (& rather than &&: four comparisons without a branch between them, the same value)
+  return (p.x() >= 0) & (p.x() <= L.width) & (p.y() >= 0) & (p.y() <= L.height);
 }
 // Below this |det[u, x, (R_hat - I) x]| the branch of u_hat is not resolvable (theta near 0
 // or pi) and is not counted as a flip.
@@ -186,7 +187,13 @@ void saturate_twist(Vector3d& v, Vector3d& omega, double v_max, double omega_max
 std::optional<Status> observe(const LoopSetup& L, LoopState& s) {
   const SimulationOptions& o = L.options;
   const LoopEffects& fx = L.effects;
-  if (!s.R.allFinite() || !s.x_f.allFinite()) return Status::numerical;
+  // Finite state: 0 * x is +-0 for a finite x and NaN otherwise, so the sum is NaN exactly when
+  // an entry is not finite (allFinite() in one vectorisable sum).
+  if (std::isnan((0.0 * s.R.array()).sum() + (0.0 * s.x_f.array()).sum())) return Status::numerical;
+
+  // The true quaternion first (stored below, after the checks of the projection): its chain of
+  // square roots and divisions then overlaps the projection's instead of queueing behind them.
+  const Vector4d q_true = quaternion_from_rotation(s.R);
 
   // True geometry: the pixels of the target points and of the vanishing points. Since the
   // last row of A is e3', the third entry of A x is the depth z of x.
@@ -197,31 +204,56 @@ std::optional<Status> observe(const LoopSetup& L, LoopState& s) {
   s.pixels.resize(n_p);
   bool outside = false,
        at_infinity = false;  // a vanishing point at infinity in the image: no frame
-  // Target and vanishing points in one loop (for the paper's 4 + 4 the two chains interleave,
-  // and with the count known at compile time the loop unrolls as it did before N was a
-  // parameter: the same operations, ~5 % of a step faster than the general loop).
-  const auto project_all = [&](auto fixed) -> bool {  // false: a target point too close (depth)
-    constexpr int K = decltype(fixed)::value;         // 0: the sets' own sizes
-    const int np = K ? K : n_p, nv = K ? K : n_v, n = K ? K : std::max(n_p, n_v);
-    for (int i = 0; i < n; ++i) {
-      if (K || i < np) {
+  bool in_front = true;      // false: a target point too close (depth)
+  if (n_p == 4 && n_v == 4) {
+    // The paper's 4 + 4: all eight points first, then their divisions and square roots two to
+    // an instruction (detail::Lanes: each lane exactly the scalar result), then the checks in
+    // the order of the points with the same early return and the same side effects (s.pixels)
+    // as one point at a time below. h / h.z = (h.x / h.z, h.y / h.z, 1): z / z = 1 for a
+    // finite nonzero z.
+    using detail::Lanes;
+    Vector3d h[4], w[4];
+    for (int i = 0; i < 4; ++i) {
+      h[i] = Ax_f;
+      h[i].noalias() += AR * L.x_star[i];  // A x_i, x_i = R x_i* + x_f
+      w[i] = AR * L.m_v_star[i];
+    }
+    Lanes ph[4], pw[4];
+    for (int i = 0; i < 4; ++i) {
+      ph[i] = Lanes(h[i].x(), h[i].y()) / h[i].z();  // (6)
+      pw[i] = Lanes(w[i].x(), w[i].y()) / w[i].z();
+    }
+    const Lanes w_norm01 = Lanes(w[0].squaredNorm(), w[1].squaredNorm()).sqrt();
+    const Lanes w_norm23 = Lanes(w[2].squaredNorm(), w[3].squaredNorm()).sqrt();
+    const double w_norm[4] = {w_norm01[0], w_norm01[1], w_norm23[0], w_norm23[1]};
+    const auto unit = [](double z) { return z != 0.0 && std::isfinite(z) ? 1.0 : z / z; };
+    for (int i = 0; i < 4 && in_front; ++i) {
+      in_front = h[i].z() > o.depth_min_m;
+      if (!in_front) break;
+      p[i] << ph[i][0], ph[i][1], unit(h[i].z());
+      s.pixels[i] = p[i].head<2>();
+      outside = outside || !in_image(p[i], L);
+      at_infinity = at_infinity || !(std::abs(w[i].z()) > kAtInfinity * w_norm[i]);
+      p_v[i] << pw[i][0], pw[i][1], unit(w[i].z());
+    }
+  } else {
+    for (int i = 0, n = std::max(n_p, n_v); i < n && in_front; ++i) {
+      if (i < n_p) {
         Vector3d h = Ax_f;
         h.noalias() += AR * L.x_star[i];  // A x_i, x_i = R x_i* + x_f
-        if (!(h.z() > o.depth_min_m)) return false;
+        in_front = h.z() > o.depth_min_m;
+        if (!in_front) break;
         p[i] = h / h.z();  // (6)
         s.pixels[i] = p[i].head<2>();
         outside = outside || !in_image(p[i], L);
       }
-      if (K || i < nv) {
+      if (i < n_v) {
         const Vector3d w = AR * L.m_v_star[i];
         at_infinity = at_infinity || !(std::abs(w.z()) > kAtInfinity * w.norm());
         p_v[i] = w / w.z();
       }
     }
-    return true;
-  };
-  const bool in_front = n_p == 4 && n_v == 4 ? project_all(std::integral_constant<int, 4>{})
-                                             : project_all(std::integral_constant<int, 0>{});
+  }
   if (!in_front) return Status::depth;
   if (fx.distortion_k1 != 0.0 || fx.distortion_k2 != 0.0) {
     // The lens: the camera sees the distorted pixels (the field of view too); s.pixels keeps
@@ -243,7 +275,7 @@ std::optional<Status> observe(const LoopSetup& L, LoopState& s) {
   if (outside && o.fov == FovPolicy::fail) return Status::fov;
 
   // True quaternion (q0 >= 0) and one kept continuous in time for Remark 1's V.
-  s.q = quaternion_from_rotation(s.R);
+  s.q = q_true;
   s.q_cont = s.q.dot(s.q_cont) >= 0.0 ? s.q : Vector4d(-s.q);
   Vector3d x1 = s.x_f;
   x1.noalias() += s.R * L.x_star[L.reg];
@@ -259,11 +291,13 @@ std::optional<Status> observe(const LoopSetup& L, LoopState& s) {
   // the next frame (zero-order hold), while the plant moves at dt.
   const std::uint64_t period = L.frame_period_steps;
   s.rejected.reset();
-  if (s.k % period != 0) return std::nullopt;  // between frames: hold the last command
-  const std::uint64_t frame = s.k / period;
+  // (A frame every period, the paper's loop, without the 64-bit division.)
+  if (period != 1 && s.k % period != 0) return std::nullopt;  // between frames: hold the command
+  const std::uint64_t frame = period == 1 ? s.k : s.k / period;
   Snapshot& now = s.frames[frame % kFrameRing];
   if (o.measurement == MeasurementMode::image) {
-    corrupt_pixels(p, p_v, fx.pixel_noise_px, o.pixel_quantization, L.noise, s.k);
+    if (fx.pixel_noise_px > 0.0 || o.pixel_quantization)
+      corrupt_pixels(p, p_v, fx.pixel_noise_px, o.pixel_quantization, L.noise, s.k);
     if (p.size() == 4 && p_v.size() == 4) {  // the paper's 4 + 4: copies of a known length
       now.p.resize(4);
       now.p_v.resize(4);
@@ -339,9 +373,16 @@ void advance(const LoopSetup& L, LoopState& s) {
   // The command is computed in the frame the controller believes is the camera; with an
   // extrinsic error it acts on a frame rotated by R_e and offset by t_e from it: the camera's
   // twist is then w = R_e w_c, v = R_e v_c + t_e x (R_e w_c). Zero error: the same numbers.
-  const Vector3d w = L.effects.extrinsic_R * s.omega;
-  const Vector3d v = L.effects.extrinsic_R * s.v + L.effects.extrinsic_t.cross(w);
-  pose_update_zoh(s.R, s.x_f, v, w, L.options.dt);
+  // (Without an extrinsic error the products are skipped: R_e = I, t_e = 0 give the same
+  // numbers, up to the sign of a zero.)
+  const LoopEffects& fx = L.effects;
+  if (fx.extrinsic_t.isZero(0.0) && fx.extrinsic_R == Matrix3d::Identity()) {
+    pose_update_zoh(s.R, s.x_f, s.v, s.omega, L.options.dt);
+  } else {
+    const Vector3d w = fx.extrinsic_R * s.omega;
+    const Vector3d v = fx.extrinsic_R * s.v + fx.extrinsic_t.cross(w);
+    pose_update_zoh(s.R, s.x_f, v, w, L.options.dt);
+  }
   ++s.k;
 }
 
@@ -377,14 +418,14 @@ void DecayFit::start(std::uint64_t expected_samples) {
   stride_ = 1;
 }
 
-void DecayFit::add(double ln_V) {
+void DecayFit::add(double V) {
   if (n_ % stride_ == 0) {
     if (y_.size() == kCapacity) {  // compact: keep every other sample, double the stride
       for (std::size_t i = 0; 2 * i < y_.size(); ++i) y_[i] = y_[2 * i];
       y_.resize(kCapacity / 2);
       stride_ *= 2;
     }
-    if (n_ % stride_ == 0) y_.push_back(ln_V);
+    if (n_ % stride_ == 0) y_.push_back(V);
   }
   ++n_;
 }
@@ -399,10 +440,11 @@ double DecayFit::rate(double dt) const {
   double st = 0, sy = 0, stt = 0, sty = 0;
   for (std::size_t j = j0; j < y_.size(); ++j) {
     const double t = static_cast<double>(j * stride_ - first) * dt;
+    const double y = std::log(std::max(y_[j], 1e-300));
     st += t;
-    sy += y_[j];
+    sy += y;
     stt += t * t;
-    sty += t * y_[j];
+    sty += t * y;
   }
   const double dn = static_cast<double>(y_.size() - j0);
   const double den = dn * stt - st * st;
@@ -467,7 +509,9 @@ namespace {
 // phi = 2 atan2(||a - b||, ||a + b||) keeps full relative accuracy at small angles (acos does not).
 double quaternion_angle(const Vector4d& a, Vector4d b) {
   if (a.dot(b) < 0.0) b = -b;
-  return 4.0 * std::atan2((a - b).norm(), (a + b).norm());
+  // Both norms' square roots in one instruction (each lane exactly norm()).
+  const detail::Lanes n = detail::Lanes((a - b).squaredNorm(), (a + b).squaredNorm()).sqrt();
+  return 4.0 * std::atan2(n[0], n[1]);
 }
 // Below this ||c(0)|| (m) or initial angle (rad) the start is at the goal: the ratios are NaN.
 constexpr double kAtGoal = 1e-12;
@@ -496,16 +540,19 @@ void PathMetrics::add(double t, const Matrix3d& R, const Vector3d& x_f, const Ve
   // Distance from the segment [c(0), c* = 0]: the foot of the perpendicular clamped to it.
   const double c0_sq = c0_.squaredNorm();
   const double s = c0_sq > 0.0 ? std::clamp(c.dot(c0_) / c0_sq, 0.0, 1.0) : 0.0;
-  line_ = std::max(line_, (c - s * c0_).norm());
+  // The maxima of norms are kept squared, their roots taken in stats() (the root is monotonic:
+  // the same numbers, without a square root per point and step).
+  line2_ = std::max(line2_, (c - s * c0_).squaredNorm());
   max_depth_ = std::max(max_depth_, depth);
-  for (const Eigen::Vector2d& p : pixels) excursion_ = std::max(excursion_, (p - centre_).norm());
+  for (const Eigen::Vector2d& p : pixels)
+    excursion2_ = std::max(excursion2_, (p - centre_).squaredNorm());
   if (targets_outside && !fov_exit_) {
     fov_exit_ = true;
     t_fov_exit_ = t;
   }
   vp_exit_ = vp_exit_ || vanishing_outside;
-  v_ = std::max(v_, v.norm());
-  omega_ = std::max(omega_, omega.norm());
+  v2_ = std::max(v2_, v.squaredNorm());
+  omega2_ = std::max(omega2_, omega.squaredNorm());
   c_prev_ = c;
   q_prev_ = q;
   ++n_;
@@ -514,20 +561,20 @@ void PathMetrics::add(double t, const Matrix3d& R, const Vector3d& x_f, const Ve
 PathStats PathMetrics::stats() const {
   PathStats st;
   if (n_ == 0) return st;
-  st.feature_excursion_px = excursion_;
+  st.feature_excursion_px = std::sqrt(excursion2_);
   st.fov_exit = fov_exit_;
   st.t_fov_exit = t_fov_exit_;
   st.vp_exit = vp_exit_;
   st.path_length_m = length_;
   const double d0 = c0_.norm();
   st.path_ratio = d0 > kAtGoal ? length_ / d0 : PathStats::NaN();
-  st.line_excursion_m = line_;
+  st.line_excursion_m = std::sqrt(line2_);
   st.retreat_m = std::max(0.0, max_depth_ - std::max(start_depth_, goal_depth_));
   st.rotation_travelled_deg = rad2deg(rotation_);
   const double theta0 = quaternion_angle(q0_, Vector4d(1, 0, 0, 0));
   st.rotation_ratio = theta0 > kAtGoal ? rotation_ / theta0 : PathStats::NaN();
-  st.peak_v = v_;
-  st.peak_omega = omega_;
+  st.peak_v = std::sqrt(v2_);
+  st.peak_omega = std::sqrt(omega2_);
   return st;
 }
 
@@ -588,24 +635,28 @@ RunResult simulate(const LoopSetup& L, const RelativePose& pose, Trajectory* tra
       r.status = *stop;
       break;
     }
-    const double qv = s.q.tail<3>().norm(), en = s.e.norm();
-    r.final_qv_norm = qv;
-    r.final_e_norm = en;
-    double pixel_max = 0, pixel_err2 = 0;
+    // ||q_v||, ||e|| and the largest pixel error: three square roots in two instructions (each
+    // lane exactly norm(); the largest pixel error is the root of the largest squared one, as
+    // the root is monotonic).
+    double pixel_max2 = 0, pixel_err2 = 0;
     const int n_px = s.pixels.size();
     const double inv_n = n_px == 4 ? 0.25 : 1.0 / n_px;  // (no division in the paper's case)
     for (int i = 0; i < n_px; ++i) {
       const double err2 = (L.p_star[i].head<2>() - s.pixels[i]).squaredNorm();
-      pixel_max = std::max(pixel_max, std::sqrt(err2));
+      pixel_max2 = std::max(pixel_max2, err2);
       pixel_err2 += inv_n * err2;
     }
+    const detail::Lanes qe = detail::Lanes(s.q.tail<3>().squaredNorm(), s.e.squaredNorm()).sqrt();
+    const double qv = qe[0], en = qe[1], pixel_max = std::sqrt(pixel_max2);
+    r.final_qv_norm = qv;
+    r.final_e_norm = en;
     r.max_pixel_error = std::max(r.max_pixel_error, pixel_max);
     if (k > 0) r.max_V_increase = std::max(r.max_V_increase, s.V - prev_V);
     if (k > 0) r.max_Vp_increase = std::max(r.max_Vp_increase, s.Vp - prev_Vp);
     if (k == 0) Vp0 = s.Vp;
     prev_V = s.V;
     prev_Vp = s.Vp;
-    decay.add(std::log(std::max(s.V, 1e-300)));
+    decay.add(s.V);
     if (s.sign_strength > kSignResolvable) {
       if (branch_prev != 0 && s.branch != branch_prev) ++r.sign_flips;
       branch_prev = s.branch;
@@ -613,7 +664,9 @@ RunResult simulate(const LoopSetup& L, const RelativePose& pose, Trajectory* tra
 
     // The ball: ||q_v|| < tol_qv (or the true angle < tol_angle_deg) and ||e|| < tol_e (or the
     // largest true pixel error < tol_pixel_px).
-    const double angle_deg = rad2deg(2.0 * std::asin(std::min(1.0, qv)));  // q0 >= 0 (25)
+    const double angle_deg = o.tol_angle_deg > 0 || practical  // (only where it is read)
+                                 ? rad2deg(2.0 * std::asin(std::min(1.0, qv)))  // q0 >= 0 (25)
+                                 : kNaN;
     const bool rotation_ok = o.tol_angle_deg > 0 ? angle_deg < o.tol_angle_deg : qv < o.tol_qv;
     const bool translation_ok = o.tol_pixel_px > 0 ? pixel_max < o.tol_pixel_px : en < o.tol_e;
     conv_ok = rotation_ok && translation_ok;

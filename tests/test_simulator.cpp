@@ -522,14 +522,14 @@ TEST_CASE("the decay rate of V: the slope of -ln V over the last quarter, in con
     // ln V = 2 - 0.7 t for the first three quarters, then 1 - 1.5 t: the fit sees only the latter.
     for (std::uint64_t k = 0; k < n; ++k) {
       const double t = static_cast<double>(k) * dt;
-      fit.add(k < n - n / 4 ? 2 - 0.7 * t : 1 - 1.5 * t);
+      fit.add(std::exp(k < n - n / 4 ? 2 - 0.7 * t : 1 - 1.5 * t));
     }
     INFO("samples " << n);
     CHECK(fit.rate(dt) == Approx(1.5).epsilon(kEstimate));
   }
   DecayFit one;
   one.start(1);
-  one.add(0.0);
+  one.add(1.0);
   CHECK(std::isnan(one.rate(dt)));
 }
 

@@ -259,12 +259,15 @@ class DecayFit {
   static constexpr std::size_t kCapacity = std::size_t{1} << 16;
   /// Ready for a run of about `expected_samples` (reserves at most kCapacity, once).
   void start(std::uint64_t expected_samples);
-  void add(double ln_V);  // one sample per step, in order
+  /// One sample of V per step, in order. The logarithm, ln max(V, 1e-300), is taken in rate()
+  /// and only of the samples it reads (the last quarter): a log per step was a tenth of the
+  /// bookkeeping's cost.
+  void add(double V);
   /// -slope over the last quarter of the samples added, 1/s (NaN with fewer than two).
   double rate(double dt) const;
 
  private:
-  std::vector<double> y_;  // samples at indices 0, stride, 2 stride, ... (reserved once)
+  std::vector<double> y_;  // V at indices 0, stride, 2 stride, ... (reserved once)
   std::uint64_t n_ = 0;    // samples added
   std::uint64_t stride_ = 1;
 };
@@ -349,7 +352,8 @@ class PathMetrics {
   Vector3d c0_ = Vector3d::Zero(), c_prev_ = Vector3d::Zero();
   Vector4d q0_ = Vector4d(1, 0, 0, 0), q_prev_ = Vector4d(1, 0, 0, 0);
   double start_depth_ = 0, max_depth_ = 0;
-  double length_ = 0, line_ = 0, rotation_ = 0, excursion_ = 0, v_ = 0, omega_ = 0;
+  double length_ = 0, rotation_ = 0;
+  double line2_ = 0, excursion2_ = 0, v2_ = 0, omega2_ = 0;  // maxima of squared norms
   bool fov_exit_ = false, vp_exit_ = false;
   double t_fov_exit_ = PathStats::NaN();
 };

@@ -1,5 +1,6 @@
 // Micro-benchmarks of the closed loop (one observe + advance step, image / oracle / noisy image),
-// one whole paper-1 run, and the four-point homography against the DLT it replaces.
+// one whole paper-1 run, the four-point homography against the DLT it replaces, and each stage
+// of the image-mode step on its own (BM_Stage*: docs/performance.md adds them up).
 //
 // The per-step benchmarks start from the paper's initial pose (simulation 1: A_hat =
 // paper_A_hat(1), gains 5, 2, 3) and restart from it, by copying a saved initial LoopState,
@@ -11,6 +12,7 @@
 #include <array>
 #include <cstdint>
 
+#include "vsrobust/geometry.hpp"
 #include "vsrobust/homography.hpp"
 #include "vsrobust/scene.hpp"
 #include "vsrobust/simulator.hpp"
@@ -138,6 +140,129 @@ void BM_HomographyDLT4(benchmark::State& state) {
   state.SetItemsProcessed(state.iterations());
 }
 BENCHMARK(BM_HomographyDLT4);
+
+// The stages of one image-mode step at the paper's initial pose (simulation 1), each on its own
+// with its inputs prepared once: what observe() and advance() spend their time on. The
+// projection of the eight points and the bookkeeping of observe() are not functions of their
+// own; BM_StageObserve (all of observe(), which does not move the camera, so it can be
+// repeated at one state) minus the measurement, quaternion and command stages is their cost.
+struct StageInput {
+  LoopSetup L;
+  LoopState s;
+  PixelSet p, p_v;  // the pixels of the initial frame
+  Measurement m;
+  QuaternionEstimate qh;
+};
+StageInput stage_input() {
+  SimulationOptions o;
+  o.measurement = MeasurementMode::image;
+  StageInput in{paper1_setup(o), {}, {}, {}, {}, {}};
+  in.s = initial_state(in.L, paper_pose());
+  for (int i = 0; i < 4; ++i) {
+    in.p.push_back(project(in.L.A, in.s.R * in.L.x_star[i] + in.s.x_f));
+    in.p_v.push_back(project(in.L.A, in.s.R * in.L.m_v_star[i]));
+  }
+  in.m = measure_image(in.L.view, in.p, in.p_v);
+  in.qh = estimate_quaternion(in.m.R_hat);
+  return in;
+}
+
+void BM_StageObserve(benchmark::State& state) {
+  StageInput in = stage_input();
+  for (auto _ : state) {
+    const std::optional<Status> st = observe(in.L, in.s);
+    benchmark::DoNotOptimize(st);
+    benchmark::ClobberMemory();
+  }
+}
+BENCHMARK(BM_StageObserve);
+
+void BM_StageMeasureImage(benchmark::State& state) {
+  const StageInput in = stage_input();
+  for (auto _ : state) {
+    benchmark::DoNotOptimize(&in.p);
+    const Measurement m = measure_image(in.L.view, in.p, in.p_v);
+    benchmark::DoNotOptimize(m);
+  }
+}
+BENCHMARK(BM_StageMeasureImage);
+
+void BM_StageHomographyPair(benchmark::State& state) {
+  const StageInput in = stage_input();
+  PlanarPointsPair y;
+  for (int i = 0; i < 4; ++i) {
+    const Vector3d a = in.L.view.A_hat_inv * in.p_v[i], b = in.L.view.A_hat_inv * in.p[i];
+    y.u[i] = detail::Lanes(a.x() / a.z(), b.x() / b.z());
+    y.v[i] = detail::Lanes(a.y() / a.z(), b.y() / b.z());
+  }
+  for (auto _ : state) {
+    benchmark::DoNotOptimize(&y);
+    const auto h = homography_4pt_pair(in.L.view.vanishing, in.L.view.targets, y);
+    benchmark::DoNotOptimize(h);
+  }
+}
+BENCHMARK(BM_StageHomographyPair);
+
+void BM_StageEstimateQuaternion(benchmark::State& state) {
+  const StageInput in = stage_input();
+  for (auto _ : state) {
+    benchmark::DoNotOptimize(&in.m);
+    const QuaternionEstimate q = estimate_quaternion(in.m.R_hat);
+    benchmark::DoNotOptimize(q);
+  }
+}
+BENCHMARK(BM_StageEstimateQuaternion);
+
+void BM_StageCommands(benchmark::State& state) {
+  const StageInput in = stage_input();
+  const Vector3d u = in.qh.u_plus;
+  for (auto _ : state) {
+    benchmark::DoNotOptimize(&in.m);
+    const Twist t = control_commands(*in.L.law, ControlInput{in.m, in.qh, u, in.L.law_gains, 0.0});
+    benchmark::DoNotOptimize(t);
+  }
+}
+BENCHMARK(BM_StageCommands);
+
+void BM_StageQuaternionFromRotation(benchmark::State& state) {
+  const StageInput in = stage_input();
+  for (auto _ : state) {
+    benchmark::DoNotOptimize(&in.s);
+    const Vector4d q = quaternion_from_rotation(in.s.R);
+    benchmark::DoNotOptimize(q);
+  }
+}
+BENCHMARK(BM_StageQuaternionFromRotation);
+
+void BM_StagePoseUpdate(benchmark::State& state) {
+  const StageInput in = stage_input();
+  const Vector3d v(0.3, -0.2, 0.1), w(0.4, 0.5, -0.6);  // rad/s, m/s: a transient's command
+  for (auto _ : state) {
+    Matrix3d R = in.s.R;
+    Vector3d x_f = in.s.x_f;
+    benchmark::DoNotOptimize(R.data());
+    pose_update_zoh(R, x_f, v, w, 0.001);
+    benchmark::DoNotOptimize(R.data());
+    benchmark::DoNotOptimize(x_f.data());
+  }
+}
+BENCHMARK(BM_StagePoseUpdate);
+
+void BM_StagePathMetrics(benchmark::State& state) {
+  StageInput in = stage_input();
+  observe(in.L, in.s);
+  PathMetrics path;
+  path.start(Vector3d(0, 0, 3.5), Eigen::Vector2d(320, 240));
+  double t = 0;
+  for (auto _ : state) {
+    benchmark::DoNotOptimize(&in.s);
+    path.add(t, in.s.R, in.s.x_f, in.s.q, in.s.pixels, false, false, in.s.v, in.s.omega);
+    t += 0.001;
+    benchmark::ClobberMemory();
+  }
+  benchmark::DoNotOptimize(path.stats());
+}
+BENCHMARK(BM_StagePathMetrics);
 
 // Real targets (issue 16): one observe + advance step on the lab camera with an N-point board
 // (N = 4: its corners, the minimal solution; N = 20, 35, 100: 5 x 4, 7 x 5, 10 x 10 grids of
