@@ -198,7 +198,7 @@ TEST_CASE("zero distortion objects leave every column of every row unchanged", "
 }
 
 TEST_CASE(
-    "lens columns record the draws; a sampled estimate leaves every other draw as it was; "
+    "lens columns record the draws, a sampled estimate leaves every other draw as it was, "
     "in_theorem_scope is 0 with any lens",
     "[lens][sampling]") {
   const std::string base =
