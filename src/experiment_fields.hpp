@@ -284,7 +284,10 @@ void fields(A& a, CalibrationSpec& c) {
                "model, each a distribution; default none: the lens is not corrected): every "
                "measured pixel (targets and vanishing points, after noise and quantization) is "
                "undistorted with A_hat and this lens, iteratively (Newton), before the "
-               "homographies; with any calibration mode"},
+               "homographies; with any calibration mode. The coefficients act on A_hat's "
+               "normalised coordinates: with a focal-length error alone (alpha_hat / alpha = "
+               "beta_hat / beta = s) the k1 that describes the true lens there is k1 s^2 "
+               "(docs/targets.md)"},
               lens);
 }
 
