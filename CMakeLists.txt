@@ -93,6 +93,16 @@ target_include_directories(vsrobust_core
   PRIVATE src)
 target_include_directories(vsrobust_core SYSTEM PRIVATE ${RANDOM123_INCLUDE_DIR})
 target_compile_features(vsrobust_core PUBLIC cxx_std_17)
+# Code generation of the library's own sources (what users compile against it is not affected;
+# neither changes a value: docs/performance.md):
+#  -fno-math-errno: no errno from the maths functions (nothing here reads it): a square root is
+#   one instruction, without the test and the call that set errno for a negative argument.
+#  -fno-semantic-interposition: the library is position-independent (the Python module links
+#   it), and GCC then may not inline a function into its callers in the same file (a shared
+#   object could interpose it); nothing interposes ours, so the step's small functions inline.
+target_compile_options(vsrobust_core PRIVATE
+  $<$<COMPILE_LANGUAGE:CXX>:-fno-math-errno>
+  $<$<AND:$<COMPILE_LANGUAGE:CXX>,$<CXX_COMPILER_ID:GNU>>:-fno-semantic-interposition>)
 # PUBLIC: what the public headers include or need. The static library's PRIVATE link
 # dependencies (HDF5, MPI) are still needed when a user links it: the package's config file
 # finds them again. Boost is header-only and the warnings are ours: neither reaches users.

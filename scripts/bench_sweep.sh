@@ -3,10 +3,19 @@
 # OpenMP threads, the 2-thread speed-up, and the peak resident set size at 10 000 and
 # 100 000 trials. Prints a Markdown table at the end.
 #
-# Usage: scripts/bench_sweep.sh [--trials N] [--no-build]
+# Usage: scripts/bench_sweep.sh [--trials N] [--no-build] [--baseline COMMIT [--rounds R]]
 #   --trials N   trials of the two timing runs (default 10000; e.g. 1000 for a quick check).
 #                The RSS runs always use 10 000 and 100 000 trials.
 #   --no-build   do not call scripts/build.sh (use the binary already in BUILD_DIR).
+#   --baseline COMMIT
+#                compare against the build of COMMIT instead of the RSS runs: COMMIT is checked
+#                exported (git archive) under $BENCH_CACHE (default ${TMPDIR:-/tmp}), its
+#                vsrobust and vsrobust_bench targets built in Release there (kept for the next
+#                call), then both builds run the same sweep (this tree's experiment file) at 1
+#                and 2 threads and the step benchmarks (BM_StepImage and every per-stage
+#                benchmark both builds have), interleaved base/this for R rounds (default 3).
+#                Prints the medians and the ratios this/base: on a loaded machine only ratios
+#                taken in one run mean anything.
 # Environment: BUILD_DIR (default <repo>/build), passed on to scripts/build.sh.
 #
 # The RSS runs pass --set simulation.t_max=2 so that the 100 000-trial run is short: the
@@ -20,6 +29,8 @@ EXPERIMENT="$ROOT/experiments/order-of-magnitude.json"
 
 TRIALS=10000
 BUILD=1
+BASELINE=""
+ROUNDS=3
 while [[ $# -gt 0 ]]; do
   case "$1" in
     --trials)
@@ -30,6 +41,12 @@ while [[ $# -gt 0 ]]; do
       [[ "$TRIALS" =~ ^[1-9][0-9]*$ ]] || { echo "bench_sweep.sh: --trials needs a positive integer" >&2; exit 2; }
       shift ;;
     --no-build) BUILD=0; shift ;;
+    --baseline)
+      [[ $# -ge 2 ]] || { echo "bench_sweep.sh: --baseline needs a commit" >&2; exit 2; }
+      BASELINE="$2"; shift 2 ;;
+    --rounds)
+      [[ $# -ge 2 && "$2" =~ ^[1-9][0-9]*$ ]] || { echo "bench_sweep.sh: --rounds needs a positive integer" >&2; exit 2; }
+      ROUNDS="$2"; shift 2 ;;
     -h|--help) awk 'NR > 1 && /^#/ { sub(/^# ?/, ""); print; next } NR > 1 { exit }' "$0"; exit 0 ;;
     *) echo "bench_sweep.sh: unknown option '$1' (see --help)" >&2; exit 2 ;;
   esac
@@ -60,7 +77,7 @@ trap 'rm -rf "$TMP"' EXIT
 run_sweep() {
   local label="$1" threads="$2" trials="$3"
   shift 3
-  local cmd=("$VSROBUST" run "$EXPERIMENT" -o "$TMP/x.h5" --force --quiet --threads "$threads" --trials "$trials" "$@")
+  local cmd=("${BIN:-$VSROBUST}" run "$EXPERIMENT" -o "$TMP/x.h5" --force --quiet --threads "$threads" --trials "$trials" "$@")
   echo "== $label: ${cmd[*]}" >&2
   local t0 t1 rc=0
   t0=$(date +%s.%N)
@@ -90,6 +107,103 @@ mib() { [[ "$1" == "n/a" ]] && echo "n/a" || awk -v k="$1" 'BEGIN { printf "%.1f
 rate() { awk -v n="$1" -v w="$2" 'BEGIN { printf "%.0f", (w > 0 ? n / w : 0) }'; }
 
 cores() { [[ "$1" == "n/a" ]] && echo "n/a" || awk -v c="$1" -v w="$2" 'BEGIN { printf "%.2f", (w > 0 ? c / w : 0) }'; }
+
+# --- --baseline: this build against COMMIT's, interleaved -------------------------------------
+median() { sort -g | awk '{ v[NR] = $1 } END { if (NR == 0) print "n/a"; else if (NR % 2) print v[(NR + 1) / 2]; else printf "%.6g\n", (v[NR / 2] + v[NR / 2 + 1]) / 2 }'; }
+ratio() { awk -v a="$1" -v b="$2" 'BEGIN { if (b > 0 && a != "n/a") printf "%.3f", a / b; else print "n/a" }'; }
+
+if [[ -n "$BASELINE" ]]; then
+  SHA=$(git -C "$ROOT" rev-parse --verify "$BASELINE^{commit}" 2>/dev/null) ||
+    { echo "bench_sweep.sh: --baseline: '$BASELINE' is not a commit of $ROOT" >&2; exit 2; }
+  CACHE="${BENCH_CACHE:-${TMPDIR:-/tmp}}/vsrobust-baseline-${SHA:0:12}"
+  if [[ ! -x "$CACHE/build/vsrobust" ]]; then
+    echo "== building the baseline ${SHA:0:12} in $CACHE" >&2
+    # An export of the commit's tree (git archive), not a worktree: nothing is registered in
+    # this repository.
+    if [[ ! -d "$CACHE/src" ]]; then
+      mkdir -p "$CACHE/src.tmp"
+      git -C "$ROOT" archive "$SHA" | tar -x -C "$CACHE/src.tmp"
+      mv "$CACHE/src.tmp" "$CACHE/src"
+    fi
+    cmake -S "$CACHE/src" -B "$CACHE/build" -DCMAKE_BUILD_TYPE=Release -DVSROBUST_PYTHON=OFF >/dev/null
+    cmake --build "$CACHE/build" -j"$(nproc)" --target vsrobust >&2
+    cmake --build "$CACHE/build" -j"$(nproc)" --target vsrobust_bench >&2 ||
+      echo "bench_sweep.sh: the baseline has no vsrobust_bench target: sweeps only" >&2
+  fi
+  BASE_BIN="$CACHE/build/vsrobust"
+  BASE_BENCH="$CACHE/build/tests/bench/vsrobust_bench"
+  THIS_BENCH="$BUILD_DIR/tests/bench/vsrobust_bench"
+  [[ $BUILD -eq 0 || -x "$THIS_BENCH" ]] || cmake --build "$BUILD_DIR" --target vsrobust_bench >&2 || true
+
+  declare -A WALLS CPUS
+  for threads in 1 2; do
+    for ((r = 1; r <= ROUNDS; ++r)); do
+      for who in base this; do
+        if [[ $who == base ]]; then BIN="$BASE_BIN"; else BIN="$VSROBUST"; fi
+        run_sweep "$who, $threads thread(s), round $r" "$threads" "$TRIALS"
+        WALLS[$who.$threads]+="$WALL "
+        CPUS[$who.$threads]+="$CPU "
+      done
+    done
+  done
+  unset BIN
+
+  echo
+  echo "## Sweep timing against ${SHA:0:12}: $(basename "$EXPERIMENT"), $TRIALS trials, $ROUNDS interleaved rounds"
+  echo
+  echo "Host: $(nproc) CPUs; load average at end: $(cut -d' ' -f1-3 /proc/loadavg)."
+  echo "This: $VSROBUST ($(git -C "$ROOT" rev-parse --short HEAD)$(git -C "$ROOT" diff --quiet HEAD -- src include || echo ', with uncommitted changes'))."
+  echo "Base: $BASE_BIN."
+  echo
+  echo "| threads | base trials/s (wall) | this trials/s (wall) | speed-up (wall) | base cpu s | this cpu s | speed-up (cpu) |"
+  echo "|---:|---:|---:|---:|---:|---:|---:|"
+  for threads in 1 2; do
+    bw=$(tr ' ' '\n' <<<"${WALLS[base.$threads]}" | grep . | median)
+    tw=$(tr ' ' '\n' <<<"${WALLS[this.$threads]}" | grep . | median)
+    bc=$(tr ' ' '\n' <<<"${CPUS[base.$threads]}" | grep . | median)
+    tc=$(tr ' ' '\n' <<<"${CPUS[this.$threads]}" | grep . | median)
+    echo "| $threads | $(rate "$TRIALS" "$bw") | $(rate "$TRIALS" "$tw") | $(ratio "$bw" "$tw") | $bc | $tc | $(ratio "$bc" "$tc") |"
+  done
+  echo
+  echo "(medians of $ROUNDS; speed-up = base time / this time; cpu = user + sys.)"
+
+  if [[ -x "$BASE_BENCH" && -x "$THIS_BENCH" ]]; then
+    # The benchmarks both builds have, minimum CPU time over the rounds (each round runs base
+    # then this, so a burst of load hits both alike).
+    list() { "$1" --benchmark_list_tests 2>/dev/null | sort -u; }
+    COMMON=$(comm -12 <(list "$BASE_BENCH") <(list "$THIS_BENCH") | grep -E '^BM_(Step|Homography|Measure|Estimate|Project|Pose|Se3|Quaternion|Rank|Stage|PaperRun)' || true)
+    if [[ -n "$COMMON" ]]; then
+      FILTER="^($(paste -sd'|' <<<"$COMMON" | sed 's/[][()/]/\\&/g'))\$"
+      declare -A NS
+      for ((r = 1; r <= ROUNDS; ++r)); do
+        for who in base this; do
+          if [[ $who == base ]]; then B="$BASE_BENCH"; else B="$THIS_BENCH"; fi
+          echo "== $who benchmarks, round $r" >&2
+          # (JSON, not CSV: the CSV reporter drops runs whose counters differ from the first's.)
+          while read -r name t; do NS[$who.$name]+="$t "; done < <(
+            "$B" --benchmark_filter="$FILTER" --benchmark_min_time=0.1 --benchmark_format=json 2>/dev/null |
+              python3 -c 'import json, sys
+scale = {"ns": 1, "us": 1e3, "ms": 1e6, "s": 1e9}
+for b in json.load(sys.stdin)["benchmarks"]:
+    print(b["name"], b["cpu_time"] * scale[b["time_unit"]])')
+        done
+      done
+      echo
+      echo "## Benchmarks against ${SHA:0:12} (CPU time per iteration, minimum of $ROUNDS interleaved rounds)"
+      echo
+      echo "| benchmark | base ns | this ns | this / base |"
+      echo "|---|---:|---:|---:|"
+      while read -r name; do
+        b=$(tr ' ' '\n' <<<"${NS[base.$name]:-}" | grep . | sort -g | head -1)
+        t=$(tr ' ' '\n' <<<"${NS[this.$name]:-}" | grep . | sort -g | head -1)
+        if [[ -n "$b" && -n "$t" ]]; then
+          echo "| $name | $(printf '%.0f' "$b") | $(printf '%.0f' "$t") | $(ratio "$t" "$b") |"
+        fi
+      done <<<"$COMMON"
+    fi
+  fi
+  exit 0
+fi
 
 ROWS=()
 row() {  # label threads trials t_max

@@ -53,6 +53,8 @@ LoopSetup make_loop_setup(const Scene& scene, const Matrix3d& A_hat, const Gains
   L.gains = gains;
   L.options = options;
   L.effects = effects;
+  L.extrinsic_exact =
+      effects.extrinsic_t.isZero(0.0) && effects.extrinsic_R == Matrix3d::Identity();
   L.controller = law;
   L.law = &control_law(law);
   if (L.law->foreign)
@@ -226,7 +228,10 @@ std::optional<Status> observe(const LoopSetup& L, LoopState& s) {
     const Lanes w_norm01 = Lanes(w[0].squaredNorm(), w[1].squaredNorm()).sqrt();
     const Lanes w_norm23 = Lanes(w[2].squaredNorm(), w[3].squaredNorm()).sqrt();
     const double w_norm[4] = {w_norm01[0], w_norm01[1], w_norm23[0], w_norm23[1]};
-    const auto unit = [](double z) { return z != 0.0 && std::isfinite(z) ? 1.0 : z / z; };
+    // (|z| <= DBL_MAX: finite; NaN fails it)
+    const auto unit = [](double z) {
+      return z != 0.0 && std::abs(z) <= std::numeric_limits<double>::max() ? 1.0 : z / z;
+    };
     for (int i = 0; i < 4 && in_front; ++i) {
       in_front = h[i].z() > o.depth_min_m;
       if (!in_front) break;
@@ -376,7 +381,7 @@ void advance(const LoopSetup& L, LoopState& s) {
   // (Without an extrinsic error the products are skipped: R_e = I, t_e = 0 give the same
   // numbers, up to the sign of a zero.)
   const LoopEffects& fx = L.effects;
-  if (fx.extrinsic_t.isZero(0.0) && fx.extrinsic_R == Matrix3d::Identity()) {
+  if (L.extrinsic_exact) {
     pose_update_zoh(s.R, s.x_f, s.v, s.omega, L.options.dt);
   } else {
     const Vector3d w = fx.extrinsic_R * s.omega;

@@ -2,6 +2,7 @@
 #include <random>
 
 #include "test_util.hpp"
+#include "reference_homography.hpp"
 #include "tolerances.hpp"
 #include "vsrobust/estimator.hpp"
 #include "vsrobust/simulator.hpp"
@@ -186,19 +187,7 @@ double rank_one_scale(const Matrix3d& R_hat, const Matrix3d& G) {
 }
 
 HomographyEstimate homography_4pt(const HomographySource& x, const std::array<Vector3d, 4>& y) {
-  const Matrix3d Ty = hartley_normalisation(y);
-  const double s = Ty(0, 0), tx = Ty(0, 2), ty = Ty(1, 2);
-  std::array<Vector3d, 4> yn;
-  for (int i = 0; i < 4; ++i)
-    yn[i] << s * y[i].x() + tx * y[i].z(), s * y[i].y() + ty * y[i].z(), y[i].z();
-  HomographyEstimate h;
-  double cy = 0;
-  Matrix3d B = detail::from_projective_basis(yn, cy);
-  h.conditioning = std::min(x.conditioning, cy);
-  B.row(0) = (B.row(0) - tx * B.row(2)) / s;
-  B.row(1) = (B.row(1) - ty * B.row(2)) / s;
-  h.G.noalias() = B * x.to_basis;
-  return h;
+  return vsrobust::test::reference_homography_4pt(x, y);
 }
 
 Measurement measure_image(const DesiredView& view, const PixelSet& p, const PixelSet& p_v) {

@@ -1,6 +1,7 @@
 #include <catch2/catch.hpp>
 #include <random>
 
+#include "reference_homography.hpp"
 #include "tolerances.hpp"
 #include "vsrobust/homography.hpp"
 
@@ -54,25 +55,6 @@ TEST_CASE("collinear points have a homography conditioning of zero", "[homograph
 }
 
 namespace {
-// homography_4pt as it was before issue 18: T^-1 B(T y) to_basis with the inverse of T applied
-// to B's rows. The reference for the closed form, which must agree to a few ulp.
-HomographyEstimate reference_homography_4pt(const HomographySource& x,
-                                            const std::array<Vector3d, 4>& y) {
-  const Matrix3d Ty = hartley_normalisation(y);
-  const double s = Ty(0, 0), tx = Ty(0, 2), ty = Ty(1, 2);
-  std::array<Vector3d, 4> yn;
-  for (int i = 0; i < 4; ++i)
-    yn[i] << s * y[i].x() + tx * y[i].z(), s * y[i].y() + ty * y[i].z(), y[i].z();
-  HomographyEstimate h;
-  double cy = 0;
-  Matrix3d B = detail::from_projective_basis(yn, cy);
-  h.conditioning = std::min(x.conditioning, cy);
-  B.row(0) = (B.row(0) - tx * B.row(2)) / s;
-  B.row(1) = (B.row(1) - ty * B.row(2)) / s;
-  h.G.noalias() = B * x.to_basis;
-  return h;
-}
-
 // G up to scale: unit Frobenius norm, the sign of its largest entry positive.
 Matrix3d unit(const Matrix3d& G) {
   Eigen::Index r, c;

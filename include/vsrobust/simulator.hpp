@@ -139,6 +139,7 @@ struct LoopSetup {
       0;  // (G dt)^2, G = max(K_omega, (K_v1 + K_v2) sigma_max(A~) / z1*): O(dt^2) of V'
   SimulationOptions options;
   LoopEffects effects;
+  bool extrinsic_exact = true;  // effects.extrinsic_R = I and extrinsic_t = 0 (set from effects)
   ControllerKind controller = ControllerKind::quaternion;
   const ControlLaw* law = nullptr;
   NoiseKey noise;

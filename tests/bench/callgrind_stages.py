@@ -320,6 +320,8 @@ def main():
     self_cost, calls = parse_callgrind(path)
     with open(path) as f:
         binary = next(l.split(None, 1)[1].strip() for l in f if l.startswith("cmd:")).split()[0]
+    # cmd: is the command as typed (relative to where valgrind ran); the objects are absolute.
+    binary = next((ob for ob, _ in self_cost if ob.endswith("/" + binary.lstrip("./"))), binary)
     ours = [k for k in self_cost if k[0] == binary]
     addrs = {a for _, a in ours} | {c[1] for c in calls if c[0] == binary} | \
             {c[3] for c in calls if c[2] == binary and c[3] is not None}
