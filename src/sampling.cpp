@@ -22,9 +22,11 @@ Vector3d unit_vector(double u1, double u2) {  // uniform on the sphere
 }
 }  // namespace
 
-bool all_features_visible(const Scene& scene, const RelativePose& pose, double depth_min) {
+bool all_features_visible(const Scene& scene, const RelativePose& pose, double depth_min,
+                          const Lens& lens) {
   const Points xs = points_in_desired(scene);
-  auto inside = [&](const Vector3d& p) {
+  auto inside = [&](const Vector3d& pinhole) {
+    const Vector3d p = distort_pixel(scene.A, lens, pinhole);
     return p.x() >= 0 && p.x() <= scene.image_width && p.y() >= 0 && p.y() <= scene.image_height;
   };
   for (const auto& x_star : xs) {
@@ -191,8 +193,25 @@ TrialInputs TrialSampler::sample(std::int64_t k) const {
   p.effects.omega_max = draw(e_.effects.omega_max);
   p.extrinsic_rotation_deg = draw(e_.extrinsic.rotation_deg);
   p.extrinsic_lever_arm_m = draw(e_.extrinsic.lever_arm_m);
-  p.effects.distortion_k1 = draw(e_.distortion.k1);
-  p.effects.distortion_k2 = draw(e_.distortion.k2);
+  p.effects.lens.k1 = draw(e_.distortion.k1);
+  p.effects.lens.k2 = draw(e_.distortion.k2);
+  {
+    // The true lens's tangential terms and the controller's lens estimate came later: they are
+    // the last sampled dimensions (sampled_dimensions), read from the tail of the unit point, so
+    // that an experiment without them draws exactly what it drew before, and one with them
+    // draws every other quantity as it would without them.
+    const DistortionSpec &dt = e_.distortion, &dh = e_.calibration.distortion;
+    std::size_t tail = u.size();
+    for (const Distribution* d : {&dt.p1, &dt.p2, &dh.k1, &dh.k2, &dh.p1, &dh.p2})
+      tail -= d->sampled() ? 1 : 0;
+    auto draw_tail = [&](const Distribution& d) { return d.sampled() ? d.at(u[tail++]) : d.value; };
+    p.effects.lens.p1 = draw_tail(dt.p1);
+    p.effects.lens.p2 = draw_tail(dt.p2);
+    p.effects.lens_hat.k1 = draw_tail(dh.k1);
+    p.effects.lens_hat.k2 = draw_tail(dh.k2);
+    p.effects.lens_hat.p1 = draw_tail(dh.p1);
+    p.effects.lens_hat.p2 = draw_tail(dh.p2);
+  }
   if (p.extrinsic_rotation_deg > 0 || p.extrinsic_lever_arm_m > 0) {
     CounterRng rng(e_.seed, static_cast<std::uint64_t>(k), Stream::kExtrinsic);
     const double a1 = rng.uniform(), a2 = rng.uniform(), b1 = rng.uniform(), b2 = rng.uniform();
@@ -218,7 +237,8 @@ TrialInputs TrialSampler::sample(std::int64_t k) const {
     p.pose =
         relative_pose(ip.poses[static_cast<std::size_t>(k) % ip.poses.size()], e_.scene.desired);
     describe();
-    p.pose_visible = all_features_visible(e_.scene, p.pose, e_.simulation.depth_min_m);
+    p.pose_visible =
+        all_features_visible(e_.scene, p.pose, e_.simulation.depth_min_m, p.effects.lens);
     return p;
   }
   CounterRng rng(e_.seed, static_cast<std::uint64_t>(k), Stream::kInitialPose);
@@ -232,7 +252,7 @@ TrialInputs TrialSampler::sample(std::int64_t k) const {
     const int redraws = p.orbit.tilt_deg > 0 ? ip.max_redraws : 0;
     for (p.init_redraws = 0; p.init_redraws <= redraws; ++p.init_redraws) {
       p.pose = orbit_pose(e_.scene, p.orbit, rng.uniform());
-      if (all_features_visible(e_.scene, p.pose, e_.simulation.depth_min_m)) {
+      if (all_features_visible(e_.scene, p.pose, e_.simulation.depth_min_m, p.effects.lens)) {
         describe();
         p.pose_visible = true;
         return p;
@@ -257,7 +277,7 @@ TrialInputs TrialSampler::sample(std::int64_t k) const {
     p.pose.R =
         fixed_axis ? so3_exp(-theta * ip.axis.normalized()) : so3_exp(theta * unit_vector(a1, a2));
     p.pose.x_f = p.init_translation_m * dir;
-    if (all_features_visible(e_.scene, p.pose, e_.simulation.depth_min_m)) {
+    if (all_features_visible(e_.scene, p.pose, e_.simulation.depth_min_m, p.effects.lens)) {
       p.pose_visible = true;
       const Vector4d q = quaternion_from_rotation(p.pose.R);
       p.init_axis =

@@ -51,6 +51,7 @@ expect 2 "unknown preset" -- "$V" simulate --preset paper-4 -o "$T/p4.h5"
 [ ! -e "$T/p4.h5" ] && ok || bad "file written for a bad preset"
 expect 2 '/simulation/dtt: unknown key; did you mean "dt"?' -- "$V" simulate --preset paper-1 --set simulation.dtt=1 -o "$T/s.h5"
 expect 2 '/simulation/dt = "abc": must be a number' -- "$V" simulate --preset paper-1 --set simulation.dt=abc
+expect 2 '/calibration/distortion = {"k1":-1.5,"k2":0.0}: the lens (k1 = -1.5' -- "$V" validate "$SRC/experiments/lens-correction.json" --set calibration.distortion.k1=-1.5
 [ ! -e "$T/s.h5" ] && ok || bad "file written for a bad --set"
 expect 2 "cannot create the results file" -- "$V" simulate --preset paper-1 -o /nonexistent-dir/x.h5
 expect 2 "--format xml: must be one of" -- "$V" simulate --preset paper-1 --format xml
@@ -79,7 +80,7 @@ assert g["q"].shape == (n, 4) and g["qhat"].shape == (n, 4) and g["e"].shape == 
 assert g["v"].shape == (n, 3) and g["omega"].shape == (n, 3) and g["pixels"].shape == (n, 4, 2) and g["V"].shape == (n,)
 assert abs(g["pixels"][0, 0, 0] - 126.50) < 0.01 and abs(g["pixels"][0, 0, 1] - 123.64) < 0.01  # p1(0) of section 8
 assert np.linalg.norm(g["q"][-1, 1:]) < 1e-5 and np.linalg.norm(g["e"][-1]) < 1e-5
-assert f.attrs["format"] == "vsrobust-trials/3" and f.attrs["complete"] == 1
+assert f.attrs["format"] == "vsrobust-trials/4" and f.attrs["complete"] == 1
 PYEOF
 
 # The smoke sweep: summary, results readable with h5py, formats.
