@@ -5,23 +5,14 @@
 #include <fstream>
 #include <set>
 
+#include "test_util.hpp"
 #include "vsrobust/experiment.hpp"
 #include "vsrobust/sampling.hpp"
 
 using namespace vsrobust;
 using Catch::Contains;
 using nlohmann::json;
-
-namespace {
-std::string error_of(const std::string& text) {
-  try {
-    load_experiment_text(text, "test.json");
-  } catch (const ConfigError& e) {
-    return e.what();
-  }
-  return "(no error)";
-}
-}  // namespace
+using vsrobust::test::error_of;
 
 TEST_CASE("an empty experiment is filled with every default", "[experiment]") {
   const Experiment e = load_experiment_text("{}", "test.json");

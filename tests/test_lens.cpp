@@ -38,14 +38,6 @@ const Lens kLenses[] = {
     {0.0, 0.0, -0.01, 0.0},     // tangential only
 };
 
-std::string error_of(const std::string& text) {
-  try {
-    load_experiment_text(text, "test.json");
-  } catch (const ConfigError& e) {
-    return e.what();
-  }
-  return "(no error)";
-}
 }  // namespace
 
 TEST_CASE("distort_pixel with tangential terms follows OpenCV's Brown–Conrady formula", "[lens]") {

@@ -10,6 +10,21 @@
 
 using namespace vsrobust;
 
+namespace {
+// Up to `steps` steps with Eigen's allocation guard on (an allocation aborts): the terminal
+// status, if the loop stopped.
+std::optional<Status> steps_without_malloc(const LoopSetup& L, LoopState& s, int steps) {
+  Eigen::internal::set_is_malloc_allowed(false);
+  std::optional<Status> stop;
+  for (int k = 0; k < steps && !stop; ++k) {
+    stop = observe(L, s);
+    advance(L, s);
+  }
+  Eigen::internal::set_is_malloc_allowed(true);
+  return stop;
+}
+}  // namespace
+
 TEST_CASE("a closed-loop step allocates nothing (EIGEN_RUNTIME_NO_MALLOC)", "[simulator][alloc]") {
   const Scene scene = paper_scene();
   const RelativePose pose = relative_pose(paper_initial_camera(), scene.desired);
@@ -72,13 +87,7 @@ TEST_CASE("a step with N > 4 target points and M > 4 vanishing points (dlt) allo
     const LoopSetup L = make_loop_setup(scene, scene.A, Gains{5, 2, 3}, o, fx,
                                         ControllerKind::quaternion, NoiseKey{7, 3});
     LoopState s = initial_state(L, pose);
-    Eigen::internal::set_is_malloc_allowed(false);
-    std::optional<Status> stop;
-    for (int k = 0; k < 500 && !stop; ++k) {
-      stop = observe(L, s);
-      advance(L, s);
-    }
-    Eigen::internal::set_is_malloc_allowed(true);
+    const std::optional<Status> stop = steps_without_malloc(L, s, 500);
     CHECK_FALSE(stop.has_value());
     CHECK(s.pixels.size() == cols * rows);
   }
@@ -102,13 +111,7 @@ TEST_CASE("a step with a true lens and the controller's lens estimate allocates 
     const LoopSetup L = make_loop_setup(scene, scene.A, Gains{5, 2, 3}, o, fx,
                                         ControllerKind::quaternion, NoiseKey{7, 3});
     LoopState s = initial_state(L, pose);
-    Eigen::internal::set_is_malloc_allowed(false);
-    std::optional<Status> stop;
-    for (int k = 0; k < 1000 && !stop; ++k) {
-      stop = observe(L, s);
-      advance(L, s);
-    }
-    Eigen::internal::set_is_malloc_allowed(true);
+    const std::optional<Status> stop = steps_without_malloc(L, s, 1000);
     CHECK_FALSE(stop.has_value());
     CHECK_FALSE(s.rejected.has_value());
   }

@@ -62,15 +62,6 @@ Scene checkerboard_scene(int cols = 7, int rows = 5, int m = 12) {
   return s;
 }
 
-std::string error_of(const std::string& text) {
-  try {
-    load_experiment_text(text, "test.json");
-  } catch (const ConfigError& e) {
-    return e.what();
-  }
-  return "(no error)";
-}
-
 std::string points_json(const Points& p) {
   std::string s = "[";
   for (int i = 0; i < p.size(); ++i)

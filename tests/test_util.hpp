@@ -6,6 +6,8 @@
 #include <random>
 #include <string>
 
+#include "vsrobust/error.hpp"
+#include "vsrobust/experiment.hpp"
 #include "vsrobust/geometry.hpp"
 
 namespace vsrobust::test {
@@ -14,6 +16,16 @@ namespace vsrobust::test {
 inline Vector3d random_unit(std::mt19937_64& g) {
   std::normal_distribution<double> n;
   return Vector3d(n(g), n(g), n(g)).normalized();
+}
+
+/// The message of the ConfigError that loading `text` as an experiment raises, or "(no error)".
+inline std::string error_of(const std::string& text) {
+  try {
+    load_experiment_text(text, "test.json");
+  } catch (const ConfigError& e) {
+    return e.what();
+  }
+  return "(no error)";
 }
 
 /// A fresh path in the temporary directory, unique to this process (removed if it exists).
