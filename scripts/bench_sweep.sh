@@ -133,7 +133,6 @@ if [[ -n "$BASELINE" ]]; then
   BASE_BIN="$CACHE/build/vsrobust"
   BASE_BENCH="$CACHE/build/tests/bench/vsrobust_bench"
   THIS_BENCH="$BUILD_DIR/tests/bench/vsrobust_bench"
-  [[ $BUILD -eq 0 || -x "$THIS_BENCH" ]] || cmake --build "$BUILD_DIR" --target vsrobust_bench >&2 || true
 
   declare -A WALLS CPUS
   for threads in 1 2; do

@@ -788,6 +788,7 @@ std::vector<double> extremes(const Distribution& d) {
 void check_lens(const DistortionSpec& d, const Scene& scene, const std::string& path) {
   if (!d.active()) return;
   constexpr int kGrid = 17;
+  const Matrix3d A_inv = scene.A.inverse();
   for (double k1 : extremes(d.k1))
     for (double k2 : extremes(d.k2))
       for (double p1 : extremes(d.p1))
@@ -798,7 +799,7 @@ void check_lens(const DistortionSpec& d, const Scene& scene, const std::string& 
               const Vector3d q(scene.image_width * i / (kGrid - 1.0),
                                scene.image_height * j / (kGrid - 1.0), 1.0);
               const Vector3d u = undistort_pixel(scene.A, lens, q);
-              const Vector3d n = scene.A.inverse() * u;
+              const Vector3d n = A_inv * u;
               Eigen::Matrix2d J;
               distort_normalised(lens, n.head<2>(), &J);
               if (!u.allFinite() || !(J.determinant() > 0.0) ||

@@ -36,7 +36,8 @@ Vector3d distort_pixel(const Matrix3d& A, const Lens& L, const Vector3d& p) {
   if (L.p1 == 0.0 && L.p2 == 0.0) {
     // Radial only: the arithmetic of the k1, k2 lens before the tangential terms existed (the
     // same bits for its results).
-    const double y = (p.y() - A(1, 2)) / A(1, 1), x = (p.x() - A(0, 2) - A(0, 1) * y) / A(0, 0);
+    const Eigen::Vector2d xy = normalised(A, p);
+    const double x = xy.x(), y = xy.y();
     const double r2 = x * x + y * y, f = 1.0 + r2 * (L.k1 + L.k2 * r2);
     return Vector3d(A(0, 0) * f * x + A(0, 1) * f * y + A(0, 2), A(1, 1) * f * y + A(1, 2), 1.0);
   }

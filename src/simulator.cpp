@@ -228,7 +228,7 @@ std::optional<Status> observe(const LoopSetup& L, LoopState& s) {
     const auto unit = [](double z) {
       return z != 0.0 && std::abs(z) <= std::numeric_limits<double>::max() ? 1.0 : z / z;
     };
-    for (int i = 0; i < 4 && in_front; ++i) {
+    for (int i = 0; i < 4; ++i) {
       in_front = h[i].z() > o.depth_min_m;
       if (!in_front) break;
       p[i] << ph[i][0], ph[i][1], unit(h[i].z());
@@ -238,7 +238,7 @@ std::optional<Status> observe(const LoopSetup& L, LoopState& s) {
       p_v[i] << pw[i][0], pw[i][1], unit(w[i].z());
     }
   } else {
-    for (int i = 0, n = std::max(n_p, n_v); i < n && in_front; ++i) {
+    for (int i = 0, n = std::max(n_p, n_v); i < n; ++i) {
       if (i < n_p) {
         Vector3d h = Ax_f;
         h.noalias() += AR * L.x_star[i];  // A x_i, x_i = R x_i* + x_f
