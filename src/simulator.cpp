@@ -21,7 +21,38 @@ bool in_image(const Vector3d& p, const LoopSetup& L) {
 constexpr double kSignResolvable = 1e-6;
 // A vanishing point whose image has |w| below this (relative) lies at infinity in the image.
 constexpr double kAtInfinity = 1e-12;
+
+// |w_z| <= kAtInfinity ||w||: the vanishing point of image w lies at infinity in the image.
+// Where |w_z| > 2 kAtInfinity (|w_x| + |w_y| + |w_z|) it does not, whatever the rounding
+// (||w|| is at most the 1-norm, and the factor 2 covers the few roundings of both sides): the
+// square root of ||w|| is taken only near infinity (or for a zero, infinite or NaN w, where
+// the certificate fails as well), the same decision as the test itself.
+bool at_infinity_of(const Vector3d& w) {
+  const double az = std::abs(w.z());
+  if (az > (2.0 * kAtInfinity) * ((std::abs(w.x()) + std::abs(w.y())) + az)) return false;
+  return !(az > kAtInfinity * w.norm());
+}
+
+std::optional<Rejection> check_frame_with(const Measurement& m, const SimulationOptions& o,
+                                          double depth_ratio_min) {
+  if (!(m.conditioning >= o.degenerate_tol)) return Rejection::degenerate;
+  if (!m.R_hat.allFinite() || !std::isfinite(m.z_ratio)) return Rejection::not_finite;
+  if (!(m.z_ratio >= depth_ratio_min && m.z_ratio <= o.depth_ratio_max))
+    return Rejection::depth_ratio;
+  if (!(similarity_defect(m.R_hat) <= o.similarity_tol)) return Rejection::not_similar;
+  return std::nullopt;
+}
 }  // namespace
+
+double sqrt_threshold(double b) {
+  if (std::isnan(b)) return b;  // sqrt(s) < NaN never holds, nor does s < NaN
+  if (b <= 0.0) return 0.0;     // sqrt(s) >= 0 >= b for every s >= 0; s < 0 never holds
+  double x = b * b;             // within an ulp or two of the threshold (or inf for a huge b)
+  if (std::isinf(x)) return x;  // sqrt(DBL_MAX) < b: every finite s passes, as s < inf does
+  while (std::sqrt(x) < b) x = std::nextafter(x, std::numeric_limits<double>::infinity());
+  for (double y = std::nextafter(x, 0.0); std::sqrt(y) >= b; y = std::nextafter(y, 0.0)) x = y;
+  return x;
+}
 
 LoopSetup make_loop_setup(const Scene& scene, const Matrix3d& A_hat, const Gains& gains,
                           const SimulationOptions& options, const LoopEffects& effects,
@@ -75,6 +106,10 @@ LoopSetup make_loop_setup(const Scene& scene, const Matrix3d& A_hat, const Gains
   L.vp_allowance = (G * options.dt) * (G * options.dt);
   L.noise = noise;
   L.frame_period_steps = frame_period_steps(effects.frame_rate_hz, options.dt);
+  // ||e|| <= diverge_e, i.e. ||e|| < the next double above it.
+  L.diverge_e2 =
+      sqrt_threshold(std::nextafter(options.diverge_e, std::numeric_limits<double>::infinity()));
+  L.depth_ratio_min = 1.0 / options.depth_ratio_max;
   return L;
 }
 
@@ -164,12 +199,7 @@ Twist control_commands(const ControlLaw& law, const ControlInput& in) {
 }
 
 std::optional<Rejection> check_frame(const Measurement& m, const SimulationOptions& o) {
-  if (!(m.conditioning >= o.degenerate_tol)) return Rejection::degenerate;
-  if (!m.R_hat.allFinite() || !std::isfinite(m.z_ratio)) return Rejection::not_finite;
-  if (!(m.z_ratio >= 1.0 / o.depth_ratio_max && m.z_ratio <= o.depth_ratio_max))
-    return Rejection::depth_ratio;
-  if (!(similarity_defect(m.R_hat) <= o.similarity_tol)) return Rejection::not_similar;
-  return std::nullopt;
+  return check_frame_with(m, o, 1.0 / o.depth_ratio_max);
 }
 
 void saturate_twist(Vector3d& v, Vector3d& omega, double v_max, double omega_max) {
@@ -204,7 +234,7 @@ std::optional<Status> observe(const LoopSetup& L, LoopState& s) {
        at_infinity = false;  // a vanishing point at infinity in the image: no frame
   bool in_front = true;      // false: a target point too close (depth)
   if (n_p == 4 && n_v == 4) {
-    // The paper's 4 + 4: all eight points first, then their divisions and square roots two to
+    // The paper's 4 + 4: all eight points first, then their divisions two to
     // an instruction (detail::Lanes: each lane exactly the scalar result), then the checks in
     // the order of the points with the same early return and the same side effects (s.pixels)
     // as one point at a time below. h / h.z = (h.x / h.z, h.y / h.z, 1): z / z = 1 for a
@@ -221,9 +251,6 @@ std::optional<Status> observe(const LoopSetup& L, LoopState& s) {
       ph[i] = Lanes(h[i].x(), h[i].y()) / h[i].z();  // (6)
       pw[i] = Lanes(w[i].x(), w[i].y()) / w[i].z();
     }
-    const Lanes w_norm01 = Lanes(w[0].squaredNorm(), w[1].squaredNorm()).sqrt();
-    const Lanes w_norm23 = Lanes(w[2].squaredNorm(), w[3].squaredNorm()).sqrt();
-    const double w_norm[4] = {w_norm01[0], w_norm01[1], w_norm23[0], w_norm23[1]};
     // (|z| <= DBL_MAX: finite; NaN fails it)
     const auto unit = [](double z) {
       return z != 0.0 && std::abs(z) <= std::numeric_limits<double>::max() ? 1.0 : z / z;
@@ -234,7 +261,7 @@ std::optional<Status> observe(const LoopSetup& L, LoopState& s) {
       p[i] << ph[i][0], ph[i][1], unit(h[i].z());
       s.pixels[i] = p[i].head<2>();
       outside = outside || !in_image(p[i], L);
-      at_infinity = at_infinity || !(std::abs(w[i].z()) > kAtInfinity * w_norm[i]);
+      at_infinity = at_infinity || at_infinity_of(w[i]);
       p_v[i] << pw[i][0], pw[i][1], unit(w[i].z());
     }
   } else {
@@ -250,7 +277,7 @@ std::optional<Status> observe(const LoopSetup& L, LoopState& s) {
       }
       if (i < n_v) {
         const Vector3d w = AR * L.m_v_star[i];
-        at_infinity = at_infinity || !(std::abs(w.z()) > kAtInfinity * w.norm());
+        at_infinity = at_infinity || at_infinity_of(w);
         p_v[i] = w / w.z();
       }
     }
@@ -283,8 +310,8 @@ std::optional<Status> observe(const LoopSetup& L, LoopState& s) {
   const bool minus_branch = o.sign == SignPolicy::continuity && o.initial_branch == Branch::minus;
   s.V = lyapunov_V(s.q_cont, s.e, minus_branch ? Branch::minus : Branch::plus);
   s.Vp = lyapunov_Vp(s.q_cont, s.e, minus_branch ? Branch::minus : Branch::plus);
-  if (!(s.e.norm() <= o.diverge_e))
-    return std::isfinite(s.e.norm()) ? Status::diverged : Status::numerical;
+  const double e2 = s.e.squaredNorm();  // ||e|| <= diverge_e (sqrt_threshold)
+  if (!(e2 < L.diverge_e2)) return std::isfinite(e2) ? Status::diverged : Status::numerical;
 
   // The camera delivers a frame every frame_period_steps control periods; the controller
   // then computes a command from the image of latency_frames frames ago and holds it until
@@ -294,24 +321,29 @@ std::optional<Status> observe(const LoopSetup& L, LoopState& s) {
   // (A frame every period, the paper's loop, without the 64-bit division.)
   if (period != 1 && s.k % period != 0) return std::nullopt;  // between frames: hold the command
   const std::uint64_t frame = period == 1 ? s.k : s.k / period;
+  // Without latency the controller measures this frame at once, and no later step reads it:
+  // it goes into the ring only when it is seen latency_frames frames later.
+  const bool delayed = fx.latency_frames > 0;
   Snapshot& now = s.frames[frame % kFrameRing];
   if (o.measurement == MeasurementMode::image) {
     if (fx.pixel_noise_px > 0.0 || o.pixel_quantization)
       corrupt_pixels(p, p_v, fx.pixel_noise_px, o.pixel_quantization, L.noise, s.k);
     if (!fx.lens_hat.zero()) undistort_pixels(L.A_hat, fx.lens_hat, p, p_v, at_infinity);
-    if (p.size() == 4 && p_v.size() == 4) {  // the paper's 4 + 4: copies of a known length
-      now.p.resize(4);
-      now.p_v.resize(4);
-      for (int i = 0; i < 4; ++i) {
-        now.p[i] = p[i];
-        now.p_v[i] = p_v[i];
+    if (delayed) {
+      if (p.size() == 4 && p_v.size() == 4) {  // the paper's 4 + 4: copies of a known length
+        now.p.resize(4);
+        now.p_v.resize(4);
+        for (int i = 0; i < 4; ++i) {
+          now.p[i] = p[i];
+          now.p_v[i] = p_v[i];
+        }
+      } else {
+        now.p = p;
+        now.p_v = p_v;
       }
-    } else {
-      now.p = p;
-      now.p_v = p_v;
+      now.at_infinity = at_infinity;
     }
-    now.at_infinity = at_infinity;
-  } else {
+  } else if (delayed) {
     now.R = s.R;
     now.x1 = x1;
   }
@@ -320,21 +352,23 @@ std::optional<Status> observe(const LoopSetup& L, LoopState& s) {
     s.omega.setZero();
     return std::nullopt;
   }
-  const Snapshot& seen =
-      s.frames[(frame - static_cast<std::uint64_t>(fx.latency_frames)) % kFrameRing];
+  const Snapshot* seen =
+      delayed ? &s.frames[(frame - static_cast<std::uint64_t>(fx.latency_frames)) % kFrameRing]
+              : nullptr;
 
   // What the controller measures, and whether the frame is physically possible.
   Measurement m;
   std::optional<Rejection> bad;
   if (o.measurement == MeasurementMode::image) {
-    if (seen.at_infinity) {
+    if (seen ? seen->at_infinity : at_infinity) {
       bad = Rejection::degenerate;
     } else {
-      m = measure_image(L.view, seen.p, seen.p_v);
-      bad = check_frame(m, o);
+      m = seen ? measure_image(L.view, seen->p, seen->p_v) : measure_image(L.view, p, p_v);
+      bad = check_frame_with(m, o, L.depth_ratio_min);
     }
   } else {
-    m = measure_oracle(L.A_tilde, L.A_tilde_inv, seen.R, seen.x1, L.x_star[L.reg]);
+    m = measure_oracle(L.A_tilde, L.A_tilde_inv, seen ? seen->R : s.R, seen ? seen->x1 : x1,
+                       L.x_star[L.reg]);
     if (!m.R_hat.allFinite() || !std::isfinite(m.z_ratio)) bad = Rejection::not_finite;
   }
   if (bad) {
@@ -612,7 +646,15 @@ RunResult simulate(const LoopSetup& L, const RelativePose& pose, Trajectory* tra
   double prev_V = kNaN, prev_Vp = kNaN, Vp0 = kNaN;
   int branch_prev = 0;
   std::int64_t streak_start = -1, first_conv = -1;
-  double streak_max_qv = 0;
+  // ||q_v||, ||e|| and the largest pixel error are kept squared: the ball's tests compare the
+  // squares with the sqrt_threshold of the tolerances (the same decisions), the maxima are
+  // maxima of squares (the root is monotonic) and the roots are taken where a value is read:
+  // the same numbers, without square roots per step.
+  const double qv2_tol = sqrt_threshold(o.tol_qv), e2_tol = sqrt_threshold(o.tol_e),
+               pixel2_tol = sqrt_threshold(o.tol_pixel_px);
+  double qv2 = 0, e2 = 0, max_pixel2 = 0;  // this step's (the last measured, after the loop)
+  double streak_max_qv2 = 0, max_qv2_after_conv = kNaN;
+  bool measured = false;  // a step reached the bookkeeping (else the final norms stay 0)
   bool conv_ok = false;
   bool recorded_last = false;
 
@@ -636,9 +678,6 @@ RunResult simulate(const LoopSetup& L, const RelativePose& pose, Trajectory* tra
       r.status = *stop;
       break;
     }
-    // ||q_v||, ||e|| and the largest pixel error: three square roots in two instructions (each
-    // lane exactly norm(); the largest pixel error is the root of the largest squared one, as
-    // the root is monotonic).
     double pixel_max2 = 0, pixel_err2 = 0;
     const int n_px = s.pixels.size();
     const double inv_n = n_px == 4 ? 0.25 : 1.0 / n_px;  // (no division in the paper's case)
@@ -647,11 +686,10 @@ RunResult simulate(const LoopSetup& L, const RelativePose& pose, Trajectory* tra
       pixel_max2 = std::max(pixel_max2, err2);
       pixel_err2 += inv_n * err2;
     }
-    const detail::Lanes qe = detail::Lanes(s.q.tail<3>().squaredNorm(), s.e.squaredNorm()).sqrt();
-    const double qv = qe[0], en = qe[1], pixel_max = std::sqrt(pixel_max2);
-    r.final_qv_norm = qv;
-    r.final_e_norm = en;
-    r.max_pixel_error = std::max(r.max_pixel_error, pixel_max);
+    qv2 = s.q.tail<3>().squaredNorm();
+    e2 = s.e.squaredNorm();
+    measured = true;
+    max_pixel2 = std::max(max_pixel2, pixel_max2);
     if (k > 0) r.max_V_increase = std::max(r.max_V_increase, s.V - prev_V);
     if (k > 0) r.max_Vp_increase = std::max(r.max_Vp_increase, s.Vp - prev_Vp);
     if (k == 0) Vp0 = s.Vp;
@@ -665,11 +703,13 @@ RunResult simulate(const LoopSetup& L, const RelativePose& pose, Trajectory* tra
 
     // The ball: ||q_v|| < tol_qv (or the true angle < tol_angle_deg) and ||e|| < tol_e (or the
     // largest true pixel error < tol_pixel_px).
-    const double angle_deg = o.tol_angle_deg > 0 || practical  // (only where it is read)
-                                 ? rad2deg(2.0 * std::asin(std::min(1.0, qv)))  // q0 >= 0 (25)
-                                 : kNaN;
-    const bool rotation_ok = o.tol_angle_deg > 0 ? angle_deg < o.tol_angle_deg : qv < o.tol_qv;
-    const bool translation_ok = o.tol_pixel_px > 0 ? pixel_max < o.tol_pixel_px : en < o.tol_e;
+    const double angle_deg =
+        o.tol_angle_deg > 0 || practical                               // (only where it is read)
+            ? rad2deg(2.0 * std::asin(std::min(1.0, std::sqrt(qv2))))  // q0 >= 0 (25)
+            : kNaN;
+    const bool rotation_ok = o.tol_angle_deg > 0 ? angle_deg < o.tol_angle_deg : qv2 < qv2_tol;
+    const bool translation_ok =
+        o.tol_pixel_px > 0 ? pixel_max2 < pixel2_tol : e2 < e2_tol;  // (the squares: above)
     conv_ok = rotation_ok && translation_ok;
     if (practical) {
       if (!conv_ok) last_outside = static_cast<std::int64_t>(k);
@@ -690,17 +730,17 @@ RunResult simulate(const LoopSetup& L, const RelativePose& pose, Trajectory* tra
     if (conv_ok) {
       if (streak_start < 0) {
         streak_start = static_cast<std::int64_t>(k);
-        streak_max_qv = 0;
+        streak_max_qv2 = 0;
       }
-      streak_max_qv = std::max(streak_max_qv, qv);
+      streak_max_qv2 = std::max(streak_max_qv2, qv2);
     } else {
       streak_start = -1;
     }
-    if (first_conv >= 0) r.max_qv_after_conv = std::max(r.max_qv_after_conv, qv);
+    if (first_conv >= 0) max_qv2_after_conv = std::max(max_qv2_after_conv, qv2);
     if (first_conv < 0 && conv_ok && k - static_cast<std::uint64_t>(streak_start) >= dwell_steps) {
       first_conv = streak_start;
       r.t_conv = static_cast<double>(first_conv) * o.dt;
-      r.max_qv_after_conv = streak_max_qv;
+      max_qv2_after_conv = streak_max_qv2;
       if (o.stop_on_convergence) {
         r.status = Status::converged;
         break;
@@ -713,6 +753,14 @@ RunResult simulate(const LoopSetup& L, const RelativePose& pose, Trajectory* tra
     advance(L, s);
   }
   r.converged = r.status == Status::converged;
+  if (measured) {
+    // (the two roots in one instruction, each lane exactly std::sqrt)
+    const detail::Lanes qe = detail::Lanes(qv2, e2).sqrt();
+    r.final_qv_norm = qe[0];
+    r.final_e_norm = qe[1];
+  }
+  r.max_qv_after_conv = std::sqrt(max_qv2_after_conv);
+  r.max_pixel_error = std::sqrt(max_pixel2);
   if (trajectory && !recorded_last) record(*trajectory, s, r.t_end);
   r.decay_rate = decay.rate(o.dt);
   r.Vp_increase_ratio =

@@ -1,4 +1,8 @@
 #include <catch2/catch.hpp>
+#include <cmath>
+#include <limits>
+#include <random>
+#include <vector>
 
 #include "tolerances.hpp"
 #include "vsrobust/conditions.hpp"
@@ -397,8 +401,14 @@ TEST_CASE("pixel quantization: the controller sees whole pixels", "[simulator][e
   const Scene scene = paper_scene();
   SimulationOptions o;
   o.pixel_quantization = true;
-  const LoopSetup L = make_loop_setup(scene, paper_A_hat(1), Gains{5, 2, 3}, o);
+  // A frame of latency keeps the delivered pixels in the ring (without latency the loop
+  // measures them at once and keeps none): frame 0 is measured at step 1.
+  LoopEffects fx;
+  fx.latency_frames = 1;
+  const LoopSetup L = make_loop_setup(scene, paper_A_hat(1), Gains{5, 2, 3}, o, fx);
   LoopState s = initial_state(L, relative_pose(paper_initial_camera(), scene.desired));
+  REQUIRE_FALSE(observe(L, s).has_value());
+  advance(L, s);  // (with the zero command of the wait)
   REQUIRE_FALSE(observe(L, s).has_value());
   for (int i = 0; i < 4; ++i) {
     CHECK(s.frames[0].p[i].x() == std::round(s.frames[0].p[i].x()));
@@ -703,4 +713,28 @@ TEST_CASE(
   for (int i = 0; i < 4; ++i)
     prev_px = std::max(prev_px, (tr.pixels[k - 1][i] - L.p_star[i].head<2>()).norm());
   CHECK((prev_px >= 1.0 || rad2deg(2 * std::asin(tr.q[k - 1].tail<3>().norm())) >= 0.5));
+}
+
+TEST_CASE("sqrt_threshold: sqrt(s) < b exactly when s < sqrt_threshold(b)", "[simulator]") {
+  // The loop's tests on norms are made on squares against this threshold: the same decision
+  // for every s, in particular at the few doubles around b^2 where the rounding of the root
+  // decides.
+  constexpr double kInf = std::numeric_limits<double>::infinity();
+  std::mt19937_64 rng(18);
+  std::uniform_real_distribution<double> log10b(-160, 150);
+  std::vector<double> bounds = {1e-6, 1e-5, 0.01, 1.0, 2.0, 3.0, 1e3, 0.0, -1.0};
+  for (int i = 0; i < 2000; ++i) bounds.push_back(std::pow(10.0, log10b(rng)));
+  for (const double b : bounds) {
+    const double x = sqrt_threshold(b);
+    double s = std::max(0.0, b * b);
+    for (int j = 0; j < 40; ++j) s = std::nextafter(s, 0.0);
+    for (int j = 0; j < 80; ++j, s = std::nextafter(s, kInf))
+      REQUIRE((std::sqrt(s) < b) == (s < x));
+    CHECK((std::sqrt(kInf) < b) == (kInf < x));
+    CHECK((std::sqrt(0.0) < b) == (0.0 < x));
+  }
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  CHECK_FALSE(nan < sqrt_threshold(1.0));  // a NaN norm passes no test, as before
+  CHECK_FALSE(1.0 < sqrt_threshold(nan));
+  CHECK(1e300 < sqrt_threshold(1e160));  // b^2 overflows: every finite s is below
 }

@@ -150,7 +150,18 @@ struct LoopSetup {
   const ControlLaw* law = nullptr;
   NoiseKey noise;
   std::uint64_t frame_period_steps = 1;  // round(1 / (frame_rate_hz dt)), at least 1
+  // Thresholds derived from the options once (make_loop_setup), for the same tests without a
+  // division or a square root per step: ||e|| <= diverge_e exactly when ||e||^2 < diverge_e2,
+  // and 1 / depth_ratio_max.
+  double diverge_e2 = 0;
+  double depth_ratio_min = 0;
 };
+
+/// The smallest x with std::sqrt(x) >= b. As the correctly rounded square root is monotonic,
+/// for every s >= 0 or NaN, std::sqrt(s) < b exactly when s < sqrt_threshold(b): the loop's
+/// tests on norms (||q_v|| < tol_qv, ||e|| <= diverge_e, ...) are made on squared norms, the
+/// same decisions without a square root.
+double sqrt_threshold(double b);
 
 /// What one camera frame gave the controller (image mode: pixels; oracle: the state).
 struct Snapshot {
@@ -190,7 +201,7 @@ struct LoopState {
   std::optional<Rejection> rejected;  // this step's frame was rejected (bad_frame hold or zero)
   std::uint64_t frames_rejected = 0;  // frames rejected so far
   int rejected_run = 0, max_rejected_run = 0;  // consecutive rejected frames: now, and the longest
-  std::array<Snapshot, kFrameRing> frames;     // the last frames, for latency
+  std::array<Snapshot, kFrameRing> frames;     // the last frames, for latency (latency_frames > 0)
 };
 
 /// Observe the state, measure, compute the commands. Returns the terminal status when the
