@@ -738,3 +738,51 @@ TEST_CASE("sqrt_threshold: sqrt(s) < b exactly when s < sqrt_threshold(b)", "[si
   CHECK_FALSE(1.0 < sqrt_threshold(nan));
   CHECK(1e300 < sqrt_threshold(1e160));  // b^2 overflows: every finite s is below
 }
+
+TEST_CASE(
+    "(6) the paper's 4 + 4 projected in pairs: the pixels and the command of the "
+    "point-by-point projection, to the bit",
+    "[simulator]") {
+  // observe() projects the paper's four target points and four vanishing points with their
+  // divisions two to an instruction; the reference here is the general loop's expression,
+  // point by point (Eigen's product, then h / h.z), measured with measure_image and turned
+  // into the command with (38), (41).
+  const Scene scene = paper_scene();
+  SimulationOptions o;
+  const LoopSetup L = make_loop_setup(scene, paper_A_hat(1), Gains{5, 2, 3}, o);
+  const RelativePose start = relative_pose(paper_initial_camera(), scene.desired);
+  std::mt19937_64 rng(6);
+  std::normal_distribution<double> n(0.0, 1.0);
+  int compared = 0;
+  for (int trial = 0; trial < 500; ++trial) {
+    LoopState s = initial_state(L, start);
+    s.R = so3_exp(0.3 * Vector3d(n(rng), n(rng), n(rng))) * start.R;
+    s.x_f = start.x_f + 0.2 * Vector3d(n(rng), n(rng), n(rng));
+    const std::optional<Status> st = observe(L, s);
+    PixelSet p(4), p_v(4);
+    bool front = true;
+    for (int i = 0; i < 4 && front; ++i) {
+      Vector3d h = L.A * s.x_f;
+      h.noalias() += (L.A * s.R) * L.x_star[i];
+      front = h.z() > o.depth_min_m;
+      if (!front) break;
+      p[i] = h / h.z();
+      REQUIRE(s.pixels[i] == p[i].head<2>());
+      p_v[i] = (L.A * s.R) * L.m_v_star[i];
+      p_v[i] /= p_v[i].z();
+    }
+    if (!front) {
+      CHECK(st == Status::depth);
+      continue;
+    }
+    if (st) continue;  // (fov and the like: nothing measured)
+    const Measurement m = measure_image(L.view, p, p_v);
+    if (check_frame(m, o)) continue;
+    const QuaternionEstimate qh = estimate_quaternion(m.R_hat);
+    CHECK(s.omega == angular_velocity(L.gains, qh.half_chord * qh.u_plus));
+    CHECK(s.v == linear_velocity(L.gains,
+                                 translation_error_estimate(m.z_ratio, m.m_hat_1, m.m_hat_1_star)));
+    ++compared;
+  }
+  CHECK(compared > 100);
+}

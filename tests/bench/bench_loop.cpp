@@ -11,6 +11,7 @@
 
 #include <array>
 #include <cstdint>
+#include <vector>
 
 #include "vsrobust/geometry.hpp"
 #include "vsrobust/homography.hpp"
@@ -58,6 +59,36 @@ void BM_StepImage(benchmark::State& state) {
   run_steps(state, o);
 }
 BENCHMARK(BM_StepImage);
+
+// K independent loops of BM_StepImage stepped in turn (observe + advance of loop 1, then of
+// loop 2, ...), started 700 steps apart; items are trial-steps. Whether whole steps of
+// different trials overlap in the processor (they share no data): if the step were bound by
+// the latency of its chain of dependent operations and the out-of-order window spanned a
+// step, K > 1 would do more trial-steps per second (docs/performance.md).
+void BM_StepImageTurns(benchmark::State& state) {
+  SimulationOptions o;
+  o.measurement = MeasurementMode::image;
+  const int K = static_cast<int>(state.range(0));
+  const LoopSetup L = paper1_setup(o);
+  const LoopState s0 = initial_state(L, paper_pose());
+  std::vector<LoopState> s(static_cast<std::size_t>(K), s0);
+  for (int l = 0; l < K; ++l)
+    for (int k = 0; k < 700 * l; ++k) {
+      observe(L, s[l]);
+      advance(L, s[l]);
+    }
+  for (auto _ : state) {
+    for (LoopState& sl : s) {
+      const std::optional<Status> st = observe(L, sl);
+      benchmark::DoNotOptimize(st);
+      advance(L, sl);
+      if (st || sl.k >= kResetEvery) sl = s0;
+    }
+    benchmark::ClobberMemory();
+  }
+  state.SetItemsProcessed(state.iterations() * K);
+}
+BENCHMARK(BM_StepImageTurns)->Arg(1)->Arg(2)->Arg(4);
 
 void BM_StepOracle(benchmark::State& state) {
   SimulationOptions o;
