@@ -22,17 +22,6 @@ constexpr double kSignResolvable = 1e-6;
 // A vanishing point whose image has |w| below this (relative) lies at infinity in the image.
 constexpr double kAtInfinity = 1e-12;
 
-// |w_z| <= kAtInfinity ||w||: the vanishing point of image w lies at infinity in the image.
-// Where |w_z| > 2 kAtInfinity (|w_x| + |w_y| + |w_z|) it does not, whatever the rounding
-// (||w|| is at most the 1-norm, and the factor 2 covers the few roundings of both sides): the
-// square root of ||w|| is taken only near infinity (or for a zero, infinite or NaN w, where
-// the certificate fails as well), the same decision as the test itself.
-bool at_infinity_of(const Vector3d& w) {
-  const double az = std::abs(w.z());
-  if (az > (2.0 * kAtInfinity) * ((std::abs(w.x()) + std::abs(w.y())) + az)) return false;
-  return !(az > kAtInfinity * w.norm());
-}
-
 std::optional<Rejection> check_frame_with(const Measurement& m, const SimulationOptions& o,
                                           double depth_ratio_min) {
   if (!(m.conditioning >= o.degenerate_tol)) return Rejection::degenerate;
@@ -43,6 +32,26 @@ std::optional<Rejection> check_frame_with(const Measurement& m, const Simulation
   return std::nullopt;
 }
 }  // namespace
+
+namespace detail {
+// Where |w_z| > 2 kAtInfinity (|w_x| + |w_y| + |w_z|) the point is not at infinity, whatever the
+// rounding (||w|| is at most the 1-norm, and the factor 2 covers the few roundings of both
+// sides) as long as ||w||^2 does not overflow (the 1-norm below 1e150): the square root of
+// ||w|| is taken only near infinity (or for a zero, huge, infinite or NaN w, where the
+// certificate fails as well), the same decision as the test itself (tested).
+bool at_infinity_of(const Vector3d& w) {
+  const double az = std::abs(w.z()), l1 = (std::abs(w.x()) + std::abs(w.y())) + az;
+  if (l1 < 1e150 && az > (2.0 * kAtInfinity) * l1) return false;
+  return !(az > kAtInfinity * w.norm());
+}
+}  // namespace detail
+
+double sqrt_at_most(double b) {
+  if (b == std::numeric_limits<double>::infinity()) return b;  // sqrt(inf) = inf <= inf
+  // The smallest y with sqrt(y) > b, i.e. sqrt(y) >= the next double above b, less one ulp.
+  return std::nextafter(sqrt_threshold(std::nextafter(b, std::numeric_limits<double>::infinity())),
+                        -std::numeric_limits<double>::infinity());
+}
 
 double sqrt_threshold(double b) {
   if (std::isnan(b)) return b;  // sqrt(s) < NaN never holds, nor does s < NaN
@@ -106,9 +115,8 @@ LoopSetup make_loop_setup(const Scene& scene, const Matrix3d& A_hat, const Gains
   L.vp_allowance = (G * options.dt) * (G * options.dt);
   L.noise = noise;
   L.frame_period_steps = frame_period_steps(effects.frame_rate_hz, options.dt);
-  // ||e|| <= diverge_e, i.e. ||e|| < the next double above it.
-  L.diverge_e2 =
-      sqrt_threshold(std::nextafter(options.diverge_e, std::numeric_limits<double>::infinity()));
+  // ||e|| <= diverge_e, tested as ||e||^2 <= diverge_e2 (sqrt_at_most).
+  L.diverge_e2 = sqrt_at_most(options.diverge_e);
   L.depth_ratio_min = 1.0 / options.depth_ratio_max;
   return L;
 }
@@ -261,7 +269,7 @@ std::optional<Status> observe(const LoopSetup& L, LoopState& s) {
       p[i] << ph[i][0], ph[i][1], unit(h[i].z());
       s.pixels[i] = p[i].head<2>();
       outside = outside || !in_image(p[i], L);
-      at_infinity = at_infinity || at_infinity_of(w[i]);
+      at_infinity = at_infinity || detail::at_infinity_of(w[i]);
       p_v[i] << pw[i][0], pw[i][1], unit(w[i].z());
     }
   } else {
@@ -277,7 +285,7 @@ std::optional<Status> observe(const LoopSetup& L, LoopState& s) {
       }
       if (i < n_v) {
         const Vector3d w = AR * L.m_v_star[i];
-        at_infinity = at_infinity || at_infinity_of(w);
+        at_infinity = at_infinity || detail::at_infinity_of(w);
         p_v[i] = w / w.z();
       }
     }
@@ -310,8 +318,8 @@ std::optional<Status> observe(const LoopSetup& L, LoopState& s) {
   const bool minus_branch = o.sign == SignPolicy::continuity && o.initial_branch == Branch::minus;
   s.V = lyapunov_V(s.q_cont, s.e, minus_branch ? Branch::minus : Branch::plus);
   s.Vp = lyapunov_Vp(s.q_cont, s.e, minus_branch ? Branch::minus : Branch::plus);
-  const double e2 = s.e.squaredNorm();  // ||e|| <= diverge_e (sqrt_threshold)
-  if (!(e2 < L.diverge_e2)) return std::isfinite(e2) ? Status::diverged : Status::numerical;
+  const double e2 = s.e.squaredNorm();  // ||e|| <= diverge_e (sqrt_at_most)
+  if (!(e2 <= L.diverge_e2)) return std::isfinite(e2) ? Status::diverged : Status::numerical;
 
   // The camera delivers a frame every frame_period_steps control periods; the controller
   // then computes a command from the image of latency_frames frames ago and holds it until

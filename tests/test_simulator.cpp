@@ -786,3 +786,44 @@ TEST_CASE(
   }
   CHECK(compared > 100);
 }
+
+TEST_CASE("sqrt_at_most: sqrt(s) <= b exactly when s <= sqrt_at_most(b)", "[simulator]") {
+  // observe()'s ||e|| <= diverge_e on squares, an infinite bound included (sqrt(inf) <= inf).
+  constexpr double kInf = std::numeric_limits<double>::infinity();
+  std::mt19937_64 rng(19);
+  std::uniform_real_distribution<double> log10b(-160, 155);
+  std::vector<double> bounds = {
+      1e3, 1.0, 0.0, -1.0, kInf, -kInf, 1.3407807929942596e154, std::numeric_limits<double>::max()};
+  for (int i = 0; i < 2000; ++i) bounds.push_back(std::pow(10.0, log10b(rng)));
+  for (const double b : bounds) {
+    const double x = sqrt_at_most(b);
+    double s = std::isfinite(b * b) ? std::max(0.0, b * b) : std::numeric_limits<double>::max();
+    for (int j = 0; j < 40; ++j) s = std::nextafter(s, 0.0);
+    for (int j = 0; j < 80 && std::isfinite(s); ++j, s = std::nextafter(s, kInf))
+      REQUIRE((std::sqrt(s) <= b) == (s <= x));
+    CHECK((std::sqrt(kInf) <= b) == (kInf <= x));
+    CHECK((std::sqrt(0.0) <= b) == (0.0 <= x));
+  }
+  CHECK_FALSE(std::numeric_limits<double>::quiet_NaN() <= sqrt_at_most(1.0));
+}
+
+TEST_CASE("a vanishing point at infinity: the 1-norm certificate decides as the test itself",
+          "[simulator]") {
+  // detail::at_infinity_of skips ||w|| where |w_z| > 2e-12 ||w||_1; the reference is the
+  // test |w_z| <= 1e-12 ||w||, over magnitudes from the subnormal to beyond sqrt(DBL_MAX)
+  // (where ||w||^2 overflows and the certificate must not be trusted) and at the threshold.
+  std::mt19937_64 rng(20);
+  std::uniform_real_distribution<double> log10m(-320, 307), u(-1, 1), log10z(-16, 0);
+  const auto reference = [](const Vector3d& w) { return !(std::abs(w.z()) > 1e-12 * w.norm()); };
+  int at_infinity = 0;
+  for (int i = 0; i < 200000; ++i) {
+    const double m = std::pow(10.0, log10m(rng));
+    const Vector3d w(m * u(rng), m * u(rng), m * u(rng) * std::pow(10.0, log10z(rng)));
+    REQUIRE(detail::at_infinity_of(w) == reference(w));
+    at_infinity += reference(w);
+  }
+  CHECK(at_infinity > 1000);  // both outcomes are exercised
+  for (const Vector3d& w : {Vector3d(0, 0, 1e200), Vector3d(1e3, 1e3, 2e154), Vector3d(0, 0, 0),
+                            Vector3d(1, 0, 1e-12), Vector3d(1, 0, std::nextafter(1e-12, 1.0))})
+    CHECK(detail::at_infinity_of(w) == reference(w));
+}

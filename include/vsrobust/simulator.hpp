@@ -151,7 +151,7 @@ struct LoopSetup {
   NoiseKey noise;
   std::uint64_t frame_period_steps = 1;  // round(1 / (frame_rate_hz dt)), at least 1
   // Thresholds derived from the options once (make_loop_setup), for the same tests without a
-  // division or a square root per step: ||e|| <= diverge_e exactly when ||e||^2 < diverge_e2,
+  // division or a square root per step: ||e|| <= diverge_e exactly when ||e||^2 <= diverge_e2,
   // and 1 / depth_ratio_max.
   double diverge_e2 = 0;
   double depth_ratio_min = 0;
@@ -162,6 +162,16 @@ struct LoopSetup {
 /// tests on norms (||q_v|| < tol_qv, ||e|| <= diverge_e, ...) are made on squared norms, the
 /// same decisions without a square root.
 double sqrt_threshold(double b);
+
+/// The largest x with std::sqrt(x) <= b (+inf for b = +inf): for every s >= 0 or NaN,
+/// std::sqrt(s) <= b exactly when s <= sqrt_at_most(b).
+double sqrt_at_most(double b);
+
+namespace detail {
+/// |w_z| <= 1e-12 ||w||: the vanishing point whose image is w lies at infinity in the image
+/// (observe(); exposed for its test).
+bool at_infinity_of(const Vector3d& w);
+}  // namespace detail
 
 /// What one camera frame gave the controller (image mode: pixels; oracle: the state).
 struct Snapshot {
