@@ -332,28 +332,21 @@ std::optional<Status> observe(const LoopSetup& L, LoopState& s) {
   // Without latency the controller measures this frame at once, and no later step reads it:
   // it goes into the ring only when it is seen latency_frames frames later.
   const bool delayed = fx.latency_frames > 0;
-  Snapshot& now = s.frames[frame % kFrameRing];
   if (o.measurement == MeasurementMode::image) {
     if (fx.pixel_noise_px > 0.0 || o.pixel_quantization)
       corrupt_pixels(p, p_v, fx.pixel_noise_px, o.pixel_quantization, L.noise, s.k);
     if (!fx.lens_hat.zero()) undistort_pixels(L.A_hat, fx.lens_hat, p, p_v, at_infinity);
-    if (delayed) {
-      if (p.size() == 4 && p_v.size() == 4) {  // the paper's 4 + 4: copies of a known length
-        now.p.resize(4);
-        now.p_v.resize(4);
-        for (int i = 0; i < 4; ++i) {
-          now.p[i] = p[i];
-          now.p_v[i] = p_v[i];
-        }
-      } else {
-        now.p = p;
-        now.p_v = p_v;
-      }
+  }
+  if (delayed) {
+    Snapshot& now = s.frames[frame % kFrameRing];
+    if (o.measurement == MeasurementMode::image) {
+      now.p = p;
+      now.p_v = p_v;
       now.at_infinity = at_infinity;
+    } else {
+      now.R = s.R;
+      now.x1 = x1;
     }
-  } else if (delayed) {
-    now.R = s.R;
-    now.x1 = x1;
   }
   if (frame < static_cast<std::uint64_t>(fx.latency_frames)) {  // no image old enough yet: wait
     s.v.setZero();
