@@ -364,7 +364,9 @@ std::optional<Status> observe(const LoopSetup& L, LoopState& s) {
     if (seen ? seen->at_infinity : at_infinity) {
       bad = Rejection::degenerate;
     } else {
-      m = seen ? measure_image(L.view, seen->p, seen->p_v) : measure_image(L.view, p, p_v);
+      // (degenerate_tol: the conditioning is read only by that test, in check_frame_with)
+      m = seen ? measure_image(L.view, seen->p, seen->p_v, o.degenerate_tol)
+               : measure_image(L.view, p, p_v, o.degenerate_tol);
       bad = check_frame_with(m, o, L.depth_ratio_min);
     }
   } else {

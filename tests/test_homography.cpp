@@ -1,4 +1,6 @@
 #include <catch2/catch.hpp>
+#include <cmath>
+#include <cstring>
 #include <random>
 
 #include "reference_homography.hpp"
@@ -130,4 +132,121 @@ TEST_CASE("the paired homography_4pt (two SIMD lanes) equals two single ones, to
       CHECK(pair[1].conditioning == b.conditioning);
     }
   }
+}
+
+TEST_CASE(
+    "conditioning_at_least: a proof of conditioning >= tol without roots or divisions is never "
+    "wrong, and holds for well-spread points",
+    "[homography][conditioning]") {
+  // Point sets from well spread to nearly collinear (conditioning down to ~1e-10), at scales
+  // from 1e-30 to 1e20, against bounds on both sides of each set's conditioning: where the test
+  // says conditioning >= tol, planar_conditioning (the value the loop used to compare) agrees.
+  std::mt19937_64 g(17);
+  std::uniform_real_distribution<double> u(-1, 1), logc(-10, 0), logs(-30, 20);
+  const double factors[] = {1e-12,     1e-3, 0.1,       0.5,      0.9,   0.999, 1 - 1e-9,
+                            1 - 1e-14, 1.0,  1 + 1e-14, 1 + 1e-9, 1.001, 2,     10};
+  int proofs = 0, proofs_at_1e9 = 0, spread = 0;
+  for (int trial = 0; trial < 20000; ++trial) {
+    const double squash = trial % 3 == 0 ? std::pow(10.0, logc(g)) : 1.0;  // towards a line
+    const double scale = trial % 5 == 0 ? std::pow(10.0, logs(g)) : 1.0;
+    PlanarPointsPair y;
+    for (int i = 0; i < 4; ++i) {
+      y.u[i] = scale * detail::Lanes(u(g), u(g));
+      y.v[i] = scale * detail::Lanes(squash * u(g), u(g));
+    }
+    const detail::PlanarBases b = detail::centred_planar_basis(y);
+    const detail::Lanes cond = detail::planar_conditioning(b);
+    for (int lane = 0; lane < 2; ++lane) {
+      for (const double f : factors) {
+        const double tol = cond[lane] * f;
+        if (!(tol > 0)) continue;
+        const bool proven = detail::conditioning_at_least(b, tol)[lane];
+        proofs += proven;
+        if (proven) {
+          INFO("trial " << trial << " lane " << lane << " cond " << cond[lane] << " tol " << tol);
+          CHECK(cond[lane] >= tol);
+        }
+      }
+      if (scale == 1.0 && squash == 1.0 && cond[lane] > 1e-3) {
+        ++spread;
+        proofs_at_1e9 += detail::conditioning_at_least(b, 1e-9)[lane];
+      }
+    }
+  }
+  // Sets with an exactly zero determinant (three points on a line through the centroid, in
+  // binary fractions) at every bound of the range.
+  for (int trial = 0; trial < 2000; ++trial) {
+    const double a = std::ldexp(std::floor(u(g) * 64), -6),
+                 c = std::ldexp(std::floor(u(g) * 64), -6);
+    PlanarPointsPair z;
+    z.u = {detail::Lanes(a, -a), detail::Lanes(-a, a), detail::Lanes(0.0, 0.0),
+           detail::Lanes(c, 0.5)};
+    z.v = {detail::Lanes(a, a), detail::Lanes(-a, -a), detail::Lanes(0.0, 0.0),
+           detail::Lanes(0.25, c)};
+    const detail::PlanarBases bz = detail::centred_planar_basis(z);
+    const detail::Lanes cz = detail::planar_conditioning(bz);
+    for (const double tol : {1e-100, 1e-30, 1e-9, 1e-3}) {
+      const auto proven = detail::conditioning_at_least(bz, tol);
+      for (int lane = 0; lane < 2; ++lane)
+        if (proven[lane]) CHECK(cz[lane] >= tol);
+    }
+  }
+  CHECK(proofs > 10000);
+  // The loop's default bound (degenerate_tol = 1e-9) is proven for every well-spread set.
+  CHECK(proofs_at_1e9 == spread);
+  // No proof for a zero bound, coincident or collinear points, or points that are not finite.
+  PlanarPointsPair y;
+  for (int i = 0; i < 4; ++i) y.u[i] = y.v[i] = detail::Lanes(0.3 * i, 0.5);
+  const detail::PlanarBases collinear = detail::centred_planar_basis(y);
+  // (lane 0 collinear: D_k are roundings, of order 1e-17; lane 1 coincident: exact zeros)
+  CHECK_FALSE(detail::conditioning_at_least(collinear, 1e-9).any());
+  CHECK_FALSE(detail::conditioning_at_least(collinear, 1e-100)[1]);
+  CHECK_FALSE(detail::conditioning_at_least(collinear, 1e-300).any());  // (below the range)
+  if (detail::conditioning_at_least(collinear, 1e-100)[0])
+    CHECK(detail::planar_conditioning(collinear)[0] >= 1e-100);
+  for (int i = 0; i < 4; ++i)
+    y.u[i] = detail::Lanes(i % 2, std::nan("")), y.v[i] = detail::Lanes(i / 2, 1);
+  const detail::PlanarBases nan = detail::centred_planar_basis(y);
+  CHECK(detail::conditioning_at_least(nan, 1e-9)[0]);
+  CHECK_FALSE(detail::conditioning_at_least(nan, 1e-9)[1]);
+  CHECK_FALSE(detail::conditioning_at_least(nan, 0.0).any());
+  CHECK_FALSE(detail::conditioning_at_least(nan, -1.0).any());
+  CHECK_FALSE(detail::conditioning_at_least(nan, std::nan("")).any());
+}
+
+TEST_CASE(
+    "homography_4pt_pair with a bound: G and det to the bit, the same conditioning >= tol "
+    "decisions",
+    "[homography][conditioning]") {
+  std::mt19937_64 g(23);
+  std::uniform_real_distribution<double> u(-1, 1), logc(-12, 0);
+  int skipped = 0;
+  for (int trial = 0; trial < 4000; ++trial) {
+    std::array<Vector3d, 4> x0, x1;
+    for (int i = 0; i < 4; ++i) {
+      x0[i] = Vector3d(u(g), u(g), 1.0);
+      x1[i] = Vector3d(u(g), u(g), 1.0);
+    }
+    const HomographySource s0 = prepare_source(x0), s1 = prepare_source(x1);
+    const double squash = trial % 2 == 0 ? std::pow(10.0, logc(g)) : 1.0;
+    PlanarPointsPair y;
+    for (int i = 0; i < 4; ++i) {
+      y.u[i] = detail::Lanes(u(g), u(g));
+      y.v[i] = detail::Lanes(u(g), squash * u(g));
+    }
+    const auto exact = homography_4pt_pair(s0, s1, y);
+    for (const double tol : {1e-9, 1e-6, 1e-3, 0.1, 0.3}) {
+      const auto bounded = homography_4pt_pair(s0, s1, y, tol);
+      for (int k = 0; k < 2; ++k) {
+        CHECK(std::memcmp(exact[k].G.data(), bounded[k].G.data(), sizeof(double) * 9) == 0);
+        CHECK(std::memcmp(&exact[k].det, &bounded[k].det, sizeof(double)) == 0);
+        CHECK((exact[k].conditioning >= tol) == (bounded[k].conditioning >= tol));
+        if (std::isinf(bounded[k].conditioning))
+          ++skipped;
+        else
+          CHECK(std::memcmp(&exact[k].conditioning, &bounded[k].conditioning, 8) == 0);
+      }
+    }
+  }
+  CHECK(skipped > 4000);  // the proof is the common case
 }

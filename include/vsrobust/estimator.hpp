@@ -54,7 +54,8 @@ struct Measurement {
   double z_ratio = 1;  // z1 / z1*
   Vector3d m_hat_1;    // (8)
   Vector3d m_hat_1_star;
-  double conditioning = 1;  // of the two homographies (see HomographyEstimate)
+  double conditioning = 1;  // of the two homographies (see HomographyEstimate); +infinity
+                            // where measure_image(..., degenerate_tol) proved it >= the bound
 };
 
 /// Image mode: R_hat from the vanishing points' homography m_hat_v ~ R_hat m_hat_v*, scaled to
@@ -62,6 +63,15 @@ struct Measurement {
 /// z1/z1* = e3' H_hat m_hat_1* (third row of (11)). Each homography by the view's method, over
 /// all of its pixels; m_hat_1 is that of the regulated point.
 Measurement measure_image(const DesiredView& view, const PixelSet& p, const PixelSet& p_v);
+
+/// measure_image() for a caller that reads the conditioning only as conditioning >=
+/// degenerate_tol (the loop's degenerate-frame test): for the paper's four and four with the
+/// minimal solution, where a test without square roots or divisions proves it (detail::
+/// conditioning_at_least), conditioning is +infinity, not computed; otherwise, and for
+/// degenerate_tol <= 0, measure_image()'s. Everything else is measure_image()'s to the bit,
+/// and so is the test's outcome (tested).
+Measurement measure_image(const DesiredView& view, const PixelSet& p, const PixelSet& p_v,
+                          double degenerate_tol);
 
 /// The scale mu of G = mu H_hat with H_hat = R_hat + x n' (13): mu is the repeated eigenvalue
 /// of M = R_hat^-1 G, i.e. the root of the characteristic polynomial's derivative
