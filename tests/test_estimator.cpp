@@ -1,4 +1,6 @@
 #include <catch2/catch.hpp>
+#include <cmath>
+#include <cstring>
 #include <random>
 
 #include "test_util.hpp"
@@ -360,4 +362,50 @@ TEST_CASE("detail::inverse_cbrt is within one ulp of the exact x^(-1/3)", "[esti
   CHECK(std::isinf(detail::inverse_cbrt(0.0)));
   CHECK(detail::inverse_cbrt(std::numeric_limits<double>::infinity()) == 0.0);
   CHECK(std::isnan(detail::inverse_cbrt(std::numeric_limits<double>::quiet_NaN())));
+}
+
+TEST_CASE(
+    "measure_image with the degenerate bound: the measurement to the bit, the same degenerate "
+    "decisions, the conditioning proven at the paper's poses",
+    "[estimator][conditioning]") {
+  // The paper's scene and its three A_hat, random poses (some of them far from well spread in
+  // the image), bounds from the default to above the typical conditioning, and pixels with
+  // z != 1 (the general product).
+  const Scene scene = paper_scene();
+  std::mt19937_64 g(29);
+  int proven = 0, frames = 0;
+  for (int sim = 1; sim <= 3; ++sim) {
+    const LoopSetup L = make_loop_setup(scene, paper_A_hat(sim), Gains{}, SimulationOptions{});
+    for (int i = 0; i < 300; ++i) {
+      const Matrix3d R = so3_exp(1.5 * random_unit(g));
+      const Vector3d x_f = 0.5 * random_unit(g);
+      PixelSet p(4), p_v(4);
+      for (int j = 0; j < 4; ++j) {
+        p[j] = project(L.A, R * L.x_star[j] + x_f);
+        p_v[j] = project(L.A, R * L.m_v_star[j]);
+        if (i % 3 == 2) p[j] *= 1.5 + j, p_v[j] *= 0.5 + j;
+      }
+      const Measurement a = measure_image(L.view, p, p_v);
+      for (const double tol : {1e-9, 1e-4, 0.05, 0.2, 0.9, 0.0, -1.0}) {
+        const Measurement b = measure_image(L.view, p, p_v, tol);
+        CHECK(std::memcmp(a.R_hat.data(), b.R_hat.data(), sizeof(double) * 9) == 0);
+        CHECK(std::memcmp(&a.z_ratio, &b.z_ratio, sizeof(double)) == 0);
+        CHECK(a.m_hat_1 == b.m_hat_1);
+        CHECK(a.m_hat_1_star == b.m_hat_1_star);
+        CHECK((a.conditioning >= tol) == (b.conditioning >= tol));
+        if (std::isinf(b.conditioning)) {
+          CHECK(a.conditioning >= tol);
+        } else {
+          CHECK(std::memcmp(&a.conditioning, &b.conditioning, sizeof(double)) == 0);
+        }
+        if (tol == 1e-9) {
+          ++frames;
+          proven += std::isinf(b.conditioning);
+        }
+      }
+    }
+  }
+  // At the default bound the proof is the common path (the value is computed only where it
+  // fails).
+  CHECK(proven > 0.9 * frames);
 }

@@ -1,6 +1,7 @@
 #include <catch2/catch.hpp>
 #include <cmath>
 #include <cstring>
+#include <limits>
 #include <random>
 
 #include "reference_homography.hpp"
@@ -212,6 +213,14 @@ TEST_CASE(
   CHECK_FALSE(detail::conditioning_at_least(nan, 0.0).any());
   CHECK_FALSE(detail::conditioning_at_least(nan, -1.0).any());
   CHECK_FALSE(detail::conditioning_at_least(nan, std::nan("")).any());
+  // Hand-made bases with finite |c_i|^2 and a determinant that is not finite (no points give
+  // these): no proof either.
+  detail::PlanarBases made = detail::centred_planar_basis(y);
+  for (auto& r : made.r2) r = detail::Lanes(0.5, 0.5);
+  made.D0 = made.D1 = made.D2 = made.D3 = detail::Lanes(0.3, 0.3);
+  CHECK(detail::conditioning_at_least(made, 1e-9).all());
+  made.D2 = detail::Lanes(std::nan(""), std::numeric_limits<double>::infinity());
+  CHECK_FALSE(detail::conditioning_at_least(made, 1e-9).any());
 }
 
 TEST_CASE(

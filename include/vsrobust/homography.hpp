@@ -256,17 +256,23 @@ inline Eigen::Array<bool, 2, 1> conditioning_at_least(const PlanarBases& b, doub
   const Lanes S = ((r2[0] + r2[1]) + r2[2]) + r2[3];
   const double T = tol * tol * (1.0 + 1e-10);
   const Lanes d0 = b.D0 * b.D0, d1 = b.D1 * b.D1, d2 = b.D2 * b.D2, d3 = b.D3 * b.D3;
-  Eigen::Array<bool, 2, 1> ok = (S >= 1e-30) && (S <= 1e30);
+  // Each inequality a >= b as a - b >= 0 (for finite a, b the same decision: the rounded
+  // difference has the sign of the exact one, and is zero only where a = b), and the smallest
+  // of the eight differences tested once: a SIMD minimum instead of sixteen comparisons.
+  Lanes worst = Lanes::Constant(std::numeric_limits<double>::infinity());
   for (const double c : {8.0, 32.0}) {
     Lanes q[4];
     for (int i = 0; i < 4; ++i) q[i] = c * r2[i] + S;
     const Lanes q12 = q[1] * q[2], q03 = q[0] * q[3];
     const Lanes cS = (c * c) * S;
     // The triples of D0..D3: (1 2 3), (4 2 3), (1 4 3), (1 2 4) in the points' order.
-    ok = ok && (cS * d0 >= T * (q[0] * q12)) && (cS * d1 >= T * (q[3] * q12)) &&
-         (cS * d2 >= T * (q03 * q[2])) && (cS * d3 >= T * (q03 * q[1]));
+    worst = worst.min((cS * d0 - T * (q[0] * q12)).min(cS * d1 - T * (q[3] * q12)))
+                .min((cS * d2 - T * (q03 * q[2])).min(cS * d3 - T * (q03 * q[1])));
   }
-  return ok;
+  // (A NaN difference would be dropped by the minimum: for the bases of points it cannot
+  // occur, and for any other it is excluded by the finiteness of the determinants.)
+  const Lanes finite = 0.0 * ((d0 + d1) + (d2 + d3));  // +-0, or NaN for an infinite or NaN D
+  return (S >= 1e-30) && (S <= 1e30) && (worst >= 0.0) && (finite == 0.0);
 }
 
 /// min(a, b), NaN if either is NaN (std::min drops a NaN second argument): a conditioning of
