@@ -113,11 +113,8 @@ TEST_CASE("(13) H_hat scaled so that H_hat - R_hat has rank 1 gives the true z1/
   for (int i = 0; i < 100; ++i) {
     const Matrix3d R = so3_exp(0.5 * random_unit(g));
     const Vector3d x_f = 0.5 * random_unit(g);
-    PixelSet p(4), p_v(4);
-    for (int j = 0; j < 4; ++j) {
-      p[j] = project(L.A, R * L.x_star[j] + x_f);
-      p_v[j] = project(L.A, R * L.m_v_star[j]);
-    }
+    PixelSet p, p_v;
+    true_pixels(L, R, x_f, p, p_v);
     const Measurement m = measure_image(L.view, p, p_v);
     const double z_ratio = (R * L.x_star[0] + x_f).z() / L.x_star[0].z();
     CHECK(m.z_ratio == Approx(z_ratio).epsilon(kEstimate));
@@ -307,11 +304,8 @@ TEST_CASE("measure_image without 3x3 inverses equals the previous pipeline to a 
     for (int i = 0; i < 300; ++i) {
       const Matrix3d R = so3_exp(1.5 * random_unit(g));
       const Vector3d x_f = 0.5 * random_unit(g);
-      PixelSet p(4), p_v(4);
-      for (int j = 0; j < 4; ++j) {
-        p[j] = project(L.A, R * L.x_star[j] + x_f);
-        p_v[j] = project(L.A, R * L.m_v_star[j]);
-      }
+      PixelSet p, p_v;
+      true_pixels(L, R, x_f, p, p_v);
       const Measurement a = measure_image(L.view, p, p_v),
                         b = reference::measure_image(L.view, p, p_v);
       CHECK(rel(a.R_hat, b.R_hat) < kReassociated);
@@ -379,12 +373,10 @@ TEST_CASE(
     for (int i = 0; i < 300; ++i) {
       const Matrix3d R = so3_exp(1.5 * random_unit(g));
       const Vector3d x_f = 0.5 * random_unit(g);
-      PixelSet p(4), p_v(4);
-      for (int j = 0; j < 4; ++j) {
-        p[j] = project(L.A, R * L.x_star[j] + x_f);
-        p_v[j] = project(L.A, R * L.m_v_star[j]);
-        if (i % 3 == 2) p[j] *= 1.5 + j, p_v[j] *= 0.5 + j;
-      }
+      PixelSet p, p_v;
+      true_pixels(L, R, x_f, p, p_v);
+      if (i % 3 == 2)
+        for (int j = 0; j < 4; ++j) p[j] *= 1.5 + j, p_v[j] *= 0.5 + j;
       const Measurement a = measure_image(L.view, p, p_v);
       for (const double tol : {1e-9, 1e-4, 0.05, 0.2, 0.9, 0.0, -1.0}) {
         const Measurement b = measure_image(L.view, p, p_v, tol);
@@ -405,7 +397,7 @@ TEST_CASE(
       }
     }
   }
-  // At the default bound the proof is the common path (the value is computed only where it
-  // fails).
-  CHECK(proven > 0.9 * frames);
+  // At the default bound the proof holds at every one of these poses (the value is computed
+  // only where it fails).
+  CHECK(proven == frames);
 }

@@ -8,9 +8,23 @@
 
 #include "vsrobust/error.hpp"
 #include "vsrobust/experiment.hpp"
+#include "vsrobust/camera.hpp"
 #include "vsrobust/geometry.hpp"
+#include "vsrobust/simulator.hpp"
 
 namespace vsrobust::test {
+
+/// The true pixels of a loop's four target points and four vanishing points at the pose
+/// (R, x_f) of F relative to F*.
+inline void true_pixels(const LoopSetup& L, const Matrix3d& R, const Vector3d& x_f, PixelSet& p,
+                        PixelSet& p_v) {
+  p.resize(4);
+  p_v.resize(4);
+  for (int j = 0; j < 4; ++j) {
+    p[j] = project(L.A, R * L.x_star[j] + x_f);
+    p_v[j] = project(L.A, R * L.m_v_star[j]);
+  }
+}
 
 /// A uniformly random unit vector.
 inline Vector3d random_unit(std::mt19937_64& g) {
