@@ -249,11 +249,8 @@ HomographyEstimate estimate_set(HomographyMethod method, const HomographySource&
 }
 }  // namespace
 
-namespace {
-// measure_image() with, for the paper's four and four, the conditioning either computed
-// (tol = NaN) or proven >= tol where it can be (homography_4pt_pair's overload with a bound).
-Measurement measure_image_with(const DesiredView& view, const PixelSet& p, const PixelSet& p_v,
-                               double tol) {
+Measurement measure_image(const DesiredView& view, const PixelSet& p, const PixelSet& p_v,
+                          double degenerate_tol) {
   if (view.targets_method != HomographyMethod::minimal ||
       view.vanishing_method != HomographyMethod::minimal) {
     // N or M above four, or the DLT asked for: each set on its own (docs/performance.md).
@@ -293,20 +290,14 @@ Measurement measure_image_with(const DesiredView& view, const PixelSet& p, const
       y.v[i] = yy / z;
     }
   }
-  const auto [hv, hp] = tol > 0.0 ? homography_4pt_pair(view.vanishing, view.targets, y, tol)
-                                  : homography_4pt_pair(view.vanishing, view.targets, y);
+  const auto [hv, hp] = homography_4pt_pair(view.vanishing, view.targets, y, degenerate_tol);
   const int r = view.regulated;
   return measurement_from(view, hv, hp, Vector3d(y.u[r][1], y.v[r][1], 1.0));
 }
-}  // namespace
 
 Measurement measure_image(const DesiredView& view, const PixelSet& p, const PixelSet& p_v) {
-  return measure_image_with(view, p, p_v, std::numeric_limits<double>::quiet_NaN());
-}
-
-Measurement measure_image(const DesiredView& view, const PixelSet& p, const PixelSet& p_v,
-                          double degenerate_tol) {
-  return measure_image_with(view, p, p_v, degenerate_tol);
+  // (a NaN bound proves nothing: the conditioning is computed)
+  return measure_image(view, p, p_v, std::numeric_limits<double>::quiet_NaN());
 }
 
 Measurement measure_oracle(const Matrix3d& A_tilde, const Matrix3d& A_tilde_inv, const Matrix3d& R,

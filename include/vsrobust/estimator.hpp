@@ -67,9 +67,10 @@ Measurement measure_image(const DesiredView& view, const PixelSet& p, const Pixe
 /// measure_image() for a caller that reads the conditioning only as conditioning >=
 /// degenerate_tol (the loop's degenerate-frame test): for the paper's four and four with the
 /// minimal solution, where a test without square roots or divisions proves it (detail::
-/// conditioning_at_least), conditioning is +infinity, not computed; otherwise, and for
-/// degenerate_tol <= 0, measure_image()'s. Everything else is measure_image()'s to the bit,
-/// and so is the test's outcome (tested).
+/// conditioning_at_least), conditioning is +infinity, not computed; otherwise (and for a
+/// degenerate_tol outside [1e-100, 1] or NaN) computed, as measure_image() does (which is this
+/// with a NaN bound). Everything else is measure_image()'s to the bit, and so is the test's
+/// outcome (tested).
 Measurement measure_image(const DesiredView& view, const PixelSet& p, const PixelSet& p_v,
                           double degenerate_tol);
 

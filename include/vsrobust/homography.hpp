@@ -173,10 +173,9 @@ namespace detail {
 struct PlanarBases {
   Lanes D0, D1, D2, D3;
   Lanes r2[4];  // |c_i|^2 in the plane
-  Lanes conditioning;
 };
 
-/// The determinants and |c_i|^2 of centred_planar_bases, without the conditioning.
+/// The determinants and |c_i|^2 of four points (above).
 inline PlanarBases centred_planar_basis(const PlanarPointsPair& y) {
   const auto& u = y.u;
   const auto& v = y.v;
@@ -202,7 +201,7 @@ inline PlanarBases centred_planar_basis(const PlanarPointsPair& y) {
   return b;
 }
 
-/// The conditioning of centred_planar_bases from the determinants and |c_i|^2.
+/// The conditioning (above) from the determinants and |c_i|^2.
 inline Lanes planar_conditioning(const PlanarBases& b) {
   const Lanes* r2 = b.r2;
   // The conditioning (above), off the path to G: with the squared norms of the normalised
@@ -229,12 +228,6 @@ inline Lanes planar_conditioning(const PlanarBases& b) {
   // A point that is not finite leaves the homography undefined: NaN (min() and the select
   // would have dropped it); 0 * (d0 + d1 + d2 + d3) is +-0 for finite points, NaN otherwise.
   return cond + 0.0 * ((d0 + d1) + (d2 + d3));
-}
-
-inline PlanarBases centred_planar_bases(const PlanarPointsPair& y) {
-  PlanarBases b = centred_planar_basis(y);
-  b.conditioning = planar_conditioning(b);
-  return b;
 }
 
 /// True where planar_conditioning(b) is certainly >= tol > 0, by a test without square roots or
@@ -298,6 +291,32 @@ inline void planar_homographies(const HomographySource& x0, const HomographySour
 }
 }  // namespace detail
 
+/// homography_4pt_pair() (below) for a caller that compares the conditioning only with a bound
+/// tol (the loop's degenerate-frame test, conditioning >= tol): where
+/// detail::conditioning_at_least proves both conditionings >= tol, and both prepared sides'
+/// are, they are not computed and are +infinity; otherwise (and always for a tol outside
+/// [1e-100, 1] or NaN) they are computed. G and det are the same to the bit
+/// either way, and so is every decision conditioning >= tol (tested).
+inline std::array<HomographyEstimate, 2> homography_4pt_pair(const HomographySource& x0,
+                                                             const HomographySource& x1,
+                                                             const PlanarPointsPair& y,
+                                                             double tol) {
+  using detail::Lanes;
+  const detail::PlanarBases b = detail::centred_planar_basis(y);
+  const bool proven = x0.conditioning >= tol && x1.conditioning >= tol &&
+                      detail::conditioning_at_least(b, tol).all();
+  std::array<HomographyEstimate, 2> h;
+  if (proven) {
+    h[0].conditioning = h[1].conditioning = std::numeric_limits<double>::infinity();
+  } else {
+    const Lanes cond = detail::planar_conditioning(b);
+    h[0].conditioning = detail::min_or_nan(x0.conditioning, cond[0]);
+    h[1].conditioning = detail::min_or_nan(x1.conditioning, cond[1]);
+  }
+  detail::planar_homographies(x0, x1, y, b, h);
+  return h;
+}
+
 /// Two homographies y_i ~ G x_i through exactly four pairs each (the DLT solution for N = 4),
 /// with their x sides prepared once, in closed form and on two lanes (detail::Lanes): no 3x3
 /// inverse, and for both together two divisions and five square roots (SIMD instructions),
@@ -307,7 +326,7 @@ inline void planar_homographies(const HomographySource& x0, const HomographySour
 /// normalised points is B(n) = [D1 n1, D2 n2, D3 n3], and T^-1 B(n) = [D1 y1, D2 y2, D3 y3]:
 /// the de-normalisation is exact in the points themselves, so G = [D1 y1, D2 y2, D3 y3]
 /// to_basis, with the determinants D_k taken on the well-conditioned normalised points, or,
-/// G being up to scale, on the centred ones (detail::centred_planar_bases). (For homogeneous
+/// G being up to scale, on the centred ones (detail::centred_planar_basis). (For homogeneous
 /// y_i = z_i (u_i, v_i, 1) the common factor z1 z2 z3 z4 drops out as well.) Of the rows of G,
 /// the third is D1 t1 + D2 t2 + D3 t3 (t_k the rows of to_basis), the first two the same sums
 /// weighted by u_k and v_k. det G = det[y1 y2 y3] D1 D2 D3 det to_basis, and
@@ -315,39 +334,8 @@ inline void planar_homographies(const HomographySource& x0, const HomographySour
 inline std::array<HomographyEstimate, 2> homography_4pt_pair(const HomographySource& x0,
                                                              const HomographySource& x1,
                                                              const PlanarPointsPair& y) {
-  using detail::Lanes;
-  const detail::PlanarBases b = detail::centred_planar_bases(y);
-  std::array<HomographyEstimate, 2> h;
-  h[0].conditioning = detail::min_or_nan(x0.conditioning, b.conditioning[0]);
-  h[1].conditioning = detail::min_or_nan(x1.conditioning, b.conditioning[1]);
-  detail::planar_homographies(x0, x1, y, b, h);
-  return h;
-}
-
-/// homography_4pt_pair() for a caller that compares the conditioning only with a bound tol > 0
-/// (the loop's degenerate-frame test, conditioning >= tol): where detail::conditioning_at_least
-/// proves both conditionings >= tol, and both prepared sides' are, they are not computed and
-/// are +infinity; otherwise they are homography_4pt_pair()'s. G and det are the same to the bit
-/// either way, and so is every decision conditioning >= tol (tested).
-inline std::array<HomographyEstimate, 2> homography_4pt_pair(const HomographySource& x0,
-                                                             const HomographySource& x1,
-                                                             const PlanarPointsPair& y,
-                                                             double tol) {
-  using detail::Lanes;
-  detail::PlanarBases b = detail::centred_planar_basis(y);
-  const bool proven = x0.conditioning >= tol && x1.conditioning >= tol &&
-                      detail::conditioning_at_least(b, tol).all();
-  constexpr double kInf = std::numeric_limits<double>::infinity();
-  std::array<HomographyEstimate, 2> h;
-  if (proven) {
-    h[0].conditioning = h[1].conditioning = kInf;
-  } else {
-    b.conditioning = detail::planar_conditioning(b);
-    h[0].conditioning = detail::min_or_nan(x0.conditioning, b.conditioning[0]);
-    h[1].conditioning = detail::min_or_nan(x1.conditioning, b.conditioning[1]);
-  }
-  detail::planar_homographies(x0, x1, y, b, h);
-  return h;
+  // (a NaN bound proves nothing: the conditioning is computed)
+  return homography_4pt_pair(x0, x1, y, std::numeric_limits<double>::quiet_NaN());
 }
 
 /// The same for two sets of points given one by one.
