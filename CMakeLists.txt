@@ -54,8 +54,24 @@ endif()
 
 configure_file(src/version.cpp.in ${CMAKE_CURRENT_BINARY_DIR}/version.cpp @ONLY)
 
+# The elementary functions of the rows (src/elementary.hpp, docs/determinism.md): FreeBSD's
+# msun via OpenLibm, vendored unchanged in third_party/msun. Plain IEEE double operations:
+# no FMA contraction (-ffp-contract=off; x86-64's baseline has no FMA anyway, this keeps a
+# -march build from contracting), no fast-math, so the same bits on every processor. An object
+# library: its code goes into libvsrobust.a and into the test and fuzzing executables that
+# compile the loop's sources themselves.
+add_library(vsrobust_msun OBJECT
+  third_party/msun/e_rem_pio2.c third_party/msun/k_rem_pio2.c third_party/msun/k_sin.c
+  third_party/msun/k_cos.c third_party/msun/k_tan.c third_party/msun/s_sin.c
+  third_party/msun/s_cos.c third_party/msun/s_sincos.c third_party/msun/s_tan.c
+  third_party/msun/e_atan2.c third_party/msun/s_atan.c third_party/msun/e_asin.c
+  third_party/msun/e_log.c third_party/msun/e_exp.c)
+target_include_directories(vsrobust_msun PRIVATE third_party/msun)
+target_compile_options(vsrobust_msun PRIVATE -ffp-contract=off -fno-fast-math -w)
+set_target_properties(vsrobust_msun PROPERTIES POSITION_INDEPENDENT_CODE ON)
+
 # The closed loop alone (the maths layer): also compiled into the no-allocation test and the
-# fuzzer, with their own flags.
+# fuzzer, with their own flags (and vsrobust_msun's objects).
 set(VSROBUST_LOOP_SOURCES
   src/geometry.cpp src/camera.cpp src/scene.cpp src/homography.cpp src/estimator.cpp src/controller.cpp src/simulator.cpp src/lens.cpp src/random.cpp)
 # The experiment loader and the sampler on top of it (the fuzzer's target).
@@ -82,7 +98,8 @@ add_library(vsrobust_core STATIC
   src/paper.cpp
   src/report.cpp
   src/sensitivity.cpp
-  ${CMAKE_CURRENT_BINARY_DIR}/version.cpp)
+  ${CMAKE_CURRENT_BINARY_DIR}/version.cpp
+  $<TARGET_OBJECTS:vsrobust_msun>)
 add_library(vsrobust::vsrobust ALIAS vsrobust_core)
 # Installed as libvsrobust.a, imported as vsrobust::vsrobust. Position-independent so that
 # it can be linked into shared objects: the Python module, a user's plug-in.

@@ -2,6 +2,7 @@
 
 #include <cmath>
 
+#include "elementary.hpp"
 #include "vsrobust/random.hpp"
 
 namespace vsrobust {
@@ -50,7 +51,7 @@ TrialInputs boundary_inputs(const Experiment& e, const TrialInputs& base, std::i
                             double s) {
   TrialInputs p = base;
   if (e.boundary.parameter == "alpha_scale") {
-    const double f = std::exp(k % 2 == 0 ? s : -s);
+    const double f = elementary::exp(k % 2 == 0 ? s : -s);
     Intrinsics in = intrinsics_of(e.scene.A);
     in.alpha *= f;
     in.beta *= f;

@@ -3,12 +3,14 @@
 #include <Eigen/LU>
 #include <cmath>
 
+#include "elementary.hpp"
+
 namespace vsrobust {
 
 Matrix3d calibration_matrix(const Intrinsics& k) {
   Matrix3d A;
-  A << k.alpha, -k.alpha / std::tan(k.phi), k.u0,  //
-      0.0, k.beta / std::sin(k.phi), k.v0,         //
+  A << k.alpha, -k.alpha / elementary::tan(k.phi), k.u0,  //
+      0.0, k.beta / elementary::sin(k.phi), k.v0,         //
       0.0, 0.0, 1.0;
   return A;
 }
@@ -16,8 +18,8 @@ Matrix3d calibration_matrix(const Intrinsics& k) {
 Intrinsics intrinsics_of(const Matrix3d& A) {
   Intrinsics k;
   k.alpha = A(0, 0);
-  k.phi = std::atan2(1.0, -A(0, 1) / A(0, 0));  // cot phi = -A01 / alpha, phi in (0, pi)
-  k.beta = A(1, 1) * std::sin(k.phi);
+  k.phi = elementary::atan2(1.0, -A(0, 1) / A(0, 0));  // cot phi = -A01 / alpha, phi in (0, pi)
+  k.beta = A(1, 1) * elementary::sin(k.phi);
   k.u0 = A(0, 2);
   k.v0 = A(1, 2);
   return k;

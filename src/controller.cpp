@@ -6,6 +6,8 @@
 #include <mutex>
 #include <stdexcept>
 
+#include "elementary.hpp"
+
 namespace vsrobust {
 
 Vector3d theta_u_visp(const Eigen::Matrix3d& R) {
@@ -18,7 +20,7 @@ Vector3d theta_u_visp(const Eigen::Matrix3d& R) {
                              (R(2, 1) - R(1, 2)) * (R(2, 1) - R(1, 2))) /
                    2.0;
   const double c = (R(0, 0) + R(1, 1) + R(2, 2) - 1.0) / 2.0;
-  const double theta = std::atan2(s, c);
+  const double theta = elementary::atan2(s, c);
   if (1 + c > kMinimum) {
     const double sinc = std::abs(theta) < kAngMinSinc ? 1.0 - theta * theta / 6.0 : s / theta;
     return Vector3d(R(2, 1) - R(1, 2), R(0, 2) - R(2, 0), R(1, 0) - R(0, 1)) / (2.0 * sinc);
@@ -62,8 +64,8 @@ std::deque<ControlLaw> builtin_laws() {
       "axis of (29) with the sign policy; (41)";
   a.axis_angle = true;
   a.omega = [](const ControlInput& in) -> Vector3d {
-    return angular_velocity_axis_angle(in.gains, 2.0 * std::atan2(in.q_hat.half_chord, in.q_hat.q0),
-                                       in.u_hat);
+    return angular_velocity_axis_angle(
+        in.gains, 2.0 * elementary::atan2(in.q_hat.half_chord, in.q_hat.q0), in.u_hat);
   };
   laws.push_back(a);
   ControlLaw c = q;

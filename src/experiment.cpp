@@ -6,6 +6,7 @@
 #include <set>
 #include <sstream>
 
+#include "elementary.hpp"
 #include "experiment_fields.hpp"
 #include "vsrobust/homography.hpp"
 #include "vsrobust/random.hpp"
@@ -21,7 +22,8 @@ double Distribution::at(double u) const {
     case Kind::uniform:
       return min + u * (max - min);
     case Kind::loguniform:
-      return std::exp(std::log(min) + u * (std::log(max) - std::log(min)));
+      return elementary::exp(elementary::log(min) +
+                             u * (elementary::log(max) - elementary::log(min)));
     case Kind::normal: {
       if (!truncated) return mean + sd * normal_quantile(u);
       const double a = normal_cdf((min - mean) / sd), b = normal_cdf((max - mean) / sd);

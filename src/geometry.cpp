@@ -3,22 +3,24 @@
 #include <Eigen/Geometry>
 #include <algorithm>
 
+#include "elementary.hpp"
+
 namespace vsrobust {
 
 Matrix3d Rx(double a) {
-  const double c = std::cos(a), s = std::sin(a);
+  const auto [s, c] = elementary::sincos(a);
   Matrix3d R;
   R << 1, 0, 0, 0, c, -s, 0, s, c;
   return R;
 }
 Matrix3d Ry(double a) {
-  const double c = std::cos(a), s = std::sin(a);
+  const auto [s, c] = elementary::sincos(a);
   Matrix3d R;
   R << c, 0, s, 0, 1, 0, -s, 0, c;
   return R;
 }
 Matrix3d Rz(double a) {
-  const double c = std::cos(a), s = std::sin(a);
+  const auto [s, c] = elementary::sincos(a);
   Matrix3d R;
   R << c, -s, 0, s, c, 0, 0, 0, 1;
   return R;
@@ -42,7 +44,7 @@ ExpCoefficients exp_coefficients(double theta_sq) {
             1.0 / 6.0 - d3[0] * (1.0 - d3[1])};
   }
   const double theta = std::sqrt(theta_sq);
-  const double s = std::sin(theta), c = std::cos(theta);
+  const auto [s, c] = elementary::sincos(theta);
   const Lanes ab = Lanes(s, 1.0 - c) / Lanes(theta, theta_sq);
   return {ab[0], ab[1], (theta - s) / (theta_sq * theta)};
 }
@@ -162,7 +164,7 @@ Matrix3d rotation_from_quaternion(const Vector4d& q) {
 
 double rotation_angle(const Matrix3d& R) {
   const Vector4d q = quaternion_from_rotation(R);
-  return 2.0 * std::atan2(q.tail<3>().norm(), q(0));
+  return 2.0 * elementary::atan2(q.tail<3>().norm(), q(0));
 }
 
 }  // namespace vsrobust

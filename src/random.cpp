@@ -4,6 +4,8 @@
 
 #include <cmath>
 
+#include "elementary.hpp"
+
 namespace vsrobust {
 
 namespace {
@@ -25,9 +27,10 @@ std::array<double, 4> normal4(std::uint64_t seed, std::uint64_t trial, Stream st
                               std::uint64_t counter) {
   const auto u = uniform4(seed, trial, stream, counter);
   constexpr double kTwoPi = 6.283185307179586476925;
-  const double r0 = std::sqrt(-2.0 * std::log(u[0])), r1 = std::sqrt(-2.0 * std::log(u[2]));
-  return {r0 * std::cos(kTwoPi * u[1]), r0 * std::sin(kTwoPi * u[1]), r1 * std::cos(kTwoPi * u[3]),
-          r1 * std::sin(kTwoPi * u[3])};
+  const double r0 = std::sqrt(-2.0 * elementary::log(u[0])),
+               r1 = std::sqrt(-2.0 * elementary::log(u[2]));
+  const auto a = elementary::sincos(kTwoPi * u[1]), b = elementary::sincos(kTwoPi * u[3]);
+  return {r0 * a.c, r0 * a.s, r1 * b.c, r1 * b.s};
 }
 
 double CounterRng::uniform() {
@@ -56,7 +59,7 @@ double normal_quantile(double p) {
   const double plow = 0.02425;
   double x;
   if (p < plow) {
-    const double q = std::sqrt(-2 * std::log(p));
+    const double q = std::sqrt(-2 * elementary::log(p));
     x = (((((c[0] * q + c[1]) * q + c[2]) * q + c[3]) * q + c[4]) * q + c[5]) /
         ((((d[0] * q + d[1]) * q + d[2]) * q + d[3]) * q + 1);
   } else if (p <= 1 - plow) {
@@ -64,13 +67,13 @@ double normal_quantile(double p) {
     x = (((((a[0] * r + a[1]) * r + a[2]) * r + a[3]) * r + a[4]) * r + a[5]) * q /
         (((((b[0] * r + b[1]) * r + b[2]) * r + b[3]) * r + b[4]) * r + 1);
   } else {
-    const double q = std::sqrt(-2 * std::log(1 - p));
+    const double q = std::sqrt(-2 * elementary::log(1 - p));
     x = -(((((c[0] * q + c[1]) * q + c[2]) * q + c[3]) * q + c[4]) * q + c[5]) /
         ((((d[0] * q + d[1]) * q + d[2]) * q + d[3]) * q + 1);
   }
   // One Halley step on the exact CDF.
   const double e = 0.5 * std::erfc(-x / std::sqrt(2.0)) - p;
-  const double u = e * std::sqrt(2 * 3.14159265358979323846) * std::exp(x * x / 2);
+  const double u = e * std::sqrt(2 * 3.14159265358979323846) * elementary::exp(x * x / 2);
   return x - u / (1 + x * u / 2);
 }
 

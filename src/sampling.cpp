@@ -3,6 +3,7 @@
 #include <boost/random/sobol.hpp>
 #include <cmath>
 
+#include "elementary.hpp"
 #include "vsrobust/random.hpp"
 
 namespace vsrobust {
@@ -18,7 +19,8 @@ std::uint64_t mix64(std::uint64_t z) {  // SplitMix64 finaliser
 Vector3d unit_vector(double u1, double u2) {  // uniform on the sphere
   const double z = 2.0 * u1 - 1.0, r = std::sqrt(std::max(0.0, 1.0 - z * z));
   const double phi = 2.0 * kPi * u2;
-  return Vector3d(r * std::cos(phi), r * std::sin(phi), z);
+  const auto [sin_phi, cos_phi] = elementary::sincos(phi);
+  return Vector3d(r * cos_phi, r * sin_phi, z);
 }
 }  // namespace
 
@@ -302,8 +304,9 @@ RelativePose orbit_pose(const Scene& scene, const OrbitDraw& o, double tilt_dire
   const Vector3d helper = std::abs(d0.x()) < 0.9 ? Vector3d::UnitX() : Vector3d::UnitY();
   const Vector3d e1 = d0.cross(helper).normalized(), e2 = d0.cross(e1);
   const double alpha = deg2rad(o.polar_deg), phi = deg2rad(o.azimuth_deg);
-  const Vector3d radial = std::cos(phi) * e1 + std::sin(phi) * e2;
-  const Vector3d u = std::cos(alpha) * d0 + std::sin(alpha) * radial;  // the new line of sight
+  const Vector3d radial = elementary::cos(phi) * e1 + elementary::sin(phi) * e2;
+  const Vector3d u =
+      elementary::cos(alpha) * d0 + elementary::sin(alpha) * radial;  // the new line of sight
   const Vector3d position = c - r * u;
   // Orientation Q (camera axes in F*): the desired orientation carried from d0 to u by the
   // smallest rotation, rolled about u, then tilted about an axis perpendicular to u.
@@ -314,7 +317,7 @@ RelativePose orbit_pose(const Scene& scene, const OrbitDraw& o, double tilt_dire
         u.cross(std::abs(u.x()) < 0.9 ? Vector3d::UnitX() : Vector3d::UnitY()).normalized();
     const Vector3d f2 = u.cross(f1);
     const double psi = 2.0 * kPi * tilt_direction_u;
-    Q = so3_exp(deg2rad(o.tilt_deg) * (std::cos(psi) * f1 + std::sin(psi) * f2)) * Q;
+    Q = so3_exp(deg2rad(o.tilt_deg) * (elementary::cos(psi) * f1 + elementary::sin(psi) * f2)) * Q;
   }
   // x* = Q x + position, so x = Q' x* - Q' position: R = Q', x_f = -Q' position.
   RelativePose pose;

@@ -6,6 +6,7 @@
 #include <limits>
 #include <type_traits>
 
+#include "elementary.hpp"
 #include "vsrobust/error.hpp"
 #include "vsrobust/random.hpp"
 
@@ -478,7 +479,7 @@ double DecayFit::rate(double dt) const {
   double st = 0, sy = 0, stt = 0, sty = 0;
   for (std::size_t j = j0; j < y_.size(); ++j) {
     const double t = static_cast<double>(j * stride_ - first) * dt;
-    const double y = std::log(std::max(y_[j], 1e-300));
+    const double y = elementary::log(std::max(y_[j], 1e-300));
     st += t;
     sy += y;
     stt += t * t;
@@ -549,7 +550,7 @@ double quaternion_angle(const Vector4d& a, Vector4d b) {
   if (a.dot(b) < 0.0) b = -b;
   // Both norms' square roots in one instruction (each lane exactly norm()).
   const detail::Lanes n = detail::Lanes((a - b).squaredNorm(), (a + b).squaredNorm()).sqrt();
-  return 4.0 * std::atan2(n[0], n[1]);
+  return 4.0 * elementary::atan2(n[0], n[1]);
 }
 // Below this ||c(0)|| (m) or initial angle (rad) the start is at the goal: the ratios are NaN.
 constexpr double kAtGoal = 1e-12;
@@ -707,8 +708,8 @@ RunResult simulate(const LoopSetup& L, const RelativePose& pose, Trajectory* tra
     // The ball: ||q_v|| < tol_qv (or the true angle < tol_angle_deg) and ||e|| < tol_e (or the
     // largest true pixel error < tol_pixel_px).
     const double angle_deg =
-        o.tol_angle_deg > 0 || practical                               // (only where it is read)
-            ? rad2deg(2.0 * std::asin(std::min(1.0, std::sqrt(qv2))))  // q0 >= 0 (25)
+        o.tol_angle_deg > 0 || practical  // (only where it is read)
+            ? rad2deg(2.0 * elementary::asin(std::min(1.0, std::sqrt(qv2))))  // q0 >= 0 (25)
             : kNaN;
     const bool rotation_ok = o.tol_angle_deg > 0 ? angle_deg < o.tol_angle_deg : qv2 < qv2_tol;
     const bool translation_ok =

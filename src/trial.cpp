@@ -4,6 +4,7 @@
 #include <limits>
 #include <type_traits>
 
+#include "elementary.hpp"
 #include "vsrobust/boundary.hpp"
 
 namespace vsrobust {
@@ -303,7 +304,7 @@ TrialConditions trial_conditions(const Experiment& e, const TrialInputs& in) {
                                          in.effects.frame_rate_hz, e.simulation.dt));
   c.dt_gain = T * (in.gains.k_v1 + in.gains.k_v2) * std::sqrt(c.report.eig_max_AtA) / c.z1_star;
   const int L = in.effects.latency_frames;
-  if (L > 0) c.dt_gain *= 2.0 / (2.0 * std::sin(kPi / (2.0 * (2 * L + 1))));
+  if (L > 0) c.dt_gain *= 2.0 / (2.0 * elementary::sin(kPi / (2.0 * (2 * L + 1))));
   return c;
 }
 

@@ -4,6 +4,7 @@ include(Catch)
 add_executable(vsrobust_tests
   test_main.cpp
   test_geometry.cpp
+  test_elementary.cpp
   test_camera.cpp
   test_homography.cpp
   test_estimator.cpp
@@ -33,7 +34,8 @@ catch_discover_tests(vsrobust_tests)
 
 # The no-allocation test needs Eigen's malloc guard compiled into the code it calls.
 list(TRANSFORM VSROBUST_LOOP_SOURCES PREPEND ${PROJECT_SOURCE_DIR}/ OUTPUT_VARIABLE nomalloc_sources)
-add_executable(vsrobust_nomalloc_test test_nomalloc.cpp ${nomalloc_sources})
+add_executable(vsrobust_nomalloc_test test_nomalloc.cpp ${nomalloc_sources}
+                                      $<TARGET_OBJECTS:vsrobust_msun>)
 target_include_directories(vsrobust_nomalloc_test PRIVATE ${PROJECT_SOURCE_DIR}/include)
 target_include_directories(vsrobust_nomalloc_test SYSTEM PRIVATE ${RANDOM123_INCLUDE_DIR})
 target_compile_definitions(vsrobust_nomalloc_test PRIVATE EIGEN_RUNTIME_NO_MALLOC)
@@ -49,6 +51,13 @@ add_test(NAME cli_end_to_end
 # tests/regression/digests.json: a restructuring must not move a single result.
 add_test(NAME regression_digests
   COMMAND ${Python3_EXECUTABLE} ${PROJECT_SOURCE_DIR}/tests/regression/digests.py $<TARGET_FILE:vsrobust> ${PROJECT_SOURCE_DIR})
+# The same digests with glibc held to its SSE2 code (no AVX, AVX2, FMA or AVX-512 variants of
+# its maths functions, which round differently): the rows do not depend on the processor a
+# rank runs on (src/elementary.hpp, docs/determinism.md). Before the project's own elementary
+# functions, 8 of the 33 experiments moved here.
+add_test(NAME regression_digests_sse2
+  COMMAND ${CMAKE_COMMAND} -E env GLIBC_TUNABLES=glibc.cpu.hwcaps=-AVX,-AVX2,-FMA,-AVX512F
+          ${Python3_EXECUTABLE} ${PROJECT_SOURCE_DIR}/tests/regression/digests.py $<TARGET_FILE:vsrobust> ${PROJECT_SOURCE_DIR})
 
 # experiments/schema.json as a JSON Schema validator agrees with the loader (python3-jsonschema).
 add_test(NAME schema_validates_experiments

@@ -1,6 +1,7 @@
 #include <catch2/catch.hpp>
 #include <random>
 
+#include "elementary.hpp"
 #include "test_util.hpp"
 #include "tolerances.hpp"
 #include "vsrobust/geometry.hpp"
@@ -129,7 +130,7 @@ Pose reference_se3_exp(const Vector3d& v, const Vector3d& w) {
     C = 1.0 / 6.0 - theta_sq / 120.0 * (1.0 - theta_sq / 42.0);
   } else {
     const double theta = std::sqrt(theta_sq);
-    const double s = std::sin(theta), c = std::cos(theta);
+    const double s = elementary::sin(theta), c = elementary::cos(theta);  // (the loop's functions)
     A = s / theta;
     B = (1.0 - c) / theta_sq;
     C = (theta - s) / (theta_sq * theta);

@@ -2,7 +2,8 @@
 # the library's own lists (compiled again here with the fuzzer's instrumentation).
 list(TRANSFORM VSROBUST_LOOP_SOURCES PREPEND ${PROJECT_SOURCE_DIR}/ OUTPUT_VARIABLE fuzz_loop_sources)
 list(TRANSFORM VSROBUST_EXPERIMENT_SOURCES PREPEND ${PROJECT_SOURCE_DIR}/ OUTPUT_VARIABLE fuzz_experiment_sources)
-add_executable(vsrobust_fuzz_experiment fuzz_experiment.cpp ${fuzz_experiment_sources} ${fuzz_loop_sources})
+add_executable(vsrobust_fuzz_experiment fuzz_experiment.cpp ${fuzz_experiment_sources} ${fuzz_loop_sources}
+                                        $<TARGET_OBJECTS:vsrobust_msun>)
 target_include_directories(vsrobust_fuzz_experiment PRIVATE ${PROJECT_SOURCE_DIR}/include)
 target_include_directories(vsrobust_fuzz_experiment SYSTEM PRIVATE ${RANDOM123_INCLUDE_DIR})
 target_link_libraries(vsrobust_fuzz_experiment PRIVATE Eigen3::Eigen nlohmann_json::nlohmann_json Boost::headers)

@@ -1,0 +1,41 @@
+// The elementary functions of everything that reaches a row: the sampled inputs, the noise,
+// the loop and its metrics (docs/determinism.md).
+//
+// glibc chooses the code of sin, cos, tan, atan, atan2, asin, acos, exp, log and pow at run
+// time by the processor's features, and its FMA variants round differently from the others:
+// with std:: functions, a rank on a processor without FMA computed other rows than one with it.
+// These are FreeBSD's msun (from Sun's fdlibm, via OpenLibm: third_party/msun), compiled
+// without FMA contraction: plain IEEE double operations, the same bits on every x86-64 (and
+// with any C library). Each is within one ulp of the exact value, atan2 within 1.1 ulp
+// (measured against glibc's long double functions: tests/test_elementary.cpp).
+#pragma once
+
+extern "C" {
+double vsrobust_msun_sin(double);
+double vsrobust_msun_cos(double);
+void vsrobust_msun_sincos(double, double*, double*);
+double vsrobust_msun_tan(double);
+double vsrobust_msun_atan2(double, double);
+double vsrobust_msun_asin(double);
+double vsrobust_msun_exp(double);
+double vsrobust_msun_log(double);
+}
+
+namespace vsrobust::elementary {
+inline double sin(double x) { return vsrobust_msun_sin(x); }
+inline double cos(double x) { return vsrobust_msun_cos(x); }
+/// sin(x) and cos(x), to the bit those of sin and cos, with one argument reduction.
+struct SinCos {
+  double s, c;
+};
+inline SinCos sincos(double x) {
+  SinCos r;
+  vsrobust_msun_sincos(x, &r.s, &r.c);
+  return r;
+}
+inline double tan(double x) { return vsrobust_msun_tan(x); }
+inline double atan2(double y, double x) { return vsrobust_msun_atan2(y, x); }
+inline double asin(double x) { return vsrobust_msun_asin(x); }
+inline double exp(double x) { return vsrobust_msun_exp(x); }
+inline double log(double x) { return vsrobust_msun_log(x); }
+}  // namespace vsrobust::elementary

@@ -1,0 +1,151 @@
+// The elementary functions of the rows (src/elementary.hpp: msun, the same bits on every
+// processor): within one ulp of the exact value (atan2 1.1), measured against glibc's long double
+// functions (64-bit significands, 11 bits beyond a double's); IEEE special values; sincos the
+// same bits as sin and cos. That the rows do not move with glibc's processor-dependent code
+// is the ctest regression_digests_sse2 (tests/CMakeLists.txt).
+#include <catch2/catch.hpp>
+#include <cmath>
+#include <cstdint>
+#include <cstring>
+#include <functional>
+#include <limits>
+#include <random>
+#include <string>
+#include <vector>
+
+#include "elementary.hpp"
+
+using namespace vsrobust;
+
+namespace {
+constexpr double kInf = std::numeric_limits<double>::infinity();
+constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+
+bool same_bits(double a, double b) { return std::memcmp(&a, &b, sizeof a) == 0; }
+
+// The error of y against the reference r in units of the last place of the double nearest r.
+double ulp_error(double y, long double r) {
+  const double rd = static_cast<double>(r);
+  const double ulp = std::nextafter(std::abs(rd), kInf) - std::abs(rd);
+  return static_cast<double>(std::abs(static_cast<long double>(y) - r) / ulp);
+}
+
+struct Range {
+  double lo, hi;
+  bool log_uniform;  // magnitudes spread over decades, both signs
+};
+
+std::vector<double> samples(const Range& r, int n, std::uint64_t seed) {
+  std::mt19937_64 g(seed);
+  std::vector<double> x;
+  std::uniform_real_distribution<double> u(0, 1);
+  for (int i = 0; i < n; ++i) {
+    if (r.log_uniform) {
+      const double m = std::exp(std::log(r.lo) + u(g) * (std::log(r.hi) - std::log(r.lo)));
+      x.push_back(u(g) < 0.5 ? -m : m);
+    } else {
+      x.push_back(r.lo + u(g) * (r.hi - r.lo));
+    }
+  }
+  return x;
+}
+
+double worst_error(const std::function<double(double)>& f,
+                   const std::function<long double(long double)>& ref, const Range& r) {
+  double worst = 0;
+  for (double x : samples(r, 20000, 7)) {
+    const long double e = ref(static_cast<long double>(x));
+    if (!std::isfinite(static_cast<double>(e))) continue;
+    worst = std::max(worst, ulp_error(f(x), e));
+  }
+  return worst;
+}
+}  // namespace
+
+TEST_CASE("msun's sin, cos, tan are within one ulp, from tiny arguments to 1e300 (Payne-Hanek)",
+          "[elementary]") {
+  for (const Range& r : {Range{-4, 4, false}, Range{1e-300, 1e-5, true}, Range{1, 1e6, true},
+                         Range{1e6, 1e22, true}, Range{1e22, 1e300, true}}) {
+    INFO("range [" << r.lo << ", " << r.hi << "]");
+    CHECK(worst_error(elementary::sin, [](long double x) { return std::sin(x); }, r) < 1.0);
+    CHECK(worst_error(elementary::cos, [](long double x) { return std::cos(x); }, r) < 1.0);
+    CHECK(worst_error(elementary::tan, [](long double x) { return std::tan(x); }, r) < 1.0);
+  }
+}
+
+TEST_CASE("msun's sincos gives the bits of its sin and cos", "[elementary]") {
+  for (const Range& r : {Range{-10, 10, false}, Range{1e-300, 1e300, true}})
+    for (double x : samples(r, 20000, 3)) {
+      const auto sc = elementary::sincos(x);
+      CHECK(same_bits(sc.s, elementary::sin(x)));
+      CHECK(same_bits(sc.c, elementary::cos(x)));
+    }
+  for (double x : {0.0, -0.0, kInf, -kInf, kNaN, 1e-310}) {
+    const auto sc = elementary::sincos(x);
+    CHECK((same_bits(sc.s, elementary::sin(x)) || (std::isnan(sc.s) && std::isnan(x + kInf))));
+    CHECK((same_bits(sc.c, elementary::cos(x)) || (std::isnan(sc.c) && std::isnan(x + kInf))));
+  }
+}
+
+TEST_CASE("msun's asin, exp and log are within one ulp, atan2 within 1.1, over their domains",
+          "[elementary]") {
+  CHECK(worst_error(elementary::asin, [](long double x) { return std::asin(x); },
+                    Range{-1, 1, false}) < 1.0);
+  CHECK(worst_error(elementary::asin, [](long double x) { return std::asin(x); },
+                    Range{1e-300, 1, true}) < 1.0);
+  CHECK(worst_error(elementary::exp, [](long double x) { return std::exp(x); },
+                    Range{-745, 709, false}) < 1.0);
+  CHECK(worst_error(elementary::exp, [](long double x) { return std::exp(x); },
+                    Range{1e-300, 700, true}) < 1.0);
+  CHECK(worst_error([](double x) { return elementary::log(std::abs(x)); },
+                    [](long double x) { return std::log(std::abs(x)); },
+                    Range{1e-320, 1e308, true}) < 1.0);
+  CHECK(worst_error([](double x) { return elementary::log(x); },
+                    [](long double x) { return std::log(x); }, Range{0.5, 2, false}) < 1.0);
+  // atan2 over angles all round and magnitudes far apart.
+  std::mt19937_64 g(5);
+  std::uniform_real_distribution<double> u(-1, 1), e(-300, 300);
+  double worst = 0;
+  for (int i = 0; i < 20000; ++i) {
+    const double y = u(g) * std::pow(10.0, e(g) / 10), x = u(g) * std::pow(10.0, e(g) / 10);
+    worst = std::max(worst, ulp_error(elementary::atan2(y, x),
+                                      std::atan2(static_cast<long double>(y),
+                                                 static_cast<long double>(x))));
+  }
+  // msun's atan2 claims no bound; in the second and third quadrants (pi - atan |y/x|) it
+  // measures up to 1.08 ulp here (glibc's: 0.5), so 1.1 is the bound tested.
+  CHECK(worst < 1.1);
+}
+
+TEST_CASE("msun's functions keep IEEE 754's special values", "[elementary]") {
+  const double pi = 3.141592653589793, half_pi = 1.5707963267948966;
+  CHECK(same_bits(elementary::sin(0.0), 0.0));
+  CHECK(same_bits(elementary::sin(-0.0), -0.0));
+  CHECK(elementary::cos(0.0) == 1.0);
+  CHECK(same_bits(elementary::tan(-0.0), -0.0));
+  CHECK(std::isnan(elementary::sin(kInf)));
+  CHECK(std::isnan(elementary::cos(-kInf)));
+  CHECK(std::isnan(elementary::sin(kNaN)));
+  CHECK(same_bits(elementary::atan2(0.0, 1.0), 0.0));
+  CHECK(same_bits(elementary::atan2(-0.0, 1.0), -0.0));
+  CHECK(elementary::atan2(0.0, -0.0) == pi);
+  CHECK(elementary::atan2(-0.0, -1.0) == -pi);
+  CHECK(elementary::atan2(1.0, 0.0) == half_pi);
+  CHECK(elementary::atan2(kInf, kInf) == 0.7853981633974483);
+  CHECK(std::isnan(elementary::atan2(kNaN, 1.0)));
+  CHECK(elementary::asin(1.0) == half_pi);
+  CHECK(same_bits(elementary::asin(-0.0), -0.0));
+  CHECK(std::isnan(elementary::asin(1.0000000000000002)));
+  CHECK(elementary::exp(0.0) == 1.0);
+  CHECK(elementary::exp(kInf) == kInf);
+  CHECK(same_bits(elementary::exp(-kInf), 0.0));
+  CHECK(elementary::exp(710.0) == kInf);
+  CHECK(elementary::exp(-746.0) == 0.0);
+  CHECK(std::isnan(elementary::exp(kNaN)));
+  CHECK(elementary::log(1.0) == 0.0);
+  CHECK(elementary::log(0.0) == -kInf);
+  CHECK(elementary::log(-0.0) == -kInf);
+  CHECK(std::isnan(elementary::log(-1.0)));
+  CHECK(elementary::log(kInf) == kInf);
+  CHECK(elementary::log(std::exp(1.0)) == 1.0);
+}
