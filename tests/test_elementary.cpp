@@ -67,9 +67,12 @@ TEST_CASE("msun's sin, cos, tan are within one ulp, from tiny arguments to 1e300
   for (const Range& r : {Range{-4, 4, false}, Range{1e-300, 1e-5, true}, Range{1, 1e6, true},
                          Range{1e6, 1e22, true}, Range{1e22, 1e300, true}}) {
     INFO("range [" << r.lo << ", " << r.hi << "]");
-    CHECK(worst_error(elementary::sin, [](long double x) { return std::sin(x); }, r) < 1.0);
-    CHECK(worst_error(elementary::cos, [](long double x) { return std::cos(x); }, r) < 1.0);
-    CHECK(worst_error(elementary::tan, [](long double x) { return std::tan(x); }, r) < 1.0);
+    CHECK(worst_error(
+              elementary::sin, [](long double x) { return std::sin(x); }, r) < 1.0);
+    CHECK(worst_error(
+              elementary::cos, [](long double x) { return std::cos(x); }, r) < 1.0);
+    CHECK(worst_error(
+              elementary::tan, [](long double x) { return std::tan(x); }, r) < 1.0);
   }
 }
 
@@ -89,14 +92,18 @@ TEST_CASE("msun's sincos gives the bits of its sin and cos", "[elementary]") {
 
 TEST_CASE("msun's asin, exp and log are within one ulp, atan2 within 1.1, over their domains",
           "[elementary]") {
-  CHECK(worst_error(elementary::asin, [](long double x) { return std::asin(x); },
-                    Range{-1, 1, false}) < 1.0);
-  CHECK(worst_error(elementary::asin, [](long double x) { return std::asin(x); },
-                    Range{1e-300, 1, true}) < 1.0);
-  CHECK(worst_error(elementary::exp, [](long double x) { return std::exp(x); },
-                    Range{-745, 709, false}) < 1.0);
-  CHECK(worst_error(elementary::exp, [](long double x) { return std::exp(x); },
-                    Range{1e-300, 700, true}) < 1.0);
+  CHECK(worst_error(
+            elementary::asin, [](long double x) { return std::asin(x); }, Range{-1, 1, false}) <
+        1.0);
+  CHECK(worst_error(
+            elementary::asin, [](long double x) { return std::asin(x); }, Range{1e-300, 1, true}) <
+        1.0);
+  CHECK(worst_error(
+            elementary::exp, [](long double x) { return std::exp(x); }, Range{-745, 709, false}) <
+        1.0);
+  CHECK(worst_error(
+            elementary::exp, [](long double x) { return std::exp(x); }, Range{1e-300, 700, true}) <
+        1.0);
   CHECK(worst_error([](double x) { return elementary::log(std::abs(x)); },
                     [](long double x) { return std::log(std::abs(x)); },
                     Range{1e-320, 1e308, true}) < 1.0);
@@ -108,9 +115,9 @@ TEST_CASE("msun's asin, exp and log are within one ulp, atan2 within 1.1, over t
   double worst = 0;
   for (int i = 0; i < 20000; ++i) {
     const double y = u(g) * std::pow(10.0, e(g) / 10), x = u(g) * std::pow(10.0, e(g) / 10);
-    worst = std::max(worst, ulp_error(elementary::atan2(y, x),
-                                      std::atan2(static_cast<long double>(y),
-                                                 static_cast<long double>(x))));
+    worst = std::max(
+        worst, ulp_error(elementary::atan2(y, x),
+                         std::atan2(static_cast<long double>(y), static_cast<long double>(x))));
   }
   // msun's atan2 claims no bound; in the second and third quadrants (pi - atan |y/x|) it
   // measures up to 1.08 ulp here (glibc's: 0.5), so 1.1 is the bound tested.
