@@ -68,6 +68,10 @@ add_library(vsrobust_msun OBJECT
   third_party/msun/e_log.c third_party/msun/e_exp.c)
 target_include_directories(vsrobust_msun PRIVATE third_party/msun)
 target_compile_options(vsrobust_msun PRIVATE -ffp-contract=off -fno-fast-math -w)
+# e_rem_pio2.c defines __ieee754_rem_pio2 `__inline`; with GNU89's inline semantics that is
+# also an external definition, which the other files call. (Defining __inline away in a shim
+# instead broke glibc's fortified string functions under -D_FORTIFY_SOURCE.)
+set_source_files_properties(third_party/msun/e_rem_pio2.c PROPERTIES COMPILE_OPTIONS -fgnu89-inline)
 set_target_properties(vsrobust_msun PROPERTIES POSITION_INDEPENDENT_CODE ON)
 
 # The closed loop alone (the maths layer): also compiled into the no-allocation test and the

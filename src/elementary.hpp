@@ -5,9 +5,10 @@
 // time by the processor's features, and its FMA variants round differently from the others:
 // with std:: functions, a rank on a processor without FMA computed other rows than one with it.
 // These are FreeBSD's msun (from Sun's fdlibm, via OpenLibm: third_party/msun), compiled
-// without FMA contraction: plain IEEE double operations, the same bits on every x86-64 (and
-// with any C library). Each is within one ulp of the exact value, atan2 within 1.1 ulp
-// (measured against glibc's long double functions: tests/test_elementary.cpp).
+// without FMA contraction: plain IEEE double operations, nothing chosen by the processor
+// (tested by simulating a processor without FMA through glibc's tunables). Each is within one
+// ulp of the exact value, atan2 within 1.5 ulp (measured against glibc's long double
+// functions, and a review's adversarial search: tests/test_elementary.cpp).
 #pragma once
 
 extern "C" {

@@ -55,9 +55,13 @@ add_test(NAME regression_digests
 # its maths functions, which round differently): the rows do not depend on the processor a
 # rank runs on (src/elementary.hpp, docs/determinism.md). Before the project's own elementary
 # functions, 8 of the 33 experiments moved here.
+# (digests_sse2.py first checks with the loader's diagnostics that the tunable took effect.)
 add_test(NAME regression_digests_sse2
-  COMMAND ${CMAKE_COMMAND} -E env GLIBC_TUNABLES=glibc.cpu.hwcaps=-AVX,-AVX2,-FMA,-AVX512F
-          ${Python3_EXECUTABLE} ${PROJECT_SOURCE_DIR}/tests/regression/digests.py $<TARGET_FILE:vsrobust> ${PROJECT_SOURCE_DIR})
+  COMMAND ${Python3_EXECUTABLE} ${PROJECT_SOURCE_DIR}/tests/regression/digests_sse2.py $<TARGET_FILE:vsrobust> ${PROJECT_SOURCE_DIR})
+# And none of those functions is imported by the library or the command line (nm -u).
+add_test(NAME maths_imports
+  COMMAND ${Python3_EXECUTABLE} ${PROJECT_SOURCE_DIR}/tests/regression/maths_imports.py
+          $<TARGET_FILE:vsrobust_core> $<TARGET_FILE:vsrobust>)
 
 # experiments/schema.json as a JSON Schema validator agrees with the loader (python3-jsonschema).
 add_test(NAME schema_validates_experiments

@@ -1,5 +1,5 @@
 // The elementary functions of the rows (src/elementary.hpp: msun, the same bits on every
-// processor): within one ulp of the exact value (atan2 1.1), measured against glibc's long double
+// processor): within one ulp of the exact value (atan2 1.5), measured against glibc's long double
 // functions (64-bit significands, 11 bits beyond a double's); IEEE special values; sincos the
 // same bits as sin and cos. That the rows do not move with glibc's processor-dependent code
 // is the ctest regression_digests_sse2 (tests/CMakeLists.txt).
@@ -23,10 +23,12 @@ constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 
 bool same_bits(double a, double b) { return std::memcmp(&a, &b, sizeof a) == 0; }
 
-// The error of y against the reference r in units of the last place of the double nearest r.
+// The error of y against the reference r in units of the last place where r lies: the spacing
+// of the doubles below the double nearest r when r lies just under a power of two (the smaller
+// of the two spacings around it).
 double ulp_error(double y, long double r) {
-  const double rd = static_cast<double>(r);
-  const double ulp = std::nextafter(std::abs(rd), kInf) - std::abs(rd);
+  const double rd = std::abs(static_cast<double>(r));
+  const double ulp = std::min(std::nextafter(rd, kInf) - rd, rd - std::nextafter(rd, 0.0));
   return static_cast<double>(std::abs(static_cast<long double>(y) - r) / ulp);
 }
 
@@ -90,7 +92,7 @@ TEST_CASE("msun's sincos gives the bits of its sin and cos", "[elementary]") {
   }
 }
 
-TEST_CASE("msun's asin, exp and log are within one ulp, atan2 within 1.1, over their domains",
+TEST_CASE("msun's asin, exp and log are within one ulp, atan2 within 1.5, over their domains",
           "[elementary]") {
   CHECK(worst_error(
             elementary::asin, [](long double x) { return std::asin(x); }, Range{-1, 1, false}) <
@@ -119,9 +121,17 @@ TEST_CASE("msun's asin, exp and log are within one ulp, atan2 within 1.1, over t
         worst, ulp_error(elementary::atan2(y, x),
                          std::atan2(static_cast<long double>(y), static_cast<long double>(x))));
   }
-  // msun's atan2 claims no bound; in the second and third quadrants (pi - atan |y/x|) it
-  // measures up to 1.08 ulp here (glibc's: 0.5), so 1.1 is the bound tested.
-  CHECK(worst < 1.1);
+  // msun's atan2 claims no bound. Where y/x lies just above a power of two and the result just
+  // below one, the rounding of y/x adds about an ulp to atan's own error: 1.48 ulp at the
+  // worst argument a review's adversarial search found (with 300-bit references; glibc's
+  // atan2 is correctly rounded there). 1.5 is the bound tested, on random arguments and on it.
+  CHECK(worst < 1.5);
+  const double hy = -0x1.004383fe931bcp-3, hx = 0x1.fffcc8497a936p+0;
+  const double hard =
+      ulp_error(elementary::atan2(hy, hx),
+                std::atan2(static_cast<long double>(hy), static_cast<long double>(hx)));
+  CHECK(hard > 1.0);  // (the case is the hard one: above an ulp)
+  CHECK(hard < 1.5);
 }
 
 TEST_CASE("msun's functions keep IEEE 754's special values", "[elementary]") {
