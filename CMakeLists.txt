@@ -57,7 +57,7 @@ configure_file(src/version.cpp.in ${CMAKE_CURRENT_BINARY_DIR}/version.cpp @ONLY)
 # The elementary functions of the rows (src/elementary.hpp, docs/determinism.md): FreeBSD's
 # msun via OpenLibm, vendored unchanged in third_party/msun. Plain IEEE double operations:
 # no FMA contraction (-ffp-contract=off; x86-64's baseline has no FMA anyway, this keeps a
-# -march build from contracting), no fast-math, so the same bits on every processor. An object
+# -march build from contracting), no fast-math: nothing chosen by the processor. An object
 # library: its code goes into libvsrobust.a and into the test and fuzzing executables that
 # compile the loop's sources themselves.
 add_library(vsrobust_msun OBJECT

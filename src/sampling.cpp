@@ -304,9 +304,10 @@ RelativePose orbit_pose(const Scene& scene, const OrbitDraw& o, double tilt_dire
   const Vector3d helper = std::abs(d0.x()) < 0.9 ? Vector3d::UnitX() : Vector3d::UnitY();
   const Vector3d e1 = d0.cross(helper).normalized(), e2 = d0.cross(e1);
   const double alpha = deg2rad(o.polar_deg), phi = deg2rad(o.azimuth_deg);
-  const Vector3d radial = elementary::cos(phi) * e1 + elementary::sin(phi) * e2;
-  const Vector3d u =
-      elementary::cos(alpha) * d0 + elementary::sin(alpha) * radial;  // the new line of sight
+  const auto [sin_phi, cos_phi] = elementary::sincos(phi);
+  const auto [sin_alpha, cos_alpha] = elementary::sincos(alpha);
+  const Vector3d radial = cos_phi * e1 + sin_phi * e2;
+  const Vector3d u = cos_alpha * d0 + sin_alpha * radial;  // the new line of sight
   const Vector3d position = c - r * u;
   // Orientation Q (camera axes in F*): the desired orientation carried from d0 to u by the
   // smallest rotation, rolled about u, then tilted about an axis perpendicular to u.
@@ -317,7 +318,8 @@ RelativePose orbit_pose(const Scene& scene, const OrbitDraw& o, double tilt_dire
         u.cross(std::abs(u.x()) < 0.9 ? Vector3d::UnitX() : Vector3d::UnitY()).normalized();
     const Vector3d f2 = u.cross(f1);
     const double psi = 2.0 * kPi * tilt_direction_u;
-    Q = so3_exp(deg2rad(o.tilt_deg) * (elementary::cos(psi) * f1 + elementary::sin(psi) * f2)) * Q;
+    const auto [sin_psi, cos_psi] = elementary::sincos(psi);
+    Q = so3_exp(deg2rad(o.tilt_deg) * (cos_psi * f1 + sin_psi * f2)) * Q;
   }
   // x* = Q x + position, so x = Q' x* - Q' position: R = Q', x_f = -Q' position.
   RelativePose pose;

@@ -52,8 +52,8 @@ add_test(NAME cli_end_to_end
 add_test(NAME regression_digests
   COMMAND ${Python3_EXECUTABLE} ${PROJECT_SOURCE_DIR}/tests/regression/digests.py $<TARGET_FILE:vsrobust> ${PROJECT_SOURCE_DIR})
 # The same digests with glibc held to its SSE2 code (no AVX, AVX2, FMA or AVX-512 variants of
-# its maths functions, which round differently): the rows do not depend on the processor a
-# rank runs on (src/elementary.hpp, docs/determinism.md). Before the project's own elementary
+# its maths functions, which round differently): the rows do not depend on glibc's choice of
+# code by the processor a rank runs on (src/elementary.hpp, docs/determinism.md). Before the project's own elementary
 # functions, 8 of the 33 experiments moved here.
 # (digests_sse2.py first checks with the loader's diagnostics that the tunable took effect.)
 add_test(NAME regression_digests_sse2

@@ -1,4 +1,4 @@
-// The elementary functions of the rows (src/elementary.hpp: msun, the same bits on every
+// The elementary functions of the rows (src/elementary.hpp: msun, nothing chosen by the
 // processor): within one ulp of the exact value (atan2 1.5), measured against glibc's long double
 // functions (64-bit significands, 11 bits beyond a double's); IEEE special values; sincos the
 // same bits as sin and cos. That the rows do not move with glibc's processor-dependent code
@@ -94,18 +94,16 @@ TEST_CASE("msun's sincos gives the bits of its sin and cos", "[elementary]") {
 
 TEST_CASE("msun's asin, exp and log are within one ulp, atan2 within 1.5, over their domains",
           "[elementary]") {
-  CHECK(worst_error(
-            elementary::asin, [](long double x) { return std::asin(x); }, Range{-1, 1, false}) <
-        1.0);
-  CHECK(worst_error(
-            elementary::asin, [](long double x) { return std::asin(x); }, Range{1e-300, 1, true}) <
-        1.0);
-  CHECK(worst_error(
-            elementary::exp, [](long double x) { return std::exp(x); }, Range{-745, 709, false}) <
-        1.0);
-  CHECK(worst_error(
-            elementary::exp, [](long double x) { return std::exp(x); }, Range{1e-300, 700, true}) <
-        1.0);
+  const auto asin_ref = [](long double x) { return std::asin(x); };
+  const auto exp_ref = [](long double x) { return std::exp(x); };
+  for (const Range& r : {Range{-1, 1, false}, Range{1e-300, 1, true}}) {
+    INFO("asin on [" << r.lo << ", " << r.hi << "]");
+    CHECK(worst_error(elementary::asin, asin_ref, r) < 1.0);
+  }
+  for (const Range& r : {Range{-745, 709, false}, Range{1e-300, 700, true}}) {
+    INFO("exp on [" << r.lo << ", " << r.hi << "]");
+    CHECK(worst_error(elementary::exp, exp_ref, r) < 1.0);
+  }
   CHECK(worst_error([](double x) { return elementary::log(std::abs(x)); },
                     [](long double x) { return std::log(std::abs(x)); },
                     Range{1e-320, 1e308, true}) < 1.0);
