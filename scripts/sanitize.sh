@@ -7,7 +7,10 @@ BUILD="${SANITIZE_BUILD_DIR:-$ROOT/build-asan}"
 # -O1: sanitizers want little optimisation; Debug keeps Eigen's assertions on.
 cmake -S "$ROOT" -B "$BUILD" -DCMAKE_BUILD_TYPE=Debug -DCMAKE_CXX_FLAGS=-O1 -DVSROBUST_SANITIZE=ON \
   -DVSROBUST_BUILD_BENCH=OFF >/dev/null
-cmake --build "$BUILD" -j"$(nproc)"
+# SANITIZE_TARGETS: build only these targets (default: all of them); CI builds just the Catch2
+# suites, as the script-driven tests it leaves out are what need the command line and the probe.
+# shellcheck disable=SC2086
+cmake --build "$BUILD" -j"$(nproc)" ${SANITIZE_TARGETS:+--target $SANITIZE_TARGETS}
 cd "$BUILD"
 ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 \
   ctest --output-on-failure -j"$(nproc)" "$@"
