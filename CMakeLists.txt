@@ -169,6 +169,15 @@ if(VSROBUST_PYTHON)
   add_subdirectory(python)
 endif()
 
+# The measurement of SIMD across trials (tests/bench/lanes.hpp): its AVX2
+# instantiation, compiled for AVX2 without FMA contraction, used by the benchmark and by the
+# test that checks it against the scalar pose update. x86-64 only.
+if(CMAKE_SYSTEM_PROCESSOR MATCHES "x86_64|AMD64" AND CMAKE_CXX_COMPILER_ID MATCHES "GNU|Clang")
+  add_library(vsrobust_lanes_avx2 OBJECT tests/bench/lanes_avx2.cpp)
+  target_compile_options(vsrobust_lanes_avx2 PRIVATE -mavx2 -ffp-contract=off)
+  target_link_libraries(vsrobust_lanes_avx2 PRIVATE vsrobust_warnings)
+endif()
+
 if(BUILD_TESTING)
   add_subdirectory(tests)
 endif()

@@ -26,6 +26,9 @@ add_executable(vsrobust_tests
   test_sensitivity.cpp
   test_targets.cpp
   test_lens.cpp)
+if(TARGET vsrobust_lanes_avx2)
+  target_sources(vsrobust_tests PRIVATE test_lanes.cpp $<TARGET_OBJECTS:vsrobust_lanes_avx2>)
+endif()
 # The results tests also reach below the boundary (src/h5.hpp) to make damaged files.
 target_include_directories(vsrobust_tests PRIVATE ${PROJECT_SOURCE_DIR}/src)
 target_link_libraries(vsrobust_tests PRIVATE vsrobust_core HDF5::HDF5 Catch2::Catch2 vsrobust_warnings)

@@ -3,6 +3,9 @@
 # leaves them out), never registered with ctest. Run, e.g.:
 #   <build>/tests/bench/vsrobust_bench --benchmark_min_time=0.5
 add_executable(vsrobust_bench bench_loop.cpp)
+if(TARGET vsrobust_lanes_avx2)
+  target_sources(vsrobust_bench PRIVATE bench_lanes.cpp $<TARGET_OBJECTS:vsrobust_lanes_avx2>)
+endif()
 target_link_libraries(vsrobust_bench PRIVATE vsrobust_core benchmark::benchmark vsrobust_warnings)
 
 # A fixed workload (one paper-1 run) for instruction-count profiles: see profile_step.cpp.

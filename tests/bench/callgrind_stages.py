@@ -206,6 +206,17 @@ def long_latency_instructions(binary):
     return kinds
 
 
+def fp_widths(binary):
+    """addr -> "scalar" | "lanes" for the floating-point arithmetic, divisions and square roots
+    of the binary (instruction_mix.py's classes): sd instructions and pd ones (two lanes)."""
+    from instruction_mix import DIVSQRT, FP_ARITH, disassemble
+    widths = {}
+    for addr, (mn, _ops) in disassemble(binary).items():
+        if (FP_ARITH.match(mn) or DIVSQRT.match(mn)) and mn[-2:] in ("sd", "pd"):
+            widths[addr] = "scalar" if mn.endswith("sd") else "lanes"
+    return widths
+
+
 def base_name(fn):
     head = fn.replace("(anonymous namespace)", "anon").split("(", 1)[0]
     while True:  # strip trailing template arguments, innermost first
@@ -341,12 +352,16 @@ def main():
     stage_ir = collections.Counter()
     stage_div = collections.Counter()
     stage_sqrt = collections.Counter()
+    widths = fp_widths(binary)
+    stage_fp = {"scalar": collections.Counter(), "lanes": collections.Counter()}
     for (ob, a), c in self_cost.items():
         if ob != binary:
             continue
         st = stage_of(chains.get(a, []), anchors)
         if st is not None:
             stage_ir[st] += c
+            if a in widths:
+                stage_fp[widths[a]][st] += c
             if a in long_latency:
                 kind, lanes = long_latency[a]
                 (stage_div if kind == "div" else stage_sqrt)[st] += c
@@ -370,14 +385,20 @@ def main():
     def key(s):
         return (next((i for i, p in enumerate(order) if s.startswith(p)), len(order)), s)
 
-    print("| stage | Ir per step | share | div instructions per step | sqrt instructions per step |")
-    print("|---|---:|---:|---:|---:|")
+    # The last two columns: floating-point instructions (arithmetic, divisions, square roots)
+    # that are scalar (sd) and two-lane (pd), in the stage's own code (not in library calls).
+    print("| stage | Ir per step | share | div instructions per step | sqrt instructions per step "
+          "| scalar FP per step | two-lane FP per step |")
+    print("|---|---:|---:|---:|---:|---:|---:|")
     for s in sorted(per_step, key=key):
         print(f"| {s} | {per_step[s] / steps:.0f} | {100.0 * per_step[s] / total:.1f}% | "
-              f"{stage_div[s] / steps:.1f} | {stage_sqrt[s] / steps:.1f} |")
+              f"{stage_div[s] / steps:.1f} | {stage_sqrt[s] / steps:.1f} | "
+              f"{stage_fp['scalar'][s] / steps:.0f} | {stage_fp['lanes'][s] / steps:.0f} |")
     print(f"| **total per step** | **{total / steps:.0f}** | 100% | "
           f"**{sum(stage_div[s] for s in per_step) / steps:.1f}** | "
-          f"**{sum(stage_sqrt[s] for s in per_step) / steps:.1f}** |")
+          f"**{sum(stage_sqrt[s] for s in per_step) / steps:.1f}** | "
+          f"**{sum(stage_fp['scalar'][s] for s in per_step) / steps:.0f}** | "
+          f"**{sum(stage_fp['lanes'][s] for s in per_step) / steps:.0f}** |")
     for s in sorted(once):
         print(f"| ({s}: {stage_ir[s]} Ir in all) | | |")
     return 0

@@ -12,7 +12,9 @@ on the processor: a load (a memory source operand), a store (a memory destinatio
 floating-point arithmetic (scalar or two-lane SSE2), shuffles and register moves of vector
 registers, divisions and square roots, branches, and the rest (integer and address
 arithmetic). An instruction can be a load and an arithmetic one (addsd 8(%rax),%xmm0): the
-classes of the second table overlap; the first table puts each instruction in one class.
+classes of the second table overlap; the first table puts each instruction in one class. The
+third splits the floating-point arithmetic and the divisions and square roots into scalar (sd)
+and two-lane (pd) instructions: how much of the step already fills SSE2's two lanes.
 Per step = count / steps (20 001 observe() calls in vsrobust_profile's one paper-1 run).
 """
 import collections
@@ -108,6 +110,7 @@ def main():
     ins = disassemble(binary)
     target = os.path.realpath(binary)
     kinds = collections.Counter()
+    widths = collections.Counter()  # floating point by width: scalar (sd) or two lanes (pd)
     loads = stores = total = other_objects = 0
     for (ob, addr), cost in self_cost.items():
         if ob is None or os.path.realpath(ob) != target:
@@ -117,6 +120,8 @@ def main():
             continue
         kind, load, store = classify(*ins[addr])
         kinds[kind] += cost
+        if kind in ("fp arithmetic", "div/sqrt") and ins[addr][0][-2:] in ("sd", "pd"):
+            widths[(kind, "scalar" if ins[addr][0].endswith("sd") else "two lanes")] += cost
         loads += cost * load
         stores += cost * store
         total += cost
@@ -131,6 +136,11 @@ def main():
     print(f"|---|---:|")
     print(f"| loads (memory source operands) | {loads / steps:.0f} |")
     print(f"| stores (memory destinations) | {stores / steps:.0f} |")
+    print()
+    print(f"| floating point by width | per step |")
+    print(f"|---|---:|")
+    for (k, w), v in sorted(widths.items()):
+        print(f"| {k}, {w} | {v / steps:.0f} |")
 
 
 if __name__ == "__main__":

@@ -1,0 +1,128 @@
+// SIMD across trials, measured on two stages (docs/performance.md, "SIMD across trials, sized
+// and tried on two stages"): the pose update and the true quaternion of K trials, scalar (the
+// library's function for each) and in K lanes (lanes.hpp), with the build's
+// baseline instructions (SSE2: a lane vector of K = 4 is two instructions) and with AVX2.
+// Counters: items = trial-steps. The pose update's last argument is the regime: 0 a turn of
+// |w| dt = 8.8e-4 a period (the series of exp_coefficients, a transient's command), 1 a turn
+// of 2e-3 (the closed forms with sin and cos).
+#include <benchmark/benchmark.h>
+
+#include <array>
+
+#include "lanes_avx2.hpp"
+#include "lanes.hpp"
+#include "vsrobust/geometry.hpp"
+
+using namespace vsrobust;
+
+namespace {
+
+constexpr int kMaxLanes = 8;
+constexpr double kDt = 0.001;
+
+struct Batch {
+  std::array<Matrix3d, kMaxLanes> R;
+  std::array<Vector3d, kMaxLanes> x, v, w;
+  alignas(64) double state[18 * kMaxLanes];  // the lanes' R, x, v, w (pose_update_zoh_soa)
+};
+
+Batch batch(int K, int regime) {
+  Batch b;
+  for (int l = 0; l < K; ++l) {
+    b.R[l] = so3_exp(Vector3d(0.3 + 0.1 * l, -0.2, 0.5));
+    b.x[l] = Vector3d(0.1 * l, -0.3, 3.0);
+    b.v[l] = Vector3d(0.3, -0.2 + 0.01 * l, 0.1);
+    const Vector3d w = Vector3d(0.4, 0.5 + 0.01 * l, -0.6);
+    b.w[l] = regime == 0 ? w : Vector3d(2.0 * w.normalized());
+    for (int k = 0; k < 9; ++k) b.state[k * K + l] = b.R[l](k / 3, k % 3);
+    for (int k = 0; k < 3; ++k) {
+      b.state[(9 + k) * K + l] = b.x[l](k);
+      b.state[(12 + k) * K + l] = b.v[l](k);
+      b.state[(15 + k) * K + l] = b.w[l](k);
+    }
+  }
+  return b;
+}
+
+// Every iteration moves the poses on by one period under their held twists (R turns, x_f
+// drifts by ~0.3 mm a period: finite over any run), as the loop's steps do.
+void BM_LanesPoseUpdateScalar(benchmark::State& state) {
+  const int K = static_cast<int>(state.range(0));
+  Batch b = batch(K, static_cast<int>(state.range(1)));
+  for (auto _ : state) {
+    benchmark::DoNotOptimize(&b);
+    for (int l = 0; l < K; ++l) pose_update_zoh(b.R[l], b.x[l], b.v[l], b.w[l], kDt);
+    benchmark::ClobberMemory();
+  }
+  state.SetItemsProcessed(state.iterations() * K);
+}
+BENCHMARK(BM_LanesPoseUpdateScalar)->Args({1, 0})->Args({4, 0})->Args({4, 1});
+
+template <int K, void (*Update)(double*, double)>
+void BM_LanesPoseUpdate(benchmark::State& state) {
+  Batch b = batch(K, static_cast<int>(state.range(0)));
+  for (auto _ : state) {
+    benchmark::DoNotOptimize(&b);
+    Update(b.state, kDt);
+    benchmark::ClobberMemory();
+  }
+  state.SetItemsProcessed(state.iterations() * K);
+}
+BENCHMARK_TEMPLATE(BM_LanesPoseUpdate, 2, pose_update_zoh_soa<2>)->Arg(0);
+BENCHMARK_TEMPLATE(BM_LanesPoseUpdate, 4, pose_update_zoh_soa<4>)->Arg(0)->Arg(1);
+
+// The quaternion of K rotations (lane l: 0.5 + 0.3 l rad about a fixed axis, and for l = 3 a
+// turn of 3 rad, which takes another of Shepperd's cases than the others).
+std::array<Matrix3d, kMaxLanes> rotations(int K) {
+  std::array<Matrix3d, kMaxLanes> r;
+  for (int l = 0; l < K; ++l)
+    r[l] = so3_exp((l == 3 ? 3.0 : 0.5 + 0.3 * l) * Vector3d(0.6, 0.8, 0.0));
+  return r;
+}
+
+void BM_LanesQuaternionScalar(benchmark::State& state) {
+  const int K = static_cast<int>(state.range(0));
+  std::array<Matrix3d, kMaxLanes> R = rotations(K);
+  std::array<Vector4d, kMaxLanes> q;
+  for (auto _ : state) {
+    benchmark::DoNotOptimize(&R);
+    for (int l = 0; l < K; ++l) q[l] = quaternion_from_rotation(R[l]);
+    benchmark::DoNotOptimize(&q);
+  }
+  state.SetItemsProcessed(state.iterations() * K);
+}
+BENCHMARK(BM_LanesQuaternionScalar)->Arg(1)->Arg(4);
+
+template <int K, void (*Quaternion)(const double*, double*)>
+void BM_LanesQuaternion(benchmark::State& state) {
+  const std::array<Matrix3d, kMaxLanes> r = rotations(K);
+  alignas(64) double R[9 * K], q[4 * K];
+  for (int l = 0; l < K; ++l)
+    for (int k = 0; k < 9; ++k) R[k * K + l] = r[l](k / 3, k % 3);
+  for (auto _ : state) {
+    benchmark::DoNotOptimize(&R);
+    Quaternion(R, q);
+    benchmark::DoNotOptimize(&q);
+  }
+  state.SetItemsProcessed(state.iterations() * K);
+}
+BENCHMARK_TEMPLATE(BM_LanesQuaternion, 2, quaternion_from_rotation_soa<2>);
+BENCHMARK_TEMPLATE(BM_LanesQuaternion, 4, quaternion_from_rotation_soa<4>);
+
+// The AVX2 ones only where the processor has AVX2.
+const bool kAvx2 = [] {
+  if (__builtin_cpu_supports("avx2")) {
+    benchmark::RegisterBenchmark("BM_LanesPoseUpdateAvx2/4",
+                                 BM_LanesPoseUpdate<4, pose_update_zoh_lanes4_avx2>)
+        ->Arg(0)
+        ->Arg(1);
+    benchmark::RegisterBenchmark("BM_LanesPoseUpdateAvx2/8",
+                                 BM_LanesPoseUpdate<8, pose_update_zoh_lanes8_avx2>)
+        ->Arg(0);
+    benchmark::RegisterBenchmark("BM_LanesQuaternionAvx2/4",
+                                 BM_LanesQuaternion<4, quaternion_from_rotation_lanes4_avx2>);
+  }
+  return true;
+}();
+
+}  // namespace

@@ -1,0 +1,8 @@
+// The AVX2 instantiations of lanes.hpp (lanes_avx2.cpp), for processors that have AVX2
+// (__builtin_cpu_supports("avx2")); arrays as in pose_update_zoh_soa and
+// quaternion_from_rotation_soa.
+#pragma once
+
+void pose_update_zoh_lanes4_avx2(double* state, double dt);
+void pose_update_zoh_lanes8_avx2(double* state, double dt);
+void quaternion_from_rotation_lanes4_avx2(const double* R, double* q);

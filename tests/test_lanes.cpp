@@ -1,0 +1,141 @@
+// The measurement of SIMD across trials on two stages (tests/bench/lanes.hpp,
+// docs/performance.md) times code that computes what the loop computes: every lane of the
+// lane-wise pose update and true quaternion, with the build's baseline instructions and with
+// AVX2, has the bits of pose_update_zoh (the exact pose update under a zero-order hold) and of
+// quaternion_from_rotation for that lane's trial: the pose update over steps fed back, on both
+// sides of the series' threshold theta^2 = 1e-6 and at theta = 0; the quaternion in each of
+// Shepperd's cases, at their ties and at theta = pi.
+#include <catch2/catch.hpp>
+#include <cstring>
+#include <random>
+#include <vector>
+
+#include "../tests/bench/lanes_avx2.hpp"
+#include "../tests/bench/lanes.hpp"
+#include "test_util.hpp"
+#include "vsrobust/geometry.hpp"
+
+using namespace vsrobust;
+using namespace vsrobust::test;
+
+namespace {
+
+bool same_bits(double a, double b) { return std::memcmp(&a, &b, sizeof a) == 0; }
+
+// One trial: a pose and a twist whose turn in one period, theta = |w| dt, is drawn around the
+// series' threshold (theta^2 = 1e-6) or is exactly zero.
+struct Trial {
+  Matrix3d R;
+  Vector3d x, v, w;
+};
+
+Trial draw(std::mt19937_64& g, int i, double dt) {
+  std::uniform_real_distribution<double> u(-1.0, 1.0), a(0.0, kPi);
+  Trial t;
+  t.R = so3_exp(a(g) * random_unit(g));
+  t.x = Vector3d(u(g), u(g), 2.0 + u(g));
+  t.v = Vector3d(u(g), u(g), u(g));
+  const double theta = i % 7 == 0 ? 0.0 : 1e-3 * std::pow(10.0, 2.0 * u(g));  // 1e-5 .. 1e-1
+  t.w = (theta / dt) * random_unit(g);
+  if (i % 11 == 0) {  // theta^2 within a few ulps of 1e-6, on either side
+    const Vector3d d = random_unit(g);
+    double th = std::sqrt(1e-6);
+    for (int k = 0, n = i % 5 - 2; k != n; k += n > 0 ? 1 : -1)
+      th = std::nextafter(th, n > 0 ? 1.0 : 0.0);
+    t.w = (th / dt) * d;
+  }
+  return t;
+}
+
+template <int K, class Update>
+void check_lanes(Update update) {
+  constexpr double dt = 0.001;
+  std::mt19937_64 g(7 + K);
+  for (int batch = 0; batch < 60; ++batch) {
+    std::vector<Trial> trials;
+    for (int l = 0; l < K; ++l) trials.push_back(draw(g, batch * K + l, dt));
+    // R, x, v, w of every lane, as pose_update_zoh_soa has them
+    alignas(64) double state[18 * K];
+    double *R = state, *x = state + 9 * K, *v = state + 12 * K, *w = state + 15 * K;
+    for (int l = 0; l < K; ++l) {
+      for (int k = 0; k < 9; ++k) R[k * K + l] = trials[l].R(k / 3, k % 3);
+      for (int k = 0; k < 3; ++k) {
+        x[k * K + l] = trials[l].x(k);
+        v[k * K + l] = trials[l].v(k);
+        w[k * K + l] = trials[l].w(k);
+      }
+    }
+    for (int step = 0; step < 20; ++step) {  // the states fed back, the twists held
+      update(state, dt);
+      for (int l = 0; l < K; ++l) {
+        pose_update_zoh(trials[l].R, trials[l].x, trials[l].v, trials[l].w, dt);
+        bool same = true;
+        for (int k = 0; k < 9; ++k)
+          same = same && same_bits(R[k * K + l], trials[l].R(k / 3, k % 3));
+        for (int k = 0; k < 3; ++k) same = same && same_bits(x[k * K + l], trials[l].x(k));
+        INFO("K = " << K << ", batch " << batch << ", lane " << l << ", step " << step
+                    << ", |w| dt = " << trials[l].w.norm() * dt);
+        REQUIRE(same);
+      }
+    }
+  }
+}
+
+}  // namespace
+
+namespace {
+// Rotations for every case of Shepperd's choice: random ones, near theta = pi about each axis
+// (a diagonal entry the largest), ties between diagonal entries, the identity, and R = -I + 2 e e'.
+std::vector<Matrix3d> rotations_for_cases(std::mt19937_64& g) {
+  std::uniform_real_distribution<double> a(0.0, kPi);
+  std::vector<Matrix3d> r = {Matrix3d::Identity()};
+  for (int axis = 0; axis < 3; ++axis) {
+    r.push_back(so3_exp(kPi * Vector3d::Unit(axis)));
+    r.push_back(so3_exp((kPi - 1e-3) * Vector3d::Unit(axis)));
+  }
+  r.push_back(so3_exp(kPi * Vector3d(1, 1, 0).normalized()));  // d0 = d1: a tie
+  r.push_back(so3_exp(kPi * Vector3d(1, 1, 1).normalized()));  // d0 = d1 = d2
+  for (int i = 0; i < 400; ++i) r.push_back(so3_exp(a(g) * random_unit(g)));
+  return r;
+}
+
+template <int K, class Quaternion>
+void check_quaternion_lanes(Quaternion quaternion) {
+  std::mt19937_64 g(11 + K);
+  const std::vector<Matrix3d> rs = rotations_for_cases(g);
+  for (std::size_t first = 0; first < rs.size(); first += 1) {  // every rotation in every lane
+    alignas(64) double R[9 * K], q[4 * K];
+    for (int l = 0; l < K; ++l)
+      for (int k = 0; k < 9; ++k) R[k * K + l] = rs[(first + l) % rs.size()](k / 3, k % 3);
+    quaternion(R, q);
+    for (int l = 0; l < K; ++l) {
+      const Vector4d ref = quaternion_from_rotation(rs[(first + l) % rs.size()]);
+      bool same = true;
+      for (int i = 0; i < 4; ++i) same = same && same_bits(q[i * K + l], ref(i));
+      INFO("K = " << K << ", rotation " << (first + l) % rs.size() << ", lane " << l);
+      REQUIRE(same);
+    }
+  }
+}
+}  // namespace
+
+TEST_CASE(
+    "(25)-(27) the true quaternion, and the exact pose update under zero-order hold, in K lanes "
+    "have every lane's bits of quaternion_from_rotation and pose_update_zoh, baseline "
+    "instructions and AVX2",
+    "[geometry][lanes]") {
+  check_lanes<1>(pose_update_zoh_soa<1>);
+  check_lanes<2>(pose_update_zoh_soa<2>);
+  check_lanes<4>(pose_update_zoh_soa<4>);
+  check_lanes<8>(pose_update_zoh_soa<8>);
+  check_quaternion_lanes<1>(quaternion_from_rotation_soa<1>);
+  check_quaternion_lanes<2>(quaternion_from_rotation_soa<2>);
+  check_quaternion_lanes<4>(quaternion_from_rotation_soa<4>);
+  if (__builtin_cpu_supports("avx2")) {
+    check_lanes<4>(pose_update_zoh_lanes4_avx2);
+    check_lanes<8>(pose_update_zoh_lanes8_avx2);
+    check_quaternion_lanes<4>(quaternion_from_rotation_lanes4_avx2);
+  } else {
+    WARN("no AVX2 on this processor: its lanes not checked");
+  }
+}
