@@ -1,10 +1,11 @@
-// The measurement of SIMD across trials on two stages (tests/bench/lanes.hpp,
+// The measurement of SIMD across trials on three stages (tests/bench/lanes.hpp,
 // docs/performance.md) times code that computes what the loop computes: every lane of the
-// lane-wise pose update and true quaternion, with the build's baseline instructions and with
-// AVX2, has the bits of pose_update_zoh (the exact pose update under a zero-order hold) and of
-// quaternion_from_rotation for that lane's trial: the pose update over steps fed back, on both
-// sides of the series' threshold theta^2 = 1e-6 and at theta = 0; the quaternion in each of
-// Shepperd's cases, at their ties and at theta = pi.
+// lane-wise pose update, true quaternion and homography pair, with the build's baseline
+// instructions and with AVX2, has the bits of pose_update_zoh (the exact pose update under a
+// zero-order hold), quaternion_from_rotation and homography_4pt_pair for that lane's trial:
+// the pose update over steps fed back, on both sides of the series' threshold theta^2 = 1e-6
+// and at theta = 0; the quaternion in each of Shepperd's cases, at their ties and at
+// theta = pi; the homographies with the proof of the conditioning holding, failing and mixed.
 #include <catch2/catch.hpp>
 #include <cstring>
 #include <random>
@@ -14,6 +15,7 @@
 #include "../tests/bench/lanes.hpp"
 #include "test_util.hpp"
 #include "vsrobust/geometry.hpp"
+#include "vsrobust/homography.hpp"
 
 using namespace vsrobust;
 using namespace vsrobust::test;
@@ -118,6 +120,85 @@ void check_quaternion_lanes(Quaternion quaternion) {
   }
 }
 }  // namespace
+
+namespace {
+// Four points about the unit square, spread by `spread` (0: three of them collinear).
+std::array<Vector3d, 4> four_points(std::mt19937_64& g, double spread) {
+  std::uniform_real_distribution<double> u(-0.3, 0.3);
+  std::array<Vector3d, 4> x = {Vector3d(-1, -1, 1), Vector3d(1, -1, 1), Vector3d(1, 1, 1),
+                               Vector3d(-1, 1, 1)};
+  for (auto& p : x) p.head<2>() += spread * Vector2d(u(g), u(g));
+  if (spread == 0.0) x[2] = Vector3d(0.0, -1.0, 1.0);  // x1, x2, x3 collinear
+  return x;
+}
+
+template <int K, class Pair>
+void check_homography_lanes(Pair pair) {
+  std::mt19937_64 g(23 + K);
+  std::uniform_real_distribution<double> u(-0.2, 0.2);
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  for (const double tol : {1e-9, 0.3, nan}) {
+    for (int batch = 0; batch < 200; ++batch) {
+      alignas(64) double h[32 * 2 * K];
+      std::vector<std::array<HomographySource, 2>> x(K);
+      std::vector<std::array<PlanarPoints, 2>> y(K);
+      for (int t = 0; t < K; ++t)
+        for (int k = 0; k < 2; ++k) {
+          const int i = (batch * K + t) * 2 + k;
+          x[t][k] = prepare_source(four_points(g, i % 13 == 0 ? 0.0 : 1.0));
+          const std::array<Vector3d, 4> p = four_points(g, i % 17 == 0 ? 0.0 : 1.0);
+          for (int j = 0; j < 4; ++j) {
+            y[t][k].u[j] = p[j].x() + u(g);
+            y[t][k].v[j] = p[j].y() + u(g);
+          }
+          const int l = 2 * t + k, W = 2 * K;  // entry e of lane l at h[e * W + l]
+          for (int j = 0; j < 4; ++j) {
+            h[j * W + l] = y[t][k].u[j];
+            h[(4 + j) * W + l] = y[t][k].v[j];
+          }
+          for (int e = 0; e < 9; ++e) h[(8 + e) * W + l] = x[t][k].to_basis(e / 3, e % 3);
+          h[17 * W + l] = x[t][k].det_to_basis;
+          h[18 * W + l] = x[t][k].conditioning;
+        }
+      pair(h, tol);
+      for (int t = 0; t < K; ++t) {
+        PlanarPointsPair yy;
+        for (int j = 0; j < 4; ++j) {
+          yy.u[j] = detail::Lanes(y[t][0].u[j], y[t][1].u[j]);
+          yy.v[j] = detail::Lanes(y[t][0].v[j], y[t][1].v[j]);
+        }
+        const auto ref = homography_4pt_pair(x[t][0], x[t][1], yy, tol);
+        for (int k = 0; k < 2; ++k) {
+          const int l = 2 * t + k, W = 2 * K;
+          bool same =
+              same_bits(h[28 * W + l], ref[k].det) && same_bits(h[29 * W + l], ref[k].conditioning);
+          for (int e = 0; e < 9; ++e)
+            same = same && same_bits(h[(19 + e) * W + l], ref[k].G(e / 3, e % 3));
+          INFO("K = " << K << ", tol " << tol << ", batch " << batch << ", trial " << t
+                      << ", homography " << k << ", conditioning " << ref[k].conditioning);
+          REQUIRE(same);
+        }
+      }
+    }
+  }
+}
+}  // namespace
+
+TEST_CASE(
+    "the two four-point homographies of a step in 2 K lanes have every lane's bits of "
+    "homography_4pt_pair (G, det G, the conditioning, proven or computed), baseline "
+    "instructions and AVX2",
+    "[homography][lanes]") {
+  check_homography_lanes<1>(homography_4pt_pair_soa<1>);
+  check_homography_lanes<2>(homography_4pt_pair_soa<2>);
+  check_homography_lanes<4>(homography_4pt_pair_soa<4>);
+  if (__builtin_cpu_supports("avx2")) {
+    check_homography_lanes<2>(homography_4pt_pair_lanes2_avx2);
+    check_homography_lanes<4>(homography_4pt_pair_lanes4_avx2);
+  } else {
+    WARN("no AVX2 on this processor: its lanes not checked");
+  }
+}
 
 TEST_CASE(
     "(25)-(27) the true quaternion, and the exact pose update under zero-order hold, in K lanes "

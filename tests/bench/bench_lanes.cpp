@@ -1,5 +1,6 @@
-// SIMD across trials, measured on two stages (docs/performance.md, "SIMD across trials, sized
-// and tried on two stages"): the pose update and the true quaternion of K trials, scalar (the
+// SIMD across trials, measured on three stages (docs/performance.md, "SIMD across trials, sized
+// and tried on three stages"): the pose update, the true quaternion and the two four-point
+// homographies of K trials, scalar (the
 // library's function for each) and in K lanes (lanes.hpp), with the build's
 // baseline instructions (SSE2: a lane vector of K = 4 is two instructions) and with AVX2.
 // Counters: items = trial-steps. The pose update's last argument is the regime: 0 a turn of
@@ -12,6 +13,7 @@
 #include "lanes_avx2.hpp"
 #include "lanes.hpp"
 #include "vsrobust/geometry.hpp"
+#include "vsrobust/homography.hpp"
 
 using namespace vsrobust;
 
@@ -56,7 +58,7 @@ void BM_LanesPoseUpdateScalar(benchmark::State& state) {
   }
   state.SetItemsProcessed(state.iterations() * K);
 }
-BENCHMARK(BM_LanesPoseUpdateScalar)->Args({1, 0})->Args({4, 0})->Args({4, 1});
+BENCHMARK(BM_LanesPoseUpdateScalar)->Args({1, 0})->Args({1, 1})->Args({4, 0})->Args({4, 1});
 
 template <int K, void (*Update)(double*, double)>
 void BM_LanesPoseUpdate(benchmark::State& state) {
@@ -68,6 +70,7 @@ void BM_LanesPoseUpdate(benchmark::State& state) {
   }
   state.SetItemsProcessed(state.iterations() * K);
 }
+BENCHMARK_TEMPLATE(BM_LanesPoseUpdate, 1, pose_update_zoh_soa<1>)->Arg(0)->Arg(1);
 BENCHMARK_TEMPLATE(BM_LanesPoseUpdate, 2, pose_update_zoh_soa<2>)->Arg(0);
 BENCHMARK_TEMPLATE(BM_LanesPoseUpdate, 4, pose_update_zoh_soa<4>)->Arg(0)->Arg(1);
 
@@ -106,8 +109,68 @@ void BM_LanesQuaternion(benchmark::State& state) {
   }
   state.SetItemsProcessed(state.iterations() * K);
 }
+BENCHMARK_TEMPLATE(BM_LanesQuaternion, 1, quaternion_from_rotation_soa<1>);
 BENCHMARK_TEMPLATE(BM_LanesQuaternion, 2, quaternion_from_rotation_soa<2>);
 BENCHMARK_TEMPLATE(BM_LanesQuaternion, 4, quaternion_from_rotation_soa<4>);
+
+// The two homographies of K trials' steps: four points about the unit square (the prepared
+// sides) and moving points about them, different in every lane; tol 1e-9, the loop's
+// degenerate_tol (the proof without roots holds: the conditioning is not computed).
+struct HomographyBatch {
+  std::array<HomographySource, 2 * kMaxLanes> x;
+  std::array<PlanarPointsPair, kMaxLanes> y;
+  alignas(64) double h[32 * 2 * kMaxLanes];  // homography_4pt_pair_soa's entries
+};
+constexpr double kDegenerateTol = 1e-9;
+
+HomographyBatch homography_batch(int K) {
+  HomographyBatch b;
+  const int W = 2 * K;
+  for (int l = 0; l < W; ++l) {
+    const double a = 0.05 * l, c = 0.03 * (l % 3);
+    b.x[l] = prepare_source({Vector3d(-1 + a, -1, 1), Vector3d(1, -1 + c, 1), Vector3d(1 - c, 1, 1),
+                             Vector3d(-1, 1 - a, 1)});
+    for (int j = 0; j < 4; ++j) {
+      const double u = (j == 1 || j == 2 ? 1.1 : -0.9) + 0.01 * l,
+                   v = (j >= 2 ? 0.95 : -1.05) - 0.02 * (l % 2);
+      b.y[l / 2].u[j][l % 2] = u;
+      b.y[l / 2].v[j][l % 2] = v;
+      b.h[j * W + l] = u;
+      b.h[(4 + j) * W + l] = v;
+    }
+    for (int e = 0; e < 9; ++e) b.h[(8 + e) * W + l] = b.x[l].to_basis(e / 3, e % 3);
+    b.h[17 * W + l] = b.x[l].det_to_basis;
+    b.h[18 * W + l] = b.x[l].conditioning;
+  }
+  return b;
+}
+
+void BM_LanesHomographyPairScalar(benchmark::State& state) {
+  const int K = static_cast<int>(state.range(0));
+  HomographyBatch b = homography_batch(K);
+  std::array<std::array<HomographyEstimate, 2>, kMaxLanes> out;
+  for (auto _ : state) {
+    benchmark::DoNotOptimize(&b);
+    for (int t = 0; t < K; ++t)
+      out[t] = homography_4pt_pair(b.x[2 * t], b.x[2 * t + 1], b.y[t], kDegenerateTol);
+    benchmark::DoNotOptimize(&out);
+  }
+  state.SetItemsProcessed(state.iterations() * K);
+}
+BENCHMARK(BM_LanesHomographyPairScalar)->Arg(1)->Arg(2);
+
+template <int K, void (*Pair)(double*, double)>
+void BM_LanesHomographyPair(benchmark::State& state) {
+  HomographyBatch b = homography_batch(K);
+  for (auto _ : state) {
+    benchmark::DoNotOptimize(&b);
+    Pair(b.h, kDegenerateTol);
+    benchmark::ClobberMemory();
+  }
+  state.SetItemsProcessed(state.iterations() * K);
+}
+BENCHMARK_TEMPLATE(BM_LanesHomographyPair, 1, homography_4pt_pair_soa<1>);
+BENCHMARK_TEMPLATE(BM_LanesHomographyPair, 2, homography_4pt_pair_soa<2>);
 
 // The AVX2 ones only where the processor has AVX2.
 const bool kAvx2 = [] {
@@ -121,6 +184,10 @@ const bool kAvx2 = [] {
         ->Arg(0);
     benchmark::RegisterBenchmark("BM_LanesQuaternionAvx2/4",
                                  BM_LanesQuaternion<4, quaternion_from_rotation_lanes4_avx2>);
+    benchmark::RegisterBenchmark("BM_LanesHomographyPairAvx2/2",
+                                 BM_LanesHomographyPair<2, homography_4pt_pair_lanes2_avx2>);
+    benchmark::RegisterBenchmark("BM_LanesHomographyPairAvx2/4",
+                                 BM_LanesHomographyPair<4, homography_4pt_pair_lanes4_avx2>);
   }
   return true;
 }();

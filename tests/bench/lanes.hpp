@@ -1,8 +1,9 @@
-// A measurement of SIMD across trials on two stages of the step (docs/performance.md, "SIMD
-// across trials, sized and tried on two stages"): pose_update_zoh and quaternion_from_rotation
-// (src/geometry.cpp) for K trials at once, one trial a lane of GCC's vector extensions, every
-// lane the same IEEE operations in the same order as the scalar function (Eigen's order where
-// the scalar one is an Eigen expression), so each lane's result has the scalar one's bits.
+// A measurement of SIMD across trials on three stages of the step (docs/performance.md, "SIMD
+// across trials, sized and tried on three stages"): pose_update_zoh, quaternion_from_rotation
+// (src/geometry.cpp) and homography_4pt_pair (include/vsrobust/homography.hpp) for K trials at
+// once, one trial a lane (two for the homographies) of GCC's vector extensions, every lane the
+// same IEEE operations in the same order as the scalar function (Eigen's order where the scalar
+// one is an Eigen expression), so each lane's result has the scalar one's bits.
 // Not the library's: bench_lanes.cpp times it against the scalar stages, and
 // tests/test_lanes.cpp checks it against them lane by lane, bit for bit.
 //
@@ -12,6 +13,8 @@
 #pragma once
 
 #include <cmath>
+#include <initializer_list>
+#include <limits>
 
 #include "../../src/elementary.hpp"
 
@@ -130,6 +133,100 @@ inline void quaternion_from_rotation_lanes(const Lane<K> (&R)[9], Lane<K> (&q)[4
   for (int i = 0; i < 4; ++i) q[i] = q[i] / n;
 }
 
+/// The two four-point homographies of a step (homography_4pt_pair with a bound tol,
+/// include/vsrobust/homography.hpp) for K trials in 2 K lanes: lane 2 t + h is homography h of
+/// trial t (h = 0 the vanishing points, 1 the target points), as the library's pair has them
+/// in its two lanes. In: the moving points u, v, the prepared sides' to_basis (row-major),
+/// det_to_basis and conditioning. Out: G (row-major), det G, the conditioning (+inf where the
+/// proof without roots holds for both of a trial's homographies, as in the library).
+template <int K>
+struct HomographyLanes {
+  Lane<2 * K> u[4], v[4], X[9], det_to_basis, conditioning_src;  // in
+  Lane<2 * K> G[9], det, conditioning;                           // out
+};
+
+template <int K>
+inline void homography_4pt_pair_lanes(HomographyLanes<K>& h, double tol) {
+  using L = Lane<2 * K>;
+  constexpr int W = 2 * K;
+  // centred_planar_basis
+  const L cx = (((h.u[0] + h.u[1]) + h.u[2]) + h.u[3]) * 0.25;
+  const L cy = (((h.v[0] + h.v[1]) + h.v[2]) + h.v[3]) * 0.25;
+  L x[4], yy[4], r2[4];
+  for (int i = 0; i < 4; ++i) {
+    x[i] = h.u[i] - cx;
+    yy[i] = h.v[i] - cy;
+    r2[i] = x[i] * x[i] + yy[i] * yy[i];
+  }
+  const L c23x = yy[1] - yy[2], c23y = x[2] - x[1], c23z = x[1] * yy[2] - yy[1] * x[2];
+  const L c31x = yy[2] - yy[0], c31y = x[0] - x[2], c31z = x[2] * yy[0] - yy[2] * x[0];
+  const L c12x = yy[0] - yy[1], c12y = x[1] - x[0], c12z = x[0] * yy[1] - yy[0] * x[1];
+  const L D0 = x[0] * c23x + yy[0] * c23y + c23z;
+  const L D1 = x[3] * c23x + yy[3] * c23y + c23z;
+  const L D2 = x[3] * c31x + yy[3] * c31y + c31z;
+  const L D3 = x[3] * c12x + yy[3] * c12y + c12z;
+  const L d0 = D0 * D0, d1 = D1 * D1, d2 = D2 * D2, d3 = D3 * D3;
+  const L finite = 0.0 * ((d0 + d1) + (d2 + d3));  // +-0, or NaN for a point not finite
+  // conditioning_at_least, and proven for a trial where both of its lanes pass
+  bool proven[K];
+  for (int t = 0; t < K; ++t) proven[t] = false;
+  if (tol >= 1e-100 && tol <= 1.0) {
+    const L S = ((r2[0] + r2[1]) + r2[2]) + r2[3];
+    const double T = tol * tol * (1.0 + 1e-10);
+    L worst = L{} + std::numeric_limits<double>::infinity();
+    for (const double c : {8.0, 32.0}) {
+      L q[4];
+      for (int i = 0; i < 4; ++i) q[i] = c * r2[i] + S;
+      const L q12 = q[1] * q[2], q03 = q[0] * q[3];
+      const L cS = (c * c) * S;
+      const L a0 = cS * d0 - T * (q[0] * q12), a1 = cS * d1 - T * (q[3] * q12);
+      const L a2 = cS * d2 - T * (q03 * q[2]), a3 = cS * d3 - T * (q03 * q[1]);
+      // worst.min(a0.min(a1)).min(a2.min(a3)); Eigen's a.min(b) is b < a ? b : a
+      const L m01 = a1 < a0 ? a1 : a0, m23 = a3 < a2 ? a3 : a2;
+      const L w = m01 < worst ? m01 : worst;
+      worst = m23 < w ? m23 : w;
+    }
+    const auto ok =
+        (S >= 1e-30) & (S <= 1e30) & (worst >= 0.0) & (finite == 0.0) & (h.conditioning_src >= tol);
+    for (int t = 0; t < K; ++t) proven[t] = ok[2 * t] && ok[2 * t + 1];
+  }
+  bool all_proven = true;
+  for (int t = 0; t < K; ++t) all_proven = all_proven && proven[t];
+  if (all_proven) {
+    h.conditioning = L{} + std::numeric_limits<double>::infinity();
+  } else {  // planar_conditioning
+    L dist[4] = {};
+    for (int i = 0; i < 4; ++i)
+      for (int l = 0; l < W; ++l) dist[i][l] = std::sqrt(r2[i][l]);
+    const L m = (((dist[0] + dist[1]) + dist[2]) + dist[3]) * 0.25;
+    const L inv_m2 = 1.0 / (m * m), s4 = 4.0 * inv_m2 * inv_m2;
+    L Q[4];
+    for (int i = 0; i < 4; ++i) Q[i] = 2.0 * r2[i] * inv_m2 + 1.0;
+    const L Q12 = Q[1] * Q[2], Q03 = Q[0] * Q[3];
+    const L P0 = Q[0] * Q12, P1 = Q[3] * Q12, P2 = Q03 * Q[2], P3 = Q03 * Q[1];
+    const L P01 = P0 * P1, P23 = P2 * P3;
+    const L N0 = d0 * P1 * P23, N1 = d1 * P0 * P23, N2 = d2 * P3 * P01, N3 = d3 * P2 * P01;
+    const L N01 = N1 < N0 ? N1 : N0, N23 = N3 < N2 ? N3 : N2;  // N0.min(N1).min(N2.min(N3))
+    const L ratio = s4 * (N23 < N01 ? N23 : N01) / (P01 * P23);
+    L root = {};
+    for (int l = 0; l < W; ++l) root[l] = std::sqrt(ratio[l]);
+    const L cond = (m > 0.0 ? root : L{}) + finite;
+    for (int l = 0; l < W; ++l) {  // min_or_nan(the prepared side's, this side's)
+      const double a = h.conditioning_src[l], b = cond[l];
+      h.conditioning[l] = proven[l / 2] ? std::numeric_limits<double>::infinity()
+                                        : (std::isnan(b) || b < a ? b : a);
+    }
+  }
+  // planar_homographies
+  h.det = ((D0 * D1) * (D2 * D3)) * h.det_to_basis;
+  for (int j = 0; j < 3; ++j) {
+    const L e0 = D1 * h.X[j], e1 = D2 * h.X[3 + j], e2 = D3 * h.X[6 + j];
+    h.G[j] = h.u[0] * e0 + h.u[1] * e1 + h.u[2] * e2;
+    h.G[3 + j] = h.v[0] * e0 + h.v[1] * e1 + h.v[2] * e2;
+    h.G[6 + j] = e0 + e1 + e2;
+  }
+}
+
 /// The lane functions on plain doubles, for callers in translation units compiled for another
 /// instruction set: the arrays are the lane structures' own memory (entry k of trial l at
 /// k * K + l; a vector type may alias its element type), aligned to 8 K bytes, in place.
@@ -137,6 +234,12 @@ inline void quaternion_from_rotation_lanes(const Lane<K> (&R)[9], Lane<K> (&q)[4
 template <int K>
 inline void pose_update_zoh_soa(double* state, double dt) {
   pose_update_zoh_lanes(*reinterpret_cast<PoseLanes<K>*>(state), dt);
+}
+
+/// HomographyLanes<K> as 32 entries of 2 K doubles, in place.
+template <int K>
+inline void homography_4pt_pair_soa(double* h, double tol) {
+  homography_4pt_pair_lanes(*reinterpret_cast<HomographyLanes<K>*>(h), tol);
 }
 
 /// R (9 K) to q (4 K).

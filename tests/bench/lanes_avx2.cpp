@@ -1,4 +1,5 @@
-// pose_update_zoh for 4 and 8 trials and quaternion_from_rotation for 4 in AVX2 lanes
+// pose_update_zoh for 4 and 8 trials, quaternion_from_rotation for 4 and the homography pair
+// for 2 and 4 in AVX2 lanes
 // (compiled with -mavx2, without FMA contraction: each lane the scalar operations): see
 // lanes.hpp.
 #include "lanes_avx2.hpp"
@@ -10,3 +11,5 @@ void pose_update_zoh_lanes8_avx2(double* state, double dt) { pose_update_zoh_soa
 void quaternion_from_rotation_lanes4_avx2(const double* R, double* q) {
   quaternion_from_rotation_soa<4>(R, q);
 }
+void homography_4pt_pair_lanes2_avx2(double* h, double tol) { homography_4pt_pair_soa<2>(h, tol); }
+void homography_4pt_pair_lanes4_avx2(double* h, double tol) { homography_4pt_pair_soa<4>(h, tol); }

@@ -6,3 +6,5 @@
 void pose_update_zoh_lanes4_avx2(double* state, double dt);
 void pose_update_zoh_lanes8_avx2(double* state, double dt);
 void quaternion_from_rotation_lanes4_avx2(const double* R, double* q);
+void homography_4pt_pair_lanes2_avx2(double* h, double tol);
+void homography_4pt_pair_lanes4_avx2(double* h, double tol);
