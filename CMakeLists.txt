@@ -169,12 +169,13 @@ if(VSROBUST_PYTHON)
   add_subdirectory(python)
 endif()
 
-# The measurement of SIMD across trials (tests/bench/lanes.hpp): its AVX2
-# instantiation, compiled for AVX2 without FMA contraction, used by the benchmark and by the
-# test that checks it against the scalar pose update. x86-64 only.
+# The measurement of SIMD across trials (tests/bench/lanes.hpp): its AVX2 instantiation,
+# compiled for AVX2 without FMA contraction (and, as the library, without errno from the
+# maths), built only for the benchmark and the test that check it against the scalar stages.
+# x86-64 only.
 if(CMAKE_SYSTEM_PROCESSOR MATCHES "x86_64|AMD64" AND CMAKE_CXX_COMPILER_ID MATCHES "GNU|Clang")
-  add_library(vsrobust_lanes_avx2 OBJECT tests/bench/lanes_avx2.cpp)
-  target_compile_options(vsrobust_lanes_avx2 PRIVATE -mavx2 -ffp-contract=off)
+  add_library(vsrobust_lanes_avx2 OBJECT EXCLUDE_FROM_ALL tests/bench/lanes_avx2.cpp)
+  target_compile_options(vsrobust_lanes_avx2 PRIVATE -mavx2 -ffp-contract=off -fno-math-errno)
   target_link_libraries(vsrobust_lanes_avx2 PRIVATE vsrobust_warnings)
 endif()
 

@@ -25,9 +25,19 @@ add_executable(vsrobust_tests
   test_sweep.cpp
   test_sensitivity.cpp
   test_targets.cpp
-  test_lens.cpp)
+  test_lens.cpp
+  test_lanes.cpp)
+# The lane-wise stages as the library compiles its own code (no errno from the maths); their
+# AVX2 instantiation where there is one (tests/bench/lanes.hpp).
+set_source_files_properties(test_lanes.cpp PROPERTIES COMPILE_OPTIONS -fno-math-errno)
 if(TARGET vsrobust_lanes_avx2)
-  target_sources(vsrobust_tests PRIVATE test_lanes.cpp $<TARGET_OBJECTS:vsrobust_lanes_avx2>)
+  target_sources(vsrobust_tests PRIVATE $<TARGET_OBJECTS:vsrobust_lanes_avx2>)
+  target_compile_definitions(vsrobust_tests PRIVATE VSROBUST_LANES_AVX2)
+  # The AVX2 object defines nothing but its entry points: no weak copy of an inline function
+  # compiled for AVX2 that the linker could pick for the baseline's callers.
+  add_test(NAME lanes_avx2_internal
+    COMMAND bash -c "nm --defined-only \"$0\" | grep -E ' [WVuw] ' && exit 1 || exit 0"
+            $<TARGET_OBJECTS:vsrobust_lanes_avx2>)
 endif()
 # The results tests also reach below the boundary (src/h5.hpp) to make damaged files.
 target_include_directories(vsrobust_tests PRIVATE ${PROJECT_SOURCE_DIR}/src)

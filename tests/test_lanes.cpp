@@ -2,16 +2,21 @@
 // docs/performance.md) times code that computes what the loop computes: every lane of the
 // lane-wise pose update, true quaternion and homography pair, with the build's baseline
 // instructions and with AVX2, has the bits of pose_update_zoh (the exact pose update under a
-// zero-order hold), quaternion_from_rotation and homography_4pt_pair for that lane's trial:
-// the pose update over steps fed back, on both sides of the series' threshold theta^2 = 1e-6
-// and at theta = 0; the quaternion in each of Shepperd's cases, at their ties and at
-// theta = pi; the homographies with the proof of the conditioning holding, failing and mixed.
+// zero-order hold), quaternion_from_rotation and homography_4pt_pair for that lane's trial,
+// or is NaN where they are: the pose update over steps fed back, on both sides of the series'
+// threshold theta^2 = 1e-6, at it exactly and at theta = 0, with entries not finite; the
+// quaternion in each of Shepperd's cases, at their ties (also with the trace), at theta = pi,
+// and for matrices that are not rotations; the homographies with the proof of the
+// conditioning holding, failing and mixed, collinear and coincident points, scales outside the
+// proof's range and coordinates not finite.
 #include <catch2/catch.hpp>
+#include <cmath>
 #include <cstring>
+#include <limits>
 #include <random>
 #include <vector>
 
-#include "../tests/bench/lanes_avx2.hpp"
+#include "../tests/bench/lanes_avx2.hpp"  // (defined where VSROBUST_LANES_AVX2 is)
 #include "../tests/bench/lanes.hpp"
 #include "test_util.hpp"
 #include "vsrobust/geometry.hpp"
@@ -22,7 +27,21 @@ using namespace vsrobust::test;
 
 namespace {
 
-bool same_bits(double a, double b) { return std::memcmp(&a, &b, sizeof a) == 0; }
+// The same bits, or both NaN (a NaN's sign and payload follow the compiler's order of the
+// operands, in the library's code as in the lanes': not part of the claim).
+bool same_bits(double a, double b) {
+  return std::memcmp(&a, &b, sizeof a) == 0 || (std::isnan(a) && std::isnan(b));
+}
+
+// Whether this build has the AVX2 instantiation and this processor runs it.
+bool avx2() {
+#ifdef VSROBUST_LANES_AVX2
+  __builtin_cpu_init();
+  return __builtin_cpu_supports("avx2");
+#else
+  return false;
+#endif
+}
 
 // One trial: a pose and a twist whose turn in one period, theta = |w| dt, is drawn around the
 // series' threshold (theta^2 = 1e-6) or is exactly zero.
@@ -33,6 +52,8 @@ struct Trial {
 
 Trial draw(std::mt19937_64& g, int i, double dt) {
   std::uniform_real_distribution<double> u(-1.0, 1.0), a(0.0, kPi);
+  const double nan = std::numeric_limits<double>::quiet_NaN(),
+               inf = std::numeric_limits<double>::infinity();
   Trial t;
   t.R = so3_exp(a(g) * random_unit(g));
   t.x = Vector3d(u(g), u(g), 2.0 + u(g));
@@ -46,7 +67,17 @@ Trial draw(std::mt19937_64& g, int i, double dt) {
       th = std::nextafter(th, n > 0 ? 1.0 : 0.0);
     t.w = (th / dt) * d;
   }
+  if (i % 29 == 5) t.w(i % 3) = nan;  // not finite: NaN wherever the library has NaN
+  if (i % 31 == 6) t.w(i % 3) = -inf;
+  if (i % 37 == 7) t.x(i % 3) = inf;
   return t;
+}
+
+// dt = -1 and w = (a, 0, 0): -dt w = w, theta^2 = a^2, so for a = 0x1.0624dd2f1a9fcp-10
+// exactly 1e-6, the series' threshold (the closed forms), and its neighbours on either side.
+std::vector<double> threshold_turns() {
+  const double a = 0x1.0624dd2f1a9fcp-10;
+  return {std::nextafter(a, 0.0), a, std::nextafter(a, 1.0), 0.0, -0.0};
 }
 
 template <int K, class Update>
@@ -81,13 +112,44 @@ void check_lanes(Update update) {
       }
     }
   }
+  // theta^2 exactly at the threshold, in every lane position
+  const std::vector<double> turns = threshold_turns();
+  REQUIRE(0x1.0624dd2f1a9fcp-10 * 0x1.0624dd2f1a9fcp-10 == 1e-6);
+  for (std::size_t first = 0; first < turns.size(); ++first) {
+    alignas(64) double state[18 * K] = {};
+    std::vector<Trial> trials(K);
+    for (int l = 0; l < K; ++l) {
+      Trial& t = trials[l];
+      t.R = so3_exp(Vector3d(0.3, -0.2, 0.1 * l));
+      t.x = Vector3d(0.1, 0.2, 3.0);
+      t.v = Vector3d(0.01, -0.02, 0.03);
+      t.w = Vector3d(turns[(first + l) % turns.size()], 0.0, 0.0);
+      for (int k = 0; k < 9; ++k) state[k * K + l] = t.R(k / 3, k % 3);
+      for (int k = 0; k < 3; ++k) {
+        state[(9 + k) * K + l] = t.x(k);
+        state[(12 + k) * K + l] = t.v(k);
+        state[(15 + k) * K + l] = t.w(k);
+      }
+    }
+    update(state, -1.0);
+    for (int l = 0; l < K; ++l) {
+      pose_update_zoh(trials[l].R, trials[l].x, trials[l].v, trials[l].w, -1.0);
+      bool same = true;
+      for (int k = 0; k < 9; ++k)
+        same = same && same_bits(state[k * K + l], trials[l].R(k / 3, k % 3));
+      for (int k = 0; k < 3; ++k) same = same && same_bits(state[(9 + k) * K + l], trials[l].x(k));
+      INFO("K = " << K << ", lane " << l << ", w0 = " << trials[l].w(0));
+      REQUIRE(same);
+    }
+  }
 }
 
 }  // namespace
 
 namespace {
 // Rotations for every case of Shepperd's choice: random ones, near theta = pi about each axis
-// (a diagonal entry the largest), ties between diagonal entries, the identity, and R = -I + 2 e e'.
+// (a diagonal entry the largest), ties between diagonal entries, the identity, R = -I + 2 e e';
+// and matrices that are not rotations.
 std::vector<Matrix3d> rotations_for_cases(std::mt19937_64& g) {
   std::uniform_real_distribution<double> a(0.0, kPi);
   std::vector<Matrix3d> r = {Matrix3d::Identity()};
@@ -98,6 +160,22 @@ std::vector<Matrix3d> rotations_for_cases(std::mt19937_64& g) {
   r.push_back(so3_exp(kPi * Vector3d(1, 1, 0).normalized()));  // d0 = d1: a tie
   r.push_back(so3_exp(kPi * Vector3d(1, 1, 1).normalized()));  // d0 = d1 = d2
   for (int i = 0; i < 400; ++i) r.push_back(so3_exp(a(g) * random_unit(g)));
+  // Not rotations: the function's branches on any matrix (a tie of the trace with d0, a
+  // negative argument of the root, clamped; general matrices; NaN and infinite entries).
+  r.push_back(Eigen::Vector3d(1.0, 0.5, -0.5).asDiagonal());  // tr = d0
+  r.push_back(Eigen::Vector3d(0.5, 1.0, -0.5).asDiagonal());  // tr = d1
+  r.push_back(Eigen::Vector3d(-0.5, 0.5, 1.0).asDiagonal());  // tr = d2
+  r.push_back(Eigen::Vector3d(-2.0, -2.0, -2.0).asDiagonal());
+  std::uniform_real_distribution<double> e(-1.0, 1.0);
+  for (int i = 0; i < 100; ++i) r.push_back(Matrix3d::NullaryExpr([&] { return e(g); }));
+  Matrix3d bad = Matrix3d::Identity();
+  bad(1, 2) = std::numeric_limits<double>::quiet_NaN();
+  r.push_back(bad);
+  bad(1, 2) = 0.0;
+  bad(0, 0) = std::numeric_limits<double>::infinity();
+  r.push_back(bad);
+  bad(0, 0) = std::numeric_limits<double>::quiet_NaN();
+  r.push_back(bad);
   return r;
 }
 
@@ -139,18 +217,26 @@ void check_homography_lanes(Pair pair) {
   const double nan = std::numeric_limits<double>::quiet_NaN();
   for (const double tol : {1e-9, 0.3, nan}) {
     for (int batch = 0; batch < 200; ++batch) {
-      alignas(64) double h[32 * 2 * K];
+      alignas(64) double h[30 * 2 * K];
       std::vector<std::array<HomographySource, 2>> x(K);
       std::vector<std::array<PlanarPoints, 2>> y(K);
       for (int t = 0; t < K; ++t)
         for (int k = 0; k < 2; ++k) {
           const int i = (batch * K + t) * 2 + k;
           x[t][k] = prepare_source(four_points(g, i % 13 == 0 ? 0.0 : 1.0));
-          const std::array<Vector3d, 4> p = four_points(g, i % 17 == 0 ? 0.0 : 1.0);
+          // The moving side: jittered, collinear, at the scales 1e-16 and 1e16 (outside the
+          // proof's range of S), four coincident points, or a coordinate not finite.
+          const bool collinear = i % 17 == 0;
+          const std::array<Vector3d, 4> p = four_points(g, collinear ? 0.0 : 1.0);
+          const double scale = i % 19 == 3 ? 1e-16 : i % 19 == 4 ? 1e16 : 1.0;
           for (int j = 0; j < 4; ++j) {
-            y[t][k].u[j] = p[j].x() + u(g);
-            y[t][k].v[j] = p[j].y() + u(g);
+            y[t][k].u[j] = scale * (p[j].x() + (collinear ? 0.0 : u(g)));
+            y[t][k].v[j] = scale * (p[j].y() + (collinear ? 0.0 : u(g)));
           }
+          if (i % 23 == 5)
+            for (int j = 0; j < 4; ++j) y[t][k].u[j] = y[t][k].u[0], y[t][k].v[j] = y[t][k].v[0];
+          if (i % 29 == 6)
+            y[t][k].u[i % 4] = i % 2 ? nan : -std::numeric_limits<double>::infinity();
           const int l = 2 * t + k, W = 2 * K;  // entry e of lane l at h[e * W + l]
           for (int j = 0; j < 4; ++j) {
             h[j * W + l] = y[t][k].u[j];
@@ -186,24 +272,25 @@ void check_homography_lanes(Pair pair) {
 
 TEST_CASE(
     "the two four-point homographies of a step in 2 K lanes have every lane's bits of "
-    "homography_4pt_pair (G, det G, the conditioning, proven or computed), baseline "
-    "instructions and AVX2",
+    "homography_4pt_pair (G, det G, the conditioning, proven or computed), or NaN where it is, "
+    "baseline instructions and AVX2",
     "[homography][lanes]") {
   check_homography_lanes<1>(homography_4pt_pair_soa<1>);
   check_homography_lanes<2>(homography_4pt_pair_soa<2>);
   check_homography_lanes<4>(homography_4pt_pair_soa<4>);
-  if (__builtin_cpu_supports("avx2")) {
+#ifdef VSROBUST_LANES_AVX2
+  if (avx2()) {
     check_homography_lanes<2>(homography_4pt_pair_lanes2_avx2);
     check_homography_lanes<4>(homography_4pt_pair_lanes4_avx2);
-  } else {
-    WARN("no AVX2 on this processor: its lanes not checked");
   }
+#endif
+  if (!avx2()) WARN("no AVX2 instantiation or no AVX2 on this processor: its lanes not checked");
 }
 
 TEST_CASE(
     "(25)-(27) the true quaternion, and the exact pose update under zero-order hold, in K lanes "
-    "have every lane's bits of quaternion_from_rotation and pose_update_zoh, baseline "
-    "instructions and AVX2",
+    "have every lane's bits of quaternion_from_rotation and pose_update_zoh, or NaN where they "
+    "are, baseline instructions and AVX2",
     "[geometry][lanes]") {
   check_lanes<1>(pose_update_zoh_soa<1>);
   check_lanes<2>(pose_update_zoh_soa<2>);
@@ -212,11 +299,12 @@ TEST_CASE(
   check_quaternion_lanes<1>(quaternion_from_rotation_soa<1>);
   check_quaternion_lanes<2>(quaternion_from_rotation_soa<2>);
   check_quaternion_lanes<4>(quaternion_from_rotation_soa<4>);
-  if (__builtin_cpu_supports("avx2")) {
+#ifdef VSROBUST_LANES_AVX2
+  if (avx2()) {
     check_lanes<4>(pose_update_zoh_lanes4_avx2);
     check_lanes<8>(pose_update_zoh_lanes8_avx2);
     check_quaternion_lanes<4>(quaternion_from_rotation_lanes4_avx2);
-  } else {
-    WARN("no AVX2 on this processor: its lanes not checked");
   }
+#endif
+  if (!avx2()) WARN("no AVX2 instantiation or no AVX2 on this processor: its lanes not checked");
 }

@@ -71,7 +71,7 @@ void BM_LanesPoseUpdate(benchmark::State& state) {
   state.SetItemsProcessed(state.iterations() * K);
 }
 BENCHMARK_TEMPLATE(BM_LanesPoseUpdate, 1, pose_update_zoh_soa<1>)->Arg(0)->Arg(1);
-BENCHMARK_TEMPLATE(BM_LanesPoseUpdate, 2, pose_update_zoh_soa<2>)->Arg(0);
+BENCHMARK_TEMPLATE(BM_LanesPoseUpdate, 2, pose_update_zoh_soa<2>)->Arg(0)->Arg(1);
 BENCHMARK_TEMPLATE(BM_LanesPoseUpdate, 4, pose_update_zoh_soa<4>)->Arg(0)->Arg(1);
 
 // The quaternion of K rotations (lane l: 0.5 + 0.3 l rad about a fixed axis, and for l = 3 a
@@ -119,7 +119,7 @@ BENCHMARK_TEMPLATE(BM_LanesQuaternion, 4, quaternion_from_rotation_soa<4>);
 struct HomographyBatch {
   std::array<HomographySource, 2 * kMaxLanes> x;
   std::array<PlanarPointsPair, kMaxLanes> y;
-  alignas(64) double h[32 * 2 * kMaxLanes];  // homography_4pt_pair_soa's entries
+  alignas(64) double h[30 * 2 * kMaxLanes];  // homography_4pt_pair_soa's entries
 };
 constexpr double kDegenerateTol = 1e-9;
 
@@ -174,6 +174,7 @@ BENCHMARK_TEMPLATE(BM_LanesHomographyPair, 2, homography_4pt_pair_soa<2>);
 
 // The AVX2 ones only where the processor has AVX2.
 const bool kAvx2 = [] {
+  __builtin_cpu_init();  // (before main: the processor's features are not read yet)
   if (__builtin_cpu_supports("avx2")) {
     benchmark::RegisterBenchmark("BM_LanesPoseUpdateAvx2/4",
                                  BM_LanesPoseUpdate<4, pose_update_zoh_lanes4_avx2>)

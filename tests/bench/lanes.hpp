@@ -3,18 +3,23 @@
 // (src/geometry.cpp) and homography_4pt_pair (include/vsrobust/homography.hpp) for K trials at
 // once, one trial a lane (two for the homographies) of GCC's vector extensions, every lane the
 // same IEEE operations in the same order as the scalar function (Eigen's order where the scalar
-// one is an Eigen expression), so each lane's result has the scalar one's bits.
-// Not the library's: bench_lanes.cpp times it against the scalar stages, and
-// tests/test_lanes.cpp checks it against them lane by lane, bit for bit.
+// one is an Eigen expression, as its SSE2 code sums: a build with other packets, or
+// EIGEN_DONT_VECTORIZE, sums otherwise, which the test would find), so each lane's result has
+// the scalar one's bits wherever it is not NaN (a NaN's sign and payload depend on which
+// operand the compiler puts first, in either code). Not the library's: bench_lanes.cpp times
+// it against the scalar stages, and tests/test_lanes.cpp checks it against them lane by lane.
 //
 // Everything is in an unnamed namespace: the header is compiled twice, for the build's
 // baseline (SSE2: a K = 4 vector is two instructions) and with -mavx2 (no FMA: the same
-// operations), and each translation unit must keep its own code.
+// operations), and each translation unit must keep its own code. For the same reason it calls
+// no inline function with external linkage (which an unoptimised build emits as a weak
+// symbol, compiled for AVX2, that the linker may pick for the baseline's callers too): msun's
+// sincos by its C name, and the compiler's builtins for sqrt, isnan and infinity (ctest
+// lanes_avx2_internal checks the object's symbols).
 #pragma once
 
-#include <cmath>
-#include <initializer_list>
-#include <limits>
+#include <cassert>
+#include <cstdint>
 
 #include "../../src/elementary.hpp"
 
@@ -26,6 +31,8 @@ struct LaneType {
 };
 template <int K>
 using Lane = typename LaneType<K>::type;
+
+constexpr double kInf = __builtin_inf();
 
 /// K poses and twists, one trial a lane: R row-major, R[3 * i + j] = R(i, j).
 template <int K>
@@ -53,11 +60,12 @@ inline void pose_update_zoh_lanes(PoseLanes<K>& p, double dt) {
   for (int l = 0; l < K; ++l) any_closed = any_closed || !series[l];
   if (any_closed) {
     L theta{}, s{}, c{};
-    for (int l = 0; l < K; ++l) theta[l] = std::sqrt(theta_sq[l]);
+    for (int l = 0; l < K; ++l) theta[l] = __builtin_sqrt(theta_sq[l]);
     for (int l = 0; l < K; ++l) {
-      const auto sc = vsrobust::elementary::sincos(theta[l]);
-      s[l] = sc.s;
-      c[l] = sc.c;
+      double sl, cl;
+      vsrobust_msun_sincos(theta[l], &sl, &cl);  // elementary::sincos
+      s[l] = sl;
+      c[l] = cl;
     }
     const L Ac = s / theta, Bc = (1.0 - c) / theta_sq, Cc = (theta - s) / (theta_sq * theta);
     A = series ? A : Ac;
@@ -113,7 +121,7 @@ inline void quaternion_from_rotation_lanes(const Lane<K> (&R)[9], Lane<K> (&q)[4
          : (c1 ? ((1.0 + d0) - d1) - d2 : (c2 ? ((1.0 - d0) + d1) - d2 : ((1.0 - d0) - d1) + d2));
   const L a = 0.0 < arg ? arg : L{};  // std::max(0.0, arg)
   L root{};
-  for (int l = 0; l < K; ++l) root[l] = std::sqrt(a[l]);
+  for (int l = 0; l < K; ++l) root[l] = __builtin_sqrt(a[l]);
   const L big = 0.5 * root;
   const L f = 0.25 / big;
   const L m12 = R[5] - R[7], m20 = R[6] - R[2], m01 = R[1] - R[3];  // differences
@@ -129,7 +137,7 @@ inline void quaternion_from_rotation_lanes(const Lane<K> (&R)[9], Lane<K> (&q)[4
   // (q0^2 + q2^2) + (q1^2 + q3^2).
   const L n2 = (q[0] * q[0] + q[2] * q[2]) + (q[1] * q[1] + q[3] * q[3]);
   L n{};
-  for (int l = 0; l < K; ++l) n[l] = std::sqrt(n2[l]);
+  for (int l = 0; l < K; ++l) n[l] = __builtin_sqrt(n2[l]);
   for (int i = 0; i < 4; ++i) q[i] = q[i] / n;
 }
 
@@ -173,8 +181,9 @@ inline void homography_4pt_pair_lanes(HomographyLanes<K>& h, double tol) {
   if (tol >= 1e-100 && tol <= 1.0) {
     const L S = ((r2[0] + r2[1]) + r2[2]) + r2[3];
     const double T = tol * tol * (1.0 + 1e-10);
-    L worst = L{} + std::numeric_limits<double>::infinity();
-    for (const double c : {8.0, 32.0}) {
+    L worst = L{} + kInf;
+    const double cs[2] = {8.0, 32.0};
+    for (const double c : cs) {
       L q[4];
       for (int i = 0; i < 4; ++i) q[i] = c * r2[i] + S;
       const L q12 = q[1] * q[2], q03 = q[0] * q[3];
@@ -193,11 +202,11 @@ inline void homography_4pt_pair_lanes(HomographyLanes<K>& h, double tol) {
   bool all_proven = true;
   for (int t = 0; t < K; ++t) all_proven = all_proven && proven[t];
   if (all_proven) {
-    h.conditioning = L{} + std::numeric_limits<double>::infinity();
+    h.conditioning = L{} + kInf;
   } else {  // planar_conditioning
     L dist[4] = {};
     for (int i = 0; i < 4; ++i)
-      for (int l = 0; l < W; ++l) dist[i][l] = std::sqrt(r2[i][l]);
+      for (int l = 0; l < W; ++l) dist[i][l] = __builtin_sqrt(r2[i][l]);
     const L m = (((dist[0] + dist[1]) + dist[2]) + dist[3]) * 0.25;
     const L inv_m2 = 1.0 / (m * m), s4 = 4.0 * inv_m2 * inv_m2;
     L Q[4];
@@ -209,12 +218,11 @@ inline void homography_4pt_pair_lanes(HomographyLanes<K>& h, double tol) {
     const L N01 = N1 < N0 ? N1 : N0, N23 = N3 < N2 ? N3 : N2;  // N0.min(N1).min(N2.min(N3))
     const L ratio = s4 * (N23 < N01 ? N23 : N01) / (P01 * P23);
     L root = {};
-    for (int l = 0; l < W; ++l) root[l] = std::sqrt(ratio[l]);
+    for (int l = 0; l < W; ++l) root[l] = __builtin_sqrt(ratio[l]);
     const L cond = (m > 0.0 ? root : L{}) + finite;
     for (int l = 0; l < W; ++l) {  // min_or_nan(the prepared side's, this side's)
       const double a = h.conditioning_src[l], b = cond[l];
-      h.conditioning[l] = proven[l / 2] ? std::numeric_limits<double>::infinity()
-                                        : (std::isnan(b) || b < a ? b : a);
+      h.conditioning[l] = proven[l / 2] ? kInf : (__builtin_isnan(b) || b < a ? b : a);
     }
   }
   // planar_homographies
@@ -229,22 +237,30 @@ inline void homography_4pt_pair_lanes(HomographyLanes<K>& h, double tol) {
 
 /// The lane functions on plain doubles, for callers in translation units compiled for another
 /// instruction set: the arrays are the lane structures' own memory (entry k of trial l at
-/// k * K + l; a vector type may alias its element type), aligned to 8 K bytes, in place.
-/// state: R (9 K), x (3 K), v (3 K), w (3 K), as PoseLanes.
+/// k * K + l), in place, aligned to the lane vectors (8 K bytes, 16 K for the homographies'
+/// 2 K lanes). The casts rely on GCC's and Clang's rule that a vector type may alias its
+/// element type (not ISO C++'s: these are their extensions anyway).
 template <int K>
 inline void pose_update_zoh_soa(double* state, double dt) {
+  // state: R (9 K), x (3 K), v (3 K), w (3 K), as PoseLanes
+  static_assert(sizeof(PoseLanes<K>) == 18 * K * sizeof(double), "PoseLanes is the doubles");
+  assert(reinterpret_cast<std::uintptr_t>(state) % alignof(PoseLanes<K>) == 0);
   pose_update_zoh_lanes(*reinterpret_cast<PoseLanes<K>*>(state), dt);
 }
 
-/// HomographyLanes<K> as 32 entries of 2 K doubles, in place.
+/// HomographyLanes<K> as 30 entries of 2 K doubles, in place.
 template <int K>
 inline void homography_4pt_pair_soa(double* h, double tol) {
+  static_assert(sizeof(HomographyLanes<K>) == 30 * 2 * K * sizeof(double), "the doubles");
+  assert(reinterpret_cast<std::uintptr_t>(h) % alignof(HomographyLanes<K>) == 0);
   homography_4pt_pair_lanes(*reinterpret_cast<HomographyLanes<K>*>(h), tol);
 }
 
 /// R (9 K) to q (4 K).
 template <int K>
 inline void quaternion_from_rotation_soa(const double* R, double* q) {
+  assert(reinterpret_cast<std::uintptr_t>(R) % alignof(Lane<K>) == 0 &&
+         reinterpret_cast<std::uintptr_t>(q) % alignof(Lane<K>) == 0);
   quaternion_from_rotation_lanes<K>(*reinterpret_cast<const Lane<K>(*)[9]>(R),
                                     *reinterpret_cast<Lane<K>(*)[4]>(q));
 }

@@ -17,7 +17,7 @@ import sys
 # benchmark name prefix -> (stage, the scalar benchmark of that stage and regime)
 SCALAR = {
     "BM_LanesPoseUpdateScalar/1/0": "pose update, series",
-    "BM_LanesPoseUpdateScalar/4/1": "pose update, closed forms",
+    "BM_LanesPoseUpdateScalar/1/1": "pose update, closed forms",
     "BM_LanesQuaternionScalar/1": "true quaternion",
     "BM_LanesHomographyPairScalar/1": "homography pair",
 }
