@@ -18,6 +18,7 @@
 
 #include "../tests/bench/lanes_avx2.hpp"  // (defined where VSROBUST_LANES_AVX2 is)
 #include "../tests/bench/lanes.hpp"
+#include "../tests/bench/lanes_pack.hpp"
 #include "test_util.hpp"
 #include "vsrobust/geometry.hpp"
 #include "vsrobust/homography.hpp"
@@ -73,6 +74,18 @@ Trial draw(std::mt19937_64& g, int i, double dt) {
   return t;
 }
 
+void put_trial(double* state, int K, int l, const Trial& t) {
+  lanes_pack::put_pose(state, K, l, t.R, t.x, t.v, t.w);
+}
+
+// Lane l of the state has the bits of t's pose (R, x_f), or NaN where it has.
+bool same_pose(const double* state, int K, int l, const Trial& t) {
+  bool same = true;
+  for (int k = 0; k < 9; ++k) same = same && same_bits(state[k * K + l], t.R(k / 3, k % 3));
+  for (int k = 0; k < 3; ++k) same = same && same_bits(state[(9 + k) * K + l], t.x(k));
+  return same;
+}
+
 // dt = -1 and w = (a, 0, 0): -dt w = w, theta^2 = a^2, so for a = 0x1.0624dd2f1a9fcp-10
 // exactly 1e-6, the series' threshold (the closed forms), and its neighbours on either side.
 std::vector<double> threshold_turns() {
@@ -87,28 +100,15 @@ void check_lanes(Update update) {
   for (int batch = 0; batch < 60; ++batch) {
     std::vector<Trial> trials;
     for (int l = 0; l < K; ++l) trials.push_back(draw(g, batch * K + l, dt));
-    // R, x, v, w of every lane, as pose_update_zoh_soa has them
-    alignas(64) double state[18 * K];
-    double *R = state, *x = state + 9 * K, *v = state + 12 * K, *w = state + 15 * K;
-    for (int l = 0; l < K; ++l) {
-      for (int k = 0; k < 9; ++k) R[k * K + l] = trials[l].R(k / 3, k % 3);
-      for (int k = 0; k < 3; ++k) {
-        x[k * K + l] = trials[l].x(k);
-        v[k * K + l] = trials[l].v(k);
-        w[k * K + l] = trials[l].w(k);
-      }
-    }
+    alignas(64) double state[18 * K];  // R, x, v, w of every lane
+    for (int l = 0; l < K; ++l) put_trial(state, K, l, trials[l]);
     for (int step = 0; step < 20; ++step) {  // the states fed back, the twists held
       update(state, dt);
       for (int l = 0; l < K; ++l) {
         pose_update_zoh(trials[l].R, trials[l].x, trials[l].v, trials[l].w, dt);
-        bool same = true;
-        for (int k = 0; k < 9; ++k)
-          same = same && same_bits(R[k * K + l], trials[l].R(k / 3, k % 3));
-        for (int k = 0; k < 3; ++k) same = same && same_bits(x[k * K + l], trials[l].x(k));
         INFO("K = " << K << ", batch " << batch << ", lane " << l << ", step " << step
                     << ", |w| dt = " << trials[l].w.norm() * dt);
-        REQUIRE(same);
+        REQUIRE(same_pose(state, K, l, trials[l]));
       }
     }
   }
@@ -124,22 +124,13 @@ void check_lanes(Update update) {
       t.x = Vector3d(0.1, 0.2, 3.0);
       t.v = Vector3d(0.01, -0.02, 0.03);
       t.w = Vector3d(turns[(first + l) % turns.size()], 0.0, 0.0);
-      for (int k = 0; k < 9; ++k) state[k * K + l] = t.R(k / 3, k % 3);
-      for (int k = 0; k < 3; ++k) {
-        state[(9 + k) * K + l] = t.x(k);
-        state[(12 + k) * K + l] = t.v(k);
-        state[(15 + k) * K + l] = t.w(k);
-      }
+      put_trial(state, K, l, t);
     }
     update(state, -1.0);
     for (int l = 0; l < K; ++l) {
       pose_update_zoh(trials[l].R, trials[l].x, trials[l].v, trials[l].w, -1.0);
-      bool same = true;
-      for (int k = 0; k < 9; ++k)
-        same = same && same_bits(state[k * K + l], trials[l].R(k / 3, k % 3));
-      for (int k = 0; k < 3; ++k) same = same && same_bits(state[(9 + k) * K + l], trials[l].x(k));
       INFO("K = " << K << ", lane " << l << ", w0 = " << trials[l].w(0));
-      REQUIRE(same);
+      REQUIRE(same_pose(state, K, l, trials[l]));
     }
   }
 }
@@ -185,8 +176,7 @@ void check_quaternion_lanes(Quaternion quaternion) {
   const std::vector<Matrix3d> rs = rotations_for_cases(g);
   for (std::size_t first = 0; first < rs.size(); first += 1) {  // every rotation in every lane
     alignas(64) double R[9 * K], q[4 * K];
-    for (int l = 0; l < K; ++l)
-      for (int k = 0; k < 9; ++k) R[k * K + l] = rs[(first + l) % rs.size()](k / 3, k % 3);
+    for (int l = 0; l < K; ++l) lanes_pack::put(R, K, l, 0, rs[(first + l) % rs.size()]);
     quaternion(R, q);
     for (int l = 0; l < K; ++l) {
       const Vector4d ref = quaternion_from_rotation(rs[(first + l) % rs.size()]);
@@ -217,7 +207,7 @@ void check_homography_lanes(Pair pair) {
   const double nan = std::numeric_limits<double>::quiet_NaN();
   for (const double tol : {1e-9, 0.3, nan}) {
     for (int batch = 0; batch < 200; ++batch) {
-      alignas(64) double h[30 * 2 * K];
+      alignas(64) double h[kHEntries * 2 * K];
       std::vector<std::array<HomographySource, 2>> x(K);
       std::vector<std::array<PlanarPoints, 2>> y(K);
       for (int t = 0; t < K; ++t)
@@ -237,14 +227,7 @@ void check_homography_lanes(Pair pair) {
             for (int j = 0; j < 4; ++j) y[t][k].u[j] = y[t][k].u[0], y[t][k].v[j] = y[t][k].v[0];
           if (i % 29 == 6)
             y[t][k].u[i % 4] = i % 2 ? nan : -std::numeric_limits<double>::infinity();
-          const int l = 2 * t + k, W = 2 * K;  // entry e of lane l at h[e * W + l]
-          for (int j = 0; j < 4; ++j) {
-            h[j * W + l] = y[t][k].u[j];
-            h[(4 + j) * W + l] = y[t][k].v[j];
-          }
-          for (int e = 0; e < 9; ++e) h[(8 + e) * W + l] = x[t][k].to_basis(e / 3, e % 3);
-          h[17 * W + l] = x[t][k].det_to_basis;
-          h[18 * W + l] = x[t][k].conditioning;
+          lanes_pack::put_homography(h, 2 * K, 2 * t + k, x[t][k], y[t][k]);
         }
       pair(h, tol);
       for (int t = 0; t < K; ++t) {
@@ -255,11 +238,11 @@ void check_homography_lanes(Pair pair) {
         }
         const auto ref = homography_4pt_pair(x[t][0], x[t][1], yy, tol);
         for (int k = 0; k < 2; ++k) {
-          const int l = 2 * t + k, W = 2 * K;
+          const HomographyEstimate got = lanes_pack::homography_out(h, 2 * K, 2 * t + k);
           bool same =
-              same_bits(h[28 * W + l], ref[k].det) && same_bits(h[29 * W + l], ref[k].conditioning);
+              same_bits(got.det, ref[k].det) && same_bits(got.conditioning, ref[k].conditioning);
           for (int e = 0; e < 9; ++e)
-            same = same && same_bits(h[(19 + e) * W + l], ref[k].G(e / 3, e % 3));
+            same = same && same_bits(got.G(e / 3, e % 3), ref[k].G(e / 3, e % 3));
           INFO("K = " << K << ", tol " << tol << ", batch " << batch << ", trial " << t
                       << ", homography " << k << ", conditioning " << ref[k].conditioning);
           REQUIRE(same);

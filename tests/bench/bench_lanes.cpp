@@ -12,6 +12,7 @@
 
 #include "lanes_avx2.hpp"
 #include "lanes.hpp"
+#include "lanes_pack.hpp"
 #include "vsrobust/geometry.hpp"
 #include "vsrobust/homography.hpp"
 
@@ -36,12 +37,7 @@ Batch batch(int K, int regime) {
     b.v[l] = Vector3d(0.3, -0.2 + 0.01 * l, 0.1);
     const Vector3d w = Vector3d(0.4, 0.5 + 0.01 * l, -0.6);
     b.w[l] = regime == 0 ? w : Vector3d(2.0 * w.normalized());
-    for (int k = 0; k < 9; ++k) b.state[k * K + l] = b.R[l](k / 3, k % 3);
-    for (int k = 0; k < 3; ++k) {
-      b.state[(9 + k) * K + l] = b.x[l](k);
-      b.state[(12 + k) * K + l] = b.v[l](k);
-      b.state[(15 + k) * K + l] = b.w[l](k);
-    }
+    lanes_pack::put_pose(b.state, K, l, b.R[l], b.x[l], b.v[l], b.w[l]);
   }
   return b;
 }
@@ -100,8 +96,7 @@ template <int K, void (*Quaternion)(const double*, double*)>
 void BM_LanesQuaternion(benchmark::State& state) {
   const std::array<Matrix3d, kMaxLanes> r = rotations(K);
   alignas(64) double R[9 * K], q[4 * K];
-  for (int l = 0; l < K; ++l)
-    for (int k = 0; k < 9; ++k) R[k * K + l] = r[l](k / 3, k % 3);
+  for (int l = 0; l < K; ++l) lanes_pack::put(R, K, l, 0, r[l]);
   for (auto _ : state) {
     benchmark::DoNotOptimize(&R);
     Quaternion(R, q);
@@ -119,7 +114,7 @@ BENCHMARK_TEMPLATE(BM_LanesQuaternion, 4, quaternion_from_rotation_soa<4>);
 struct HomographyBatch {
   std::array<HomographySource, 2 * kMaxLanes> x;
   std::array<PlanarPointsPair, kMaxLanes> y;
-  alignas(64) double h[30 * 2 * kMaxLanes];  // homography_4pt_pair_soa's entries
+  alignas(64) double h[kHEntries * 2 * kMaxLanes];  // homography_4pt_pair_soa's entries
 };
 constexpr double kDegenerateTol = 1e-9;
 
@@ -130,17 +125,14 @@ HomographyBatch homography_batch(int K) {
     const double a = 0.05 * l, c = 0.03 * (l % 3);
     b.x[l] = prepare_source({Vector3d(-1 + a, -1, 1), Vector3d(1, -1 + c, 1), Vector3d(1 - c, 1, 1),
                              Vector3d(-1, 1 - a, 1)});
+    PlanarPoints y;
     for (int j = 0; j < 4; ++j) {
-      const double u = (j == 1 || j == 2 ? 1.1 : -0.9) + 0.01 * l,
-                   v = (j >= 2 ? 0.95 : -1.05) - 0.02 * (l % 2);
-      b.y[l / 2].u[j][l % 2] = u;
-      b.y[l / 2].v[j][l % 2] = v;
-      b.h[j * W + l] = u;
-      b.h[(4 + j) * W + l] = v;
+      y.u[j] = (j == 1 || j == 2 ? 1.1 : -0.9) + 0.01 * l;
+      y.v[j] = (j >= 2 ? 0.95 : -1.05) - 0.02 * (l % 2);
+      b.y[l / 2].u[j][l % 2] = y.u[j];
+      b.y[l / 2].v[j][l % 2] = y.v[j];
     }
-    for (int e = 0; e < 9; ++e) b.h[(8 + e) * W + l] = b.x[l].to_basis(e / 3, e % 3);
-    b.h[17 * W + l] = b.x[l].det_to_basis;
-    b.h[18 * W + l] = b.x[l].conditioning;
+    lanes_pack::put_homography(b.h, W, l, b.x[l], y);
   }
   return b;
 }

@@ -19,6 +19,7 @@
 #pragma once
 
 #include <cassert>
+#include <cstddef>
 #include <cstdint>
 
 #include "../../src/elementary.hpp"
@@ -33,6 +34,14 @@ template <int K>
 using Lane = typename LaneType<K>::type;
 
 constexpr double kInf = __builtin_inf();
+
+/// r = the square root of x, lane by lane (an out-parameter: a vector returned by value from a
+/// function that is not inlined would change the ABI between the two instruction sets).
+template <class L>
+inline void lane_sqrt(const L& x, L& r) {
+  for (int l = 0; l < static_cast<int>(sizeof(L) / sizeof(double)); ++l)
+    r[l] = __builtin_sqrt(x[l]);
+}
 
 /// K poses and twists, one trial a lane: R row-major, R[3 * i + j] = R(i, j).
 template <int K>
@@ -60,7 +69,7 @@ inline void pose_update_zoh_lanes(PoseLanes<K>& p, double dt) {
   for (int l = 0; l < K; ++l) any_closed = any_closed || !series[l];
   if (any_closed) {
     L theta{}, s{}, c{};
-    for (int l = 0; l < K; ++l) theta[l] = __builtin_sqrt(theta_sq[l]);
+    lane_sqrt(theta_sq, theta);
     for (int l = 0; l < K; ++l) {
       double sl, cl;
       vsrobust_msun_sincos(theta[l], &sl, &cl);  // elementary::sincos
@@ -120,8 +129,8 @@ inline void quaternion_from_rotation_lanes(const Lane<K> (&R)[9], Lane<K> (&q)[4
       c0 ? 1.0 + tr
          : (c1 ? ((1.0 + d0) - d1) - d2 : (c2 ? ((1.0 - d0) + d1) - d2 : ((1.0 - d0) - d1) + d2));
   const L a = 0.0 < arg ? arg : L{};  // std::max(0.0, arg)
-  L root{};
-  for (int l = 0; l < K; ++l) root[l] = __builtin_sqrt(a[l]);
+  L root;
+  lane_sqrt(a, root);
   const L big = 0.5 * root;
   const L f = 0.25 / big;
   const L m12 = R[5] - R[7], m20 = R[6] - R[2], m01 = R[1] - R[3];  // differences
@@ -136,8 +145,8 @@ inline void quaternion_from_rotation_lanes(const Lane<K> (&R)[9], Lane<K> (&q)[4
   // q / q.norm(): Eigen's squared norm of a Vector4d on two-lane packets sums
   // (q0^2 + q2^2) + (q1^2 + q3^2).
   const L n2 = (q[0] * q[0] + q[2] * q[2]) + (q[1] * q[1] + q[3] * q[3]);
-  L n{};
-  for (int l = 0; l < K; ++l) n[l] = __builtin_sqrt(n2[l]);
+  L n;
+  lane_sqrt(n2, n);
   for (int i = 0; i < 4; ++i) q[i] = q[i] / n;
 }
 
@@ -151,6 +160,18 @@ template <int K>
 struct HomographyLanes {
   Lane<2 * K> u[4], v[4], X[9], det_to_basis, conditioning_src;  // in
   Lane<2 * K> G[9], det, conditioning;                           // out
+};
+/// Where each member starts, in entries of 2 K doubles (homography_4pt_pair_soa's arrays).
+enum HomographyEntry {
+  kHu = 0,
+  kHv = 4,
+  kHX = 8,
+  kHDetToBasis = 17,
+  kHConditioningSrc = 18,
+  kHG = 19,
+  kHDet = 28,
+  kHConditioning = 29,
+  kHEntries = 30
 };
 
 template <int K>
@@ -205,8 +226,7 @@ inline void homography_4pt_pair_lanes(HomographyLanes<K>& h, double tol) {
     h.conditioning = L{} + kInf;
   } else {  // planar_conditioning
     L dist[4] = {};
-    for (int i = 0; i < 4; ++i)
-      for (int l = 0; l < W; ++l) dist[i][l] = __builtin_sqrt(r2[i][l]);
+    for (int i = 0; i < 4; ++i) lane_sqrt(r2[i], dist[i]);
     const L m = (((dist[0] + dist[1]) + dist[2]) + dist[3]) * 0.25;
     const L inv_m2 = 1.0 / (m * m), s4 = 4.0 * inv_m2 * inv_m2;
     L Q[4];
@@ -217,8 +237,8 @@ inline void homography_4pt_pair_lanes(HomographyLanes<K>& h, double tol) {
     const L N0 = d0 * P1 * P23, N1 = d1 * P0 * P23, N2 = d2 * P3 * P01, N3 = d3 * P2 * P01;
     const L N01 = N1 < N0 ? N1 : N0, N23 = N3 < N2 ? N3 : N2;  // N0.min(N1).min(N2.min(N3))
     const L ratio = s4 * (N23 < N01 ? N23 : N01) / (P01 * P23);
-    L root = {};
-    for (int l = 0; l < W; ++l) root[l] = __builtin_sqrt(ratio[l]);
+    L root;
+    lane_sqrt(ratio, root);
     const L cond = (m > 0.0 ? root : L{}) + finite;
     for (int l = 0; l < W; ++l) {  // min_or_nan(the prepared side's, this side's)
       const double a = h.conditioning_src[l], b = cond[l];
@@ -248,10 +268,14 @@ inline void pose_update_zoh_soa(double* state, double dt) {
   pose_update_zoh_lanes(*reinterpret_cast<PoseLanes<K>*>(state), dt);
 }
 
-/// HomographyLanes<K> as 30 entries of 2 K doubles, in place.
+/// HomographyLanes<K> as kHEntries entries of 2 K doubles, in place.
 template <int K>
 inline void homography_4pt_pair_soa(double* h, double tol) {
-  static_assert(sizeof(HomographyLanes<K>) == 30 * 2 * K * sizeof(double), "the doubles");
+  static_assert(sizeof(HomographyLanes<K>) == kHEntries * sizeof(Lane<2 * K>), "the doubles");
+  static_assert(
+      offsetof(HomographyLanes<K>, conditioning_src) == kHConditioningSrc * sizeof(Lane<2 * K>) &&
+          offsetof(HomographyLanes<K>, conditioning) == kHConditioning * sizeof(Lane<2 * K>),
+      "HomographyEntry is the layout");
   assert(reinterpret_cast<std::uintptr_t>(h) % alignof(HomographyLanes<K>) == 0);
   homography_4pt_pair_lanes(*reinterpret_cast<HomographyLanes<K>*>(h), tol);
 }

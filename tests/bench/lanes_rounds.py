@@ -14,13 +14,9 @@ import statistics
 import subprocess
 import sys
 
-# benchmark name prefix -> (stage, the scalar benchmark of that stage and regime)
-SCALAR = {
-    "BM_LanesPoseUpdateScalar/1/0": "pose update, series",
-    "BM_LanesPoseUpdateScalar/1/1": "pose update, closed forms",
-    "BM_LanesQuaternionScalar/1": "true quaternion",
-    "BM_LanesHomographyPairScalar/1": "homography pair",
-}
+# The scalar benchmark of each stage and regime (one trial at a time): the reference.
+SCALAR = {"BM_LanesPoseUpdateScalar/1/0", "BM_LanesPoseUpdateScalar/1/1",
+          "BM_LanesQuaternionScalar/1", "BM_LanesHomographyPairScalar/1"}
 
 
 def stage_of(name):
@@ -42,7 +38,7 @@ def main():
                               "--benchmark_format=json"], capture_output=True, text=True,
                              check=True).stdout
         rate = {b["name"]: b["items_per_second"] for b in json.loads(out)["benchmarks"]}
-        scalar = {SCALAR[n]: r for n, r in rate.items() if n in SCALAR}
+        scalar = {stage_of(n): r for n, r in rate.items() if n in SCALAR}
         for name, r in rate.items():
             st = stage_of(name)
             if st is None or st not in scalar:
