@@ -617,161 +617,166 @@ PathStats PathMetrics::stats() const {
   return st;
 }
 
-RunResult simulate(const LoopSetup& L, const RelativePose& pose, Trajectory* trajectory,
-                   int record_every) {
-  const SimulationOptions& o = L.options;
-  const bool practical = o.convergence == Convergence::practical;
-  RunResult r;
-  r.t_conv = kNaN;
-  r.max_qv_after_conv = kNaN;
-  LoopState s = initial_state(L, pose);
-  const auto n_steps = static_cast<std::uint64_t>(std::llround(o.t_max / o.dt));
-  const auto dwell_steps = static_cast<std::uint64_t>(std::llround(o.dwell_s / o.dt));
-  const std::uint64_t every = record_every > 0 ? static_cast<std::uint64_t>(record_every) : 1;
-  if (trajectory) trajectory->clear();
+RunRecorder::RunRecorder(const LoopSetup& L, Trajectory* trajectory, int record_every)
+    : L_(L),
+      o_(L.options),
+      practical_(L.options.convergence == Convergence::practical),
+      trajectory_(trajectory) {
+  const SimulationOptions& o = o_;
+  r_.t_conv = kNaN;
+  r_.max_qv_after_conv = kNaN;
+  n_steps_ = static_cast<std::uint64_t>(std::llround(o.t_max / o.dt));
+  dwell_steps_ = static_cast<std::uint64_t>(std::llround(o.dwell_s / o.dt));
+  every_ = record_every > 0 ? static_cast<std::uint64_t>(record_every) : 1;
+  if (trajectory_) trajectory_->clear();
 
   // Path metrics on the true state, every step (docs/path-metrics.md).
-  PathMetrics path;
   Vector3d target_centre_star = Vector3d::Zero();  // the centre of the N target points in F*
   for (int i = 0; i < L.x_star.size(); ++i) target_centre_star += L.x_star[i];
-  path.start(target_centre_star * (1.0 / L.x_star.size()),
-             Eigen::Vector2d(0.5 * L.width, 0.5 * L.height));
+  path_.start(target_centre_star * (1.0 / L.x_star.size()),
+              Eigen::Vector2d(0.5 * L.width, 0.5 * L.height));
 
-  DecayFit decay;
-  decay.start(n_steps + 1);
+  decay_.start(n_steps_ + 1);
   // Practical convergence: the steady window is the last steady_window_s before t_max.
   const std::uint64_t window_steps = std::min<std::uint64_t>(
-      n_steps, static_cast<std::uint64_t>(std::llround(o.steady_window_s / o.dt)));
-  const std::uint64_t window_start = n_steps - window_steps;
-  SteadyWindow window;
-  if (practical) window.start(window_steps / L.frame_period_steps + 1);
-  std::int64_t last_outside = -1;  // the last step outside the ball
-
-  double prev_V = kNaN, prev_Vp = kNaN, Vp0 = kNaN;
-  int branch_prev = 0;
-  std::int64_t streak_start = -1, first_conv = -1;
+      n_steps_, static_cast<std::uint64_t>(std::llround(o.steady_window_s / o.dt)));
+  window_start_ = n_steps_ - window_steps;
+  if (practical_) window_.start(window_steps / L.frame_period_steps + 1);
   // ||q_v||, ||e|| and the largest pixel error are kept squared: the ball's tests compare the
   // squares with the sqrt_threshold of the tolerances (the same decisions), the maxima are
   // maxima of squares (the root is monotonic) and the roots are taken where a value is read:
   // the same numbers, without square roots per step.
-  const double qv2_tol = sqrt_threshold(o.tol_qv), e2_tol = sqrt_threshold(o.tol_e),
-               pixel2_tol = sqrt_threshold(o.tol_pixel_px);
-  double qv2 = 0, e2 = 0, max_pixel2 = 0;  // this step's (the last measured, after the loop)
-  double streak_max_qv2 = 0, max_qv2_after_conv = kNaN;
-  bool measured = false;  // a step reached the bookkeeping (else the final norms stay 0)
-  bool conv_ok = false;
-  bool recorded_last = false;
+  qv2_tol_ = sqrt_threshold(o.tol_qv);
+  e2_tol_ = sqrt_threshold(o.tol_e);
+  pixel2_tol_ = sqrt_threshold(o.tol_pixel_px);
+}
 
-  for (std::uint64_t k = 0;; ++k) {
-    const double t = static_cast<double>(k) * o.dt;
-    const std::optional<Status> stop = observe(L, s);
-    recorded_last = false;
-    if (trajectory && (k % every == 0 || stop)) {
-      record(*trajectory, s, t);
-      recorded_last = true;
-    }
-    r.t_end = t;
-    r.steps = k;
-    r.frames_rejected = s.frames_rejected;
-    r.max_rejected_run = s.max_rejected_run;
-    // A step that stopped for fov still saw the whole image (s.q is not yet this step's then).
-    if (!stop || *stop == Status::fov)
-      path.add(t, s.R, s.x_f, stop ? quaternion_from_rotation(s.R) : s.q, s.pixels,
-               s.targets_outside, s.vanishing_outside, s.v, s.omega);
-    if (stop) {
-      r.status = *stop;
-      break;
-    }
-    double pixel_max2 = 0, pixel_err2 = 0;
-    const int n_px = s.pixels.size();
-    const double inv_n = n_px == 4 ? 0.25 : 1.0 / n_px;  // (no division in the paper's case)
-    for (int i = 0; i < n_px; ++i) {
-      const double err2 = (L.p_star[i].head<2>() - s.pixels[i]).squaredNorm();
-      pixel_max2 = std::max(pixel_max2, err2);
-      pixel_err2 += inv_n * err2;
-    }
-    qv2 = s.q.tail<3>().squaredNorm();
-    e2 = s.e.squaredNorm();
-    measured = true;
-    max_pixel2 = std::max(max_pixel2, pixel_max2);
-    if (k > 0) r.max_V_increase = std::max(r.max_V_increase, s.V - prev_V);
-    if (k > 0) r.max_Vp_increase = std::max(r.max_Vp_increase, s.Vp - prev_Vp);
-    if (k == 0) Vp0 = s.Vp;
-    prev_V = s.V;
-    prev_Vp = s.Vp;
-    decay.add(s.V);
-    if (s.sign_strength > kSignResolvable) {
-      if (branch_prev != 0 && s.branch != branch_prev) ++r.sign_flips;
-      branch_prev = s.branch;
-    }
-
-    // The ball: ||q_v|| < tol_qv (or the true angle < tol_angle_deg) and ||e|| < tol_e (or the
-    // largest true pixel error < tol_pixel_px).
-    const double angle_deg =
-        o.tol_angle_deg > 0 || practical  // (only where it is read)
-            ? rad2deg(2.0 * elementary::asin(std::min(1.0, std::sqrt(qv2))))  // q0 >= 0 (25)
-            : kNaN;
-    const bool rotation_ok = o.tol_angle_deg > 0 ? angle_deg < o.tol_angle_deg : qv2 < qv2_tol;
-    const bool translation_ok =
-        o.tol_pixel_px > 0 ? pixel_max2 < pixel2_tol : e2 < e2_tol;  // (the squares: above)
-    conv_ok = rotation_ok && translation_ok;
-    if (practical) {
-      if (!conv_ok) last_outside = static_cast<std::int64_t>(k);
-      if (k >= window_start && k % L.frame_period_steps == 0)
-        window.add(angle_deg, s.e, pixel_err2, 1e3 * s.x_f.norm(),
-                   conv_ok);  // ||x_f||: the centre of F in F*
-      if (k >= n_steps) {
-        const bool settled = last_outside < static_cast<std::int64_t>(n_steps);
-        r.t_settle = settled ? static_cast<double>(last_outside + 1) * o.dt : kNaN;
-        r.status = last_outside < static_cast<std::int64_t>(window_start) ? Status::converged
-                                                                          : Status::timeout;
-        if (r.status == Status::converged) r.t_conv = r.t_settle;
-        break;
-      }
-      advance(L, s);
-      continue;
-    }
-    if (conv_ok) {
-      if (streak_start < 0) {
-        streak_start = static_cast<std::int64_t>(k);
-        streak_max_qv2 = 0;
-      }
-      streak_max_qv2 = std::max(streak_max_qv2, qv2);
-    } else {
-      streak_start = -1;
-    }
-    if (first_conv >= 0) max_qv2_after_conv = std::max(max_qv2_after_conv, qv2);
-    if (first_conv < 0 && conv_ok && k - static_cast<std::uint64_t>(streak_start) >= dwell_steps) {
-      first_conv = streak_start;
-      r.t_conv = static_cast<double>(first_conv) * o.dt;
-      max_qv2_after_conv = streak_max_qv2;
-      if (o.stop_on_convergence) {
-        r.status = Status::converged;
-        break;
-      }
-    }
-    if (k >= n_steps) {
-      r.status = first_conv >= 0 && conv_ok ? Status::converged : Status::timeout;
-      break;
-    }
-    advance(L, s);
+bool RunRecorder::after_observe(const LoopState& s, std::optional<Status> stop) {
+  const LoopSetup& L = L_;
+  const SimulationOptions& o = o_;
+  const bool practical = practical_;
+  RunResult& r = r_;
+  const std::uint64_t k = s.k;
+  const double t = static_cast<double>(k) * o.dt;
+  recorded_last_ = false;
+  if (trajectory_ && (k % every_ == 0 || stop)) {
+    record(*trajectory_, s, t);
+    recorded_last_ = true;
   }
+  r.t_end = t;
+  r.steps = k;
+  r.frames_rejected = s.frames_rejected;
+  r.max_rejected_run = s.max_rejected_run;
+  // A step that stopped for fov still saw the whole image (s.q is not yet this step's then).
+  if (!stop || *stop == Status::fov)
+    path_.add(t, s.R, s.x_f, stop ? quaternion_from_rotation(s.R) : s.q, s.pixels,
+              s.targets_outside, s.vanishing_outside, s.v, s.omega);
+  if (stop) {
+    r.status = *stop;
+    return false;
+  }
+  double pixel_max2 = 0, pixel_err2 = 0;
+  const int n_px = s.pixels.size();
+  const double inv_n = n_px == 4 ? 0.25 : 1.0 / n_px;  // (no division in the paper's case)
+  for (int i = 0; i < n_px; ++i) {
+    const double err2 = (L.p_star[i].head<2>() - s.pixels[i]).squaredNorm();
+    pixel_max2 = std::max(pixel_max2, err2);
+    pixel_err2 += inv_n * err2;
+  }
+  qv2_ = s.q.tail<3>().squaredNorm();
+  e2_ = s.e.squaredNorm();
+  measured_ = true;
+  max_pixel2_ = std::max(max_pixel2_, pixel_max2);
+  if (k > 0) r.max_V_increase = std::max(r.max_V_increase, s.V - prev_V_);
+  if (k > 0) r.max_Vp_increase = std::max(r.max_Vp_increase, s.Vp - prev_Vp_);
+  if (k == 0) Vp0_ = s.Vp;
+  prev_V_ = s.V;
+  prev_Vp_ = s.Vp;
+  decay_.add(s.V);
+  if (s.sign_strength > kSignResolvable) {
+    if (branch_prev_ != 0 && s.branch != branch_prev_) ++r.sign_flips;
+    branch_prev_ = s.branch;
+  }
+
+  // The ball: ||q_v|| < tol_qv (or the true angle < tol_angle_deg) and ||e|| < tol_e (or the
+  // largest true pixel error < tol_pixel_px).
+  const double qv2 = qv2_, e2 = e2_;
+  const double angle_deg =
+      o.tol_angle_deg > 0 || practical  // (only where it is read)
+          ? rad2deg(2.0 * elementary::asin(std::min(1.0, std::sqrt(qv2))))  // q0 >= 0 (25)
+          : kNaN;
+  const bool rotation_ok = o.tol_angle_deg > 0 ? angle_deg < o.tol_angle_deg : qv2 < qv2_tol_;
+  const bool translation_ok =
+      o.tol_pixel_px > 0 ? pixel_max2 < pixel2_tol_ : e2 < e2_tol_;  // (the squares: above)
+  const bool conv_ok = rotation_ok && translation_ok;
+  if (practical) {
+    if (!conv_ok) last_outside_ = static_cast<std::int64_t>(k);
+    if (k >= window_start_ && k % L.frame_period_steps == 0)
+      window_.add(angle_deg, s.e, pixel_err2, 1e3 * s.x_f.norm(),
+                  conv_ok);  // ||x_f||: the centre of F in F*
+    if (k >= n_steps_) {
+      const bool settled = last_outside_ < static_cast<std::int64_t>(n_steps_);
+      r.t_settle = settled ? static_cast<double>(last_outside_ + 1) * o.dt : kNaN;
+      r.status = last_outside_ < static_cast<std::int64_t>(window_start_) ? Status::converged
+                                                                          : Status::timeout;
+      if (r.status == Status::converged) r.t_conv = r.t_settle;
+      return false;
+    }
+    return true;
+  }
+  if (conv_ok) {
+    if (streak_start_ < 0) {
+      streak_start_ = static_cast<std::int64_t>(k);
+      streak_max_qv2_ = 0;
+    }
+    streak_max_qv2_ = std::max(streak_max_qv2_, qv2);
+  } else {
+    streak_start_ = -1;
+  }
+  if (first_conv_ >= 0) max_qv2_after_conv_ = std::max(max_qv2_after_conv_, qv2);
+  if (first_conv_ < 0 && conv_ok && k - static_cast<std::uint64_t>(streak_start_) >= dwell_steps_) {
+    first_conv_ = streak_start_;
+    r.t_conv = static_cast<double>(first_conv_) * o.dt;
+    max_qv2_after_conv_ = streak_max_qv2_;
+    if (o.stop_on_convergence) {
+      r.status = Status::converged;
+      return false;
+    }
+  }
+  if (k >= n_steps_) {
+    r.status = first_conv_ >= 0 && conv_ok ? Status::converged : Status::timeout;
+    return false;
+  }
+  return true;
+}
+
+RunResult RunRecorder::finish(const LoopState& s) {
+  RunResult& r = r_;
+  const SimulationOptions& o = o_;
   r.converged = r.status == Status::converged;
-  if (measured) {
+  if (measured_) {
     // (the two roots in one instruction, each lane exactly std::sqrt)
-    const detail::Lanes qe = detail::Lanes(qv2, e2).sqrt();
+    const detail::Lanes qe = detail::Lanes(qv2_, e2_).sqrt();
     r.final_qv_norm = qe[0];
     r.final_e_norm = qe[1];
   }
-  r.max_qv_after_conv = std::sqrt(max_qv2_after_conv);
-  r.max_pixel_error = std::sqrt(max_pixel2);
-  if (trajectory && !recorded_last) record(*trajectory, s, r.t_end);
-  r.decay_rate = decay.rate(o.dt);
+  r.max_qv_after_conv = std::sqrt(max_qv2_after_conv_);
+  r.max_pixel_error = std::sqrt(max_pixel2_);
+  if (trajectory_ && !recorded_last_) record(*trajectory_, s, r.t_end);
+  r.decay_rate = decay_.rate(o.dt);
   r.Vp_increase_ratio =
-      std::isfinite(Vp0) && Vp0 > 0 ? r.max_Vp_increase / (L.vp_allowance * Vp0) : 0.0;
-  if (practical) r.steady = window.stats();
-  r.path = path.stats();
+      std::isfinite(Vp0_) && Vp0_ > 0 ? r.max_Vp_increase / (L_.vp_allowance * Vp0_) : 0.0;
+  if (practical_) r.steady = window_.stats();
+  r.path = path_.stats();
   return r;
+}
+
+RunResult simulate(const LoopSetup& L, const RelativePose& pose, Trajectory* trajectory,
+                   int record_every) {
+  LoopState s = initial_state(L, pose);
+  RunRecorder run(L, trajectory, record_every);
+  while (run.after_observe(s, observe(L, s))) advance(L, s);
+  return run.finish(s);
 }
 
 }  // namespace vsrobust

@@ -413,4 +413,44 @@ struct RunResult {
 RunResult simulate(const LoopSetup& setup, const RelativePose& pose,
                    Trajectory* trajectory = nullptr, int record_every = 10);
 
+/// The bookkeeping of one run, a step at a time, for a driver that steps the loop itself:
+/// simulate() is
+///
+///     LoopState s = initial_state(setup, pose);
+///     RunRecorder run(setup, trajectory, record_every);
+///     while (run.after_observe(s, observe(setup, s))) advance(setup, s);
+///     return run.finish(s);
+///
+/// after_observe() reads the state observe() left (its step s.k) and returns false when the
+/// run ends there (a status, convergence with stop_on_convergence, or t_max); finish() gives
+/// the result from the state of that last step. The setup must outlive the recorder.
+class RunRecorder {
+ public:
+  RunRecorder(const LoopSetup& setup, Trajectory* trajectory = nullptr, int record_every = 10);
+  bool after_observe(const LoopState& s, std::optional<Status> stop);
+  RunResult finish(const LoopState& s);
+
+ private:
+  const LoopSetup& L_;
+  const SimulationOptions& o_;
+  bool practical_;
+  Trajectory* trajectory_;
+  RunResult r_;
+  std::uint64_t n_steps_ = 0, dwell_steps_ = 0, every_ = 1, window_start_ = 0;
+  PathMetrics path_;
+  DecayFit decay_;
+  SteadyWindow window_;
+  std::int64_t last_outside_ = -1;  // the last step outside the ball
+  double prev_V_ = std::numeric_limits<double>::quiet_NaN(),
+         prev_Vp_ = std::numeric_limits<double>::quiet_NaN(),
+         Vp0_ = std::numeric_limits<double>::quiet_NaN();
+  int branch_prev_ = 0;
+  std::int64_t streak_start_ = -1, first_conv_ = -1;
+  double qv2_tol_ = 0, e2_tol_ = 0, pixel2_tol_ = 0;
+  double qv2_ = 0, e2_ = 0, max_pixel2_ = 0;  // this step's (the last measured, after the loop)
+  double streak_max_qv2_ = 0, max_qv2_after_conv_ = std::numeric_limits<double>::quiet_NaN();
+  bool measured_ = false;  // a step reached the bookkeeping (else the final norms stay 0)
+  bool recorded_last_ = false;
+};
+
 }  // namespace vsrobust
