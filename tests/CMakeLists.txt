@@ -26,10 +26,13 @@ add_executable(vsrobust_tests
   test_sensitivity.cpp
   test_targets.cpp
   test_lens.cpp
-  test_lanes.cpp)
+  test_lanes.cpp
+  test_lanes_step.cpp)
 # The lane-wise stages as the library compiles its own code (no errno from the maths); their
 # AVX2 instantiation where there is one (tests/bench/lanes.hpp).
 set_source_files_properties(test_lanes.cpp PROPERTIES COMPILE_OPTIONS -fno-math-errno)
+# (-Wno-psabi: lanes_step.hpp passes four-double vectors between its inlined functions)
+set_source_files_properties(test_lanes_step.cpp PROPERTIES COMPILE_OPTIONS "-fno-math-errno;-Wno-psabi")
 if(TARGET vsrobust_lanes_avx2)
   target_sources(vsrobust_tests PRIVATE $<TARGET_OBJECTS:vsrobust_lanes_avx2>)
   target_compile_definitions(vsrobust_tests PRIVATE VSROBUST_LANES_AVX2)

@@ -9,12 +9,15 @@
 #include <benchmark/benchmark.h>
 
 #include <array>
+#include <memory>
 
 #include "lanes_avx2.hpp"
 #include "lanes.hpp"
 #include "lanes_pack.hpp"
 #include "vsrobust/geometry.hpp"
 #include "vsrobust/homography.hpp"
+#include "vsrobust/scene.hpp"
+#include "vsrobust/simulator.hpp"
 
 using namespace vsrobust;
 
@@ -164,6 +167,72 @@ void BM_LanesHomographyPair(benchmark::State& state) {
 BENCHMARK_TEMPLATE(BM_LanesHomographyPair, 1, homography_4pt_pair_soa<1>);
 BENCHMARK_TEMPLATE(BM_LanesHomographyPair, 2, homography_4pt_pair_soa<2>);
 
+// The whole image-mode step (lanes_step.hpp) of K paper-1 loops, started 700 steps apart and
+// restarted at 5 000 steps or a status, as BM_StepImage and BM_StepImageTurns run theirs
+// (bench_loop.cpp): items are trial-steps, to be compared with BM_StepImage's steps.
+constexpr std::uint64_t kResetEvery = 5000;
+
+template <int K>
+struct StepBatch {
+  LoopSetup L;
+  LoopState s0;
+  StepLanesSetup S;
+  StepLanes<K> lanes;
+};
+
+template <int K>
+void step_batch(StepBatch<K>& b) {
+  SimulationOptions o;
+  o.measurement = MeasurementMode::image;
+  const Scene scene = paper_scene();
+  const Vector3d g = paper_gains(1);
+  b.L = make_loop_setup(scene, paper_A_hat(1), Gains{g(0), g(1), g(2)}, o, {},
+                        ControllerKind::quaternion, NoiseKey{2010, 0});
+  b.s0 = initial_state(b.L, relative_pose(paper_initial_camera(), scene.desired));
+  b.S = lanes_pack::step_lanes_setup(b.L);
+  for (int l = 0; l < K; ++l) {
+    LoopState s = b.s0;
+    for (int k = 0; k < 700 * l; ++k) {
+      observe(b.L, s);
+      advance(b.L, s);
+    }
+    lanes_pack::put_trial(b.lanes, l, b.L, s);
+  }
+}
+
+template <int K, class Step>
+void run_step_lanes(benchmark::State& state, Step step) {
+  auto b = std::make_unique<StepBatch<K>>();
+  step_batch(*b);
+  std::int64_t resets = 0;
+  for (auto _ : state) {
+    int stop[K];
+    step(b->S, b->lanes, stop);
+    benchmark::ClobberMemory();
+    for (int l = 0; l < K; ++l)
+      if (stop[l] >= 0 || b->lanes.k[l] >= kResetEvery) {
+        lanes_pack::put_trial(b->lanes, l, b->L, b->s0);
+        ++resets;
+      }
+  }
+  state.SetItemsProcessed(state.iterations() * K);
+  state.counters["resets"] = static_cast<double>(resets);
+}
+template <int K>
+void BM_LanesStep(benchmark::State& state) {
+  run_step_lanes<K>(state, [](const StepLanesSetup& S, StepLanes<K>& s, int(&stop)[K]) {
+    step_lanes<K>(S, s, stop);
+  });
+}
+BENCHMARK_TEMPLATE(BM_LanesStep, 1);
+BENCHMARK_TEMPLATE(BM_LanesStep, 2);
+BENCHMARK_TEMPLATE(BM_LanesStep, 4);
+void BM_LanesStepAvx2(benchmark::State& state) {
+  run_step_lanes<4>(state, [](const StepLanesSetup& S, StepLanes<4>& s, int(&stop)[4]) {
+    step_lanes4_avx2(&S, &s, stop);
+  });
+}
+
 // The AVX2 ones only where the processor has AVX2.
 const bool kAvx2 = [] {
   __builtin_cpu_init();  // (before main: the processor's features are not read yet)
@@ -181,6 +250,7 @@ const bool kAvx2 = [] {
                                  BM_LanesHomographyPair<2, homography_4pt_pair_lanes2_avx2>);
     benchmark::RegisterBenchmark("BM_LanesHomographyPairAvx2/4",
                                  BM_LanesHomographyPair<4, homography_4pt_pair_lanes4_avx2>);
+    benchmark::RegisterBenchmark("BM_LanesStepAvx2/4", BM_LanesStepAvx2);
   }
   return true;
 }();

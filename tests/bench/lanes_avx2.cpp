@@ -13,3 +13,10 @@ void quaternion_from_rotation_lanes4_avx2(const double* R, double* q) {
 }
 void homography_4pt_pair_lanes2_avx2(double* h, double tol) { homography_4pt_pair_soa<2>(h, tol); }
 void homography_4pt_pair_lanes4_avx2(double* h, double tol) { homography_4pt_pair_soa<4>(h, tol); }
+
+#include "lanes_step.hpp"
+
+void step_lanes4_avx2(const void* setup, void* state, int* stop) {
+  step_lanes<4>(*static_cast<const StepLanesSetup*>(setup), *static_cast<StepLanes<4>*>(state),
+                *reinterpret_cast<int(*)[4]>(stop));
+}

@@ -8,3 +8,6 @@ void pose_update_zoh_lanes8_avx2(double* state, double dt);
 void quaternion_from_rotation_lanes4_avx2(const double* R, double* q);
 void homography_4pt_pair_lanes2_avx2(double* h, double tol);
 void homography_4pt_pair_lanes4_avx2(double* h, double tol);
+// step_lanes (lanes_step.hpp) for 4 trials: setup a StepLanesSetup, state a StepLanes<4> (the
+// same layout in both instruction sets: lanes_step.hpp's static_assert).
+void step_lanes4_avx2(const void* setup, void* state, int* stop);

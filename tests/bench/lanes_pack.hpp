@@ -52,3 +52,144 @@ inline vsrobust::HomographyEstimate homography_out(const double* h, int W, int l
 
 }  // namespace lanes_pack
 }  // namespace
+
+// The whole step in lanes (lanes_step.hpp): a LoopSetup's constants, and a LoopState into a
+// lane and back.
+#include "lanes_step.hpp"
+#include "vsrobust/simulator.hpp"
+
+namespace {
+namespace lanes_pack {
+
+inline void put_row_major(double (&a)[9], const Matrix3d& M) {
+  for (int k = 0; k < 9; ++k) a[k] = M(k / 3, k % 3);
+}
+inline void put3(double (&a)[3], const Vector3d& v) {
+  for (int k = 0; k < 3; ++k) a[k] = v(k);
+}
+
+/// Whether step_lanes is observe() + advance() for this setup: the fast path of its header.
+inline bool step_lanes_eligible(const vsrobust::LoopSetup& L) {
+  using namespace vsrobust;
+  const SimulationOptions& o = L.options;
+  const LoopEffects& fx = L.effects;
+  return o.measurement == MeasurementMode::image && L.x_star.size() == 4 &&
+         L.m_v_star.size() == 4 && L.view.targets_method == HomographyMethod::minimal &&
+         L.view.vanishing_method == HomographyMethod::minimal && fx.lens.zero() &&
+         fx.lens_hat.zero() && fx.pixel_noise_px == 0.0 && !o.pixel_quantization &&
+         fx.latency_frames == 0 && L.frame_period_steps == 1 && L.extrinsic_exact &&
+         L.law != nullptr && !L.law->omega && !L.law->v;
+}
+
+inline StepLanesSetup step_lanes_setup(const vsrobust::LoopSetup& L) {
+  using namespace vsrobust;
+  const SimulationOptions& o = L.options;
+  StepLanesSetup S{};
+  put_row_major(S.A, L.A);
+  for (int i = 0; i < 4; ++i) {
+    put3(S.x_star[i], L.x_star[i]);
+    put3(S.m_v_star[i], L.m_v_star[i]);
+  }
+  put3(S.x_reg, L.x_star[L.reg]);
+  S.z1_star = L.z1_star;
+  put3(S.m1_star, L.m1_star);
+  S.width = L.width;
+  S.height = L.height;
+  S.depth_min = o.depth_min_m;
+  S.diverge_e2 = L.diverge_e2;
+  S.minus_branch = o.sign == SignPolicy::continuity && o.initial_branch == Branch::minus;
+  S.reg = L.view.regulated;
+  S.degenerate_tol = o.degenerate_tol;
+  S.depth_ratio_min = L.depth_ratio_min;
+  S.depth_ratio_max = o.depth_ratio_max;
+  S.similarity_tol = o.similarity_tol;
+  S.fov_fail = o.fov == FovPolicy::fail;
+  S.bad_frame = static_cast<int>(o.bad_frame);
+  S.max_rejected_frames = o.max_rejected_frames;
+  S.continuity = o.sign == SignPolicy::continuity;
+  S.initial_plus = o.initial_branch == Branch::plus;
+  S.v_max = L.effects.v_max;
+  S.omega_max = L.effects.omega_max;
+  S.dt = o.dt;
+  return S;
+}
+
+/// Lane l of s: a trial's constants (its LoopSetup; the shared ones are step_lanes_setup's,
+/// the same for every lane) and its LoopState.
+template <int K>
+inline void put_trial(StepLanes<K>& s, int l, const vsrobust::LoopSetup& L,
+                      const vsrobust::LoopState& x) {
+  for (int k = 0; k < 9; ++k) s.Ai[k][l] = L.view.A_hat_inv(k / 3, k % 3);
+  s.Ai_affine[l] = L.view.A_hat_inv_affine ? 1.0 : 0.0;
+  const vsrobust::HomographySource* src[2] = {&L.view.vanishing, &L.view.targets};
+  for (int h = 0; h < 2; ++h) {
+    for (int k = 0; k < 9; ++k) s.X[h][k][l] = src[h]->to_basis(k / 3, k % 3);
+    s.det_to_basis[h][l] = src[h]->det_to_basis;
+    s.conditioning_src[h][l] = src[h]->conditioning;
+  }
+  for (int i = 0; i < 3; ++i) s.m_hat_1_star[i][l] = L.view.m_hat_1_star(i);
+  s.minus_k_omega[l] = -L.law_gains.k_omega;
+  s.k_v[l] = L.law_gains.k_v1 + L.law_gains.k_v2;
+  for (int k = 0; k < 9; ++k) s.pose.R[k][l] = x.R(k / 3, k % 3);
+  for (int i = 0; i < 3; ++i) {
+    s.pose.x[i][l] = x.x_f(i);
+    s.pose.v[i][l] = x.v(i);
+    s.pose.w[i][l] = x.omega(i);
+    s.u_prev[i][l] = x.u_prev(i);
+    s.e[i][l] = x.e(i);
+  }
+  for (int i = 0; i < 4; ++i) {
+    s.q_cont[i][l] = x.q_cont(i);
+    s.q[i][l] = x.q(i);
+    s.q_hat[i][l] = x.q_hat(i);
+  }
+  for (int i = 0; i < 4; ++i)
+    for (int c = 0; c < 2; ++c) s.pixels[2 * i + c][l] = i < x.pixels.size() ? x.pixels[i](c) : 0.0;
+  s.V[l] = x.V;
+  s.Vp[l] = x.Vp;
+  s.sign_strength[l] = x.sign_strength;
+  s.k[l] = x.k;
+  s.branch[l] = x.branch;
+  s.rejected[l] = x.rejected ? static_cast<int>(*x.rejected) : -1;
+  s.frames_rejected[l] = x.frames_rejected;
+  s.rejected_run[l] = x.rejected_run;
+  s.max_rejected_run[l] = x.max_rejected_run;
+  s.targets_outside[l] = x.targets_outside;
+  s.vanishing_outside[l] = x.vanishing_outside;
+}
+
+/// Lane l of s as a LoopState (the fields step_lanes keeps; the frame ring is not used).
+template <int K>
+inline vsrobust::LoopState get_state(const StepLanes<K>& s, int l) {
+  vsrobust::LoopState x;
+  for (int k = 0; k < 9; ++k) x.R(k / 3, k % 3) = s.pose.R[k][l];
+  for (int i = 0; i < 3; ++i) {
+    x.x_f(i) = s.pose.x[i][l];
+    x.v(i) = s.pose.v[i][l];
+    x.omega(i) = s.pose.w[i][l];
+    x.u_prev(i) = s.u_prev[i][l];
+    x.e(i) = s.e[i][l];
+  }
+  for (int i = 0; i < 4; ++i) {
+    x.q_cont(i) = s.q_cont[i][l];
+    x.q(i) = s.q[i][l];
+    x.q_hat(i) = s.q_hat[i][l];
+  }
+  x.pixels.resize(4);
+  for (int i = 0; i < 4; ++i) x.pixels[i] << s.pixels[2 * i][l], s.pixels[2 * i + 1][l];
+  x.V = s.V[l];
+  x.Vp = s.Vp[l];
+  x.sign_strength = s.sign_strength[l];
+  x.k = s.k[l];
+  x.branch = s.branch[l];
+  if (s.rejected[l] >= 0) x.rejected = static_cast<vsrobust::Rejection>(s.rejected[l]);
+  x.frames_rejected = s.frames_rejected[l];
+  x.rejected_run = s.rejected_run[l];
+  x.max_rejected_run = s.max_rejected_run[l];
+  x.targets_outside = s.targets_outside[l];
+  x.vanishing_outside = s.vanishing_outside[l];
+  return x;
+}
+
+}  // namespace lanes_pack
+}  // namespace

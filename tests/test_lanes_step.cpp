@@ -1,0 +1,256 @@
+// The measurement of the whole step in lanes (tests/bench/lanes_step.hpp, docs/performance.md)
+// times code that computes what the loop computes: every lane of step_lanes, with the build's
+// baseline instructions (K = 1, 2, 4) and with AVX2 (K = 4), has after every step the bits of
+// observe() + advance() for that lane's trial (or NaN where they have NaN), and stops with the
+// same status at the same step, over whole runs of trials that differ in everything a sweep
+// samples (the calibration estimate, the gains, the initial pose), with the options of the
+// fast path varied (sign policies, fov, bad-frame policies, saturation).
+#include <catch2/catch.hpp>
+#include <cmath>
+#include <cstring>
+#include <map>
+#include <random>
+#include <vector>
+
+#include "../tests/bench/lanes_avx2.hpp"  // (defined where VSROBUST_LANES_AVX2 is)
+#include "../tests/bench/lanes_pack.hpp"
+#include "test_util.hpp"
+#include "vsrobust/camera.hpp"
+#include "vsrobust/geometry.hpp"
+#include "vsrobust/scene.hpp"
+#include "vsrobust/simulator.hpp"
+
+using namespace vsrobust;
+using namespace vsrobust::test;
+
+namespace {
+
+bool same_bits(double a, double b) {
+  return std::memcmp(&a, &b, sizeof a) == 0 || (std::isnan(a) && std::isnan(b));
+}
+template <class M>
+bool same_bits(const M& a, const M& b) {
+  for (int i = 0; i < a.size(); ++i)
+    if (!same_bits(a.data()[i], b.data()[i])) return false;
+  return true;
+}
+
+bool avx2() {
+#ifdef VSROBUST_LANES_AVX2
+  __builtin_cpu_init();
+  return __builtin_cpu_supports("avx2");
+#else
+  return false;
+#endif
+}
+
+// The fields step_lanes keeps, compared; the name of the first that differs, or "".
+std::string differs(const LoopState& a, const LoopState& b) {
+  // (in the order a step computes them: the first that differs is nearest the cause)
+  for (int i = 0; i < 4; ++i)
+    if (!same_bits(a.pixels[i], b.pixels[i])) return "pixels";
+  if (a.targets_outside != b.targets_outside) return "targets_outside";
+  if (a.vanishing_outside != b.vanishing_outside) return "vanishing_outside";
+  if (!same_bits(a.q, b.q)) return "q";
+  if (!same_bits(a.q_cont, b.q_cont)) return "q_cont";
+  if (!same_bits(a.e, b.e)) return "e";
+  if (!same_bits(a.V, b.V)) return "V";
+  if (!same_bits(a.Vp, b.Vp)) return "Vp";
+  if (a.rejected != b.rejected) return "rejected";
+  if (a.frames_rejected != b.frames_rejected) return "frames_rejected";
+  if (a.rejected_run != b.rejected_run) return "rejected_run";
+  if (a.max_rejected_run != b.max_rejected_run) return "max_rejected_run";
+  if (!same_bits(a.q_hat, b.q_hat)) return "q_hat";
+  if (!same_bits(a.sign_strength, b.sign_strength)) return "sign_strength";
+  if (a.branch != b.branch) return "branch";
+  if (!same_bits(a.u_prev, b.u_prev)) return "u_prev";
+  if (!same_bits(a.omega, b.omega)) return "omega";
+  if (!same_bits(a.v, b.v)) return "v";
+  if (!same_bits(a.R, b.R)) return "R";
+  if (!same_bits(a.x_f, b.x_f)) return "x_f";
+  if (a.k != b.k) return "k";
+  return "";
+}
+
+struct TrialSpec {
+  LoopSetup L;
+  RelativePose pose;
+};
+
+// Trial i of an option set: the calibration estimate as order-of-magnitude.json samples it
+// (alpha_hat / alpha log-uniform in [0.1, 10], beta the same scale) with a principal point and
+// skew error, the gains, and the paper's initial pose turned and moved (some far enough to
+// leave the image or come too close).
+TrialSpec draw_trial(std::mt19937_64& g, const SimulationOptions& o, const LoopEffects& fx) {
+  std::uniform_real_distribution<double> u(-1.0, 1.0), gain(0.5, 6.0);
+  const Scene scene = paper_scene();
+  Intrinsics k = intrinsics_of(scene.A);
+  const double scale = std::pow(10.0, u(g));
+  k.alpha *= scale;
+  k.beta *= scale;
+  k.u0 += 40.0 * u(g);
+  k.v0 += 40.0 * u(g);
+  k.phi += 0.05 * u(g);
+  const Matrix3d A_hat = calibration_matrix(k);
+  TrialSpec t;
+  t.L = make_loop_setup(scene, A_hat, Gains{gain(g), gain(g), gain(g)}, o, fx,
+                        ControllerKind::quaternion, NoiseKey{1, 0});
+  const RelativePose p0 = relative_pose(paper_initial_camera(), scene.desired);
+  const double turn = std::uniform_real_distribution<double>(0.0, 2.6)(g);
+  t.pose.R = so3_exp(turn * random_unit(g)) * p0.R;
+  t.pose.x_f = p0.x_f + 0.6 * Vector3d(u(g), u(g), u(g));
+  return t;
+}
+
+struct Counts {
+  std::map<int, int> statuses;     // -1: ran to the end of the test's steps
+  std::map<int, long> rejections;  // steps with a rejected frame, by kind
+  long steps = 0, saturated = 0;
+};
+
+// Runs `trials` through K lanes (refilled as trials stop) and through observe() + advance(),
+// comparing after every step. lanes_fn: the lane step (baseline or AVX2).
+template <int K, class Step>
+void check_runs(const std::vector<TrialSpec>& trials, std::uint64_t max_steps, Step lanes_fn,
+                Counts& counts) {
+  const StepLanesSetup S = lanes_pack::step_lanes_setup(trials[0].L);
+  StepLanes<K> lanes{};
+  LoopState scalar[K];
+  int trial_of[K];
+  std::size_t next = 0;
+  auto fill = [&](int l) {
+    if (next >= trials.size()) {
+      trial_of[l] = -1;
+      return;
+    }
+    trial_of[l] = static_cast<int>(next);
+    scalar[l] = initial_state(trials[next].L, trials[next].pose);
+    lanes_pack::put_trial(lanes, l, trials[next].L, scalar[l]);
+    ++next;
+  };
+  for (int l = 0; l < K; ++l) fill(l);
+  for (;;) {
+    bool any = false;
+    for (int l = 0; l < K; ++l) any = any || trial_of[l] >= 0;
+    if (!any) break;
+    int stop[K];
+    lanes_fn(S, lanes, stop);
+    for (int l = 0; l < K; ++l) {
+      if (trial_of[l] < 0) continue;
+      const LoopSetup& L = trials[static_cast<std::size_t>(trial_of[l])].L;
+      const std::optional<Status> st = observe(L, scalar[l]);
+      INFO("trial " << trial_of[l] << " lane " << l << " step " << scalar[l].k);
+      REQUIRE(stop[l] == (st ? static_cast<int>(*st) : -1));
+      if (st) {
+        ++counts.statuses[static_cast<int>(*st)];
+        fill(l);
+        continue;
+      }
+      advance(L, scalar[l]);
+      ++counts.steps;
+      if (scalar[l].rejected) ++counts.rejections[static_cast<int>(*scalar[l].rejected)];
+      const LoopState got = lanes_pack::get_state(lanes, l);
+      const std::string field = differs(got, scalar[l]);
+      INFO("first field that differs: " << field);
+      REQUIRE(field.empty());
+      if (scalar[l].k >= max_steps) {
+        ++counts.statuses[-1];
+        fill(l);
+      }
+    }
+  }
+}
+
+struct OptionSet {
+  const char* name;
+  SimulationOptions o;
+  LoopEffects fx;
+};
+
+std::vector<OptionSet> option_sets() {
+  std::vector<OptionSet> sets;
+  OptionSet a{"defaults", {}, {}};
+  sets.push_back(a);
+  OptionSet b{"continuity plus, fov fail, bad frames zero, saturation", {}, {}};
+  b.o.sign = SignPolicy::continuity;
+  b.o.fov = FovPolicy::fail;
+  b.o.bad_frame = BadFramePolicy::zero;
+  b.o.max_rejected_frames = 5;
+  b.fx.v_max = 0.3;
+  b.fx.omega_max = 0.8;
+  sets.push_back(b);
+  OptionSet c{"continuity minus, bad frames fail, tight similarity", {}, {}};
+  c.o.sign = SignPolicy::continuity;
+  c.o.initial_branch = Branch::minus;
+  c.o.bad_frame = BadFramePolicy::fail;
+  c.o.similarity_tol = 0.05;
+  c.o.depth_ratio_max = 2.0;
+  sets.push_back(c);
+  OptionSet d{"hold with a large degenerate_tol", {}, {}};
+  d.o.degenerate_tol = 0.05;
+  d.o.diverge_e = 3.0;
+  sets.push_back(d);
+  for (OptionSet& s : sets) {
+    s.o.measurement = MeasurementMode::image;
+    s.o.dt = 0.002;
+  }
+  return sets;
+}
+
+}  // namespace
+
+TEST_CASE("step_lanes: every lane is observe() + advance() to the bit, step by step", "[lanes]") {
+  std::mt19937_64 g(20261220);
+  const std::uint64_t max_steps = 1500;  // 3 s at dt = 2 ms
+  for (const OptionSet& set : option_sets()) {
+    std::vector<TrialSpec> trials;
+    for (int i = 0; i < 24; ++i) trials.push_back(draw_trial(g, set.o, set.fx));
+    for (const TrialSpec& t : trials) REQUIRE(lanes_pack::step_lanes_eligible(t.L));
+    INFO("option set: " << set.name);
+    Counts c1, c2, c4, c4a;
+    check_runs<1>(
+        trials, max_steps, [](auto& S, auto& s, auto& stop) { step_lanes<1>(S, s, stop); }, c1);
+    check_runs<2>(
+        trials, max_steps, [](auto& S, auto& s, auto& stop) { step_lanes<2>(S, s, stop); }, c2);
+    check_runs<4>(
+        trials, max_steps, [](auto& S, auto& s, auto& stop) { step_lanes<4>(S, s, stop); }, c4);
+#ifdef VSROBUST_LANES_AVX2
+    if (avx2())
+      check_runs<4>(
+          trials, max_steps, [](auto& S, auto& s, auto& stop) { step_lanes4_avx2(&S, &s, stop); },
+          c4a);
+#endif
+    std::string seen;
+    for (const auto& [st, n] : c1.statuses)
+      seen += (st < 0 ? std::string("running") : name_of(static_cast<Status>(st))) + " " +
+              std::to_string(n) + ", ";
+    for (const auto& [r, n] : c1.rejections)
+      seen += std::string("rejected ") + name_of(static_cast<Rejection>(r)) + " " +
+              std::to_string(n) + ", ";
+    WARN(set.name << ": " << c1.steps << " steps; " << seen);
+    CHECK(c2.steps == c1.steps);
+    CHECK(c4.steps == c1.steps);
+  }
+}
+
+TEST_CASE("step_lanes_eligible: the fast path only", "[lanes]") {
+  const Scene scene = paper_scene();
+  auto setup = [&](SimulationOptions o, LoopEffects fx) {
+    o.measurement = MeasurementMode::image;
+    const Vector3d gn = paper_gains(1);
+    return make_loop_setup(scene, paper_A_hat(1), Gains{gn(0), gn(1), gn(2)}, o, fx,
+                           ControllerKind::quaternion, NoiseKey{1, 0});
+  };
+  CHECK(lanes_pack::step_lanes_eligible(setup({}, {})));
+  LoopEffects noise;
+  noise.pixel_noise_px = 0.1;
+  CHECK_FALSE(lanes_pack::step_lanes_eligible(setup({}, noise)));
+  LoopEffects late;
+  late.latency_frames = 1;
+  CHECK_FALSE(lanes_pack::step_lanes_eligible(setup({}, late)));
+  SimulationOptions oracle;
+  oracle.measurement = MeasurementMode::oracle;
+  LoopSetup L = setup({}, {});
+  L.options.measurement = MeasurementMode::oracle;
+  CHECK_FALSE(lanes_pack::step_lanes_eligible(L));
+}
