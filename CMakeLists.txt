@@ -78,6 +78,22 @@ set_target_properties(vsrobust_msun PROPERTIES POSITION_INDEPENDENT_CODE ON)
 # fuzzer, with their own flags (and vsrobust_msun's objects).
 set(VSROBUST_LOOP_SOURCES
   src/geometry.cpp src/camera.cpp src/scene.cpp src/homography.cpp src/estimator.cpp src/controller.cpp src/simulator.cpp src/lens.cpp src/random.cpp)
+# The loop's trials in SIMD lanes (src/lanes_step.hpp, src/simulate_lanes.cpp): the lane code's
+# AVX2 instantiation, compiled for AVX2 without FMA contraction (and, as the library, without
+# errno from the maths), chosen at run time where the processor has AVX2; x86-64 with GCC or
+# Clang only (elsewhere the two-lane code alone). Its object defines nothing but its entry
+# points (ctest lanes_avx2_internal).
+set(VSROBUST_LANES_AVX2 OFF)
+if(CMAKE_SYSTEM_PROCESSOR MATCHES "x86_64|AMD64" AND CMAKE_CXX_COMPILER_ID MATCHES "GNU|Clang")
+  set(VSROBUST_LANES_AVX2 ON)
+  add_library(vsrobust_lanes_avx2 OBJECT src/lanes_avx2.cpp)
+  target_compile_options(vsrobust_lanes_avx2 PRIVATE -mavx2 -ffp-contract=off -fno-math-errno -Wno-psabi)
+  # (the whole step's lanes read the library's enums and declarations)
+  target_include_directories(vsrobust_lanes_avx2 PRIVATE ${PROJECT_SOURCE_DIR}/include)
+  target_link_libraries(vsrobust_lanes_avx2 PRIVATE vsrobust_warnings Eigen3::Eigen)
+  set_target_properties(vsrobust_lanes_avx2 PROPERTIES POSITION_INDEPENDENT_CODE ON)
+endif()
+
 # The experiment loader and the sampler on top of it (the fuzzer's target).
 set(VSROBUST_EXPERIMENT_SOURCES src/experiment.cpp src/sampling.cpp)
 add_library(vsrobust_core STATIC
@@ -102,8 +118,14 @@ add_library(vsrobust_core STATIC
   src/paper.cpp
   src/report.cpp
   src/sensitivity.cpp
+  src/simulate_lanes.cpp
   ${CMAKE_CURRENT_BINARY_DIR}/version.cpp
   $<TARGET_OBJECTS:vsrobust_msun>)
+if(VSROBUST_LANES_AVX2)
+  target_sources(vsrobust_core PRIVATE $<TARGET_OBJECTS:vsrobust_lanes_avx2>)
+  set_source_files_properties(src/simulate_lanes.cpp PROPERTIES COMPILE_DEFINITIONS VSROBUST_LANES_AVX2)
+endif()
+set_property(SOURCE src/simulate_lanes.cpp APPEND PROPERTY COMPILE_OPTIONS -Wno-psabi)
 add_library(vsrobust::vsrobust ALIAS vsrobust_core)
 # Installed as libvsrobust.a, imported as vsrobust::vsrobust. Position-independent so that
 # it can be linked into shared objects: the Python module, a user's plug-in.
@@ -167,18 +189,6 @@ endif()
 
 if(VSROBUST_PYTHON)
   add_subdirectory(python)
-endif()
-
-# The measurement of SIMD across trials (tests/bench/lanes.hpp): its AVX2 instantiation,
-# compiled for AVX2 without FMA contraction (and, as the library, without errno from the
-# maths), built only for the benchmark and the test that check it against the scalar stages.
-# x86-64 only.
-if(CMAKE_SYSTEM_PROCESSOR MATCHES "x86_64|AMD64" AND CMAKE_CXX_COMPILER_ID MATCHES "GNU|Clang")
-  add_library(vsrobust_lanes_avx2 OBJECT EXCLUDE_FROM_ALL tests/bench/lanes_avx2.cpp)
-  target_compile_options(vsrobust_lanes_avx2 PRIVATE -mavx2 -ffp-contract=off -fno-math-errno)
-  # (the whole step's lanes, lanes_step.hpp, read the library's enums and declarations)
-  target_include_directories(vsrobust_lanes_avx2 PRIVATE ${PROJECT_SOURCE_DIR}/include)
-  target_link_libraries(vsrobust_lanes_avx2 PRIVATE vsrobust_warnings Eigen3::Eigen)
 endif()
 
 if(BUILD_TESTING)

@@ -4,6 +4,7 @@
 
 #include <chrono>
 
+#include "simulate_lanes.hpp"
 #include "vsrobust/controller.hpp"
 #include "vsrobust/sampling.hpp"
 #include "vsrobust/stats.hpp"
@@ -11,6 +12,10 @@
 namespace vsrobust {
 
 namespace {
+// Rows per call of simulate_rows: enough for a lane to take a next trial when its run ends,
+// few enough that the two threads share a block's last chunks.
+constexpr std::int64_t kLaneChunk = 64;
+
 double now_s() {
   return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
 }
@@ -52,12 +57,30 @@ void compute_block(const Experiment& e, const TrialSampler& sampler, std::int64_
   rows.assign(static_cast<std::size_t>(n * nc), TrialRow{});
   const std::int64_t n_tr = std::max<std::int64_t>(0, std::min(n, n_traj - first));
   trajectories.assign(static_cast<std::size_t>(n_tr * nc), Trajectory{});
+  if (e.sampler == SamplerKind::boundary || detail::loop_lanes() == 0) {
 #pragma omp parallel for schedule(dynamic, 1)
-  for (std::int64_t j = 0; j < n * nc; ++j) {  // row j: trial first + j / nc, controller j % nc
-    const std::int64_t i = j / nc;
-    Trajectory* tr = i < n_tr ? &trajectories[static_cast<std::size_t>(j)] : nullptr;
-    rows[static_cast<std::size_t>(j)] =
-        run_trial(e, sampler, first + i, tr, e.controllers[static_cast<std::size_t>(j % nc)]);
+    for (std::int64_t j = 0; j < n * nc; ++j) {  // row j: trial first + j / nc, controller j % nc
+      const std::int64_t i = j / nc;
+      Trajectory* tr = i < n_tr ? &trajectories[static_cast<std::size_t>(j)] : nullptr;
+      rows[static_cast<std::size_t>(j)] =
+          run_trial(e, sampler, first + i, tr, e.controllers[static_cast<std::size_t>(j % nc)]);
+    }
+    return;
+  }
+  // The rows with a trajectory one by one, the others in chunks of kLaneChunk through the
+  // loop's lanes (simulate_rows): the same rows, whatever the chunks and the threads.
+  const std::int64_t traj_rows = n_tr * nc, rest = n * nc - traj_rows;
+  const std::int64_t items = traj_rows + (rest + kLaneChunk - 1) / kLaneChunk;
+#pragma omp parallel for schedule(dynamic, 1)
+  for (std::int64_t item = 0; item < items; ++item) {
+    if (item < traj_rows) {
+      rows[static_cast<std::size_t>(item)] =
+          run_trial(e, sampler, first + item / nc, &trajectories[static_cast<std::size_t>(item)],
+                    e.controllers[static_cast<std::size_t>(item % nc)]);
+      continue;
+    }
+    const std::int64_t j0 = traj_rows + (item - traj_rows) * kLaneChunk;
+    simulate_rows(e, sampler, first, j0, std::min(j0 + kLaneChunk, n * nc), rows.data());
   }
 }
 

@@ -3,8 +3,10 @@
 #include <cmath>
 #include <limits>
 #include <type_traits>
+#include <vector>
 
 #include "elementary.hpp"
+#include "simulate_lanes.hpp"
 #include "vsrobust/boundary.hpp"
 
 namespace vsrobust {
@@ -326,29 +328,68 @@ bool in_theorem_scope(const Experiment& e, const TrialRow& row) {
          row.run.sign_flips == 0 && row.cond.dt_gain <= 1.0;
 }
 
-TrialRow simulate_trial(const Experiment& e, const TrialInputs& in, ControllerKind controller,
-                        Trajectory* trajectory) {
-  TrialRow row = condition_row(e, in);
+namespace {
+// The row of a trial before its run: the inputs, the conditions, the controller; for a trial
+// without a visible initial pose within max_redraws, its status (fov: a status, not a run).
+// Returns whether the trial is to be run.
+bool start_row(const Experiment& e, const TrialInputs& in, ControllerKind controller,
+               TrialRow& row) {
+  row = condition_row(e, in);
   row.controller = controller;
-  if (!in.pose_visible) {  // no visible initial pose within max_redraws: a status, not a run
-    row.run.status = Status::fov;
-    row.run.converged = false;
-    row.run.t_conv = row.run.final_qv_norm = row.run.final_e_norm = row.run.max_qv_after_conv =
-        kNaN;
-    row.run.decay_rate = row.run.max_pixel_error = kNaN;
-    return row;
-  }
-  // The calibrated ideal measures with the true A: A_tilde = I.
-  // The calibrated ideal measures with the true A (A_tilde = I) and corrects the true lens.
+  if (in.pose_visible) return true;
+  row.run.status = Status::fov;
+  row.run.converged = false;
+  row.run.t_conv = row.run.final_qv_norm = row.run.final_e_norm = row.run.max_qv_after_conv = kNaN;
+  row.run.decay_rate = row.run.max_pixel_error = kNaN;
+  return false;
+}
+
+// The loop of a trial. The calibrated ideal measures with the true A (A_tilde = I) and corrects
+// the true lens.
+LoopSetup trial_setup(const Experiment& e, const TrialInputs& in, ControllerKind controller) {
   const bool calibrated = control_law(controller).calibrated;
   const Matrix3d& A_hat = calibrated ? e.scene.A : in.A_hat;
   LoopEffects fx = in.effects;
   if (calibrated) fx.lens_hat = fx.lens;
-  const LoopSetup L = make_loop_setup(e.scene, A_hat, in.gains, e.simulation, fx, controller,
-                                      NoiseKey{e.seed, static_cast<std::uint64_t>(in.trial)});
+  return make_loop_setup(e.scene, A_hat, in.gains, e.simulation, fx, controller,
+                         NoiseKey{e.seed, static_cast<std::uint64_t>(in.trial)});
+}
+}  // namespace
+
+TrialRow simulate_trial(const Experiment& e, const TrialInputs& in, ControllerKind controller,
+                        Trajectory* trajectory) {
+  TrialRow row;
+  if (!start_row(e, in, controller, row)) return row;
+  const LoopSetup L = trial_setup(e, in, controller);
   row.run = simulate(L, in.pose, trajectory, e.record.every);
   row.in_theorem_scope = in_theorem_scope(e, row);
   return row;
+}
+
+void simulate_rows(const Experiment& e, const TrialSampler& sampler, std::int64_t first,
+                   std::int64_t j0, std::int64_t j1, TrialRow* rows) {
+  const auto nc = static_cast<std::int64_t>(e.controllers.size());
+  std::vector<LoopSetup> setups;
+  std::vector<RelativePose> poses;
+  std::vector<std::int64_t> run_rows;
+  setups.reserve(static_cast<std::size_t>(j1 - j0));
+  for (std::int64_t j = j0; j < j1; ++j) {
+    const TrialInputs in = sampler.sample(first + j / nc);
+    const ControllerKind c = e.controllers[static_cast<std::size_t>(j % nc)];
+    if (!start_row(e, in, c, rows[j])) continue;
+    setups.push_back(trial_setup(e, in, c));
+    poses.push_back(in.pose);
+    run_rows.push_back(j);
+  }
+  std::vector<const LoopSetup*> setup_of(setups.size());
+  for (std::size_t i = 0; i < setups.size(); ++i) setup_of[i] = &setups[i];
+  std::vector<RunResult> runs(setups.size());
+  detail::simulate_lanes(setup_of.data(), poses.data(), runs.data(), setups.size());
+  for (std::size_t i = 0; i < runs.size(); ++i) {
+    TrialRow& row = rows[run_rows[i]];
+    row.run = runs[i];
+    row.in_theorem_scope = in_theorem_scope(e, row);
+  }
 }
 
 namespace {

@@ -33,8 +33,7 @@ add_executable(vsrobust_tests
 set_source_files_properties(test_lanes.cpp PROPERTIES COMPILE_OPTIONS -fno-math-errno)
 # (-Wno-psabi: lanes_step.hpp passes four-double vectors between its inlined functions)
 set_source_files_properties(test_lanes_step.cpp PROPERTIES COMPILE_OPTIONS "-fno-math-errno;-Wno-psabi")
-if(TARGET vsrobust_lanes_avx2)
-  target_sources(vsrobust_tests PRIVATE $<TARGET_OBJECTS:vsrobust_lanes_avx2>)
+if(TARGET vsrobust_lanes_avx2)  # (its entry points are in the library)
   target_compile_definitions(vsrobust_tests PRIVATE VSROBUST_LANES_AVX2)
   # The AVX2 object defines nothing but its entry points: no weak copy of an inline function
   # compiled for AVX2 that the linker could pick for the baseline's callers.
@@ -67,6 +66,14 @@ add_test(NAME cli_end_to_end
 # tests/regression/digests.json: a restructuring must not move a single result.
 add_test(NAME regression_digests
   COMMAND ${Python3_EXECUTABLE} ${PROJECT_SOURCE_DIR}/tests/regression/digests.py $<TARGET_FILE:vsrobust> ${PROJECT_SOURCE_DIR})
+# The same digests through each of the loop's paths (src/simulate_lanes.hpp): the scalar step
+# alone (VSROBUST_LANES=off) and the two-lane code (2); regression_digests runs the widest this
+# processor has (4 with AVX2). The rows do not depend on the path.
+foreach(lanes off 2)
+  add_test(NAME regression_digests_lanes_${lanes}
+    COMMAND ${Python3_EXECUTABLE} ${PROJECT_SOURCE_DIR}/tests/regression/digests.py $<TARGET_FILE:vsrobust> ${PROJECT_SOURCE_DIR})
+  set_tests_properties(regression_digests_lanes_${lanes} PROPERTIES ENVIRONMENT VSROBUST_LANES=${lanes})
+endforeach()
 # The same digests with glibc held to its SSE2 code (no AVX, AVX2, FMA or AVX-512 variants of
 # its maths functions, which round differently): the rows do not depend on glibc's choice of
 # code by the processor a rank runs on (src/elementary.hpp, docs/determinism.md). Before the project's own elementary

@@ -16,9 +16,9 @@
 #include <random>
 #include <vector>
 
-#include "../tests/bench/lanes_avx2.hpp"  // (defined where VSROBUST_LANES_AVX2 is)
-#include "../tests/bench/lanes.hpp"
-#include "../tests/bench/lanes_pack.hpp"
+#include "lanes_avx2.hpp"  // (defined where VSROBUST_LANES_AVX2 is)
+#include "lanes.hpp"
+#include "lanes_pack.hpp"
 #include "test_util.hpp"
 #include "vsrobust/geometry.hpp"
 #include "vsrobust/homography.hpp"

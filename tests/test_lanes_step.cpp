@@ -12,8 +12,9 @@
 #include <random>
 #include <vector>
 
-#include "../tests/bench/lanes_avx2.hpp"  // (defined where VSROBUST_LANES_AVX2 is)
-#include "../tests/bench/lanes_pack.hpp"
+#include "lanes_avx2.hpp"  // (defined where VSROBUST_LANES_AVX2 is)
+#include "lanes_pack.hpp"
+#include "simulate_lanes.hpp"
 #include "test_util.hpp"
 #include "vsrobust/camera.hpp"
 #include "vsrobust/geometry.hpp"
@@ -253,4 +254,103 @@ TEST_CASE("step_lanes_eligible: the fast path only", "[lanes]") {
   LoopSetup L = setup({}, {});
   L.options.measurement = MeasurementMode::oracle;
   CHECK_FALSE(lanes_pack::step_lanes_eligible(L));
+}
+
+namespace {
+// Every number of a run's result, the same bits (or both NaN).
+void require_same_run(const RunResult& a, const RunResult& b) {
+  CHECK(a.status == b.status);
+  CHECK(a.converged == b.converged);
+  CHECK(a.steps == b.steps);
+  CHECK(a.sign_flips == b.sign_flips);
+  CHECK(a.frames_rejected == b.frames_rejected);
+  CHECK(a.max_rejected_run == b.max_rejected_run);
+  const double xa[] = {a.t_conv,
+                       a.final_qv_norm,
+                       a.final_e_norm,
+                       a.max_qv_after_conv,
+                       a.max_V_increase,
+                       a.max_Vp_increase,
+                       a.Vp_increase_ratio,
+                       a.decay_rate,
+                       a.max_pixel_error,
+                       a.t_end,
+                       a.t_settle,
+                       a.steady.angle_deg_rms,
+                       a.steady.e_rms,
+                       a.steady.pixel_rms,
+                       a.steady.frac_inside,
+                       a.path.feature_excursion_px,
+                       a.path.t_fov_exit,
+                       a.path.path_length_m,
+                       a.path.path_ratio,
+                       a.path.line_excursion_m,
+                       a.path.retreat_m,
+                       a.path.rotation_travelled_deg,
+                       a.path.rotation_ratio,
+                       a.path.peak_v};
+  const double xb[] = {b.t_conv,
+                       b.final_qv_norm,
+                       b.final_e_norm,
+                       b.max_qv_after_conv,
+                       b.max_V_increase,
+                       b.max_Vp_increase,
+                       b.Vp_increase_ratio,
+                       b.decay_rate,
+                       b.max_pixel_error,
+                       b.t_end,
+                       b.t_settle,
+                       b.steady.angle_deg_rms,
+                       b.steady.e_rms,
+                       b.steady.pixel_rms,
+                       b.steady.frac_inside,
+                       b.path.feature_excursion_px,
+                       b.path.t_fov_exit,
+                       b.path.path_length_m,
+                       b.path.path_ratio,
+                       b.path.line_excursion_m,
+                       b.path.retreat_m,
+                       b.path.rotation_travelled_deg,
+                       b.path.rotation_ratio,
+                       b.path.peak_v};
+  for (std::size_t i = 0; i < sizeof xa / sizeof xa[0]; ++i) {
+    INFO("number " << i);
+    CHECK(same_bits(xa[i], xb[i]));
+  }
+}
+}  // namespace
+
+TEST_CASE("simulate_lanes: every result is simulate()'s to the bit, whatever it is paired with",
+          "[lanes]") {
+  // A mixed list: runs of two option sets (the second's trials run one by one: not the scene
+  // and options of the first), eligible and not (noise, latency), run to t_max or stopped at
+  // convergence, practical convergence, and ending early (depth, fov).
+  std::mt19937_64 g(7);
+  std::vector<TrialSpec> trials;
+  const std::vector<OptionSet> sets = option_sets();
+  for (int i = 0; i < 30; ++i) {
+    OptionSet set = sets[static_cast<std::size_t>(i % 3 == 2 ? 1 : 0)];
+    set.o.t_max = 2.0;
+    set.o.stop_on_convergence = i % 4 != 0;
+    if (i % 7 == 3) set.o.convergence = Convergence::practical;
+    if (i % 11 == 5) set.fx.pixel_noise_px = 0.05;
+    if (i % 13 == 6) set.fx.latency_frames = 1;
+    trials.push_back(draw_trial(g, set.o, set.fx));
+  }
+  std::vector<const LoopSetup*> setups;
+  std::vector<RelativePose> poses;
+  for (const TrialSpec& t : trials) {
+    setups.push_back(&t.L);
+    poses.push_back(t.pose);
+  }
+  std::vector<RunResult> lanes(trials.size());
+  detail::simulate_lanes(setups.data(), poses.data(), lanes.data(), trials.size());
+  std::map<int, int> statuses;
+  for (std::size_t i = 0; i < trials.size(); ++i) {
+    INFO("trial " << i);
+    const RunResult ref = simulate(trials[i].L, trials[i].pose);
+    require_same_run(lanes[i], ref);
+    ++statuses[static_cast<int>(ref.status)];
+  }
+  CHECK(statuses.size() >= 3);
 }

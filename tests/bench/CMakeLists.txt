@@ -4,8 +4,9 @@
 #   <build>/tests/bench/vsrobust_bench --benchmark_min_time=0.5
 add_executable(vsrobust_bench bench_loop.cpp)
 if(TARGET vsrobust_lanes_avx2)
-  # bench_lanes.cpp: the lane-wise stages (lanes.hpp) as the library compiles its own code
-  target_sources(vsrobust_bench PRIVATE bench_lanes.cpp $<TARGET_OBJECTS:vsrobust_lanes_avx2>)
+  # bench_lanes.cpp: the lane-wise code (src/lanes*.hpp) as the library compiles its own (its
+  # AVX2 entry points are in the library)
+  target_sources(vsrobust_bench PRIVATE bench_lanes.cpp)
   set_source_files_properties(bench_lanes.cpp PROPERTIES COMPILE_OPTIONS "-fno-math-errno;-Wno-psabi")
 endif()
 target_link_libraries(vsrobust_bench PRIVATE vsrobust_core benchmark::benchmark vsrobust_warnings)

@@ -11,9 +11,9 @@
 #include <array>
 #include <memory>
 
-#include "lanes_avx2.hpp"
-#include "lanes.hpp"
-#include "lanes_pack.hpp"
+#include "../../src/lanes.hpp"
+#include "../../src/lanes_avx2.hpp"
+#include "../../src/lanes_pack.hpp"
 #include "vsrobust/geometry.hpp"
 #include "vsrobust/homography.hpp"
 #include "vsrobust/scene.hpp"

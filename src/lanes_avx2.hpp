@@ -11,3 +11,5 @@ void homography_4pt_pair_lanes4_avx2(double* h, double tol);
 // step_lanes (lanes_step.hpp) for 4 trials: setup a StepLanesSetup, state a StepLanes<4> (the
 // same layout in both instruction sets: lanes_step.hpp's static_assert).
 void step_lanes4_avx2(const void* setup, void* state, int* stop);
+void observe_lanes4_avx2(const void* setup, void* state, int* stop);
+void advance_lanes4_avx2(void* state, double dt);

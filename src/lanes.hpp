@@ -22,7 +22,7 @@
 #include <cstddef>
 #include <cstdint>
 
-#include "../../src/elementary.hpp"
+#include "elementary.hpp"
 
 namespace {
 

@@ -1,7 +1,10 @@
-// Trials into the lane functions' arrays (lanes.hpp) and out of them, for the benchmark and the
-// test: entry e of lane l of W lanes at a[e * W + l]; matrices row-major. Not included by the
-// AVX2 instantiation (its object must define nothing but its entry points).
+// Trials into the lane functions' arrays (lanes.hpp, lanes_step.hpp) and out of them, for the
+// loop's lanes (simulate_lanes.cpp), the benchmark and the test: entry e of lane l of W lanes at
+// a[e * W + l]; matrices row-major. Not included by the AVX2 instantiation (its object must
+// define nothing but its entry points).
 #pragma once
+
+#include <cstring>
 
 #include "lanes.hpp"
 #include "vsrobust/geometry.hpp"
@@ -84,7 +87,8 @@ inline bool step_lanes_eligible(const vsrobust::LoopSetup& L) {
 inline StepLanesSetup step_lanes_setup(const vsrobust::LoopSetup& L) {
   using namespace vsrobust;
   const SimulationOptions& o = L.options;
-  StepLanesSetup S{};
+  StepLanesSetup S;
+  std::memset(&S, 0, sizeof S);  // (padding too: setups are compared with memcmp)
   put_row_major(S.A, L.A);
   for (int i = 0; i < 4; ++i) {
     put3(S.x_star[i], L.x_star[i]);
@@ -158,10 +162,10 @@ inline void put_trial(StepLanes<K>& s, int l, const vsrobust::LoopSetup& L,
   s.vanishing_outside[l] = x.vanishing_outside;
 }
 
-/// Lane l of s as a LoopState (the fields step_lanes keeps; the frame ring is not used).
+/// Lane l of s into a LoopState, in place (the fields step_lanes keeps; the frame ring is not
+/// used).
 template <int K>
-inline vsrobust::LoopState get_state(const StepLanes<K>& s, int l) {
-  vsrobust::LoopState x;
+inline void read_state(const StepLanes<K>& s, int l, vsrobust::LoopState& x) {
   for (int k = 0; k < 9; ++k) x.R(k / 3, k % 3) = s.pose.R[k][l];
   for (int i = 0; i < 3; ++i) {
     x.x_f(i) = s.pose.x[i][l];
@@ -182,12 +186,20 @@ inline vsrobust::LoopState get_state(const StepLanes<K>& s, int l) {
   x.sign_strength = s.sign_strength[l];
   x.k = s.k[l];
   x.branch = s.branch[l];
+  x.rejected.reset();
   if (s.rejected[l] >= 0) x.rejected = static_cast<vsrobust::Rejection>(s.rejected[l]);
   x.frames_rejected = s.frames_rejected[l];
   x.rejected_run = s.rejected_run[l];
   x.max_rejected_run = s.max_rejected_run[l];
   x.targets_outside = s.targets_outside[l];
   x.vanishing_outside = s.vanishing_outside[l];
+}
+
+/// Lane l of s as a LoopState.
+template <int K>
+inline vsrobust::LoopState get_state(const StepLanes<K>& s, int l) {
+  vsrobust::LoopState x;
+  read_state(s, l, x);
   return x;
 }
 

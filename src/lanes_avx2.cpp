@@ -20,3 +20,10 @@ void step_lanes4_avx2(const void* setup, void* state, int* stop) {
   step_lanes<4>(*static_cast<const StepLanesSetup*>(setup), *static_cast<StepLanes<4>*>(state),
                 *reinterpret_cast<int(*)[4]>(stop));
 }
+void observe_lanes4_avx2(const void* setup, void* state, int* stop) {
+  observe_lanes<4>(*static_cast<const StepLanesSetup*>(setup), *static_cast<StepLanes<4>*>(state),
+                   *reinterpret_cast<int(*)[4]>(stop));
+}
+void advance_lanes4_avx2(void* state, double dt) {
+  advance_lanes<4>(*static_cast<StepLanes<4>*>(state), dt);
+}

@@ -192,11 +192,11 @@ inline L repeated_eigenvalue_lanes(const L (&M)[9]) {
   return den == 0.0 ? mu_poly : (res_e < res_p ? mu_entries : mu_poly);
 }
 
-/// One observe() + advance() for every lane. stop[l]: -1 where the lane's step completed (and
-/// the pose moved), else the vsrobust::Status observe() returned (the lane's state is then
-/// not the scalar one's and must be restarted).
+/// observe() for every lane. stop[l]: -1 where the lane's observation completed, else the
+/// vsrobust::Status observe() returned (the lane's state is then not the scalar one's: its run
+/// ends there).
 template <int K>
-inline void step_lanes(const StepLanesSetup& S, StepLanes<K>& s, int (&stop)[K]) {
+inline void observe_lanes(const StepLanesSetup& S, StepLanes<K>& s, int (&stop)[K]) {
   using L = Lane<K>;
   using vsrobust::Rejection;
   using vsrobust::Status;
@@ -434,7 +434,8 @@ inline void step_lanes(const StepLanesSetup& S, StepLanes<K>& s, int (&stop)[K])
     }
     s.rejected[l] = why[l];
     ++s.frames_rejected[l];
-    s.max_rejected_run[l] = std::max(s.max_rejected_run[l], ++s.rejected_run[l]);
+    ++s.rejected_run[l];  // (std::max, written out: no inline library function here)
+    if (s.rejected_run[l] > s.max_rejected_run[l]) s.max_rejected_run[l] = s.rejected_run[l];
     if (s.rejected_run[l] > S.max_rejected_frames) {
       status[l] = static_cast<int>(Status::lost);
       continue;
@@ -501,12 +502,21 @@ inline void step_lanes(const StepLanesSetup& S, StepLanes<K>& s, int (&stop)[K])
     }
   }
 
-  // advance
-  pose_update_zoh_lanes<K>(s.pose, S.dt);
-  for (int l = 0; l < K; ++l) {
-    stop[l] = status[l];
-    ++s.k[l];
-  }
+  for (int l = 0; l < K; ++l) stop[l] = status[l];
+}
+
+/// advance() for every lane.
+template <int K>
+inline void advance_lanes(StepLanes<K>& s, double dt) {
+  pose_update_zoh_lanes<K>(s.pose, dt);
+  for (int l = 0; l < K; ++l) ++s.k[l];
+}
+
+/// observe() + advance() for every lane (stop as observe_lanes'; the pose moves either way).
+template <int K>
+inline void step_lanes(const StepLanesSetup& S, StepLanes<K>& s, int (&stop)[K]) {
+  observe_lanes<K>(S, s, stop);
+  advance_lanes<K>(s, S.dt);
 }
 
 }  // namespace

@@ -1,0 +1,31 @@
+#pragma once
+// The loop's trials side by side in SIMD lanes (lanes_step.hpp): simulate() for many trials at
+// once, each trial's result to the bit what simulate() gives it (docs/performance.md, "The
+// whole step in lanes"). Internal: the sweep's rows come through it.
+#include <cstddef>
+
+#include "vsrobust/simulator.hpp"
+
+namespace vsrobust::detail {
+
+/// The trials a lane step runs at once on this processor: 4 with AVX2 (x86-64 built with GCC or
+/// Clang), otherwise 2 (SSE2, or the target's two-double vectors); 0 when the environment
+/// variable VSROBUST_LANES is "off" (every trial through simulate()). VSROBUST_LANES=2 asks for
+/// the two-lane code on any processor; unset, "auto" or "4" take the widest this one runs.
+/// Read once, at the first call.
+int loop_lanes();
+
+/// Whether simulate_lanes steps setup L in lanes: the fast path of lanes_step.hpp (the paper's
+/// four target and four vanishing points with the minimal homographies, image mode, no lens,
+/// noise, quantization, latency or extrinsic error, a frame every period, a law without its
+/// own command functions).
+bool lanes_eligible(const LoopSetup& L);
+
+/// results[i] = simulate(*setups[i], poses[i]) for i < n, without trajectories: the eligible
+/// trials that share the first eligible one's scene and options are stepped in loop_lanes()
+/// lanes (a lane whose run ends takes the next trial), the others one by one. The same bits
+/// as simulate() either way (tested: tests/test_lanes_step.cpp, and the regression digests).
+void simulate_lanes(const LoopSetup* const* setups, const RelativePose* poses, RunResult* results,
+                    std::size_t n);
+
+}  // namespace vsrobust::detail
