@@ -14,7 +14,7 @@
 // Like lanes.hpp, everything is in an unnamed namespace and reads plain doubles only
 // (StepLanesSetup, filled by lanes_pack.hpp), so the -mavx2 instantiation calls no inline
 // function with external linkage; the one library function it calls is the non-inline
-// detail::inverse_cbrt, lane by lane.
+// detail::inverse_cbrt, for a lane whose argument is zero, subnormal, infinite or NaN.
 #pragma once
 
 #include <utility>
@@ -144,6 +144,36 @@ inline auto at_infinity_lanes(const L& wx, const L& wy, const L& wz) {
   L n;
   lane_sqrt((wx * wx + wy * wy) + wz * wz, n);
   return ~certain & ~(az > kAtInfinity * n);
+}
+
+// x^(-1/3): detail::inverse_cbrt (src/estimator.cpp, inverse_cube_root) per lane, its
+// operations on the lanes' bits; a lane with a zero, subnormal, infinite or NaN x calls it.
+template <int K>
+inline Lane<K> inverse_cbrt_lanes(const Lane<K>& x) {
+  using U = MaskLane<K>;  // (64-bit integers; the shifts below are of values below 2^63)
+  const U bits = (U)x;
+  const U sign = bits & (U{} + static_cast<long>(0x8000000000000000ull));
+  const U biased = (bits >> 52) & 0x7ff;
+  const U n = biased + 2046;
+  const U q = (n * 43691) >> 17, r = n - 3 * q;  // n / 3 (exact for n < 2^16)
+  const U mant = bits & 0x000fffffffffffffl;
+  const Lane<K> m = (Lane<K>)(mant | (1023l << 52)), a = (Lane<K>)(mant | ((1023 + r) << 52));
+  const Lane<K> t = m - 1.5, t2 = t * t;
+  const Lane<K> p = (0.8735853022243518 + t * -0.19413388848724228) +
+                    t2 * ((0.08593456726489894 + t * -0.0444972432053736) +
+                          t2 * (0.028417109432053726 + t * -0.016615782503933904));
+  const Lane<K> c = r == 0 ? Lane<K>{} + 1.0
+                           : (r == 1 ? Lane<K>{} + 0.79370052598409973738
+                                     : Lane<K>{} + 0.62996052494743658238);  // 2^(-r/3)
+  Lane<K> t0 = p * c;
+  t0 = (Lane<K>)((((U)t0) + (1l << 35)) & ~((1l << 36) - 1));  // 17 significant bits
+  const Lane<K> e = 1.0 - a * (t0 * t0 * t0);
+  const Lane<K> y = t0 + t0 * (e * (1.0 / 3.0 + e * (2.0 / 9.0 + e * (14.0 / 81.0))));
+  Lane<K> out = y * (Lane<K>)(((2046 - q) << 52) | sign);
+  const U special = (biased == 0) | (biased == 0x7ff);
+  for (int l = 0; l < K; ++l)
+    if (special[l]) out[l] = vsrobust::detail::inverse_cbrt(x[l]);
+  return out;
 }
 
 // repeated_eigenvalue (src/estimator.cpp) per lane: the divisor of (b) chosen by selection.
@@ -335,8 +365,7 @@ inline void observe_lanes(const StepLanesSetup& S, StepLanes<K>& s, int (&stop)[
   unzip_lanes<K>(H.det, det_v, det_p);
   unzip_lanes<K>(H.conditioning, cond_v, cond_p);
   cond = (cond_p != cond_p) | (cond_p < cond_v) ? cond_p : cond_v;  // detail::min_or_nan
-  L tc;
-  for (int l = 0; l < K; ++l) tc[l] = vsrobust::detail::inverse_cbrt(det_v[l]);
+  const L tc = inverse_cbrt_lanes<K>(det_v);
   L Rh[9];
   for (int k = 0; k < 9; ++k) Rh[k] = Gv[k] * tc;
   L adj[9];

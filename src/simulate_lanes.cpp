@@ -34,29 +34,46 @@ int lanes_from_environment() {
   return have_avx2() ? 4 : 2;
 }
 
-// The trials jobs[0..n) of the arrays, K at a time: observe every lane, the bookkeeping of each
-// lane's run (RunRecorder, on the lane's state read into a LoopState), advance every lane; a
-// lane whose run ended takes the next trial after the advance.
+// The source's trials, K at a time: observe every lane, the bookkeeping of each lane's run
+// (RunRecorder, on the lane's state read into a LoopState), advance every lane; a lane whose
+// run ended takes the next trial after the advance. A trial off the fast path, or with other
+// constants than S, runs through simulate() when it is drawn.
 template <int K, class Observe, class Advance>
-void run_in_lanes(const LoopSetup* const* setups, const RelativePose* poses, RunResult* results,
-                  const std::vector<std::size_t>& jobs, const StepLanesSetup& S, Observe observe_fn,
-                  Advance advance_fn) {
+void run_in_lanes(LaneSource& source, const StepLanesSetup& S, Observe observe_fn,
+                  Advance advance_fn, const LoopSetup* first, const RelativePose& first_pose,
+                  std::size_t first_id) {
   auto lanes = std::make_unique<StepLanes<K>>();
   std::vector<LoopState> view(K);  // (a LoopState carries its frame ring: on the heap)
   std::array<std::optional<RunRecorder>, K> run;
   std::array<std::size_t, K> job{};
-  std::size_t next = 0;
-  auto start = [&](int l, std::size_t j) {
-    const LoopSetup& L = *setups[j];
-    lanes_pack::put_trial(*lanes, l, L, initial_state(L, poses[j]));
+  bool have_first = true;
+  // The next trial for the lanes, running the others as they come.
+  auto draw = [&](const LoopSetup*& L, RelativePose& pose, std::size_t& id) {
+    if (have_first) {
+      have_first = false;
+      L = first, pose = first_pose, id = first_id;
+      return true;
+    }
+    while (source.next(L, pose, id)) {
+      if (lanes_eligible(*L)) {
+        const StepLanesSetup Si = lanes_pack::step_lanes_setup(*L);
+        if (std::memcmp(&S, &Si, sizeof S) == 0) return true;
+      }
+      source.done(id, simulate(*L, pose));
+    }
+    return false;
   };
+  // (for lanes with nothing left to run: a copy, the source may free its setups)
+  const LoopSetup spare = *first;
+  const RelativePose spare_pose = first_pose;
   auto fill = [&](int l) {
-    if (next < jobs.size()) {
-      job[l] = jobs[next++];
-      start(l, job[l]);
-      run[l].emplace(*setups[job[l]]);
-    } else {  // no trial left: the lane steps a fresh copy of the first, and is not read
-      start(l, jobs[0]);
+    const LoopSetup* L = nullptr;
+    RelativePose pose;
+    if (draw(L, pose, job[l])) {
+      lanes_pack::put_trial(*lanes, l, *L, initial_state(*L, pose));
+      run[l].emplace(*L);
+    } else {  // none left: the lane steps a fresh copy of the first trial, and is not read
+      lanes_pack::put_trial(*lanes, l, spare, initial_state(spare, spare_pose));
     }
   };
   for (int l = 0; l < K; ++l) fill(l);
@@ -73,9 +90,10 @@ void run_in_lanes(const LoopSetup* const* setups, const RelativePose* poses, Run
       const std::optional<Status> st =
           stop[l] >= 0 ? std::optional<Status>(static_cast<Status>(stop[l])) : std::nullopt;
       if (!run[l]->after_observe(view[l], st)) {
-        results[job[l]] = run[l]->finish(view[l]);
+        const RunResult r = run[l]->finish(view[l]);
         run[l].reset();
         ended[l] = true;
+        source.done(job[l], r);  // (after the recorder: the source may free the setup)
       }
     }
     advance_fn(*lanes, S.dt);
@@ -83,6 +101,27 @@ void run_in_lanes(const LoopSetup* const* setups, const RelativePose* poses, Run
       if (ended[l]) fill(l);
   }
 }
+
+// simulate_lanes on arrays.
+class ArraySource : public LaneSource {
+ public:
+  ArraySource(const LoopSetup* const* setups, const RelativePose* poses, RunResult* results,
+              std::size_t n)
+      : setups_(setups), poses_(poses), results_(results), n_(n) {}
+  bool next(const LoopSetup*& setup, RelativePose& pose, std::size_t& id) override {
+    if (i_ >= n_) return false;
+    setup = setups_[i_], pose = poses_[i_], id = i_;
+    ++i_;
+    return true;
+  }
+  void done(std::size_t id, const RunResult& result) override { results_[id] = result; }
+
+ private:
+  const LoopSetup* const* setups_;
+  const RelativePose* poses_;
+  RunResult* results_;
+  std::size_t n_, i_ = 0;
+};
 
 }  // namespace
 
@@ -93,40 +132,39 @@ int loop_lanes() {
 
 bool lanes_eligible(const LoopSetup& L) { return lanes_pack::step_lanes_eligible(L); }
 
-void simulate_lanes(const LoopSetup* const* setups, const RelativePose* poses, RunResult* results,
-                    std::size_t n) {
+void simulate_lanes(LaneSource& source) {
   const int K = loop_lanes();
-  std::vector<std::size_t> jobs;
-  StepLanesSetup S;
-  std::memset(&S, 0, sizeof S);
-  for (std::size_t i = 0; i < n; ++i) {
-    bool in_lanes = K > 0 && lanes_eligible(*setups[i]);
-    if (in_lanes) {
-      const StepLanesSetup Si = lanes_pack::step_lanes_setup(*setups[i]);
-      if (jobs.empty()) std::memcpy(&S, &Si, sizeof S);  // (the padding too)
-      in_lanes = std::memcmp(&S, &Si, sizeof S) == 0;    // the scene and options of the first
-    }
-    if (in_lanes)
-      jobs.push_back(i);
-    else
-      results[i] = simulate(*setups[i], poses[i]);
+  // The first trial the lanes can run sets their scene and options; those before it run alone.
+  const LoopSetup* first = nullptr;
+  RelativePose pose;
+  std::size_t id = 0;
+  for (;;) {
+    if (!source.next(first, pose, id)) return;
+    if (K > 0 && lanes_eligible(*first)) break;
+    source.done(id, simulate(*first, pose));
   }
-  if (jobs.empty()) return;
+  StepLanesSetup S = lanes_pack::step_lanes_setup(*first);
 #ifdef VSROBUST_LANES_AVX2
   if (K == 4) {
     run_in_lanes<4>(
-        setups, poses, results, jobs, S,
+        source, S,
         [](const StepLanesSetup& s, StepLanes<4>& x, int(&stop)[4]) {
           observe_lanes4_avx2(&s, &x, stop);
         },
-        [](StepLanes<4>& x, double dt) { advance_lanes4_avx2(&x, dt); });
+        [](StepLanes<4>& x, double dt) { advance_lanes4_avx2(&x, dt); }, first, pose, id);
     return;
   }
 #endif
   run_in_lanes<2>(
-      setups, poses, results, jobs, S,
+      source, S,
       [](const StepLanesSetup& s, StepLanes<2>& x, int(&stop)[2]) { observe_lanes<2>(s, x, stop); },
-      [](StepLanes<2>& x, double dt) { advance_lanes<2>(x, dt); });
+      [](StepLanes<2>& x, double dt) { advance_lanes<2>(x, dt); }, first, pose, id);
+}
+
+void simulate_lanes(const LoopSetup* const* setups, const RelativePose* poses, RunResult* results,
+                    std::size_t n) {
+  ArraySource source(setups, poses, results, n);
+  simulate_lanes(source);
 }
 
 }  // namespace vsrobust::detail

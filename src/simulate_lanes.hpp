@@ -21,10 +21,24 @@ int loop_lanes();
 /// own command functions).
 bool lanes_eligible(const LoopSetup& L);
 
-/// results[i] = simulate(*setups[i], poses[i]) for i < n, without trajectories: the eligible
-/// trials that share the first eligible one's scene and options are stepped in loop_lanes()
-/// lanes (a lane whose run ends takes the next trial), the others one by one. The same bits
-/// as simulate() either way (tested: tests/test_lanes_step.cpp, and the regression digests).
+/// Where simulate_lanes takes its trials from, one at a time as lanes free up.
+class LaneSource {
+ public:
+  virtual ~LaneSource() = default;
+  /// The next trial: its setup (which the source keeps until done() for it), its initial pose
+  /// and an id for done(); false when there is none left.
+  virtual bool next(const LoopSetup*& setup, RelativePose& pose, std::size_t& id) = 0;
+  /// Trial id's result: simulate(*setup, pose) (no trajectory), to the bit.
+  virtual void done(std::size_t id, const RunResult& result) = 0;
+};
+
+/// Runs every trial of the source: the eligible ones that share the first eligible one's scene
+/// and options are stepped in loop_lanes() lanes (a lane whose run ends takes the source's next
+/// trial), the others one by one through simulate(). The same bits as simulate() either way
+/// (tested: tests/test_lanes_step.cpp, and the regression digests on every path).
+void simulate_lanes(LaneSource& source);
+
+/// results[i] = simulate(*setups[i], poses[i]) for i < n, through simulate_lanes.
 void simulate_lanes(const LoopSetup* const* setups, const RelativePose* poses, RunResult* results,
                     std::size_t n);
 

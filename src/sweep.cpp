@@ -2,6 +2,7 @@
 
 #include <omp.h>
 
+#include <atomic>
 #include <chrono>
 
 #include "simulate_lanes.hpp"
@@ -12,10 +13,6 @@
 namespace vsrobust {
 
 namespace {
-// Rows per call of simulate_rows: enough for a lane to take a next trial when its run ends,
-// few enough that the two threads share a block's last chunks.
-constexpr std::int64_t kLaneChunk = 64;
-
 double now_s() {
   return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
 }
@@ -67,20 +64,18 @@ void compute_block(const Experiment& e, const TrialSampler& sampler, std::int64_
     }
     return;
   }
-  // The rows with a trajectory one by one, the others in chunks of kLaneChunk through the
-  // loop's lanes (simulate_rows): the same rows, whatever the chunks and the threads.
-  const std::int64_t traj_rows = n_tr * nc, rest = n * nc - traj_rows;
-  const std::int64_t items = traj_rows + (rest + kLaneChunk - 1) / kLaneChunk;
-#pragma omp parallel for schedule(dynamic, 1)
-  for (std::int64_t item = 0; item < items; ++item) {
-    if (item < traj_rows) {
-      rows[static_cast<std::size_t>(item)] =
-          run_trial(e, sampler, first + item / nc, &trajectories[static_cast<std::size_t>(item)],
-                    e.controllers[static_cast<std::size_t>(item % nc)]);
-      continue;
-    }
-    const std::int64_t j0 = traj_rows + (item - traj_rows) * kLaneChunk;
-    simulate_rows(e, sampler, first, j0, std::min(j0 + kLaneChunk, n * nc), rows.data());
+  // The rows with a trajectory one by one, then every thread draws the others from a shared
+  // counter through the loop's lanes (simulate_rows): the same rows, whoever runs them.
+  const std::int64_t traj_rows = n_tr * nc;
+  std::atomic<std::int64_t> next_row{traj_rows};
+#pragma omp parallel
+  {
+#pragma omp for schedule(dynamic, 1) nowait
+    for (std::int64_t j = 0; j < traj_rows; ++j)
+      rows[static_cast<std::size_t>(j)] =
+          run_trial(e, sampler, first + j / nc, &trajectories[static_cast<std::size_t>(j)],
+                    e.controllers[static_cast<std::size_t>(j % nc)]);
+    simulate_rows(e, sampler, first, next_row, n * nc, rows.data());
   }
 }
 

@@ -1,9 +1,11 @@
 #include "vsrobust/trial.hpp"
 
+#include <atomic>
 #include <cmath>
 #include <limits>
 #include <type_traits>
-#include <vector>
+#include <map>
+#include <memory>
 
 #include "elementary.hpp"
 #include "simulate_lanes.hpp"
@@ -366,30 +368,58 @@ TrialRow simulate_trial(const Experiment& e, const TrialInputs& in, ControllerKi
   return row;
 }
 
+namespace {
+// The rows of a block as a source of trials for the loop's lanes, drawn from a counter the
+// threads share; a setup lives from its draw until its run is done.
+class RowSource : public detail::LaneSource {
+ public:
+  RowSource(const Experiment& e, const TrialSampler& sampler, std::int64_t first,
+            std::atomic<std::int64_t>& next_row, std::int64_t end, TrialRow* rows)
+      : e_(e),
+        sampler_(sampler),
+        first_(first),
+        next_(next_row),
+        end_(end),
+        rows_(rows),
+        nc_(static_cast<std::int64_t>(e.controllers.size())) {}
+  bool next(const LoopSetup*& setup, RelativePose& pose, std::size_t& id) override {
+    for (;;) {
+      const std::int64_t j = next_.fetch_add(1, std::memory_order_relaxed);
+      if (j >= end_) return false;
+      const TrialInputs in = sampler_.sample(first_ + j / nc_);
+      const ControllerKind c = e_.controllers[static_cast<std::size_t>(j % nc_)];
+      if (!start_row(e_, in, c, rows_[j])) continue;
+      auto& slot = live_[j];
+      slot = std::make_unique<LoopSetup>(trial_setup(e_, in, c));
+      setup = slot.get();
+      pose = in.pose;
+      id = static_cast<std::size_t>(j);
+      return true;
+    }
+  }
+  void done(std::size_t id, const RunResult& result) override {
+    TrialRow& row = rows_[id];
+    row.run = result;
+    row.in_theorem_scope = in_theorem_scope(e_, row);
+    live_.erase(static_cast<std::int64_t>(id));
+  }
+
+ private:
+  const Experiment& e_;
+  const TrialSampler& sampler_;
+  std::int64_t first_;
+  std::atomic<std::int64_t>& next_;
+  std::int64_t end_;
+  TrialRow* rows_;
+  std::int64_t nc_;
+  std::map<std::int64_t, std::unique_ptr<LoopSetup>> live_;
+};
+}  // namespace
+
 void simulate_rows(const Experiment& e, const TrialSampler& sampler, std::int64_t first,
-                   std::int64_t j0, std::int64_t j1, TrialRow* rows) {
-  const auto nc = static_cast<std::int64_t>(e.controllers.size());
-  std::vector<LoopSetup> setups;
-  std::vector<RelativePose> poses;
-  std::vector<std::int64_t> run_rows;
-  setups.reserve(static_cast<std::size_t>(j1 - j0));
-  for (std::int64_t j = j0; j < j1; ++j) {
-    const TrialInputs in = sampler.sample(first + j / nc);
-    const ControllerKind c = e.controllers[static_cast<std::size_t>(j % nc)];
-    if (!start_row(e, in, c, rows[j])) continue;
-    setups.push_back(trial_setup(e, in, c));
-    poses.push_back(in.pose);
-    run_rows.push_back(j);
-  }
-  std::vector<const LoopSetup*> setup_of(setups.size());
-  for (std::size_t i = 0; i < setups.size(); ++i) setup_of[i] = &setups[i];
-  std::vector<RunResult> runs(setups.size());
-  detail::simulate_lanes(setup_of.data(), poses.data(), runs.data(), setups.size());
-  for (std::size_t i = 0; i < runs.size(); ++i) {
-    TrialRow& row = rows[run_rows[i]];
-    row.run = runs[i];
-    row.in_theorem_scope = in_theorem_scope(e, row);
-  }
+                   std::atomic<std::int64_t>& next_row, std::int64_t end, TrialRow* rows) {
+  RowSource source(e, sampler, first, next_row, end, rows);
+  detail::simulate_lanes(source);
 }
 
 namespace {

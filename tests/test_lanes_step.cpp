@@ -8,6 +8,7 @@
 #include <catch2/catch.hpp>
 #include <cmath>
 #include <cstring>
+#include <limits>
 #include <map>
 #include <random>
 #include <vector>
@@ -353,4 +354,28 @@ TEST_CASE("simulate_lanes: every result is simulate()'s to the bit, whatever it 
     ++statuses[static_cast<int>(ref.status)];
   }
   CHECK(statuses.size() >= 3);
+}
+
+TEST_CASE("inverse_cbrt_lanes: detail::inverse_cbrt's bits in every lane", "[lanes]") {
+  std::mt19937_64 g(3);
+  std::uniform_real_distribution<double> u(-300.0, 300.0);
+  const double inf = std::numeric_limits<double>::infinity(),
+               nan = std::numeric_limits<double>::quiet_NaN();
+  std::vector<double> xs = {1.0, -1.0,   2.0,    4.0,    8.0,
+                            0.5, 1e-300, -1e300, 0.0,    -0.0,
+                            inf, -inf,   nan,    5e-324, 2.2250738585072014e-308,
+                            1.5, 3.0,    27.0,   -27.0,  0.125};
+  for (int i = 0; i < 4000; ++i) xs.push_back((i % 2 ? -1.0 : 1.0) * std::pow(10.0, u(g) / 10.0));
+  for (std::size_t i = 0; i + 4 <= xs.size(); i += 4) {
+    Lane<4> x;
+    for (int l = 0; l < 4; ++l) x[l] = xs[i + static_cast<std::size_t>(l)];
+    const Lane<4> y = inverse_cbrt_lanes<4>(x);
+    Lane<2> x2 = {x[0], x[1]};
+    const Lane<2> y2 = inverse_cbrt_lanes<2>(x2);
+    for (int l = 0; l < 4; ++l) {
+      INFO("x = " << x[l]);
+      CHECK(same_bits(y[l], detail::inverse_cbrt(x[l])));
+      if (l < 2) CHECK(same_bits(y2[l], detail::inverse_cbrt(x[l])));
+    }
+  }
 }

@@ -3,6 +3,7 @@
 // sampling.hpp), the conditions (47)-(49) at those inputs, one closed loop, and the row of
 // /trials that composes them. The column table (name, unit, type, description and the field
 // of the row it reads) is declared once, in trial.cpp.
+#include <atomic>
 #include <cstdint>
 #include <limits>
 #include <string>
@@ -96,13 +97,14 @@ TrialRow condition_row(const Experiment& e, const TrialInputs& in);
 TrialRow simulate_trial(const Experiment& e, const TrialInputs& in, ControllerKind controller,
                         Trajectory* trajectory = nullptr);
 
-/// Rows j0 <= j < j1 of a block whose first trial is `first` (row j: trial first + j / nc,
-/// controller j % nc of the experiment's nc controllers), without trajectories, into rows[j]:
-/// simulate_trial's rows, to the bit, with the runs stepped side by side in SIMD lanes where
-/// the loop allows it (docs/performance.md, "The whole step in lanes"). Not for the boundary
+/// Rows of a block whose first trial is `first` (row j: trial first + j / nc, controller j % nc
+/// of the experiment's nc controllers), without trajectories, into rows[j]: row after row
+/// j = next_row++ while j < end (threads calling it at once share the counter), each
+/// simulate_trial's row to the bit, with the runs stepped side by side in SIMD lanes where the
+/// loop allows it (docs/performance.md, "The whole step in lanes"). Not for the boundary
 /// sampler.
 void simulate_rows(const Experiment& e, const TrialSampler& sampler, std::int64_t first,
-                   std::int64_t j0, std::int64_t j1, TrialRow* rows);
+                   std::atomic<std::int64_t>& next_row, std::int64_t end, TrialRow* rows);
 
 /// Trial k as the sweep runs it: one closed loop at the sampled inputs, or, for the boundary
 /// sampler, the bisection along trial k's direction (the row then describes the trial at its
