@@ -13,7 +13,9 @@
 #                vsrobust and vsrobust_bench targets built in Release there (kept for the next
 #                call), then both builds run the same sweep (this tree's experiment file) at 1
 #                and 2 threads and the step benchmarks (BM_StepImage and every per-stage
-#                benchmark both builds have), interleaved base/this for R rounds (default 3).
+#                benchmark both builds have, and this build's whole step in lanes,
+#                BM_LanesStep*, per trial-step against the base's BM_StepImage), interleaved
+#                base/this for R rounds (default 3).
 #                Prints the medians and the ratios this/base: on a loaded machine only ratios
 #                taken in one run mean anything.
 # Environment: BUILD_DIR (default <repo>/build), passed on to scripts/build.sh.
@@ -173,18 +175,26 @@ if [[ -n "$BASELINE" ]]; then
     COMMON=$(comm -12 <(list "$BASE_BENCH") <(list "$THIS_BENCH") | grep -E '^BM_(Step|Homography|Measure|Estimate|Project|Pose|Se3|Quaternion|Rank|Stage|PaperRun)' || true)
     if [[ -n "$COMMON" ]]; then
       FILTER="^($(paste -sd'|' <<<"$COMMON" | sed 's/[][()/]/\\&/g'))\$"
+      # This build's whole step in lanes (BM_LanesStep*, K trials an iteration), in the same
+      # rounds: its CPU time per trial-step (1 / items a second) against the base's BM_StepImage.
+      LANES=$(list "$THIS_BENCH" | grep -E '^BM_LanesStep' || true)
       declare -A NS
       for ((r = 1; r <= ROUNDS; ++r)); do
-        for who in base this; do
-          if [[ $who == base ]]; then B="$BASE_BENCH"; else B="$THIS_BENCH"; fi
+        for who in base this lanes; do
+          if [[ $who == base ]]; then B="$BASE_BENCH"; F="$FILTER"; else B="$THIS_BENCH"; F="$FILTER"; fi
+          if [[ $who == lanes ]]; then
+            [[ -n "$LANES" ]] || continue
+            F="^($(paste -sd'|' <<<"$LANES" | sed 's/[][()]/\\&/g'))\$"
+          fi
           echo "== $who benchmarks, round $r" >&2
           # (JSON, not CSV: the CSV reporter drops runs whose counters differ from the first's.)
           while read -r name t; do NS[$who.$name]+="$t "; done < <(
-            "$B" --benchmark_filter="$FILTER" --benchmark_min_time=0.1 --benchmark_format=json 2>/dev/null |
+            "$B" --benchmark_filter="$F" --benchmark_min_time=0.1 --benchmark_format=json 2>/dev/null |
               python3 -c 'import json, sys
 scale = {"ns": 1, "us": 1e3, "ms": 1e6, "s": 1e9}
+per_item = sys.argv[1] == "lanes"
 for b in json.load(sys.stdin)["benchmarks"]:
-    print(b["name"], b["cpu_time"] * scale[b["time_unit"]])')
+    print(b["name"], 1e9 / b["items_per_second"] if per_item else b["cpu_time"] * scale[b["time_unit"]])' "$who")
         done
       done
       echo
@@ -199,6 +209,18 @@ for b in json.load(sys.stdin)["benchmarks"]:
           echo "| $name | $(printf '%.0f' "$b") | $(printf '%.0f' "$t") | $(ratio "$t" "$b") |"
         fi
       done <<<"$COMMON"
+      b=$(tr ' ' '\n' <<<"${NS[base.BM_StepImage]:-}" | grep . | sort -g | head -1)
+      if [[ -n "$LANES" && -n "$b" ]]; then
+        echo
+        echo "## The whole step in lanes: CPU time per trial-step against the base's BM_StepImage (minimum of $ROUNDS rounds)"
+        echo
+        echo "| benchmark | this ns per trial-step | base BM_StepImage ns | this / base |"
+        echo "|---|---:|---:|---:|"
+        while read -r name; do
+          t=$(tr ' ' '\n' <<<"${NS[lanes.$name]:-}" | grep . | sort -g | head -1)
+          [[ -n "$t" ]] && echo "| $name | $(printf '%.0f' "$t") | $(printf '%.0f' "$b") | $(ratio "$t" "$b") |"
+        done <<<"$LANES"
+      fi
     fi
   fi
   exit 0
