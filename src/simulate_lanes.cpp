@@ -17,21 +17,12 @@ namespace vsrobust::detail {
 
 namespace {
 
-bool have_avx2() {
-#ifdef VSROBUST_LANES_AVX2
-  __builtin_cpu_init();
-  return __builtin_cpu_supports("avx2");
-#else
-  return false;
-#endif
-}
-
 int lanes_from_environment() {
   const char* v = std::getenv("VSROBUST_LANES");
   const std::string s = v ? v : "auto";
   if (s == "off" || s == "0" || s == "1") return 0;
   if (s == "2") return 2;
-  return have_avx2() ? 4 : 2;
+  return lanes_avx2() ? 4 : 2;
 }
 
 // The source's trials, K at a time: observe every lane, the bookkeeping of each lane's run
@@ -124,6 +115,15 @@ class ArraySource : public LaneSource {
 };
 
 }  // namespace
+
+bool lanes_avx2() {
+#ifdef VSROBUST_LANES_AVX2
+  __builtin_cpu_init();  // (callable before main: static initialisers may ask)
+  return __builtin_cpu_supports("avx2");
+#else
+  return false;
+#endif
+}
 
 int loop_lanes() {
   static const int lanes = lanes_from_environment();

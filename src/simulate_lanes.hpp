@@ -8,6 +8,9 @@
 
 namespace vsrobust::detail {
 
+/// Whether this build has the lanes' AVX2 code and this processor runs it.
+bool lanes_avx2();
+
 /// The trials a lane step runs at once on this processor: 4 with AVX2 (x86-64 built with GCC or
 /// Clang), otherwise 2 (SSE2, or the target's two-double vectors); 0 when the environment
 /// variable VSROBUST_LANES is "off" (every trial through simulate()). VSROBUST_LANES=2 asks for

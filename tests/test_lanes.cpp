@@ -19,6 +19,7 @@
 #include "lanes_avx2.hpp"  // (defined where VSROBUST_LANES_AVX2 is)
 #include "lanes.hpp"
 #include "lanes_pack.hpp"
+#include "simulate_lanes.hpp"
 #include "test_util.hpp"
 #include "vsrobust/geometry.hpp"
 #include "vsrobust/homography.hpp"
@@ -28,21 +29,9 @@ using namespace vsrobust::test;
 
 namespace {
 
-// The same bits, or both NaN (a NaN's sign and payload follow the compiler's order of the
-// operands, in the library's code as in the lanes': not part of the claim).
-bool same_bits(double a, double b) {
-  return std::memcmp(&a, &b, sizeof a) == 0 || (std::isnan(a) && std::isnan(b));
-}
+bool same_bits(double a, double b) { return same_bits_or_nan(a, b); }
 
-// Whether this build has the AVX2 instantiation and this processor runs it.
-bool avx2() {
-#ifdef VSROBUST_LANES_AVX2
-  __builtin_cpu_init();
-  return __builtin_cpu_supports("avx2");
-#else
-  return false;
-#endif
-}
+bool avx2() { return detail::lanes_avx2(); }
 
 // One trial: a pose and a twist whose turn in one period, theta = |w| dt, is drawn around the
 // series' threshold (theta^2 = 1e-6) or is exactly zero.

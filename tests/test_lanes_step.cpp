@@ -6,6 +6,7 @@
 // samples (the calibration estimate, the gains, the initial pose), with the options of the
 // fast path varied (sign policies, fov, bad-frame policies, saturation).
 #include <catch2/catch.hpp>
+#include <array>
 #include <cmath>
 #include <cstring>
 #include <limits>
@@ -27,9 +28,7 @@ using namespace vsrobust::test;
 
 namespace {
 
-bool same_bits(double a, double b) {
-  return std::memcmp(&a, &b, sizeof a) == 0 || (std::isnan(a) && std::isnan(b));
-}
+bool same_bits(double a, double b) { return same_bits_or_nan(a, b); }
 template <class M>
 bool same_bits(const M& a, const M& b) {
   for (int i = 0; i < a.size(); ++i)
@@ -37,14 +36,7 @@ bool same_bits(const M& a, const M& b) {
   return true;
 }
 
-bool avx2() {
-#ifdef VSROBUST_LANES_AVX2
-  __builtin_cpu_init();
-  return __builtin_cpu_supports("avx2");
-#else
-  return false;
-#endif
-}
+bool avx2() { return detail::lanes_avx2(); }
 
 // The fields step_lanes keeps, compared; the name of the first that differs, or "".
 std::string differs(const LoopState& a, const LoopState& b) {
@@ -266,55 +258,34 @@ void require_same_run(const RunResult& a, const RunResult& b) {
   CHECK(a.sign_flips == b.sign_flips);
   CHECK(a.frames_rejected == b.frames_rejected);
   CHECK(a.max_rejected_run == b.max_rejected_run);
-  const double xa[] = {a.t_conv,
-                       a.final_qv_norm,
-                       a.final_e_norm,
-                       a.max_qv_after_conv,
-                       a.max_V_increase,
-                       a.max_Vp_increase,
-                       a.Vp_increase_ratio,
-                       a.decay_rate,
-                       a.max_pixel_error,
-                       a.t_end,
-                       a.t_settle,
-                       a.steady.angle_deg_rms,
-                       a.steady.e_rms,
-                       a.steady.pixel_rms,
-                       a.steady.frac_inside,
-                       a.path.feature_excursion_px,
-                       a.path.t_fov_exit,
-                       a.path.path_length_m,
-                       a.path.path_ratio,
-                       a.path.line_excursion_m,
-                       a.path.retreat_m,
-                       a.path.rotation_travelled_deg,
-                       a.path.rotation_ratio,
-                       a.path.peak_v};
-  const double xb[] = {b.t_conv,
-                       b.final_qv_norm,
-                       b.final_e_norm,
-                       b.max_qv_after_conv,
-                       b.max_V_increase,
-                       b.max_Vp_increase,
-                       b.Vp_increase_ratio,
-                       b.decay_rate,
-                       b.max_pixel_error,
-                       b.t_end,
-                       b.t_settle,
-                       b.steady.angle_deg_rms,
-                       b.steady.e_rms,
-                       b.steady.pixel_rms,
-                       b.steady.frac_inside,
-                       b.path.feature_excursion_px,
-                       b.path.t_fov_exit,
-                       b.path.path_length_m,
-                       b.path.path_ratio,
-                       b.path.line_excursion_m,
-                       b.path.retreat_m,
-                       b.path.rotation_travelled_deg,
-                       b.path.rotation_ratio,
-                       b.path.peak_v};
-  for (std::size_t i = 0; i < sizeof xa / sizeof xa[0]; ++i) {
+  auto numbers = [](const RunResult& r) {
+    return std::array<double, 24>{r.t_conv,
+                                  r.final_qv_norm,
+                                  r.final_e_norm,
+                                  r.max_qv_after_conv,
+                                  r.max_V_increase,
+                                  r.max_Vp_increase,
+                                  r.Vp_increase_ratio,
+                                  r.decay_rate,
+                                  r.max_pixel_error,
+                                  r.t_end,
+                                  r.t_settle,
+                                  r.steady.angle_deg_rms,
+                                  r.steady.e_rms,
+                                  r.steady.pixel_rms,
+                                  r.steady.frac_inside,
+                                  r.path.feature_excursion_px,
+                                  r.path.t_fov_exit,
+                                  r.path.path_length_m,
+                                  r.path.path_ratio,
+                                  r.path.line_excursion_m,
+                                  r.path.retreat_m,
+                                  r.path.rotation_travelled_deg,
+                                  r.path.rotation_ratio,
+                                  r.path.peak_v};
+  };
+  const auto xa = numbers(a), xb = numbers(b);
+  for (std::size_t i = 0; i < xa.size(); ++i) {
     INFO("number " << i);
     CHECK(same_bits(xa[i], xb[i]));
   }

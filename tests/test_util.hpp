@@ -2,6 +2,8 @@
 // Helpers shared by the tests.
 #include <unistd.h>
 
+#include <cmath>
+#include <cstring>
 #include <filesystem>
 #include <random>
 #include <string>
@@ -24,6 +26,12 @@ inline void true_pixels(const LoopSetup& L, const Matrix3d& R, const Vector3d& x
     p[j] = project(L.A, R * L.x_star[j] + x_f);
     p_v[j] = project(L.A, R * L.m_v_star[j]);
   }
+}
+
+/// The same bits, or both NaN (a NaN's sign and payload follow the compiler's order of the
+/// operands, in the library's code as in the lanes': not part of the lanes' claim).
+inline bool same_bits_or_nan(double a, double b) {
+  return std::memcmp(&a, &b, sizeof a) == 0 || (std::isnan(a) && std::isnan(b));
 }
 
 /// A uniformly random unit vector.

@@ -14,6 +14,7 @@
 #include "../../src/lanes.hpp"
 #include "../../src/lanes_avx2.hpp"
 #include "../../src/lanes_pack.hpp"
+#include "../../src/simulate_lanes.hpp"
 #include "vsrobust/geometry.hpp"
 #include "vsrobust/homography.hpp"
 #include "vsrobust/scene.hpp"
@@ -235,8 +236,7 @@ void BM_LanesStepAvx2(benchmark::State& state) {
 
 // The AVX2 ones only where the processor has AVX2.
 const bool kAvx2 = [] {
-  __builtin_cpu_init();  // (before main: the processor's features are not read yet)
-  if (__builtin_cpu_supports("avx2")) {
+  if (vsrobust::detail::lanes_avx2()) {  // (it reads the processor's features, before main)
     benchmark::RegisterBenchmark("BM_LanesPoseUpdateAvx2/4",
                                  BM_LanesPoseUpdate<4, pose_update_zoh_lanes4_avx2>)
         ->Arg(0)
