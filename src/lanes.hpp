@@ -6,8 +6,9 @@
 // one is an Eigen expression, as its SSE2 code sums: a build with other packets, or
 // EIGEN_DONT_VECTORIZE, sums otherwise, which the test would find), so each lane's result has
 // the scalar one's bits wherever it is not NaN (a NaN's sign and payload depend on which
-// operand the compiler puts first, in either code). Not the library's: bench_lanes.cpp times
-// it against the scalar stages, and tests/test_lanes.cpp checks it against them lane by lane.
+// operand the compiler puts first, in either code). lanes_step.hpp builds the whole step on
+// them (the sweep's rows come through it); bench_lanes.cpp times them against the scalar
+// stages, and tests/test_lanes.cpp checks them against them lane by lane.
 //
 // Everything is in an unnamed namespace: the header is compiled twice, for the build's
 // baseline (SSE2: a K = 4 vector is two instructions) and with -mavx2 (no FMA: the same

@@ -112,8 +112,6 @@ inline StepLanesSetup step_lanes_setup(const vsrobust::LoopSetup& L) {
   S.max_rejected_frames = o.max_rejected_frames;
   S.continuity = o.sign == SignPolicy::continuity;
   S.initial_plus = o.initial_branch == Branch::plus;
-  S.v_max = L.effects.v_max;
-  S.omega_max = L.effects.omega_max;
   S.dt = o.dt;
   return S;
 }
@@ -134,6 +132,8 @@ inline void put_trial(StepLanes<K>& s, int l, const vsrobust::LoopSetup& L,
   for (int i = 0; i < 3; ++i) s.m_hat_1_star[i][l] = L.view.m_hat_1_star(i);
   s.minus_k_omega[l] = -L.law_gains.k_omega;
   s.k_v[l] = L.law_gains.k_v1 + L.law_gains.k_v2;
+  s.v_max[l] = L.effects.v_max;
+  s.omega_max[l] = L.effects.omega_max;
   for (int k = 0; k < 9; ++k) s.pose.R[k][l] = x.R(k / 3, k % 3);
   for (int i = 0; i < 3; ++i) {
     s.pose.x[i][l] = x.x_f(i);

@@ -1,15 +1,18 @@
-// A measurement of SIMD across trials on the whole image-mode step (docs/performance.md, "The
-// whole step in lanes"): observe() + advance() (src/simulator.cpp) for K trials at once, one
-// trial a lane, on the loop's fast path (lanes_step_eligible: the paper's four target and four
+// The whole image-mode step in SIMD lanes (docs/performance.md, "The whole step in lanes"):
+// observe() + advance() (src/simulator.cpp) for K trials at once, one trial a lane, on the
+// loop's fast path (step_lanes_eligible, lanes_pack.hpp: the paper's four target and four
 // vanishing points with the minimal homographies, image mode, no lens, noise, quantization,
 // latency or extrinsic error, a frame every control period, the paper's law). Every lane does
 // the scalar step's IEEE operations in its order, Eigen's where the scalar code is an Eigen
 // expression (fixed 3x3 products with SSE2 packets: rows 0 and 1 (a + b) + c, row 2 a + (b + c)),
-// so each lane's state has the scalar step's bits wherever it is not NaN (tests/test_lanes.cpp
-// checks it step by step). The branches of the scalar step (Shepperd's case, the projective
-// conditioning's proof, the estimator's cross product, the repeated eigenvalue's divisor, bad
-// frames, the statuses) are taken per lane by selection. Not the library's: nothing in a row
-// comes from it (bench_lanes.cpp times it against BM_StepImage).
+// so each lane's state has the scalar step's bits wherever it is not NaN
+// (tests/test_lanes_step.cpp checks it step by step). The branches of the scalar step
+// (Shepperd's case, the projective conditioning's proof, the estimator's cross product, the
+// repeated eigenvalue's divisor, bad frames, the statuses) are taken per lane by selection.
+// The sweep's rows come through it (simulate_lanes.cpp); bench_lanes.cpp times it against
+// BM_StepImage. The order of summation written out is Eigen 3.4's with SSE2 packets, the
+// library's baseline build: a build with wider packets (-mavx, -march=native) or FMA
+// contraction sums the scalar code otherwise, and the paths would then differ.
 //
 // Like lanes.hpp, everything is in an unnamed namespace and reads plain doubles only
 // (StepLanesSetup, filled by lanes_pack.hpp), so the -mavx2 instantiation calls no inline
@@ -32,8 +35,8 @@ namespace {
 
 /// The constants of a LoopSetup the fast path reads that a sweep's trials share (the scene
 /// and the options), as plain doubles (matrices row-major). What the trials do not share, the
-/// calibration estimate's (A_hat^-1 and the desired side of both homographies) and the law's
-/// gains, is per lane in StepLanes.
+/// calibration estimate's (A_hat^-1 and the desired side of both homographies), the law's
+/// gains and the saturation (sampled per trial), is per lane in StepLanes.
 struct StepLanesSetup {
   double A[9];                           // the true calibration matrix
   double x_star[4][3], m_v_star[4][3];   // target points in F*, vanishing directions
@@ -46,7 +49,7 @@ struct StepLanesSetup {
   int bad_frame;  // vsrobust::BadFramePolicy
   int max_rejected_frames;
   bool continuity, initial_plus;  // the sign policy
-  double v_max, omega_max, dt;
+  double dt;
 };
 
 /// K loop states, one trial a lane: the pose and commands (PoseLanes), what a step observes,
@@ -59,9 +62,10 @@ struct alignas(8 * K) StepLanes {
   PoseLanes<K> pose;  // R, x_f, and the held commands v, omega
   // the trial's constants: A_hat^-1 (row-major) and whether it is affine (1 or 0,
   // DesiredView::A_hat_inv_affine); the vanishing (0) and target (1) sides' to_basis
-  // (row-major), det_to_basis and conditioning; m_hat_1*; -K_omega and K_v1 + K_v2
+  // (row-major), det_to_basis and conditioning; m_hat_1*; -K_omega and K_v1 + K_v2; the
+  // saturation of |v_c| and |w_c| (0: none)
   Lane<K> Ai[9], Ai_affine, X[2][9], det_to_basis[2], conditioning_src[2], m_hat_1_star[3];
-  Lane<K> minus_k_omega, k_v;
+  Lane<K> minus_k_omega, k_v, v_max, omega_max;
   Lane<K> q_cont[4], u_prev[3];
   Lane<K> q[4], q_hat[4], e[3], V, Vp, sign_strength;
   Lane<K> pixels[8];  // the true target pixels (u_i, v_i)
@@ -104,7 +108,7 @@ inline void unzip_lanes(const Lane<2 * K>& r, Lane<K>& a, Lane<K>& b) {
 template <class L>
 inline L lane_abs(const L& x) {
   using Bits = MaskLane<static_cast<int>(sizeof(L) / sizeof(double))>;
-  return (L)((Bits)x & ~(Bits{} + (1l << 63)));  // (a vector cast keeps the bits)
+  return (L)((Bits)x & (Bits{} + 0x7fffffffffffffffl));  // (a vector cast keeps the bits)
 }
 
 // r = M x for a constant M (row-major) and lanes x: Eigen's order for a fixed 3x3 product.
@@ -516,16 +520,19 @@ inline void observe_lanes(const StepLanesSetup& S, StepLanes<K>& s, int (&stop)[
     s.pose.w[i] = good ? w[i] : s.pose.w[i];
     s.pose.v[i] = good ? v[i] : s.pose.v[i];
   }
-  if (S.v_max > 0.0 || S.omega_max > 0.0) {  // saturate_twist, lane by lane
+  bool saturated = false;  // saturate_twist, lane by lane where a lane has a limit
+  for (int l = 0; l < K; ++l) saturated = saturated || s.v_max[l] > 0.0 || s.omega_max[l] > 0.0;
+  if (saturated) {
     for (int l = 0; l < K; ++l) {
       if (!good[l]) continue;
+      const double v_max = s.v_max[l], omega_max = s.omega_max[l];
       double vl[3], wl[3];
       for (int i = 0; i < 3; ++i) vl[i] = s.pose.v[i][l], wl[i] = s.pose.w[i][l];
       const double vn = __builtin_sqrt((vl[0] * vl[0] + vl[1] * vl[1]) + vl[2] * vl[2]);
       const double wn = __builtin_sqrt((wl[0] * wl[0] + wl[1] * wl[1]) + wl[2] * wl[2]);
       double scale = 1.0;
-      if (S.v_max > 0.0 && vn > S.v_max) scale = S.v_max / vn;
-      if (S.omega_max > 0.0 && wn * scale > S.omega_max) scale = S.omega_max / wn;
+      if (v_max > 0.0 && vn > v_max) scale = v_max / vn;
+      if (omega_max > 0.0 && wn * scale > omega_max) scale = omega_max / wn;
       if (scale < 1.0)
         for (int i = 0; i < 3; ++i) s.pose.v[i][l] = vl[i] * scale, s.pose.w[i][l] = wl[i] * scale;
     }

@@ -136,6 +136,21 @@ void check_runs(const std::vector<TrialSpec>& trials, std::uint64_t max_steps, S
       INFO("trial " << trial_of[l] << " lane " << l << " step " << scalar[l].k);
       REQUIRE(stop[l] == (st ? static_cast<int>(*st) : -1));
       if (st) {
+        // What the run's bookkeeping reads at a stop (RunRecorder: the counters; at fov, the
+        // pose, the pixels, the outside flags and the held commands for the path metrics).
+        const LoopState got = lanes_pack::get_state(lanes, l);
+        const LoopState& ref = scalar[l];
+        CHECK(got.frames_rejected == ref.frames_rejected);
+        CHECK(got.max_rejected_run == ref.max_rejected_run);
+        if (*st == Status::fov) {
+          CHECK(same_bits(got.R, ref.R));
+          CHECK(same_bits(got.x_f, ref.x_f));
+          for (int i = 0; i < 4; ++i) CHECK(same_bits(got.pixels[i], ref.pixels[i]));
+          CHECK(got.targets_outside == ref.targets_outside);
+          CHECK(got.vanishing_outside == ref.vanishing_outside);
+          CHECK(same_bits(got.v, ref.v));
+          CHECK(same_bits(got.omega, ref.omega));
+        }
         ++counts.statuses[static_cast<int>(*st)];
         fill(l);
         continue;
@@ -196,6 +211,8 @@ std::vector<OptionSet> option_sets() {
 TEST_CASE("step_lanes: every lane is observe() + advance() to the bit, step by step", "[lanes]") {
   std::mt19937_64 g(20261220);
   const std::uint64_t max_steps = 1500;  // 3 s at dt = 2 ms
+  std::map<int, int> statuses;           // over all option sets
+  std::map<int, long> rejections;
   for (const OptionSet& set : option_sets()) {
     std::vector<TrialSpec> trials;
     for (int i = 0; i < 24; ++i) trials.push_back(draw_trial(g, set.o, set.fx));
@@ -224,7 +241,16 @@ TEST_CASE("step_lanes: every lane is observe() + advance() to the bit, step by s
     WARN(set.name << ": " << c1.steps << " steps; " << seen);
     CHECK(c2.steps == c1.steps);
     CHECK(c4.steps == c1.steps);
+    for (const auto& [st, n] : c1.statuses) statuses[st] += n;
+    for (const auto& [r, n] : c1.rejections) rejections[r] += n;
   }
+  // The runs met these (others, diverged, numerical and the rejections not_finite and
+  // not_similar, they did not).
+  for (const Status st : {Status::depth, Status::fov, Status::degenerate, Status::lost})
+    CHECK(statuses[static_cast<int>(st)] > 0);
+  CHECK(statuses[-1] > 0);
+  for (const Rejection r : {Rejection::degenerate, Rejection::depth_ratio})
+    CHECK(rejections[static_cast<int>(r)] > 0);
 }
 
 TEST_CASE("step_lanes_eligible: the fast path only", "[lanes]") {
@@ -258,8 +284,10 @@ void require_same_run(const RunResult& a, const RunResult& b) {
   CHECK(a.sign_flips == b.sign_flips);
   CHECK(a.frames_rejected == b.frames_rejected);
   CHECK(a.max_rejected_run == b.max_rejected_run);
+  CHECK(a.path.fov_exit == b.path.fov_exit);
+  CHECK(a.path.vp_exit == b.path.vp_exit);
   auto numbers = [](const RunResult& r) {
-    return std::array<double, 24>{r.t_conv,
+    return std::array<double, 29>{r.t_conv,
                                   r.final_qv_norm,
                                   r.final_e_norm,
                                   r.max_qv_after_conv,
@@ -271,7 +299,11 @@ void require_same_run(const RunResult& a, const RunResult& b) {
                                   r.t_end,
                                   r.t_settle,
                                   r.steady.angle_deg_rms,
+                                  r.steady.angle_deg_p95,
                                   r.steady.e_rms,
+                                  r.steady.e_p95,
+                                  r.steady.e_bias,
+                                  r.steady.position_mm_p95,
                                   r.steady.pixel_rms,
                                   r.steady.frac_inside,
                                   r.path.feature_excursion_px,
@@ -282,7 +314,8 @@ void require_same_run(const RunResult& a, const RunResult& b) {
                                   r.path.retreat_m,
                                   r.path.rotation_travelled_deg,
                                   r.path.rotation_ratio,
-                                  r.path.peak_v};
+                                  r.path.peak_v,
+                                  r.path.peak_omega};
   };
   const auto xa = numbers(a), xb = numbers(b);
   for (std::size_t i = 0; i < xa.size(); ++i) {
@@ -294,35 +327,39 @@ void require_same_run(const RunResult& a, const RunResult& b) {
 
 TEST_CASE("simulate_lanes: every result is simulate()'s to the bit, whatever it is paired with",
           "[lanes]") {
-  // A mixed list: runs of two option sets (the second's trials run one by one: not the scene
-  // and options of the first), eligible and not (noise, latency), run to t_max or stopped at
-  // convergence, practical convergence, and ending early (depth, fov).
+  // Each option set's trials through simulate_lanes (so its policies run in lanes: fov fail,
+  // bad frames zeroed or failing, continuity, saturation), mixed with trials off the fast path
+  // (noise, latency: run one by one) and with per-trial options the lanes do not share (stop on
+  // convergence or not, practical convergence); runs of 2 s, some ending early.
   std::mt19937_64 g(7);
-  std::vector<TrialSpec> trials;
-  const std::vector<OptionSet> sets = option_sets();
-  for (int i = 0; i < 30; ++i) {
-    OptionSet set = sets[static_cast<std::size_t>(i % 3 == 2 ? 1 : 0)];
-    set.o.t_max = 2.0;
-    set.o.stop_on_convergence = i % 4 != 0;
-    if (i % 7 == 3) set.o.convergence = Convergence::practical;
-    if (i % 11 == 5) set.fx.pixel_noise_px = 0.05;
-    if (i % 13 == 6) set.fx.latency_frames = 1;
-    trials.push_back(draw_trial(g, set.o, set.fx));
-  }
-  std::vector<const LoopSetup*> setups;
-  std::vector<RelativePose> poses;
-  for (const TrialSpec& t : trials) {
-    setups.push_back(&t.L);
-    poses.push_back(t.pose);
-  }
-  std::vector<RunResult> lanes(trials.size());
-  detail::simulate_lanes(setups.data(), poses.data(), lanes.data(), trials.size());
   std::map<int, int> statuses;
-  for (std::size_t i = 0; i < trials.size(); ++i) {
-    INFO("trial " << i);
-    const RunResult ref = simulate(trials[i].L, trials[i].pose);
-    require_same_run(lanes[i], ref);
-    ++statuses[static_cast<int>(ref.status)];
+  for (const OptionSet& base : option_sets()) {
+    INFO("option set: " << base.name);
+    std::vector<TrialSpec> trials;
+    for (int i = 0; i < 14; ++i) {
+      OptionSet set = base;
+      set.o.t_max = 2.0;
+      set.o.stop_on_convergence = i % 4 != 0;
+      if (i % 5 == 3) set.o.convergence = Convergence::practical;
+      if (i % 6 == 5) set.fx.pixel_noise_px = 0.05;
+      if (i % 7 == 6) set.fx.latency_frames = 1;
+      if (i % 3 == 1 && set.fx.v_max > 0.0) set.fx.v_max *= 0.5;  // (per trial, in the lanes)
+      trials.push_back(draw_trial(g, set.o, set.fx));
+    }
+    std::vector<const LoopSetup*> setups;
+    std::vector<RelativePose> poses;
+    for (const TrialSpec& t : trials) {
+      setups.push_back(&t.L);
+      poses.push_back(t.pose);
+    }
+    std::vector<RunResult> lanes(trials.size());
+    detail::simulate_lanes(setups.data(), poses.data(), lanes.data(), trials.size());
+    for (std::size_t i = 0; i < trials.size(); ++i) {
+      INFO("trial " << i);
+      const RunResult ref = simulate(trials[i].L, trials[i].pose);
+      require_same_run(lanes[i], ref);
+      ++statuses[static_cast<int>(ref.status)];
+    }
   }
   CHECK(statuses.size() >= 3);
 }
