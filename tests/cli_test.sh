@@ -409,6 +409,10 @@ rc=$?
 grep -q -- "--resume" "$T/int.out" && ok || bad "no resume command after SIGINT: $(cat "$T/int.out")"
 "$PY" -c "import h5py,sys; f=h5py.File('$T/int.h5','r'); assert f.attrs['complete']==0 and 0 < f.attrs['rows_committed'] < 20000" && ok || bad "interrupted file state"
 
+# --version says how many trials the loop steps in lanes, and VSROBUST_LANES chooses.
+"$V" --version | grep -qE "loop lanes: [24]\)" && ok || bad "--version: loop lanes"
+VSROBUST_LANES=off "$V" --version | grep -q "loop lanes: 0)" && ok || bad "--version: VSROBUST_LANES=off"
+
 # MPI: 2 and 3 ranks (dynamic blocks, rank 0 computing too) give every row of the serial run;
 # --resume after a kill -9 under MPI too.
 MPIRUN=(mpirun --oversubscribe)

@@ -2,6 +2,7 @@
 // codes: 0 ok, 1 internal or write error, 2 bad input, 3 unmet expectation, 130 interrupted.
 #include <iostream>
 
+#include "../simulate_lanes.hpp"
 #include "cli.hpp"
 #include "vsrobust/error.hpp"
 #include "vsrobust/version.hpp"
@@ -36,7 +37,7 @@ int run_cli(int argc, char** argv, const MpiSession& mpi) {
   if (mpi.rank() != 0 && !is_run) return kExitOk;  // under mpirun only `run` uses the other ranks
   if (show_version) {
     std::cout << "vsrobust " << version() << " (MPI runner: " << (mpi_available() ? "yes" : "no")
-              << ")\n";
+              << ", loop lanes: " << detail::loop_lanes() << ")\n";
     return kExitOk;
   }
   for (const Subcommand& s : subcommands)
