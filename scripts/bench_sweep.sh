@@ -111,6 +111,7 @@ rate() { awk -v n="$1" -v w="$2" 'BEGIN { printf "%.0f", (w > 0 ? n / w : 0) }';
 cores() { [[ "$1" == "n/a" ]] && echo "n/a" || awk -v c="$1" -v w="$2" 'BEGIN { printf "%.2f", (w > 0 ? c / w : 0) }'; }
 
 # --- --baseline: this build against COMMIT's, interleaved -------------------------------------
+fastest() { tr ' ' '\n' | grep . | sort -g | head -1; }  # the least of a list of times
 median() { sort -g | awk '{ v[NR] = $1 } END { if (NR == 0) print "n/a"; else if (NR % 2) print v[(NR + 1) / 2]; else printf "%.6g\n", (v[NR / 2] + v[NR / 2 + 1]) / 2 }'; }
 ratio() { awk -v a="$1" -v b="$2" 'BEGIN { if (b > 0 && a != "n/a") printf "%.3f", a / b; else print "n/a" }'; }
 
@@ -181,7 +182,8 @@ if [[ -n "$BASELINE" ]]; then
       declare -A NS
       for ((r = 1; r <= ROUNDS; ++r)); do
         for who in base this lanes; do
-          if [[ $who == base ]]; then B="$BASE_BENCH"; F="$FILTER"; else B="$THIS_BENCH"; F="$FILTER"; fi
+          if [[ $who == base ]]; then B="$BASE_BENCH"; else B="$THIS_BENCH"; fi
+          F="$FILTER"
           if [[ $who == lanes ]]; then
             [[ -n "$LANES" ]] || continue
             F="^($(paste -sd'|' <<<"$LANES" | sed 's/[][()]/\\&/g'))\$"
@@ -203,13 +205,13 @@ for b in json.load(sys.stdin)["benchmarks"]:
       echo "| benchmark | base ns | this ns | this / base |"
       echo "|---|---:|---:|---:|"
       while read -r name; do
-        b=$(tr ' ' '\n' <<<"${NS[base.$name]:-}" | grep . | sort -g | head -1)
-        t=$(tr ' ' '\n' <<<"${NS[this.$name]:-}" | grep . | sort -g | head -1)
+        b=$(fastest <<<"${NS[base.$name]:-}")
+        t=$(fastest <<<"${NS[this.$name]:-}")
         if [[ -n "$b" && -n "$t" ]]; then
           echo "| $name | $(printf '%.0f' "$b") | $(printf '%.0f' "$t") | $(ratio "$t" "$b") |"
         fi
       done <<<"$COMMON"
-      b=$(tr ' ' '\n' <<<"${NS[base.BM_StepImage]:-}" | grep . | sort -g | head -1)
+      b=$(fastest <<<"${NS[base.BM_StepImage]:-}")
       if [[ -n "$LANES" && -n "$b" ]]; then
         echo
         echo "## The whole step in lanes: CPU time per trial-step against the base's BM_StepImage (minimum of $ROUNDS rounds)"
@@ -217,8 +219,10 @@ for b in json.load(sys.stdin)["benchmarks"]:
         echo "| benchmark | this ns per trial-step | base BM_StepImage ns | this / base |"
         echo "|---|---:|---:|---:|"
         while read -r name; do
-          t=$(tr ' ' '\n' <<<"${NS[lanes.$name]:-}" | grep . | sort -g | head -1)
-          [[ -n "$t" ]] && echo "| $name | $(printf '%.0f' "$t") | $(printf '%.0f' "$b") | $(ratio "$t" "$b") |"
+          t=$(fastest <<<"${NS[lanes.$name]:-}")
+          if [[ -n "$t" ]]; then
+            echo "| $name | $(printf '%.0f' "$t") | $(printf '%.0f' "$b") | $(ratio "$t" "$b") |"
+          fi
         done <<<"$LANES"
       fi
     fi

@@ -44,6 +44,19 @@ inline void lane_sqrt(const L& x, L& r) {
     r[l] = __builtin_sqrt(x[l]);
 }
 
+/// Whether a mask (a comparison of lane vectors: all ones where it holds) holds in some lane,
+/// in every lane.
+template <class M>
+inline bool any_lane(const M& m) {
+  for (int l = 0; l < static_cast<int>(sizeof(M) / sizeof(m[0])); ++l)
+    if (m[l]) return true;
+  return false;
+}
+template <class M>
+inline bool all_lanes(const M& m) {
+  return !any_lane(~m);
+}
+
 /// K poses and twists, one trial a lane: R row-major, R[3 * i + j] = R(i, j).
 template <int K>
 struct PoseLanes {
@@ -66,9 +79,7 @@ inline void pose_update_zoh_lanes(PoseLanes<K>& p, double dt) {
   const L d3a = theta_sq / 120.0, d3b = theta_sq / 42.0;
   L A = 1.0 - d1a * (1.0 - d2a), B = 0.5 - d1b * (1.0 - d2b), C = 1.0 / 6.0 - d3a * (1.0 - d3b);
   const auto series = theta_sq < 1e-6;
-  bool any_closed = false;
-  for (int l = 0; l < K; ++l) any_closed = any_closed || !series[l];
-  if (any_closed) {
+  if (!all_lanes(series)) {
     L theta{}, s{}, c{};
     lane_sqrt(theta_sq, theta);
     for (int l = 0; l < K; ++l) {

@@ -135,16 +135,23 @@ inline void mat_mat(const L (&A)[9], const L (&B)[9], L (&C)[9]) {
   }
 }
 
+// Where an entry of x is not finite: 0 x is +-0 for a finite x and NaN otherwise, so the sum
+// is NaN exactly there (observe()'s test of the state).
+template <class L, int N>
+inline auto not_finite(const L (&x)[N]) {
+  L z = 0.0 * x[0];
+  for (int i = 1; i < N; ++i) z = z + 0.0 * x[i];
+  return z != z;
+}
+
 // detail::at_infinity_of (src/simulator.cpp) per lane.
 template <class L>
 inline auto at_infinity_lanes(const L& wx, const L& wy, const L& wz) {
   constexpr double kAtInfinity = 1e-12;
   const L az = lane_abs(wz), l1 = (lane_abs(wx) + lane_abs(wy)) + az;
   const auto certain = (l1 < 1e150) & (az > (2.0 * kAtInfinity) * l1);
-  bool all_certain = true;  // (the square root only where a lane needs it, as the scalar test)
-  for (int l = 0; l < static_cast<int>(sizeof(L) / sizeof(double)); ++l)
-    all_certain = all_certain && certain[l];
-  if (all_certain) return certain & 0;
+  // (the square root only where a lane needs it, as the scalar test)
+  if (all_lanes(certain)) return certain & 0;
   L n;
   lane_sqrt((wx * wx + wy * wy) + wz * wz, n);
   return ~certain & ~(az > kAtInfinity * n);
@@ -243,14 +250,7 @@ inline void observe_lanes(const StepLanesSetup& S, StepLanes<K>& s, int (&stop)[
     for (int l = 0; l < K; ++l)
       if (m[l] && status[l] < 0) status[l] = static_cast<int>(st);
   };
-  {  // finiteness of the state
-    L z = 0.0 * R[0];
-    for (int i = 1; i < 9; ++i) z = z + 0.0 * R[i];
-    end(z != z, Status::numerical);  // (an entry not finite makes the sum NaN: the same test)
-    L zx = 0.0 * xf[0];
-    for (int i = 1; i < 3; ++i) zx = zx + 0.0 * xf[i];
-    end(zx != zx, Status::numerical);
-  }
+  end(not_finite(R) | not_finite(xf), Status::numerical);
   L q_true[4];
   quaternion_from_rotation_lanes<K>(R, q_true);
 
@@ -338,8 +338,7 @@ inline void observe_lanes(const StepLanesSetup& S, StepLanes<K>& s, int (&stop)[
     const L* Ai = s.Ai;
     Mask unit_z = s.Ai_affine == 1.0;
     for (int i = 0; i < 4; ++i) unit_z = unit_z & (vz[i] == 1.0) & (pz[i] == 1.0);
-    bool all_unit = true;
-    for (int l = 0; l < K; ++l) all_unit = all_unit && unit_z[l];
+    const bool all_unit = all_lanes(unit_z);
     for (int set = 0; set < 2; ++set)
       for (int i = 0; i < 4; ++i) {
         const L px = set ? pu[i] : vu[i], py = set ? pv[i] : vv[i], pzz = set ? pz[i] : vz[i];
@@ -400,11 +399,7 @@ inline void observe_lanes(const StepLanesSetup& S, StepLanes<K>& s, int (&stop)[
   };
   reject(at_infinity, Rejection::degenerate);
   reject(~(cond >= S.degenerate_tol), Rejection::degenerate);
-  {
-    L z = 0.0 * Rh[0];
-    for (int k = 1; k < 9; ++k) z = z + 0.0 * Rh[k];
-    reject((z != z) | ((z_ratio - z_ratio) != 0.0), Rejection::not_finite);
-  }
+  reject(not_finite(Rh) | ((z_ratio - z_ratio) != 0.0), Rejection::not_finite);
   reject(~((z_ratio >= S.depth_ratio_min) & (z_ratio <= S.depth_ratio_max)),
          Rejection::depth_ratio);
   const L n00 = Rh[0] - 1.0, n11 = Rh[4] - 1.0, n22 = Rh[8] - 1.0;
@@ -506,12 +501,7 @@ inline void observe_lanes(const StepLanesSetup& S, StepLanes<K>& s, int (&stop)[
   v[0] = s.k_v * (z_ratio * mh1[0] - ms[0]);
   v[1] = s.k_v * (z_ratio * mh1[1] - ms[1]);
   v[2] = s.k_v * (z_ratio * 1.0 - ms[2]);
-  {
-    L z = 0.0 * w[0];
-    for (int i = 1; i < 3; ++i) z = z + 0.0 * w[i];
-    for (int i = 0; i < 3; ++i) z = z + 0.0 * v[i];
-    end(good & (z != z), Status::numerical);
-  }
+  end(good & (not_finite(w) | not_finite(v)), Status::numerical);
   for (int l = 0; l < K; ++l) {
     if (!good[l]) continue;
     s.branch[l] = ud[l] >= 0.0 ? 1 : -1;
@@ -520,9 +510,7 @@ inline void observe_lanes(const StepLanesSetup& S, StepLanes<K>& s, int (&stop)[
     s.pose.w[i] = good ? w[i] : s.pose.w[i];
     s.pose.v[i] = good ? v[i] : s.pose.v[i];
   }
-  bool saturated = false;  // saturate_twist, lane by lane where a lane has a limit
-  for (int l = 0; l < K; ++l) saturated = saturated || s.v_max[l] > 0.0 || s.omega_max[l] > 0.0;
-  if (saturated) {
+  if (any_lane((s.v_max > 0.0) | (s.omega_max > 0.0))) {  // saturate_twist, lane by lane
     for (int l = 0; l < K; ++l) {
       if (!good[l]) continue;
       const double v_max = s.v_max[l], omega_max = s.omega_max[l];

@@ -40,53 +40,55 @@ int lanes_from_environment() {
 
 // The source's trials, K at a time: observe every lane, the bookkeeping of each lane's run
 // (RunRecorder, on the lane's state read into a LoopState), advance every lane; a lane whose
-// run ended takes the next trial after the advance. A trial off the fast path, or with other
-// constants than S, runs through simulate() when it is drawn.
+// run ended takes the next trial after the advance. The first trial on the fast path sets the
+// scene and options the lanes share (S); a trial off the fast path, or with other constants
+// than S, runs through simulate() when it is drawn.
 template <int K, class Observe, class Advance>
-void run_in_lanes(LaneSource& source, const StepLanesSetup& S, Observe observe_fn,
-                  Advance advance_fn, const LoopSetup* first, const RelativePose& first_pose,
-                  std::size_t first_id) {
+void run_in_lanes(LaneSource& source, Observe observe_fn, Advance advance_fn) {
   auto lanes = std::make_unique<StepLanes<K>>();
   std::vector<LoopState> view(K);  // (a LoopState carries its frame ring: on the heap)
   std::array<std::optional<RunRecorder>, K> run;
   std::array<std::size_t, K> job{};
-  bool have_first = true;
+  std::optional<StepLanesSetup> S;
+  // (for lanes with nothing left to run: a copy of the first trial, the source may free its
+  // setups)
+  std::optional<LoopSetup> spare;
+  RelativePose spare_pose;
   // The next trial for the lanes, running the others as they come.
   auto draw = [&](const LoopSetup*& L, RelativePose& pose, std::size_t& id) {
-    if (have_first) {
-      have_first = false;
-      L = first, pose = first_pose, id = first_id;
-      return true;
-    }
     while (source.next(L, pose, id)) {
-      if (lanes_eligible(*L)) {
+      if (lanes_pack::step_lanes_eligible(*L)) {
         const StepLanesSetup Si = lanes_pack::step_lanes_setup(*L);
-        if (std::memcmp(&S, &Si, sizeof S) == 0) return true;
+        if (!S) {
+          S.emplace();
+          std::memcpy(&*S, &Si, sizeof Si);  // (the padding too: compared with memcmp)
+          spare.emplace(*L);
+          spare_pose = pose;
+          return true;
+        }
+        if (std::memcmp(&*S, &Si, sizeof Si) == 0) return true;
       }
       source.done(id, simulate(*L, pose));
     }
     return false;
   };
-  // (for lanes with nothing left to run: a copy, the source may free its setups)
-  const LoopSetup spare = *first;
-  const RelativePose spare_pose = first_pose;
   auto fill = [&](int l) {
     const LoopSetup* L = nullptr;
     RelativePose pose;
     if (draw(L, pose, job[l])) {
       lanes_pack::put_trial(*lanes, l, *L, initial_state(*L, pose));
       run[l].emplace(*L);
-    } else {  // none left: the lane steps a fresh copy of the first trial, and is not read
-      lanes_pack::put_trial(*lanes, l, spare, initial_state(spare, spare_pose));
+    } else if (spare) {  // none left: the lane steps a fresh copy of the first, and is not read
+      lanes_pack::put_trial(*lanes, l, *spare, initial_state(*spare, spare_pose));
     }
   };
   for (int l = 0; l < K; ++l) fill(l);
   for (;;) {
     bool any = false;
     for (int l = 0; l < K; ++l) any = any || run[l].has_value();
-    if (!any) break;
+    if (!any) break;  // (a lane ran a trial: S and spare are set)
     int stop[K];
-    observe_fn(S, *lanes, stop);
+    observe_fn(*S, *lanes, stop);
     bool ended[K] = {};
     for (int l = 0; l < K; ++l) {
       if (!run[l]) continue;
@@ -100,7 +102,7 @@ void run_in_lanes(LaneSource& source, const StepLanesSetup& S, Observe observe_f
         source.done(job[l], r);  // (after the recorder: the source may free the setup)
       }
     }
-    advance_fn(*lanes, S.dt);
+    advance_fn(*lanes, S->dt);
     for (int l = 0; l < K; ++l)
       if (ended[l]) fill(l);
   }
@@ -143,35 +145,30 @@ int loop_lanes() {
   return lanes;
 }
 
-bool lanes_eligible(const LoopSetup& L) { return lanes_pack::step_lanes_eligible(L); }
-
 void simulate_lanes(LaneSource& source) {
   const int K = loop_lanes();
-  // The first trial the lanes can run sets their scene and options; those before it run alone.
-  const LoopSetup* first = nullptr;
-  RelativePose pose;
-  std::size_t id = 0;
-  for (;;) {
-    if (!source.next(first, pose, id)) return;
-    if (K > 0 && lanes_eligible(*first)) break;
-    source.done(id, simulate(*first, pose));
+  if (K == 0) {
+    const LoopSetup* L = nullptr;
+    RelativePose pose;
+    std::size_t id = 0;
+    while (source.next(L, pose, id)) source.done(id, simulate(*L, pose));
+    return;
   }
-  StepLanesSetup S = lanes_pack::step_lanes_setup(*first);
 #ifdef VSROBUST_LANES_AVX2
   if (K == 4) {
     run_in_lanes<4>(
-        source, S,
+        source,
         [](const StepLanesSetup& s, StepLanes<4>& x, int(&stop)[4]) {
           observe_lanes4_avx2(&s, &x, stop);
         },
-        [](StepLanes<4>& x, double dt) { advance_lanes4_avx2(&x, dt); }, first, pose, id);
+        [](StepLanes<4>& x, double dt) { advance_lanes4_avx2(&x, dt); });
     return;
   }
 #endif
   run_in_lanes<2>(
-      source, S,
+      source,
       [](const StepLanesSetup& s, StepLanes<2>& x, int(&stop)[2]) { observe_lanes<2>(s, x, stop); },
-      [](StepLanes<2>& x, double dt) { advance_lanes<2>(x, dt); }, first, pose, id);
+      [](StepLanes<2>& x, double dt) { advance_lanes<2>(x, dt); });
 }
 
 void simulate_lanes(const LoopSetup* const* setups, const RelativePose* poses, RunResult* results,

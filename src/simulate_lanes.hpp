@@ -19,12 +19,6 @@ bool lanes_avx2();
 /// once, at the first call.
 int loop_lanes();
 
-/// Whether simulate_lanes steps setup L in lanes: the fast path of lanes_step.hpp (the paper's
-/// four target and four vanishing points with the minimal homographies, image mode, no lens,
-/// noise, quantization, latency or extrinsic error, a frame every period, a law without its
-/// own command functions).
-bool lanes_eligible(const LoopSetup& L);
-
 /// Where simulate_lanes takes its trials from, one at a time as lanes free up.
 class LaneSource {
  public:
@@ -36,9 +30,12 @@ class LaneSource {
   virtual void done(std::size_t id, const RunResult& result) = 0;
 };
 
-/// Runs every trial of the source: the eligible ones that share the first eligible one's scene
-/// and options are stepped in loop_lanes() lanes (a lane whose run ends takes the source's next
-/// trial), the others one by one through simulate(). The same bits as simulate() either way
+/// Runs every trial of the source: the ones on the fast path of lanes_step.hpp (the paper's
+/// four target and four vanishing points with the minimal homographies, image mode, no lens,
+/// noise, quantization, latency or extrinsic error, a frame every period, a law without its own
+/// command functions: lanes_pack.hpp's step_lanes_eligible) that share the first eligible one's
+/// scene and options are stepped in loop_lanes() lanes (a lane whose run ends takes the source's
+/// next trial), the others one by one through simulate(). The same bits as simulate() either way
 /// (tested: tests/test_lanes_step.cpp, and the regression digests on every path).
 void simulate_lanes(LaneSource& source);
 

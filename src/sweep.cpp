@@ -5,7 +5,6 @@
 #include <atomic>
 #include <chrono>
 
-#include "simulate_lanes.hpp"
 #include "vsrobust/controller.hpp"
 #include "vsrobust/sampling.hpp"
 #include "vsrobust/stats.hpp"
@@ -54,7 +53,7 @@ void compute_block(const Experiment& e, const TrialSampler& sampler, std::int64_
   rows.assign(static_cast<std::size_t>(n * nc), TrialRow{});
   const std::int64_t n_tr = std::max<std::int64_t>(0, std::min(n, n_traj - first));
   trajectories.assign(static_cast<std::size_t>(n_tr * nc), Trajectory{});
-  if (e.sampler == SamplerKind::boundary || detail::loop_lanes() == 0) {
+  if (e.sampler == SamplerKind::boundary) {
 #pragma omp parallel for schedule(dynamic, 1)
     for (std::int64_t j = 0; j < n * nc; ++j) {  // row j: trial first + j / nc, controller j % nc
       const std::int64_t i = j / nc;
