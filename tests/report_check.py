@@ -82,8 +82,10 @@ def main():
     shutil.rmtree(report, ignore_errors=True)
     subprocess.run([vsrobust, "run", os.path.join(source, "experiments", "smoke.json"), "-o", results,
                     "--force", "--quiet", "--threads", "2"], check=True)
+    # The program under test, not whatever report.py would find on PATH or in ../build.
+    env = dict(os.environ, VSROBUST=os.path.abspath(vsrobust))
     subprocess.run([PYTHON, os.path.join(source, "analysis", "report.py"), results, "-o", report],
-                   check=True, stdout=subprocess.DEVNULL)
+                   check=True, stdout=subprocess.DEVNULL, env=env)
     index = os.path.join(report, "index.html")
     with open(index, encoding="utf-8") as f:
         page = f.read()
