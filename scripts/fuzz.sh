@@ -6,7 +6,7 @@ ROOT="$(cd "$(dirname "$0")/.." && pwd)"
 BUILD="${FUZZ_BUILD_DIR:-$ROOT/build-fuzz}"
 SECONDS_BUDGET="${FUZZ_SECONDS:-60}"
 "$ROOT/scripts/setup.sh" clang libclang-rt-14-dev
-cmake -S "$ROOT" -B "$BUILD" -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCMAKE_CXX_COMPILER=clang++ -DCMAKE_C_COMPILER=clang \
+cmake -S "$ROOT" -B "$BUILD" -DCMAKE_BUILD_TYPE=Release -DCMAKE_CXX_COMPILER=clang++ -DCMAKE_C_COMPILER=clang \
   -DVSROBUST_FUZZ=ON -DBUILD_TESTING=OFF -DVSROBUST_BUILD_BENCH=OFF >/dev/null
 cmake --build "$BUILD" --target vsrobust_fuzz_experiment -j"$(nproc)"
 CORPUS="$BUILD/corpus"

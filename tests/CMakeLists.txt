@@ -28,6 +28,10 @@ add_executable(vsrobust_tests
   test_lens.cpp
   test_lanes.cpp
   test_lanes_step.cpp)
+# Catch2's own runner (CATCH_CONFIG_MAIN), not code under test: unoptimised, without debug
+# information or sanitizers, in every build. It is the suite's most expensive file to compile
+# (13 s in Release, 39 s of CPU under ASan at -O1; 6 s like this) and its speed does not matter.
+set_source_files_properties(test_main.cpp PROPERTIES COMPILE_OPTIONS "-O0;-g0;-fno-sanitize=all")
 # The lane-wise stages as the library compiles its own code (no errno from the maths); their
 # AVX2 instantiation where there is one (tests/bench/lanes.hpp).
 set_source_files_properties(test_lanes.cpp PROPERTIES COMPILE_OPTIONS -fno-math-errno)

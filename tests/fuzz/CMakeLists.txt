@@ -7,5 +7,6 @@ add_executable(vsrobust_fuzz_experiment fuzz_experiment.cpp ${fuzz_experiment_so
 target_include_directories(vsrobust_fuzz_experiment PRIVATE ${PROJECT_SOURCE_DIR}/include)
 target_include_directories(vsrobust_fuzz_experiment SYSTEM PRIVATE ${RANDOM123_INCLUDE_DIR})
 target_link_libraries(vsrobust_fuzz_experiment PRIVATE Eigen3::Eigen nlohmann_json::nlohmann_json Boost::headers)
-target_compile_options(vsrobust_fuzz_experiment PRIVATE -fsanitize=fuzzer,address,undefined -g -O1)
+# -gline-tables-only: the line numbers of a finding's stack trace, at a fraction of -g's compile time.
+target_compile_options(vsrobust_fuzz_experiment PRIVATE -fsanitize=fuzzer,address,undefined -gline-tables-only -O1)
 target_link_options(vsrobust_fuzz_experiment PRIVATE -fsanitize=fuzzer,address,undefined)
