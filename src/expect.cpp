@@ -74,7 +74,8 @@ bool is_rate(ExpectMetric m) {
 const char* kGrammar =
     "an expectation is METRIC OP NUMBER, OP one of >= <= > < ==, METRIC one of rate, rate_lower, "
     "rate_upper, "
-    "rate_where_COND, contradictions, COLUMN_pQ, optionally prefixed by CONTROLLER:";
+    "rate_where_COND, contradictions, km_median, km_p90, COLUMN_pQ, optionally prefixed by "
+    "CONTROLLER:";
 
 std::vector<std::string> boolean_columns() {
   std::vector<std::string> out;
@@ -142,6 +143,10 @@ Expectation parse_expectation(const std::string& text, const std::string& where)
     e.metric = ExpectMetric::rate_upper;
   else if (lhs == "contradictions")
     e.metric = ExpectMetric::contradictions;
+  else if (lhs == "km_median")
+    e.metric = ExpectMetric::km_median;
+  else if (lhs == "km_p90")
+    e.metric = ExpectMetric::km_p90;
   else if (lhs.compare(0, kWhere.size(), kWhere) == 0) {
     e.metric = ExpectMetric::rate_where;
     e.column = lhs.substr(kWhere.size());
@@ -159,7 +164,8 @@ Expectation parse_expectation(const std::string& text, const std::string& where)
                   ")");
     if (e.q > 100) return fail("percentile " + m[2].str() + ": must be in [0, 100]");
   } else {
-    const std::vector<std::string> metrics = {"rate", "rate_lower", "rate_upper", "contradictions"};
+    const std::vector<std::string> metrics = {"rate",           "rate_lower", "rate_upper",
+                                              "contradictions", "km_median",  "km_p90"};
     return fail("unknown metric \"" + lhs + "\"; " + kGrammar + "; did you mean \"" +
                 nearest(lhs, metrics) + "\"?");
   }
@@ -240,6 +246,21 @@ ExpectationResult evaluate_one(const Expectation& e, const TrialTable& all, int 
     case ExpectMetric::contradictions: {
       r.n = static_cast<std::int64_t>(t.rows());
       r.value = static_cast<double>(theorem1_flags(t).contradiction_count());
+      break;
+    }
+    case ExpectMetric::km_median:
+    case ExpectMetric::km_p90: {
+      const double level = e.metric == ExpectMetric::km_median ? 0.5 : 0.9;
+      const KaplanMeier km = settling_of(t);
+      r.n = km.n;
+      r.value = km.quantile(level);
+      if (std::isnan(r.value)) {
+        r.reason = "not reached: the Kaplan-Meier P(settled by t) stays at " +
+                   format_percent(km.steps.empty() ? 0.0 : km.steps.back().p_settled) + ", below " +
+                   format_number(level) + ", up to t = " + format_number(km.last_t) + " s over " +
+                   std::to_string(km.n) + " trials";
+        return r;
+      }
       break;
     }
     case ExpectMetric::percentile: {

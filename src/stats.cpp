@@ -54,4 +54,64 @@ Quantiles quantiles_of(const std::vector<double>& v) {
   return q;
 }
 
+namespace {
+// The 95% interval of F = 1 - S from Greenwood's sum on log(-log S).
+Interval log_log_interval(double S, double greenwood, double z) {
+  if (S <= 0) return {1, 1};
+  if (S >= 1) return {0, 0};
+  const double se = std::sqrt(greenwood) / std::abs(std::log(S));  // of log(-log S)
+  const double S_lo = std::pow(S, std::exp(z * se)), S_hi = std::pow(S, std::exp(-z * se));
+  return {1 - S_hi, 1 - S_lo};
+}
+}  // namespace
+
+KaplanMeier kaplan_meier(const std::vector<SettleObservation>& obs, double z) {
+  KaplanMeier km;
+  km.n = static_cast<std::int64_t>(obs.size());
+  std::vector<SettleObservation> timed;  // settled and censored, by time, settled first on ties
+  for (const SettleObservation& o : obs) {
+    if (std::isfinite(o.t)) km.last_t = std::max(km.last_t, o.t);
+    if (o.kind == SettleKind::never) {
+      ++km.never;
+      continue;
+    }
+    (o.kind == SettleKind::settled ? km.settled : km.censored) += 1;
+    timed.push_back(o);
+  }
+  std::sort(timed.begin(), timed.end(), [](const SettleObservation& a, const SettleObservation& b) {
+    return a.t < b.t || (a.t == b.t && a.kind == SettleKind::settled && b.kind != a.kind);
+  });
+  std::int64_t at_risk = km.n;  // the never-settling trials stay at risk throughout
+  double S = 1, greenwood = 0;
+  for (std::size_t i = 0; i < timed.size();) {
+    const double t = timed[i].t;
+    std::int64_t d = 0, c = 0;
+    for (; i < timed.size() && timed[i].t == t; ++i)
+      (timed[i].kind == SettleKind::settled ? d : c) += 1;
+    if (d > 0) {
+      const auto n = static_cast<double>(at_risk), dd = static_cast<double>(d);
+      S *= 1 - dd / n;
+      greenwood += d < at_risk ? dd / (n * (n - dd)) : 0.0;  // S = 0 from here: no variance left
+      km.steps.push_back({t, at_risk, d, 1 - S, greenwood, log_log_interval(S, greenwood, z)});
+    }
+    at_risk -= d + c;
+  }
+  return km;
+}
+
+double KaplanMeier::p_settled(double t) const {
+  double p = 0;
+  for (const KaplanMeierStep& s : steps) {
+    if (s.t > t) break;
+    p = s.p_settled;
+  }
+  return p;
+}
+
+double KaplanMeier::quantile(double p) const {
+  for (const KaplanMeierStep& s : steps)
+    if (s.p_settled >= p - kKaplanMeierLevelSlack) return s.t;
+  return std::nan("");
+}
+
 }  // namespace vsrobust

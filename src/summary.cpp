@@ -139,8 +139,7 @@ TheoremFlags theorem1_flags(const TrialTable& t) {
       if (!converged && dt_gain[i] > kSampledLoopLimit) f.sampled_instabilities.push_back(k);
       continue;
     }
-    const bool still_decaying =
-        st == Status::timeout && column_or_nan("decay_rate", i) > kStillDecaying;
+    const bool still_decaying = is_censored(st, column_or_nan("decay_rate", i));
     const bool vp_grew = vp && t["Vp_increase_ratio"][i] > 1.0;
     if (still_decaying && !vp_grew) {
       f.finite_horizon.push_back(k);
@@ -151,6 +150,26 @@ TheoremFlags theorem1_flags(const TrialTable& t) {
       if (truthy(t[c][i])) f.contradictions[c].push_back(k);
   }
   return f;
+}
+
+bool is_censored(Status status, double decay_rate) {
+  return status == Status::timeout && decay_rate > kStillDecaying;
+}
+
+SettleObservation settle_observation(const TrialTable& t, std::size_t i) {
+  const double code = t["status"][i];
+  const auto st =
+      std::isfinite(code) ? static_cast<Status>(static_cast<int>(code)) : Status::timeout;
+  if (is_converged(t, i) && std::isfinite(t["t_conv"][i]))  // every converged row has a t_conv
+    return {t["t_conv"][i], SettleKind::settled};
+  if (is_censored(st, t["decay_rate"][i])) return {t["t_end"][i], SettleKind::censored};
+  return {t["t_end"][i], SettleKind::never};
+}
+
+KaplanMeier settling_of(const TrialTable& t) {
+  std::vector<SettleObservation> obs;
+  for (std::size_t i = 0; i < t.rows(); ++i) obs.push_back(settle_observation(t, i));
+  return kaplan_meier(obs);
 }
 
 Binning bins_of(const TrialTable& t, const SummaryOptions& o) {
@@ -473,6 +492,70 @@ Table times_table(const TrialTable& t, const SummaryOptions&) {
   return quantiles_by_outcome_table(
       t, "times", "Times by outcome (quantiles 5 / 25 / 50 / 75 / 95 %)",
       {column_series(t, "t_conv"), column_series(t, "t_end"), column_series(t, "decay_rate")});
+}
+
+// The Kaplan-Meier estimate of P(settled by t) (stats.hpp, settle_observation): its median and
+// p90 and how many trials settled, were censored, never settled.
+Table settling_table(const TrialTable& t, const SummaryOptions&) {
+  if (t.rows() == 0) return {};
+  const KaplanMeier km = settling_of(t);
+  Table tab;
+  tab.id = "settling";
+  tab.title = "Settling time, Kaplan-Meier (timeouts still decaying right-censored)";
+  tab.columns = {{"trials", "trials", ""},
+                 {"settled", "settled", ""},
+                 {"censored", "censored", ""},
+                 {"never_settled", "never settled", ""},
+                 {"km_median", "median", "s"},
+                 {"km_p90", "p90", "s"},
+                 {"t_last", "last time", "s"},
+                 {"p_settled_last", "P(settled by last time)", ""},
+                 {"p_settled_last_95", "95% interval", ""}};
+  const double median = km.quantile(0.5), p90 = km.quantile(0.9);
+  const KaplanMeierStep* last = km.steps.empty() ? nullptr : &km.steps.back();
+  tab.add_row({Cell::count(km.n), Cell::count(km.settled), Cell::count(km.censored),
+               Cell::count(km.never), Cell::number(median), Cell::number(p90),
+               Cell::number(km.last_t), Cell::rate(last ? last->p_settled : 0.0),
+               last ? Cell::interval(last->ci) : Cell::none()});
+  std::string unreached;
+  for (const auto& [name, value] : {std::pair{"median", median}, std::pair{"p90", p90}})
+    if (std::isnan(value)) unreached += (unreached.empty() ? "" : " and the ") + std::string(name);
+  tab.notes.push_back(
+      {"Kaplan-Meier estimate of P(settled by t): a converged trial settles at t_conv; a timeout "
+       "still decaying (decay_rate > " +
+       format_number(kStillDecaying) +
+       "/s) is right-censored at its t_end; every other failure (diverged, lost, stuck, depth, "
+       "fov, degenerate, numerical) never settles and stays in the risk set, so it counts as not "
+       "settled at every t. Median and p90: the first t where the estimate reaches 0.5 and 0.9. "
+       "95% intervals: Greenwood's variance on log(-log S), S = 1 - P(settled)." +
+       (unreached.empty() ? std::string()
+                          : " The " + unreached + " not reached: P(settled) stays at " +
+                                format_percent(last ? last->p_settled : 0.0) +
+                                " or below up to t = " + format_number(km.last_t) + " s.")});
+  return tab;
+}
+
+// The Kaplan-Meier curve itself, one row per settling time: data for CSV, JSON and plots.
+Table settling_curve_table(const TrialTable& t, const SummaryOptions&) {
+  if (t.rows() == 0) return {};
+  const KaplanMeier km = settling_of(t);
+  Table tab;
+  tab.id = "settling_curve";
+  tab.title = "Kaplan-Meier estimate of P(settled by t), step by step";
+  tab.level = 0;
+  tab.data_only = true;
+  tab.key_columns = 1;
+  tab.columns = {{"t", "t", "s"},
+                 {"at_risk", "at risk", ""},
+                 {"settled", "settled", ""},
+                 {"p_settled", "P(settled by t)", ""},
+                 {"p_settled_95", "95% interval", ""}};
+  for (const KaplanMeierStep& s : km.steps)
+    tab.add_row({Cell::number(s.t), Cell::count(s.at_risk), Cell::count(s.settled),
+                 Cell::rate(s.p_settled), Cell::interval(s.ci)});
+  tab.notes.push_back({"The curve's " + std::to_string(km.steps.size()) +
+                       " steps are in --format json and csv (table settling_curve)."});
+  return tab;
 }
 
 // Practical convergence (rows with a steady window: frac_inside finite).
@@ -861,6 +944,10 @@ const std::vector<SummaryTableDef>& summary_tables() {
        {"k_v1", "k_v2", "kv1_bound", "kv2_bound", "lambda0", "converged"},
        margins_table},
       {"times", {"t_conv", "t_end", "decay_rate", "converged"}, times_table},
+      {"settling", {"converged", "status", "t_conv", "t_end", "decay_rate"}, settling_table},
+      {"settling_curve",
+       {"converged", "status", "t_conv", "t_end", "decay_rate"},
+       settling_curve_table},
       {"steady_state",
        {"frac_inside", "ss_angle_deg_p95", "ss_angle_deg_rms", "ss_e_p95", "ss_e_rms", "ss_e_bias",
         "ss_pixel_rms", "ss_position_mm_p95", "t_settle", "converged"},

@@ -293,6 +293,10 @@ std::string latex_escape(const std::string& s) {
 
 std::string latex_table(const Table& t, const std::string& section) {
   std::ostringstream o;
+  if (t.data_only) {
+    for (const Note& n : t.notes) o << "\n" << latex_escape(n.text) << "\n";
+    return o.str();
+  }
   std::string spec;
   for (std::size_t c = 0; c < t.columns.size(); ++c) {
     const CellKind k = column_kind(t, c);
@@ -336,7 +340,7 @@ std::string to_markdown(const Table& t) {
   auto note_text = [](const Note& n) { return n.loud ? "**!!! " + n.text + " !!!**" : n.text; };
   for (const Note& n : t.notes)
     if (n.before) paragraphs.push_back(note_text(n));
-  if (!t.markdown_notes_only && !t.columns.empty()) {
+  if (!t.markdown_notes_only && !t.data_only && !t.columns.empty()) {
     std::ostringstream o;
     o << "|";
     for (const TableColumn& c : t.columns)

@@ -195,3 +195,32 @@ TEST_CASE("JUnit XML: testsuites / testsuite / one testcase per expectation and 
   CHECK(tab.at(1, "result").s == "pass");
   CHECK_THAT(to_markdown(tab), Contains("1 expectation(s) not met (exit status 3)"));
 }
+
+TEST_CASE("km_median and km_p90 read the Kaplan-Meier settling estimate: pass, fail, not reached",
+          "[expect][settling]") {
+  // Ten trials: six converge at t_conv = 1..6, two time out still decaying at t_end = 20
+  // (censored), two diverge (never settle). No censoring before t = 6, so F(t_k) = k / 10:
+  // the median is 5 (F(5) = 1/2), the p90 is not reached (F stays at 6/10).
+  TrialTable t = table(10, 6);
+  t.columns["t_end"] = std::vector<double>(10, 20.0);
+  t.columns["decay_rate"] = {0, 0, 0, 0, 0, 0, 0.5, 0.5, -2, -2};
+  t.columns["status"] = {0, 0, 0, 0, 0, 0, 1, 1, 4, 4};
+  CHECK(parse_expectation("km_median <= 5", "--expect").metric == ExpectMetric::km_median);
+  const Expectation p90 = parse_expectation("quaternion: km_p90 <= 30", "--expect");
+  CHECK(p90.metric == ExpectMetric::km_p90);  // not the 90th percentile of a column "km"
+  CHECK(p90.controller == "quaternion");
+  const GateResult g = evaluate_gate({parse_expectation("km_median <= 5", "--expect"),
+                                      parse_expectation("km_median < 5", "--expect"), p90},
+                                     t);
+  CHECK(g.results[0].passed);
+  CHECK(g.results[0].value == 5);
+  CHECK(g.results[0].n == 10);
+  CHECK_FALSE(g.results[1].passed);
+  CHECK(g.results[1].value == 5);
+  CHECK_FALSE(g.results[2].passed);
+  CHECK(std::isnan(g.results[2].value));
+  CHECK(g.results[2].reason ==
+        "not reached: the Kaplan-Meier P(settled by t) stays at 60.00%, below 0.9, up to t = 20 s "
+        "over 10 trials");
+  CHECK_FALSE(g.passed());
+}

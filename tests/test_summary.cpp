@@ -156,8 +156,9 @@ TEST_CASE("every format prints every table of the model: md, csv, csv-wide, late
     INFO(t.id);
     CHECK(j.contains(t.id));
     CHECK_THAT(csv, Contains("," + t.id + ","));
-    CHECK_THAT(tex, Contains("\\label{tab:quaternion:" + t.id + "}"));
-    if (!t.markdown_notes_only) CHECK_THAT(md, Contains(t.columns.back().header));
+    // A data table (a curve) is rows in CSV and JSON, its notes in Markdown and LaTeX.
+    if (!t.data_only) CHECK_THAT(tex, Contains("\\label{tab:quaternion:" + t.id + "}"));
+    if (!t.markdown_notes_only && !t.data_only) CHECK_THAT(md, Contains(t.columns.back().header));
     for (const Note& n : t.notes) CHECK_THAT(md, Contains(n.text));
     CHECK(j[t.id]["rows"].size() == t.rows.size());
   }
@@ -281,4 +282,72 @@ TEST_CASE("several controllers: one section each and McNemar's comparison of eve
                      Contains("# Controllers compared on the same trials"));
   CHECK_THAT(to_csv_wide(d, "overall"),
              Contains("quaternion,8,6,0.75,") && Contains("axis_angle,8,2,0.25,"));
+}
+
+TEST_CASE(
+    "settling: Kaplan-Meier on a hand-made trial table, timeouts still decaying right-censored",
+    "[summary][settling]") {
+  // Converged at t_conv = 1, 2, 3, 5; a timeout still decaying (decay_rate 0.5/s > 0.1/s) at
+  // t_end = 4: censored; a timeout stuck (0.01/s) at 10 and a divergence at 0.5: never settle.
+  // By hand: n_i = 7, 6, 5 at t = 1, 2, 3 (F = 3/7 at 3), the censored trial leaves at 4,
+  // n_i = 3 at t = 5: F(5) = 1 - (4/7)(2/3) = 13/21; the median is 5, the p90 not reached.
+  TrialTable t;
+  for (double tc : {1.0, 2.0, 3.0, 5.0}) {
+    HandRow r;
+    r.converged = true;
+    r.status = 0;
+    r.t_conv = tc;
+    r.t_end = tc + 0.2;
+    add(t, r);
+  }
+  HandRow slow, stuck, diverged;
+  slow.decay_rate = 0.5;
+  slow.t_end = 4;
+  stuck.decay_rate = 0.01;
+  stuck.t_end = 10;
+  diverged.status = 4;
+  diverged.decay_rate = -3;
+  diverged.t_end = 0.5;
+  for (const HandRow& r : {slow, stuck, diverged}) add(t, r);
+  CHECK(settle_observation(t, 4).kind == SettleKind::censored);
+  CHECK(settle_observation(t, 4).t == 4);
+  CHECK(settle_observation(t, 5).kind == SettleKind::never);
+  CHECK(settle_observation(t, 6).kind == SettleKind::never);
+  CHECK(settle_observation(t, 0).t == 1);  // t_conv, not t_end
+
+  const TableDocument d = summarize(t, SummaryOptions{});
+  const Table& s = find(d, "settling");
+  CHECK(s.at(0, "trials").n == 7);
+  CHECK(s.at(0, "settled").n == 4);
+  CHECK(s.at(0, "censored").n == 1);
+  CHECK(s.at(0, "never_settled").n == 2);
+  CHECK(s.at(0, "km_median").x == 5);
+  CHECK(std::isnan(s.at(0, "km_p90").x));
+  CHECK(s.at(0, "t_last").x == 10);
+  CHECK(s.at(0, "p_settled_last").x == Approx(13.0 / 21).epsilon(kCountRate));
+  const Table& curve = find(d, "settling_curve");
+  REQUIRE(curve.rows.size() == 4);
+  const std::int64_t at_risk[] = {7, 6, 5, 3};
+  const double p[] = {1.0 / 7, 2.0 / 7, 3.0 / 7, 13.0 / 21};
+  for (std::size_t i = 0; i < 4; ++i) {
+    CHECK(curve.at(i, "at_risk").n == at_risk[i]);
+    CHECK(curve.at(i, "p_settled").x == Approx(p[i]).epsilon(kCountRate));
+    CHECK(curve.at(i, "p_settled_95").x <= p[i]);
+    CHECK(curve.at(i, "p_settled_95").y >= p[i]);
+  }
+  const std::string md = to_markdown(d);
+  CHECK_THAT(md, Contains("### Settling time, Kaplan-Meier"));
+  CHECK_THAT(md, Contains("| 7 | 4 | 1 | 2 | 5 | nan | 10 | 61.90% |"));
+  CHECK_THAT(md,
+             Contains("The p90 not reached: P(settled) stays at 61.90% or below up to t = 10 s."));
+  CHECK_THAT(md, Contains("The curve's 4 steps are in --format json and csv"));
+  CHECK_THAT(md, !Contains("| at risk |"));  // the curve's rows are data, not Markdown
+  CHECK_THAT(to_latex(d), !Contains("tab:quaternion:settling_curve"));
+  CHECK_THAT(to_latex(d), Contains("tab:quaternion:settling}"));
+  const auto j = to_json(d)["controllers"]["quaternion"];
+  CHECK(j["settling_curve"]["rows"].size() == 4);
+  CHECK(j["settling_curve"]["rows"][3]["at_risk"] == 3);
+  CHECK(j["settling"]["rows"][0]["km_median"] == 5.0);
+  CHECK(j["settling"]["rows"][0]["km_p90"].is_null());
+  CHECK_THAT(to_csv_long(d), Contains("quaternion,settling_curve,5,at_risk,3"));
 }

@@ -1,9 +1,10 @@
 #pragma once
 // The CI gate (SPEC §5): expectations on a sweep's results, `METRIC OP NUMBER`, e.g.
 // "rate >= 0.9", "quaternion:rate_lower > 0.8", "rate_where_cond_49 == 1",
-// "contradictions == 0", "t_conv_p50 <= 12". They come from an experiment's "expect" list or
-// from --expect; they are checked against the summary's statistics (summary.hpp), printed as a
-// table and written as JUnit XML. They are not part of the experiment (nor of config_hash).
+// "contradictions == 0", "t_conv_p50 <= 12", "km_median <= 10". They come from an experiment's
+// "expect" list or from --expect; they are checked against the summary's statistics (summary.hpp),
+// printed as a table and written as JUnit XML. They are not part of the experiment (nor of
+// config_hash).
 #include <cstdint>
 #include <nlohmann/json.hpp>
 #include <optional>
@@ -23,6 +24,8 @@ enum class ExpectMetric {
   rate_where,      // the rate over the trials where the 0/1 column `column` is 1
   contradictions,  // Theorem 1 contradictions the summary flags (theorem1_flags)
   percentile,      // the q-th percentile of `column` over converged trials
+  km_median,       // the Kaplan-Meier median settling time (settling_of: censored timeouts)
+  km_p90,          // the first t where the Kaplan-Meier P(settled by t) reaches 0.9
 };
 enum class ExpectOp { ge, le, gt, lt, eq };
 

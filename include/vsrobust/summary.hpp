@@ -79,6 +79,11 @@ Table summary_table(const std::string& id, const TrialTable& t, const SummaryOpt
 
 /// A timeout whose V decays faster than this (1/s: V halves within ~7 s) is still converging.
 constexpr double kStillDecaying = 0.1;
+/// A censored trial: it timed out with V still decaying (decay_rate > kStillDecaying), slow
+/// rather than stuck; its settling time is beyond its t_end. Every rule that tells a slow
+/// timeout from a stuck one asks this (the Kaplan-Meier settling table, the boundary search's
+/// edges, Theorem 1's finite horizon).
+bool is_censored(Status status, double decay_rate);
 /// dt_gain above which a failure is attributed to the sampling, not to Theorem 1.
 constexpr double kSampledLoopLimit = 1.0;
 /// A --by column with at most this many distinct values (a grid axis) is binned by value.
@@ -151,6 +156,14 @@ struct ControllerComparison {
   double p_value = 1;                   // two-sided exact binomial test of only_a vs only_b
 };
 std::vector<ControllerComparison> compare_controllers(const TrialTable& t);
+
+/// How trial i enters the Kaplan-Meier estimate of P(settled by t): a converged trial settles
+/// at t_conv, a censored one (is_censored) is right-censored at t_end, and every other failure
+/// (diverged, lost, stuck, depth, fov, degenerate, numerical) never settles: it stays in the
+/// risk set at every t, so P(settled by t) counts it as not settled (docs/summaries.md).
+SettleObservation settle_observation(const TrialTable& t, std::size_t i);
+/// The Kaplan-Meier estimate over every row of t (one controller's rows).
+KaplanMeier settling_of(const TrialTable& t);
 
 // ---------------------------------------------------- building blocks of tables
 

@@ -71,6 +71,9 @@ struct Table {
   // A table whose Markdown form is its notes only (they state its few numbers in words:
   // the timeouts still decaying, the Theorem 1 flags); the other formats print its rows.
   bool markdown_notes_only = false;
+  // A table of data (a curve, one row per step): CSV and JSON print its rows; Markdown and
+  // LaTeX print its notes only, which say where the rows are.
+  bool data_only = false;
 
   /// Append a row (must have one cell per column).
   void add_row(std::vector<Cell> cells);
