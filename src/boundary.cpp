@@ -1,6 +1,8 @@
 #include "vsrobust/boundary.hpp"
 
+#include <Eigen/Eigenvalues>
 #include <cmath>
+#include <limits>
 
 #include "elementary.hpp"
 #include "vsrobust/random.hpp"
@@ -28,14 +30,26 @@ Eigen::Matrix<double, 5, 1> direction(const Experiment& e, std::int64_t k) {
   return d.normalized();
 }
 
-Matrix3d A_tilde_of(const Eigen::Matrix<double, 5, 1>& d, double s) {
-  Matrix3d At;
-  At << 1 + s * d(0), s * d(1), s * d(2), 0, 1 + s * d(3), s * d(4), 0, 0, 1;
-  return At;
+Matrix3d D_of(const Eigen::Matrix<double, 5, 1>& d) {
+  Matrix3d D;
+  D << d(0), d(1), d(2), 0, d(3), d(4), 0, 0, 0;
+  return D;
 }
 
 double finite_or_zero(double x) { return std::isfinite(x) ? x : 0.0; }
 }  // namespace
+
+std::optional<Matrix3d> boundary_direction(const Experiment& e, std::int64_t k) {
+  if (e.boundary.parameter == "alpha_scale") return std::nullopt;
+  return D_of(direction(e, k));
+}
+
+double lambda0_edge(const Matrix3d& D) {
+  const Eigen::SelfAdjointEigenSolver<Matrix3d> eig(0.5 * (D + D.transpose()),
+                                                    Eigen::EigenvaluesOnly);
+  const double lambda_min = eig.eigenvalues()(0);  // ascending
+  return lambda_min < 0 ? -1.0 / lambda_min : std::numeric_limits<double>::infinity();
+}
 
 double boundary_limit(const Experiment& e, std::int64_t k) {
   double hi = e.boundary.max_error;
@@ -62,7 +76,8 @@ TrialInputs boundary_inputs(const Experiment& e, const TrialInputs& base, std::i
     p.alpha_scale = p.beta_scale = f;
     return p;
   }
-  p.A_hat = e.scene.A * A_tilde_of(direction(e, k), s).inverse();  // A_tilde = A_hat^-1 A (10)
+  const Matrix3d A_tilde = Matrix3d::Identity() + s * D_of(direction(e, k));
+  p.A_hat = e.scene.A * A_tilde.inverse();  // A_tilde = A_hat^-1 A (10)
   return p;
 }
 

@@ -631,9 +631,10 @@ Table initial_poses_table(const TrialTable& t, const SummaryOptions&) {
 }
 
 Table boundary_table(const TrialTable& t, const SummaryOptions&) {
-  // The guaranteed edges of the paper's (49) and of the sharper condition on K_v1 + K_v2
-  // side by side (SPEC §4): the gap between them is the paper's algebraic slack. A file
-  // written before edge_guaranteed_sum existed gets the (49) rows only.
+  // The guaranteed edges of (47) alone (what Theorem 1's proof needs), the paper's (49) and
+  // the sharper condition on K_v1 + K_v2 side by side, and the converging edge (edge_slow)
+  // beside the stable one. A file written before a column existed gets the rows of the
+  // columns it has.
   struct Guarantee {
     const char* column;
     const char* label;
@@ -641,6 +642,7 @@ Table boundary_table(const TrialTable& t, const SummaryOptions&) {
     std::int64_t none = 0;
   };
   std::vector<Guarantee> gs = {
+      {"edge_guaranteed_47", "(47) alone (Theorem 1 as proved)", {}, {}},
       {"edge_guaranteed", "(47)-(49) with the bounds", {}, {}},
       {"edge_guaranteed_true", "(47)-(49) with the true values", {}, {}},
       {"edge_guaranteed_sum", "sharper K_v1 + K_v2 condition with the bounds", {}, {}},
@@ -652,12 +654,14 @@ Table boundary_table(const TrialTable& t, const SummaryOptions&) {
                           }),
            gs.end());
   const auto &emp = t["edge_empirical"], &cens = t["edge_censored"];
-  std::vector<double> e;
+  const bool has_slow = t.has("edge_slow") && any_finite_value(t["edge_slow"]);
+  std::vector<double> e, slow;
   std::int64_t censored = 0;
   for (std::size_t i = 0; i < t.rows(); ++i) {
     if (!std::isfinite(emp[i])) continue;
     censored += truthy(cens[i]);
     e.push_back(emp[i]);
+    if (has_slow) slow.push_back(t["edge_slow"][i]);
     for (Guarantee& g : gs) {
       const double gi = t[g.column][i];
       g.edges.push_back(gi);
@@ -674,7 +678,12 @@ Table boundary_table(const TrialTable& t, const SummaryOptions&) {
       "Boundary search: largest calibration error s, " + std::to_string(e.size()) + " directions";
   tab.key_columns = 1;
   tab.columns = quantile_columns({{"edge", "edge", ""}});
-  tab.add_row(quantile_cells({Cell::text("empirical (converges)")}, quantiles_of(e)));
+  tab.add_row(
+      quantile_cells({Cell::text(has_slow ? "empirical (not unstable: converges or still decaying)"
+                                          : "empirical (converges)")},
+                     quantiles_of(e)));
+  if (has_slow)
+    tab.add_row(quantile_cells({Cell::text("slow (converges within t_max)")}, quantiles_of(slow)));
   for (const Guarantee& g : gs)
     tab.add_row(
         quantile_cells({Cell::text(std::string("guaranteed, ") + g.label)}, quantiles_of(g.edges)));
@@ -687,9 +696,12 @@ Table boundary_table(const TrialTable& t, const SummaryOptions&) {
     none += (none.empty() ? "" : ", ") + std::to_string(g.none) + " for " + g.column;
   tab.notes.push_back(
       {std::to_string(censored) +
-       " direction(s) converged up to max_error (their edge is beyond it, and their ratios are "
-       "lower bounds); directions with no guaranteed region at all (s = 0 already violates the "
-       "condition): " +
+       (has_slow ? " direction(s) were not unstable up to the search limit (max_error, or where a "
+                   "diagonal "
+                   "entry of A_tilde reaches 1e-3)"
+                 : " direction(s) converged up to max_error") +
+       " (their edge is beyond it, and their ratios are lower bounds); directions with no "
+       "guaranteed region at all (s = 0 already violates the condition): " +
        none + "."});
   return tab;
 }
@@ -956,8 +968,8 @@ const std::vector<SummaryTableDef>& summary_tables() {
        {"init_angle_deg", "init_axis_z", "init_translation_m", "init_redraws", "converged"},
        initial_poses_table},
       {"boundary",
-       {"edge_empirical", "edge_guaranteed", "edge_guaranteed_true", "edge_guaranteed_sum",
-        "edge_guaranteed_sum_true", "edge_censored"},
+       {"edge_empirical", "edge_slow", "edge_guaranteed_47", "edge_guaranteed",
+        "edge_guaranteed_true", "edge_guaranteed_sum", "edge_guaranteed_sum_true", "edge_censored"},
        boundary_table},
       {"theorem1",
        {"converged", "status", "cond_49", "cond_49_true", "cond_49_sum", "cond_49_sum_true",

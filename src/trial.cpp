@@ -10,6 +10,7 @@
 #include "elementary.hpp"
 #include "simulate_lanes.hpp"
 #include "vsrobust/boundary.hpp"
+#include "vsrobust/summary.hpp"
 
 namespace vsrobust {
 
@@ -105,13 +106,16 @@ namespace vsrobust {
   X(dt_gain, "1", f64,                                                                             \
     "dt (K_v1 + K_v2) sigma_max(A~) / z1*: above ~2 the sampled loop is unstable", cond.dt_gain,   \
     1)                                                                                             \
-  X(edge_empirical, "1", f64, "boundary search: largest error s at which the loop converged",      \
+  X(edge_empirical, "1", f64,                                                                      \
+    "boundary search: largest error s at which the loop is not unstable (converged or still "      \
+    "decaying at t_max; the first unstable point is within tol above it)",                         \
     edges.empirical, 1)                                                                            \
   X(edge_guaranteed, "1", f64, "boundary search: largest s at which (47)-(49) hold (bounds)",      \
     edges.guaranteed, 1)                                                                           \
   X(edge_guaranteed_true, "1", f64,                                                                \
     "boundary search: largest s at which (47)-(49) hold (true values)", edges.guaranteed_true, 1)  \
-  X(edge_censored, "1", u8, "boundary search: converged up to max_error", edges.censored, 1)       \
+  X(edge_censored, "1", u8, "boundary search: not unstable up to the search limit",                \
+    edges.censored, 1)                                                                             \
   X(edge_guaranteed_sum, "1", f64,                                                                 \
     "boundary search: largest s at which the sharper condition holds (bounds)",                    \
     edges.guaranteed_sum, 2)                                                                       \
@@ -119,6 +123,15 @@ namespace vsrobust {
     "boundary search: largest s at which the sharper condition holds (true values)",               \
     edges.guaranteed_sum_true, 2)                                                                  \
   X(edge_runs, "1", i32, "boundary search: closed loops used", edges.runs, 1)                      \
+  X(edge_slow, "1", f64,                                                                           \
+    "boundary search: largest s at which the loop converged within t_max (beyond: still "          \
+    "decaying, or unstable)",                                                                      \
+    edges.slow, 5)                                                                                 \
+  X(edge_guaranteed_47, "1", f64,                                                                  \
+    "boundary search: largest s at which (47) holds, lambda0(I + s D) > 0 (closed form, capped "   \
+    "at "                                                                                          \
+    "the search limit)",                                                                           \
+    edges.guaranteed_47, 5)                                                                        \
   X(frame_rate_hz, "Hz", f64, "camera frame rate (0: a frame every control period)",               \
     in.effects.frame_rate_hz, 1)                                                                   \
   X(latency_frames, "1", i32, "frames between capture and use of an image",                        \
@@ -422,45 +435,56 @@ void simulate_rows(const Experiment& e, const TrialSampler& sampler, std::int64_
   detail::simulate_lanes(source);
 }
 
+BoundaryOutcome boundary_outcome(const TrialRow& row) {
+  if (row.run.converged) return BoundaryOutcome::converged;
+  if (is_censored(row.run.status, row.run.decay_rate)) return BoundaryOutcome::slow;
+  // Diverged, lost, stuck, numerical, depth, fov, degenerate. (When the linearised sampled
+  // loop's rho_local >= 1 is recorded, it makes a point unstable here too.)
+  return BoundaryOutcome::unstable;
+}
+
 namespace {
-// The boundary search of trial k: bisection along its direction for the empirical edge and
-// the guaranteed edges; the row describes the trial at its empirical edge.
+// The boundary search of trial k: bisection along its direction for the converging edge
+// (edge_slow), then from there for the stable edge (edge_empirical), each closed loop run
+// once (a bisection point seen before is looked up); the guaranteed edges. The row describes
+// the trial at its empirical edge.
 TrialRow boundary_trial(const Experiment& e, const TrialSampler& sampler, std::int64_t k,
                         ControllerKind controller) {
   const TrialInputs base = sampler.sample(k);
   const double hi = boundary_limit(e, k), tol = e.boundary.tol;
-  int runs = 0, cond_evals = 0;
-  bool censored = false, c1 = false, c2 = false;
-  auto converges = [&](double s) {
-    return simulate_trial(e, boundary_inputs(e, base, k, s), controller).run.converged;
+  int bisections = 0, cond_evals = 0;
+  bool censored = false, c0 = false, c1 = false;
+  std::map<double, TrialRow> loops;
+  auto loop_at = [&](double s) -> const TrialRow& {
+    auto it = loops.find(s);
+    if (it == loops.end())
+      it = loops.emplace(s, simulate_trial(e, boundary_inputs(e, base, k, s), controller)).first;
+    return it->second;
   };
-  const double empirical = largest_true(converges, hi, tol, runs, censored);
-  const double guaranteed = largest_true(
-      [&](double s) { return trial_conditions(e, boundary_inputs(e, base, k, s)).report.cond_49; },
-      hi, tol, cond_evals, c1);
-  const double guaranteed_true = largest_true(
-      [&](double s) {
-        return trial_conditions(e, boundary_inputs(e, base, k, s)).report.cond_49_true;
-      },
-      hi, tol, cond_evals, c2);
-  const double guaranteed_sum = largest_true(
-      [&](double s) {
-        return trial_conditions(e, boundary_inputs(e, base, k, s)).report.cond_49_sum;
-      },
-      hi, tol, cond_evals, c2);
-  const double guaranteed_sum_true = largest_true(
-      [&](double s) {
-        return trial_conditions(e, boundary_inputs(e, base, k, s)).report.cond_49_sum_true;
-      },
-      hi, tol, cond_evals, c2);
-  TrialRow row = simulate_trial(e, boundary_inputs(e, base, k, empirical), controller);
+  auto outcome = [&](double s) { return boundary_outcome(loop_at(s)); };
+  const double slow = largest_true(
+      [&](double s) { return outcome(s) == BoundaryOutcome::converged; }, hi, tol, bisections, c0);
+  const double empirical =
+      largest_true([&](double s) { return outcome(s) != BoundaryOutcome::unstable; }, slow, hi, tol,
+                   bisections, censored);
+  auto holds = [&](bool ConditionReport::*cond) {
+    return largest_true(
+        [&](double s) { return trial_conditions(e, boundary_inputs(e, base, k, s)).report.*cond; },
+        hi, tol, cond_evals, c1);
+  };
+  const std::optional<Matrix3d> D = boundary_direction(e, k);
+  const double guaranteed_47 = D ? std::min(hi, lambda0_edge(*D))
+                                 : holds(&ConditionReport::cond_47);  // capped like the rest
+  TrialRow row = loop_at(empirical);
   row.edges.empirical = empirical;
-  row.edges.guaranteed = guaranteed;
-  row.edges.guaranteed_true = guaranteed_true;
-  row.edges.guaranteed_sum = guaranteed_sum;
-  row.edges.guaranteed_sum_true = guaranteed_sum_true;
+  row.edges.slow = slow;
+  row.edges.guaranteed_47 = guaranteed_47;
+  row.edges.guaranteed = holds(&ConditionReport::cond_49);
+  row.edges.guaranteed_true = holds(&ConditionReport::cond_49_true);
+  row.edges.guaranteed_sum = holds(&ConditionReport::cond_49_sum);
+  row.edges.guaranteed_sum_true = holds(&ConditionReport::cond_49_sum_true);
   row.edges.censored = censored;
-  row.edges.runs = runs;
+  row.edges.runs = static_cast<int>(loops.size());
   return row;
 }
 }  // namespace

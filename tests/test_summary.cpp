@@ -255,6 +255,16 @@ TEST_CASE(
   for (const char* c : {"edge_guaranteed_sum", "edge_guaranteed_sum_true"})
     t.columns[c] = std::vector<double>(3, std::nan(""));
   CHECK(summary_table("boundary", t, SummaryOptions{}).rows.size() == 5);
+  // Format 5: the converging edge (edge_slow) and (47)'s edge join (issue 27).
+  t.columns["edge_slow"] = {1.0, 2.0, 3.0};
+  t.columns["edge_guaranteed_47"] = std::vector<double>(3, 2.0);
+  const Table five = summary_table("boundary", t, SummaryOptions{});
+  REQUIRE(five.rows.size() == 8);  // empirical, slow, (47) and (49) x 2, three ratios
+  CHECK_THAT(five.rows[0][0].s, Contains("not unstable"));
+  CHECK_THAT(five.rows[1][0].s, Contains("slow"));
+  CHECK(five.at(1, "q50").x == 2.0);
+  CHECK_THAT(five.rows[2][0].s, Contains("(47) alone"));
+  CHECK(five.at(5, "q50").x == Approx(3.0 / 2.0).margin(kCountRate));  // empirical / (47)'s
 }
 
 TEST_CASE("several controllers: one section each and McNemar's comparison of every pair",

@@ -46,7 +46,7 @@ struct ResultsFormat {
   const char* name;
   int version;
 };
-constexpr ResultsFormat kResultsFormat{"vsrobust-trials", 4};
+constexpr ResultsFormat kResultsFormat{"vsrobust-trials", 5};
 
 /// "vsrobust-trials/<version>".
 std::string format_string(int version = kResultsFormat.version);

@@ -27,17 +27,19 @@ struct TrialConditions {
 };
 
 /// Boundary search ("sampler": "boundary"; NaN / 0 otherwise): the largest calibration
-/// error s at which the loop converged, and at which (47)-(49) held with the bounds and with
-/// the true values.
+/// error s at which the loop was not unstable (boundary_outcome) and at which it converged,
+/// and at which (47)-(49) held with the bounds and with the true values, and (47) alone.
 struct BoundaryEdges {
-  double empirical = std::numeric_limits<double>::quiet_NaN();
+  double empirical = std::numeric_limits<double>::quiet_NaN();  // not unstable
+  double slow = std::numeric_limits<double>::quiet_NaN();       // converged within t_max
+  double guaranteed_47 = std::numeric_limits<double>::quiet_NaN();
   double guaranteed = std::numeric_limits<double>::quiet_NaN();
   double guaranteed_true = std::numeric_limits<double>::quiet_NaN();
   double guaranteed_sum =
       std::numeric_limits<double>::quiet_NaN();  // the sharper condition, bounds
   double guaranteed_sum_true =
       std::numeric_limits<double>::quiet_NaN();  // the sharper condition, true values
-  bool censored = false;  // converged up to max_error: the edge lies beyond it
+  bool censored = false;  // not unstable up to max_error: the edge lies beyond it
   int runs = 0;           // closed loops the bisection used
 };
 
@@ -85,6 +87,13 @@ void set_column_value(TrialRow& r, std::size_t column_index, double value);
 /// the continuous one). Depths above delta_1 and visibility are assumptions too: a depth or fov
 /// failure violates them (the summary reports those apart).
 bool in_theorem_scope(const Experiment& e, const TrialRow& row);
+
+/// What the boundary search reads from a closed loop at error s: converged, slow (a timeout
+/// still decaying: is_censored), or unstable — diverged, lost, stuck (a timeout no longer
+/// decaying), numerical, or a violated assumption (depth, fov, degenerate). One place decides
+/// "unstable" (boundary_outcome).
+enum class BoundaryOutcome { converged, slow, unstable };
+BoundaryOutcome boundary_outcome(const TrialRow& row);
 
 /// (47)-(49) at trial inputs (the conditions do not depend on the controller).
 TrialConditions trial_conditions(const Experiment& e, const TrialInputs& in);
