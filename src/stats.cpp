@@ -5,6 +5,8 @@
 #include <boost/math/special_functions/beta.hpp>
 #include <cmath>
 
+#include "elementary.hpp"
+
 namespace vsrobust {
 
 Interval wilson_interval(std::int64_t k, std::int64_t n, double z) {
@@ -59,8 +61,10 @@ namespace {
 Interval log_log_interval(double S, double greenwood, double z) {
   if (S <= 0) return {1, 1};
   if (S >= 1) return {0, 0};
-  const double se = std::sqrt(greenwood) / std::abs(std::log(S));  // of log(-log S)
-  const double S_lo = std::pow(S, std::exp(z * se)), S_hi = std::pow(S, std::exp(-z * se));
+  const double ln_S = elementary::log(S), se = std::sqrt(greenwood) / -ln_S;  // of log(-log S)
+  // S^exp(+-z se) = exp(exp(+-z se) ln S)
+  const double S_lo = elementary::exp(elementary::exp(z * se) * ln_S);
+  const double S_hi = elementary::exp(elementary::exp(-z * se) * ln_S);
   return {1 - S_hi, 1 - S_lo};
 }
 }  // namespace
