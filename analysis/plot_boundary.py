@@ -3,19 +3,20 @@
     /usr/bin/python3 analysis/plot_boundary.py OUT.h5 -o FILE.png
 
 For a "sampler": "boundary" sweep: each trial is a direction in calibration-error space (or
-along boundary.parameter), bisected for the largest error size s at which the loop still
-converges (edge_empirical) and at which (47)-(49) still hold, with the true z1*, |m1*|
+along boundary.parameter), bisected for the largest error size s at which the loop is not
+unstable (edge_empirical: converged, or still decaying at t_max; results format 5 — before it,
+converged) and at which (47)-(49) still hold, with the true z1*, |m1*|
 (edge_guaranteed_true) or with the user's bounds (edge_guaranteed), and at which the sharper
-condition on K_v1 + K_v2 holds with the true values (edge_guaranteed_sum_true; docs/theory.md:
-the gap between the two guaranteed edges is the paper's algebraic slack in (49), not
-Lyapunov conservatism).
+condition on K_v1 + K_v2 holds with the true values (edge_guaranteed_sum_true), and at which
+(47) alone holds (edge_guaranteed_47, results format 5; docs/theory.md, "Boundary study").
 
 Left panel: one point per direction, x the guaranteed edge (filled circle: true values;
-hollow diamond: bounds; green triangle: the sharper condition, true values; a faint line
+hollow diamond: bounds; green triangle: the sharper condition, true values; purple square:
+(47) alone; a faint line
 joins a direction's (49) edges), y the empirical edge, and
 the line y = x: Theorem 1 says every point is on or above it (up to the bisection
 tolerance; points below it by more than that are ringed in red). A direction whose loop
-still converged at the search limit is censored (edge_censored): its empirical edge is only
+was not unstable at the search limit is censored (edge_censored): its empirical edge is only
 a lower bound, and is drawn as an upward arrow. Right panel: histogram of
 edge_empirical / edge_guaranteed_true (log axis), censored directions stacked in their own
 colour, and the ratio edge_empirical / edge_guaranteed_sum_true as a green outline. The title
@@ -44,6 +45,7 @@ DPI = 120
 TRUE_COLOUR = "tab:blue"      # edge_guaranteed_true
 BOUNDS_COLOUR = "tab:orange"  # edge_guaranteed
 SUM_COLOUR = "tab:green"      # edge_guaranteed_sum_true (the sharper condition)
+C47_COLOUR = "tab:purple"     # edge_guaranteed_47 ((47) alone)
 CENSORED_COLOUR = "tab:gray"  # censored directions in the histogram
 ARROW = r"$\uparrow$"         # marker of a censored (lower-bound) empirical edge
 HIST_BINS = 30
@@ -64,6 +66,7 @@ class Edges:
     guaranteed_true: np.ndarray
     censored: np.ndarray
     guaranteed_sum_true: np.ndarray  # NaN in a file written before the column existed
+    guaranteed_47: np.ndarray  # likewise (results format 5)
 
     @property
     def directions(self):
@@ -140,8 +143,9 @@ def read_edges(trials):
                 trials.column("edge_guaranteed").astype(float)[rows],
                 trials.column("edge_guaranteed_true").astype(float)[rows],
                 trials.flag("edge_censored")[rows],
-                (trials.column("edge_guaranteed_sum_true").astype(float)[rows]
-                 if trials.has("edge_guaranteed_sum_true") else np.full(rows.sum(), np.nan))))
+                *(trials.column(c).astype(float)[rows] if trials.has(c)
+                  else np.full(rows.sum(), np.nan)
+                  for c in ("edge_guaranteed_sum_true", "edge_guaranteed_47"))))
     return out
 
 
@@ -214,9 +218,11 @@ def draw_scatter(ax, edges, search):
                    linewidths=1.1, alpha=0.85)
         ax.scatter(values[~ok], e.empirical[~ok], s=110, marker=ARROW, color=colour,
                    zorder=3, alpha=0.85)
-    if np.isfinite(e.guaranteed_sum_true).any():
-        ax.scatter(e.guaranteed_sum_true, e.empirical, s=26, marker="^", zorder=3,
-                   facecolors="none", edgecolors=SUM_COLOUR, linewidths=1.1, alpha=0.85)
+    for values, colour, marker in ((e.guaranteed_sum_true, SUM_COLOUR, "^"),
+                                   (e.guaranteed_47, C47_COLOUR, "s")):
+        if np.isfinite(values).any():
+            ax.scatter(values, e.empirical, s=26, marker=marker, zorder=3, facecolors="none",
+                       edgecolors=colour, linewidths=1.1, alpha=0.85)
 
     tol = search.tol or 0.0
     below = e.below(tol)
@@ -225,7 +231,8 @@ def draw_scatter(ax, edges, search):
                    s=140, marker="o",
                    facecolors="none", edgecolors="red", linewidths=1.8, zorder=4)
 
-    values = np.concatenate([e.empirical, e.guaranteed, e.guaranteed_true, e.guaranteed_sum_true])
+    values = np.concatenate([e.empirical, e.guaranteed, e.guaranteed_true, e.guaranteed_sum_true,
+                             e.guaranteed_47])
     values = values[np.isfinite(values)]
     top = max(values.max(), search.max_error or 0.0) * 1.06
     ax.fill_between([0, top], [0, 0], [0, top], color="red", alpha=0.06, lw=0, zorder=0)
@@ -237,7 +244,7 @@ def draw_scatter(ax, edges, search):
     ax.set_aspect("equal")
     ax.set_xlabel("guaranteed edge: largest s where (47)–(49) (or the sharper condition) hold"
                   f"\n{error_label(search)}")
-    ax.set_ylabel("empirical edge: largest s where the loop converges")
+    ax.set_ylabel("empirical edge: largest s where the loop is not unstable")
     ax.grid(alpha=0.25)
 
     handles = [
@@ -247,8 +254,10 @@ def draw_scatter(ax, edges, search):
                label=r"x = edge_guaranteed (bounds $\bar z_1^*$, $\bar m_1^*$)"),
         Line2D([], [], ls="", marker="^", mfc="none", color=SUM_COLOUR,
                label=r"x = edge_guaranteed_sum_true (sharper: $K_{v1}+K_{v2}$ > kv_sum_bound_true)"),
+        Line2D([], [], ls="", marker="s", mfc="none", color=C47_COLOUR,
+               label="x = edge_guaranteed_47 ((47) alone)"),
         Line2D([], [], ls="", marker=ARROW, ms=11, color="0.3",
-               label=f"censored ({int(e.censored.sum())}): converged up to the search "
+               label=f"censored ({int(e.censored.sum())}): not unstable up to the search "
                      "limit, y is a lower bound"),
         Line2D([], [], color="k", lw=1.2, label="y = x (Theorem 1: points on or above)"),
     ]

@@ -16,8 +16,10 @@ sweep (rate_curve.png), small multiples (rate_by_parameter.png) and region maps
 (region_cond_49.png: the (49) and cond_49_sum regions overlaid, with the bounds;
 region_cond_49_true.png: both with the true values) for more; the tables (overall rate,
 status breakdown, conditions x outcome for (49) and the sharper condition side by side,
-margin quantiles for converged and failed trials); more figures (status_breakdown.png, margins.png,
-t_conv.png); the first recorded trajectories in the image with its border
+margin quantiles for converged and failed trials; the Kaplan-Meier settling table, as
+`vsrobust summarize --format json` computes it: timeouts still decaying right-censored); more
+figures (status_breakdown.png, margins.png, settling.png: P(settled by t) per controller as a
+step curve with its 95% band, t_conv.png); the first recorded trajectories in the image with its border
 (pixels_trial_K.png); and the `config` attribute.
 
 A sweep over several controllers (column `controller`) also gets a table of each
@@ -190,11 +192,12 @@ def boundary_section(trials):
     """The boundary-search table (edges per controller)."""
     headers, rows = plot_boundary.summary_rows(trials)
     note = ("<p class='note'>Per direction: the empirical edge is the largest error size s "
-            "at which the loop converged, the guaranteed edges the largest at which (47)–(49) "
+            "at which the loop is not unstable (it converged, or still decayed at t_max), the "
+            "guaranteed edges the largest at which (47)–(49) "
             "hold (with the bounds, or the true z1*, ‖m1*‖) and at which the sharper condition "
             "on K_v1 + K_v2 holds (true values); Theorem 1 says empirical ≥ "
-            "guaranteed (for the quaternion law). A censored direction converged up to the "
-            "search limit: its empirical edge, and so the medians marked ≥, are lower "
+            "guaranteed (for the quaternion law). A censored direction was not unstable up to "
+            "the search limit: its empirical edge, and so the medians marked ≥, are lower "
             "bounds.</p>")
     # Only the quaternion law's directions can contradict Theorem 1.
     below = sum(row[-1] for row in rows if row[0] == THEOREM_CONTROLLER)
@@ -496,6 +499,69 @@ def t_conv_figure(t_conv, filename):
     fig.tight_layout()
     fig.savefig(filename, dpi=DPI)
     plt.close(fig)
+
+
+def settling_tables(summary):
+    """[(controller, settling table, settling_curve table)] of a `vsrobust summarize` JSON."""
+    out = []
+    for name in summary.get("controller_names", []):
+        tables = summary["controllers"][name]
+        if "settling" in tables and "settling_curve" in tables:
+            out.append((name, tables["settling"], tables["settling_curve"]))
+    return out
+
+
+def settling_figure(settling, filename):
+    """The Kaplan-Meier estimate of P(settled by t) of each controller as a step curve with
+    its 95% band, as `vsrobust summarize` computes them (table settling_curve)."""
+    fig, ax = plt.subplots(figsize=(8, 4.5))
+    for i, (name, table, curve) in enumerate(settling):
+        colour = CONTROLLER_COLOURS[i % len(CONTROLLER_COLOURS)]
+        row = table["rows"][0]
+        steps = curve["rows"]
+        end = row["t_last"] if row["t_last"] is not None else 0.0
+        t = np.array([0.0] + [r["t"] for r in steps] + [max(end, steps[-1]["t"] if steps else 0)])
+        p = np.array([0.0] + [r["p_settled"] for r in steps])
+        lo = np.array([0.0] + [r["p_settled_95"][0] for r in steps])
+        hi = np.array([0.0] + [r["p_settled_95"][1] for r in steps])
+        p, lo, hi = (np.append(a, a[-1]) for a in (p, lo, hi))
+        median = row["km_median"]
+        label = (f"{name}: median {fmt(median) if median is not None else 'not reached'} s, "
+                 f"{row['censored']} censored, {row['never_settled']} never settled")
+        ax.step(t, p, where="post", color=colour, lw=1.6, label=label)
+        ax.fill_between(t, lo, hi, step="post", color=colour, alpha=0.2, lw=0)
+    ax.axhline(0.5, color="0.5", ls=":", lw=1)
+    ax.axhline(0.9, color="0.5", ls=":", lw=1)
+    ax.set_ylim(0, 1.02)
+    ax.set_xlabel("t [s]")
+    ax.set_ylabel("P(settled by t)")
+    ax.set_title("Settling time, Kaplan–Meier (timeouts still decaying right-censored)")
+    ax.legend(fontsize="small", loc="lower right")
+    ax.grid(alpha=0.25)
+    fig.tight_layout()
+    fig.savefig(filename, dpi=DPI)
+    plt.close(fig)
+
+
+def settling_section(settling):
+    """The settling table of each controller (numbers as `vsrobust summarize` gives them)."""
+    rows = []
+    for name, table, _ in settling:
+        r = table["rows"][0]
+        interval = r["p_settled_last_95"]
+
+        def time(x):
+            return "not reached" if x is None else fmt(x)
+
+        rows.append([name, r["trials"], r["settled"], r["censored"], r["never_settled"],
+                     time(r["km_median"]), time(r["km_p90"]), fmt(r["t_last"]),
+                     pct(r["p_settled_last"]),
+                     f"[{pct(interval[0])}, {pct(interval[1])}]" if interval else "–"])
+    note = ("<p class='note'>" + html.escape(settling[0][1]["notes"][0]) + "</p>"
+            if settling and settling[0][1]["notes"] else "")
+    return "<h2>Settling time (Kaplan–Meier)</h2>\n" + html_table(
+        ["controller", "trials", "settled", "censored", "never settled", "median [s]",
+         "p90 [s]", "last time [s]", "P(settled by last time)", "95% interval"], rows) + note
 
 
 def img(name, alt, caption=""):
@@ -814,6 +880,15 @@ def write_report(trials, out_dir):
                                         "converged and failed trials; a margin above 1 "
                                         "(λ0 above 0) satisfies that inequality.")]
 
+    settling = settling_tables(vsresults.summary_json(trials.path))
+    if settling:
+        settling_figure(settling, target("settling.png"))
+        figures += ["<h3>Settling time</h3>",
+                    img("settling.png", "Kaplan-Meier settling curves",
+                        "P(settled by t) per controller with its 95% interval (Greenwood, "
+                        "log(−log)); a timeout still decaying is right-censored at its t_end, "
+                        "other failures never settle.")]
+
     t_conv = trials.column("t_conv").astype(float)
     t_conv = t_conv[np.isfinite(t_conv)]
     if t_conv.size:
@@ -833,6 +908,7 @@ def write_report(trials, out_dir):
         boundary_section(trials) if boundary else "",
         sensitivity,
         status_section(counts, trials.n),
+        settling_section(settling) if settling else "",
         "<h2>Conditions × outcome</h2>",
         "<p class='note'>Left, the paper's (49); right, the sharper condition on K_v1 + K_v2 "
         "(SPEC §4: the Kv2 inequality of (49) guards a term that is identically zero).</p>",

@@ -92,12 +92,25 @@ def check_file(path):
     """
     if not os.path.isfile(path):
         raise InputError(f"{path}: no such file")
-    done = subprocess.run([vsrobust_program(), "check", "--format", "json", path],
+    return _vsrobust_json("check", path)
+
+
+def _vsrobust_json(command, path):
+    """`vsrobust COMMAND --format json PATH` as a dict; InputError with its message if refused."""
+    done = subprocess.run([vsrobust_program(), command, "--format", "json", path],
                           capture_output=True, text=True, check=False)
     if done.returncode != 0:
         message = done.stderr.strip().replace("vsrobust: error: ", "", 1)
-        raise InputError(message or f"{path}: refused by vsrobust check (exit {done.returncode})")
+        raise InputError(message or f"{path}: refused by vsrobust {command} "
+                                    f"(exit {done.returncode})")
     return json.loads(done.stdout)
+
+
+def summary_json(path):
+    """`vsrobust summarize --format json PATH` as a dict: the summary tables as data, computed
+    once in C++ (docs/summary.md; the Python module's vsrobust.summarize returns the same
+    dict). InputError with its message if refused."""
+    return _vsrobust_json("summarize", path)
 
 
 def _open_unlocked(path):

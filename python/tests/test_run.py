@@ -108,6 +108,18 @@ def test_summarize_equals_the_clis(cli, smoke_cli):
         vsrobust.summarize(smoke_cli, by="nothing")
 
 
+def test_summarize_returns_the_kaplan_meier_settling_tables(smoke_cli):
+    tables = vsrobust.summarize(smoke_cli)["controllers"]["quaternion"]
+    row = tables["settling"]["rows"][0]
+    assert row["settled"] + row["censored"] + row["never_settled"] == row["trials"] == 200
+    curve = tables["settling_curve"]["rows"]
+    assert sum(r["settled"] for r in curve) == row["settled"]
+    p = [r["p_settled"] for r in curve]
+    assert p == sorted(p) and all(lo <= x <= hi for x, (lo, hi) in
+                                  zip(p, (r["p_settled_95"] for r in curve)))
+    assert row["km_median"] == next(r["t"] for r in curve if r["p_settled"] >= 0.5)
+
+
 def test_columns_equal_the_clis(cli):
     assert vsrobust.columns() == cli_json(cli, "columns", "--format", "json")
     assert vsrobust.schema() == cli_json(cli, "schema")
