@@ -100,6 +100,7 @@ add_library(vsrobust_core STATIC
   ${VSROBUST_LOOP_SOURCES}
   ${VSROBUST_EXPERIMENT_SOURCES}
   src/conditions.cpp
+  src/local_stability.cpp
   src/stats.cpp
   src/boundary.cpp
   src/trial.cpp

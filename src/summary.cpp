@@ -172,6 +172,31 @@ KaplanMeier settling_of(const TrialTable& t) {
   return kaplan_meier(obs);
 }
 
+LocalStabilityFlags local_stability_flags(const TrialTable& t) {
+  LocalStabilityFlags f;
+  const auto &rho = t["rho_local"], &status = t["status"], &trial = t["trial"];
+  const auto &angle = t["init_angle_deg"], &translation = t["init_translation_m"],
+             &z1 = t["z1_star"];
+  for (std::size_t i = 0; i < t.rows(); ++i) {
+    if (!std::isfinite(rho[i])) {
+      ++f.not_computed;
+      continue;
+    }
+    const auto st = static_cast<Status>(static_cast<int>(status[i]));
+    const int col = st == Status::converged  ? 0
+                    : st == Status::timeout  ? 1
+                    : st == Status::diverged ? 2
+                                             : 3;
+    ++f.counts[rho[i] < 1.0 ? 0 : 1][static_cast<std::size_t>(col)];
+    const auto k = static_cast<std::int64_t>(trial[i]);
+    if (st == Status::converged && rho[i] > 1.0) f.converged_unstable.push_back(k);
+    const bool small_start =
+        deg2rad(angle[i]) <= kSmallStartRad && translation[i] <= kSmallStartRad * z1[i];
+    if (st == Status::diverged && rho[i] < 1.0 && small_start) f.diverged_stable.push_back(k);
+  }
+  return f;
+}
+
 Binning bins_of(const TrialTable& t, const SummaryOptions& o) {
   Binning b;
   if (o.by.empty() || t.rows() == 0) return b;
@@ -777,6 +802,50 @@ Table theorem1_table(const TrialTable& t, const SummaryOptions&) {
   return tab;
 }
 
+// Exact local stability (rho_local) against the outcome, and the trials that disagree with it.
+Table local_stability_table(const TrialTable& t, const SummaryOptions&) {
+  if (!t.has("rho_local") || !any_finite_value(t["rho_local"])) return {};
+  const LocalStabilityFlags f = local_stability_flags(t);
+  Table tab;
+  tab.id = "local_stability";
+  tab.title = "Exact local stability x outcome (rho_local: the loop linearised at the goal)";
+  tab.key_columns = 1;
+  tab.columns = {{"local", "linearised loop", ""}, {"converged", "converged", ""},
+                 {"timeout", "timeout", ""},       {"diverged", "diverged", ""},
+                 {"other", "other failures", ""},  {"rate", "rate", ""}};
+  const char* rows[2] = {"rho_local < 1", "rho_local >= 1"};
+  for (std::size_t r = 0; r < 2; ++r) {
+    const auto& c = f.counts[r];
+    const std::int64_t n = c[0] + c[1] + c[2] + c[3];
+    tab.add_row({Cell::text(rows[r]), Cell::count(c[0]), Cell::count(c[1]), Cell::count(c[2]),
+                 Cell::count(c[3]), Cell::rate(c[0], n)});
+  }
+  if (f.not_computed > 0)
+    tab.notes.push_back({std::to_string(f.not_computed) +
+                         " trial(s) without rho_local (not run, or the linearisation found no "
+                         "equilibrium)."});
+  if (!f.converged_unstable.empty())
+    tab.notes.push_back({std::to_string(f.converged_unstable.size()) +
+                             " trial(s) converged although rho_local > 1: a bug (the "
+                             "linearisation is the loop's own map). Trials:" +
+                             trial_list(f.converged_unstable),
+                         true});
+  if (!f.diverged_stable.empty())
+    tab.notes.push_back(
+        {std::to_string(f.diverged_stable.size()) +
+             " trial(s) diverged from a small start (initial angle and translation / z1* <= " +
+             format_number(kSmallStartRad) +
+             ") although rho_local < 1: a bug (the linearisation is the loop's own map). "
+             "Trials:" +
+             trial_list(f.diverged_stable),
+         true});
+  if (f.bug_count() == 0)
+    tab.notes.push_back(
+        {"No trial disagrees with rho_local (none converged with rho_local > 1, "
+         "none diverged from a small start with rho_local < 1)."});
+  return tab;
+}
+
 // Path metrics (docs/path-metrics.md): how the loop got there, by outcome.
 const std::vector<std::string>& path_columns() {
   static const std::vector<std::string> c = {
@@ -975,6 +1044,9 @@ const std::vector<SummaryTableDef>& summary_tables() {
        {"converged", "status", "cond_49", "cond_49_true", "cond_49_sum", "cond_49_sum_true",
         "dt_gain", "trial", "decay_rate", "in_theorem_scope", "Vp_increase_ratio"},
        theorem1_table},
+      {"local_stability",
+       {"rho_local", "status", "trial", "init_angle_deg", "init_translation_m", "z1_star"},
+       local_stability_table},
       {"path",
        {"feature_excursion_px", "fov_exit", "t_fov_exit", "vp_exit", "path_length_m", "path_ratio",
         "line_excursion_m", "retreat_m", "rotation_travelled_deg", "rotation_ratio", "peak_v",

@@ -10,6 +10,7 @@
 #include "elementary.hpp"
 #include "simulate_lanes.hpp"
 #include "vsrobust/boundary.hpp"
+#include "vsrobust/local_stability.hpp"
 #include "vsrobust/summary.hpp"
 
 namespace vsrobust {
@@ -234,7 +235,14 @@ namespace vsrobust {
     "path: rotation_travelled_deg / the initial rotation angle; NaN at angle 0",                   \
     run.path.rotation_ratio, 3)                                                                    \
   X(peak_v, "m/s", f64, "path: largest ||v_c|| commanded", run.path.peak_v, 3)                     \
-  X(peak_omega, "rad/s", f64, "path: largest ||w_c|| commanded", run.path.peak_omega, 3)
+  X(peak_omega, "rad/s", f64, "path: largest ||w_c|| commanded", run.path.peak_omega, 3)           \
+  X(rho_local, "1", f64,                                                                           \
+    "spectral radius of the noise-free loop linearised at its equilibrium over one camera frame "  \
+    "(hold, frame period, latency ring, measurement, law); < 1: locally stable",                   \
+    local.rho, 5)                                                                                  \
+  X(decay_rate_local, "1/s", f64,                                                                  \
+    "decay rate of V that rho_local predicts, -2 ln(rho_local) / frame period (cf. decay_rate)",   \
+    local.decay_rate, 5)
 
 namespace {
 template <class T>
@@ -369,6 +377,12 @@ LoopSetup trial_setup(const Experiment& e, const TrialInputs& in, ControllerKind
   return make_loop_setup(e.scene, A_hat, in.gains, e.simulation, fx, controller,
                          NoiseKey{e.seed, static_cast<std::uint64_t>(in.trial)});
 }
+
+// The trial's loop linearised at its equilibrium (noise off): the row's rho_local columns.
+LocalColumns local_columns(const LoopSetup& L) {
+  const LocalStability ls = local_stability(L);
+  return {ls.rho, ls.decay_rate};
+}
 }  // namespace
 
 TrialRow simulate_trial(const Experiment& e, const TrialInputs& in, ControllerKind controller,
@@ -376,6 +390,7 @@ TrialRow simulate_trial(const Experiment& e, const TrialInputs& in, ControllerKi
   TrialRow row;
   if (!start_row(e, in, controller, row)) return row;
   const LoopSetup L = trial_setup(e, in, controller);
+  row.local = local_columns(L);
   row.run = simulate(L, in.pose, trajectory, e.record.every);
   row.in_theorem_scope = in_theorem_scope(e, row);
   return row;
@@ -404,6 +419,7 @@ class RowSource : public detail::LaneSource {
       if (!start_row(e_, in, c, rows_[j])) continue;
       auto& slot = live_[j];
       slot = std::make_unique<LoopSetup>(trial_setup(e_, in, c));
+      rows_[j].local = local_columns(*slot);
       setup = slot.get();
       pose = in.pose;
       id = static_cast<std::size_t>(j);

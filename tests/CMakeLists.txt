@@ -11,6 +11,7 @@ add_executable(vsrobust_tests
   test_controller.cpp
   test_conditions.cpp
   test_simulator.cpp
+  test_local_stability.cpp
   test_path_metrics.cpp
   test_paper.cpp
   test_experiment.cpp

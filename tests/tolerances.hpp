@@ -24,4 +24,15 @@ constexpr double kPercentileStride =
 constexpr double kNearPiAxis =
     1e-8;  // ViSP's near-pi branch: a square root of a difference (half the digits)
 constexpr double kIshigami = 0.02;  // Sobol indices from 2^14 base points vs analytic values
+constexpr double kContinuousLimit =
+    1e-2;  // a one-frame map's rates (1 - lambda) / dt against the continuous Jacobian's:
+           // O(dt rate) at dt rate <= 1e-3, and O(s) of the linearisation's amplitude 1e-3
+constexpr double kLinearisation =
+    1e-5;  // rho_local against a closed-form root: O(dt K_omega s) (the rotation's omega x x_f at
+           // the amplitude s = 1e-4) near a double root
+constexpr double kLinearisationStep =
+    1e-3;  // rho_local's decay rate over a decade of step and amplitude (relative): the
+           // Jacobian on the ray moves by O((h / s)^2 (a_max / a_min)^2) of A~'s spread
+constexpr double kDecayFit =
+    0.05;  // the slope of -ln V over a run's last quarter against -2 ln(rho_local) / T
 }  // namespace vsrobust::test

@@ -131,6 +131,24 @@ struct TheoremFlags {
 };
 TheoremFlags theorem1_flags(const TrialTable& t);
 
+/// Exact local stability against the outcome (local_stability.hpp): the rows with a finite
+/// rho_local by rho_local < 1 or not, and the trials that disagree with it. A trial that
+/// converged although rho_local > 1, or diverged (status diverged) from a small start (initial
+/// angle <= kSmallStartRad and translation <= kSmallStartRad z1*) although rho_local < 1, is a
+/// bug of the linearisation or of the loop: the linearisation is the loop's own map.
+constexpr double kSmallStartRad = 0.05;
+struct LocalStabilityFlags {
+  // [0]: rho_local < 1, [1]: rho_local >= 1; converged, timeout, diverged, other failures
+  std::array<std::array<std::int64_t, 4>, 2> counts{};
+  std::int64_t not_computed = 0;                 // rho_local NaN (not run, or no equilibrium)
+  std::vector<std::int64_t> converged_unstable;  // converged with rho_local > 1: a bug
+  std::vector<std::int64_t> diverged_stable;     // diverged from a small start, rho_local < 1
+  std::int64_t bug_count() const {
+    return static_cast<std::int64_t>(converged_unstable.size() + diverged_stable.size());
+  }
+};
+LocalStabilityFlags local_stability_flags(const TrialTable& t);
+
 struct Bin {
   double lo = 0, hi = 0;  // [lo, hi), the last closed; lo == hi for binning by value
   std::int64_t n = 0, converged = 0;

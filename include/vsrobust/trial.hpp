@@ -43,6 +43,13 @@ struct BoundaryEdges {
   int runs = 0;           // closed loops the bisection used
 };
 
+/// The loop linearised at its equilibrium over one camera frame (local_stability.hpp), noise
+/// off: NaN where the trial did not run or the map could not be evaluated.
+struct LocalColumns {
+  double rho = std::numeric_limits<double>::quiet_NaN();         // spectral radius
+  double decay_rate = std::numeric_limits<double>::quiet_NaN();  // -2 ln(rho) / T, 1/s
+};
+
 /// One row of /trials: one trial with one controller.
 struct TrialRow {
   std::int64_t trial = 0;
@@ -51,6 +58,7 @@ struct TrialRow {
   TrialConditions cond;
   RunResult run;
   BoundaryEdges edges;
+  LocalColumns local;
   bool in_theorem_scope = false;  // see in_theorem_scope()
 };
 

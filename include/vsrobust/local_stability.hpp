@@ -1,0 +1,77 @@
+#pragma once
+// Exact local stability of the closed loop as simulated (docs/theory.md, "Exact local stability
+// of the sampled loop"): the loop's own noise-free one-frame map, observe() then advance() over
+// one camera frame period (the zero-order hold, the frame period, the latency ring, the
+// measurement pipeline, the lens, the extrinsics and the law as the loop runs them),
+// differentiated at its equilibrium by central differences, and the spectral radius of that
+// Jacobian. No second implementation of the loop: every law, lens, N points and option the
+// loop has is covered because the map is the loop's step.
+#include <complex>
+#include <cstdint>
+#include <limits>
+#include <optional>
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "vsrobust/simulator.hpp"
+
+namespace vsrobust {
+
+/// Where the loop is linearised: the rotation s = kLocalStabilityAmplitude rad from the
+/// equilibrium on the ray the loop approaches it along (below), and the central differences'
+/// step h = kLocalStabilityStep (radians of rotation, units of z1* of translation), h << s. The
+/// map's curvature enters at O(s) and O((h / s)^2), its rounding at ~1e-16 / h: rho_local is the
+/// same to ~1e-6 over a decade of either (tested).
+constexpr double kLocalStabilityAmplitude = 1e-4;
+constexpr double kLocalStabilityStep = 1e-7;
+
+/// The loop linearised at its equilibrium over one camera frame.
+///
+/// The state of the one-frame map, at the start of a frame f (before its observe()), is the
+/// pose error xi_0 = (r, x_f / z1*) (r = theta u of the true rotation (21), the exponential
+/// coordinates R = exp(-[r]x), x_f scaled by the true z1*) and the poses xi_1 ... xi_L of the
+/// L = latency_frames earlier frames whose snapshots the latency ring holds (the frame the
+/// controller reads at f is f - L): dimension 6 (L + 1). Between frames the command is held;
+/// at a frame observe() replaces it, so a held command is no state of the map.
+struct LocalStability {
+  double rho = std::numeric_limits<double>::quiet_NaN();  // spectral radius of J
+  /// The decay rate of V it predicts: V ~ ||xi||^2 ~ rho^(2 t / T), so -2 ln(rho) / T, 1/s
+  /// (comparable with RunResult::decay_rate, the slope of -ln V).
+  double decay_rate = std::numeric_limits<double>::quiet_NaN();
+  double frame_period_s = 0;  // T = frame_period_steps dt
+  int dimension = 0;          // 6 (latency_frames + 1)
+  Eigen::MatrixXd J;          // the Jacobian of the one-frame map (dimension x dimension)
+  std::vector<std::complex<double>> eigenvalues;  // of J, by decreasing modulus
+  /// The equilibrium's offset from the goal, ||xi*|| (0 where the goal is the loop's
+  /// equilibrium; e.g. a "model" desired image seen through a lens is not).
+  double equilibrium_offset = 0;
+  int newton_iterations = 0;  // to find the equilibrium (0: the goal is one)
+  /// The rotation ray the loop is linearised on (unit, in the coordinates r), the refinements
+  /// it took and how far the map's image of s ray left it (relative to its change).
+  Vector3d ray = Vector3d::Zero();
+  int ray_iterations = 0;
+  double ray_residual = std::numeric_limits<double>::quiet_NaN();
+  std::uint64_t steps = 0;    // observe() calls spent (the cost, against a run's steps)
+  /// The map could not be evaluated near the goal (a status of observe(), a rejected frame or
+  /// no equilibrium found): rho and decay_rate are NaN.
+  std::optional<Status> stopped;
+  bool no_equilibrium = false;
+};
+
+/// The loop of `setup` linearised at its equilibrium over one camera frame, with the pixel noise
+/// and the quantization off and the branch of u_hat the loop applies as it reaches the goal
+/// (u_+: under sign = continuity a converging loop applies u_+ there, on either initial branch).
+///
+/// At the equilibrium the rotation part of the map is positively homogeneous of degree one, not
+/// differentiable: q_hat_v = gamma A~ q_v (45) with gamma = ||q_v|| / ||A~ q_v|| (the angle of
+/// R_hat = A~ R A~^-1 is the true one, its axis A~ u / ||A~ u||), so a Jacobian at the goal
+/// itself would depend on the coordinate axes of its differences. The loop reaches the goal
+/// along a ray (the slowest eigenvector of A~, where q_dot_v = -(1/2) K_omega gamma A~ q_v
+/// turns its direction to), on which the map is differentiable and its Jacobian the same at
+/// every amplitude: the loop is linearised at rotation `amplitude` on that ray, refined on the
+/// map itself (ray_iterations), with central differences of step `step`.
+LocalStability local_stability(const LoopSetup& setup, double step = kLocalStabilityStep,
+                               double amplitude = kLocalStabilityAmplitude);
+
+}  // namespace vsrobust
