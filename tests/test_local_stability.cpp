@@ -174,3 +174,19 @@ TEST_CASE(
         CHECK(std::abs(r.decay_rate / ls.decay_rate - 1.0) < kDecayFit);
       }
 }
+
+#include "vsrobust/experiment.hpp"
+#include "vsrobust/sampling.hpp"
+TEST_CASE("scratch", "[scratch]") {
+  const Experiment e = load_experiment_file("../experiments/sampled-stability.json");
+  const TrialSampler sm(e);
+  for (int k = 0; k < 6; ++k) {
+    const TrialInputs in = sm.sample(k);
+    const LoopSetup L = make_loop_setup(e.scene, in.A_hat, in.gains, e.simulation, in.effects);
+    const LocalStability ls = local_stability(L);
+    WARN("k " << k << " lat " << in.effects.latency_frames << " rho " << ls.rho << " stopped "
+              << (ls.stopped ? name_of(*ls.stopped) : "-") << " noeq " << ls.no_equilibrium
+              << " newton " << ls.newton_iterations << " ray " << ls.ray_iterations << " res "
+              << ls.ray_residual << " off " << ls.equilibrium_offset << " steps " << ls.steps);
+  }
+}
