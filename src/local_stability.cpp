@@ -177,8 +177,8 @@ LocalStability local_stability(const LoopSetup& setup, double h, double s) {
   // h << s. The ray is refined on the map itself (a law or lens that moves it): the eigenvector
   // of the rotation block of d/dxi F(xi, ..., xi) nearest the ray's factor.
   const auto a = Eigen::EigenSolver<Matrix3d>(L.A_tilde, false).eigenvalues();
-  Vector3d v = eigenvector_near(
-      L.A_tilde, std::min({a(0).real(), a(1).real(), a(2).real()}));  // the slowest
+  Vector3d v = eigenvector_near(L.A_tilde,
+                                std::min({a(0).real(), a(1).real(), a(2).real()}));  // the slowest
   std::vector<Pose6> x;
   for (int it = 0;; ++it) {
     Pose6 p = eq;

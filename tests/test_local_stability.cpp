@@ -51,9 +51,9 @@ TEST_CASE(
       Eigen::Vector3d a = L.A_tilde.diagonal();
       std::sort(a.data(), a.data() + 3);
       const double kw = L.gains.k_omega, kv = (L.gains.k_v1 + L.gains.k_v2) / L.z1_star;
-      const std::vector<double> expected = sorted({0.5 * kw, 0.5 * kw * a(1) / a(0),
-                                                   0.5 * kw * a(2) / a(0), kv * a(0), kv * a(1),
-                                                   kv * a(2)});
+      const std::vector<double> expected =
+          sorted({0.5 * kw, 0.5 * kw * a(1) / a(0), 0.5 * kw * a(2) / a(0), kv * a(0), kv * a(1),
+                  kv * a(2)});
       std::vector<double> rates;
       for (const auto& lambda : ls.eigenvalues) {
         CHECK(std::abs(lambda.imag()) < kContinuousLimit * o.dt * expected.back());
@@ -71,13 +71,13 @@ TEST_CASE(
     }
 }
 
-TEST_CASE(
-    "(38), (41) with latency and A~ = I: rho_local is the root of x_{k+1} = x_k - g x_{k-L}",
-    "[local_stability]") {
+TEST_CASE("(38), (41) with latency and A~ = I: rho_local is the root of x_{k+1} = x_k - g x_{k-L}",
+          "[local_stability]") {
   const Scene scene = paper_scene();
   for (MeasurementMode mode : {MeasurementMode::image, MeasurementMode::oracle})
     for (int L : {0, 1, 3})
-      for (const Vector3d& g : {Vector3d(5, 1, 2), Vector3d(400, 100, 200), Vector3d(50, 600, 900)}) {
+      for (const Vector3d& g :
+           {Vector3d(5, 1, 2), Vector3d(400, 100, 200), Vector3d(50, 600, 900)}) {
         SimulationOptions o;
         o.measurement = mode;
         LoopEffects fx;
@@ -107,19 +107,20 @@ TEST_CASE("rho_local is the same over a decade of the differences' step and the 
     const double ref = local_stability(L).decay_rate;
     // The step a decade below kLocalStabilityStep at the amplitude 1e-4, the amplitude a decade
     // either side at h / s = 1e-3.
-    for (const auto& [h, s] : {std::pair{1e-8, 1e-4}, std::pair{1e-8, 1e-5}, std::pair{1e-6, 1e-3}}) {
-        const double r = local_stability(L, h, s).decay_rate;
-        INFO("simulation " << sim << " h " << h << " s " << s << ": " << r << " vs " << ref);
-        CHECK(std::abs(r / ref - 1.0) < kLinearisationStep);
-      }
+    for (const auto& [h, s] :
+         {std::pair{1e-8, 1e-4}, std::pair{1e-8, 1e-5}, std::pair{1e-6, 1e-3}}) {
+      const double r = local_stability(L, h, s).decay_rate;
+      INFO("simulation " << sim << " h " << h << " s " << s << ": " << r << " vs " << ref);
+      CHECK(std::abs(r / ref - 1.0) < kLinearisationStep);
+    }
   }
 }
 
-TEST_CASE(
-    "rho_local crosses 1 with latency (30 Hz) and the simulated loop diverges where it does",
-    "[local_stability]") {
-  // The translation's step per frame g = T (K_v1 + K_v2) a / z1* near 1: stable without
-  // latency (g < 2), unstable with two frames (g > 2 sin(pi / 10) = 0.62).
+TEST_CASE("rho_local crosses 1 with latency (30 Hz) and the simulated loop diverges where it does",
+          "[local_stability]") {
+  // The translation's step per frame g = T (K_v1 + K_v2) a / z1* = a, A~'s eigenvalues a of
+  // simulation 1 (1, 1.225, 1.226): stable without latency (g < 2), unstable with one frame or
+  // more (g > 2 sin(pi / (2 (2 L + 1))), 1 for L = 1).
   const Scene scene = paper_scene();
   SimulationOptions o;
   o.t_max = 20;
@@ -150,9 +151,8 @@ TEST_CASE(
   CHECK(unstable >= 1);
 }
 
-TEST_CASE(
-    "decay_rate_local predicts the measured decay_rate of V (50): section 8, frames, latency",
-    "[local_stability]") {
+TEST_CASE("decay_rate_local predicts the measured decay_rate of V (50): section 8, frames, latency",
+          "[local_stability]") {
   for (int sim = 1; sim <= 3; ++sim)
     for (double rate : {0.0, 100.0})
       for (int L : {0, 2}) {
@@ -175,18 +175,56 @@ TEST_CASE(
       }
 }
 
-#include "vsrobust/experiment.hpp"
-#include "vsrobust/sampling.hpp"
-TEST_CASE("scratch", "[scratch]") {
-  const Experiment e = load_experiment_file("../experiments/sampled-stability.json");
-  const TrialSampler sm(e);
-  for (int k = 0; k < 6; ++k) {
-    const TrialInputs in = sm.sample(k);
-    const LoopSetup L = make_loop_setup(e.scene, in.A_hat, in.gains, e.simulation, in.effects);
-    const LocalStability ls = local_stability(L);
-    WARN("k " << k << " lat " << in.effects.latency_frames << " rho " << ls.rho << " stopped "
-              << (ls.stopped ? name_of(*ls.stopped) : "-") << " noeq " << ls.no_equilibrium
-              << " newton " << ls.newton_iterations << " ray " << ls.ray_iterations << " res "
-              << ls.ray_residual << " off " << ls.equilibrium_offset << " steps " << ls.steps);
+TEST_CASE("every law: decay_rate_local predicts the measured decay_rate, image and oracle modes",
+          "[local_stability]") {
+  const Scene scene = paper_scene();
+  for (ControllerKind law :
+       {ControllerKind::quaternion, ControllerKind::axis_angle,
+        ControllerKind::calibrated_quaternion, ControllerKind::axis_angle_thetau})
+    for (MeasurementMode mode : {MeasurementMode::image, MeasurementMode::oracle})
+      for (int sim = 1; sim <= 3; ++sim) {
+        SimulationOptions o;
+        o.measurement = mode;
+        o.tol_qv = o.tol_e = 1e-10;
+        o.t_max = 60;
+        const Vector3d g = paper_gains(sim);
+        const Matrix3d A_hat = control_law(law).calibrated ? scene.A : paper_A_hat(sim);
+        const LoopSetup setup =
+            make_loop_setup(scene, A_hat, Gains{g(0), g(1), g(2)}, o, LoopEffects{}, law);
+        const LocalStability ls = local_stability(setup);
+        const RunResult r = simulate(setup, relative_pose(paper_initial_camera(), scene.desired));
+        INFO(name_of(law) << " simulation " << sim << " mode " << name_of(mode) << ": decay_rate "
+                          << r.decay_rate << ", local " << ls.decay_rate << ", ray iterations "
+                          << ls.ray_iterations << ", status " << name_of(r.status));
+        REQUIRE(r.status == Status::converged);
+        CHECK(ls.rho < 1.0);
+        CHECK(std::abs(r.decay_rate / ls.decay_rate - 1.0) < kDecayFit);
+      }
+}
+
+TEST_CASE(
+    "(38), (45) homogeneous at the goal: from small starts in any direction the rotation decays "
+    "at (1/2) K_omega whatever A~, as decay_rate_local says",
+    "[local_stability]") {
+  // Simulation 3's A~ (eigenvalues 10, 10, 1) with a slow rotation (K_omega = 1) and a fast
+  // translation: V decays at 2 (1/2) K_omega = K_omega along every eigenvector of A~, not at
+  // K_omega a_i, since ||q_hat_v|| = ||q_v|| (the angle of R_hat = A~ R A~^-1 is the true one).
+  const Scene scene = paper_scene();
+  SimulationOptions o;
+  o.tol_qv = o.tol_e = 1e-9;
+  o.t_max = 60;
+  const LoopSetup setup = make_loop_setup(scene, paper_A_hat(3), Gains{1, 10, 10}, o);
+  const LocalStability ls = local_stability(setup);
+  CHECK(std::abs(ls.decay_rate / setup.gains.k_omega - 1.0) < kContinuousLimit);
+  // (Not about e2: the plane x3 = 0 is invariant under A~, whose eigenvalue 10 there is a Jordan
+  // block, and the direction turns from e2 to e1 only algebraically, not within a run.)
+  for (const Vector3d& axis : {Vector3d(1, 0, 0), Vector3d(0, 1, 1).normalized(), Vector3d(0, 0, 1),
+                               Vector3d(1, -2, 0.5).normalized()}) {
+    const RelativePose start{so3_exp(1e-3 * axis), Vector3d(1e-3, 0, 0)};
+    const RunResult r = simulate(setup, start);
+    INFO("axis " << axis.transpose() << ": decay_rate " << r.decay_rate << ", local "
+                 << ls.decay_rate << ", status " << name_of(r.status));
+    REQUIRE(r.status == Status::converged);
+    CHECK(std::abs(r.decay_rate / ls.decay_rate - 1.0) < kDecayFit);
   }
 }

@@ -361,3 +361,42 @@ TEST_CASE(
   CHECK(j["settling"]["rows"][0]["km_p90"].is_null());
   CHECK_THAT(to_csv_long(d), Contains("quaternion,settling_curve,5,at_risk,3"));
 }
+
+TEST_CASE(
+    "rho_local x outcome: a converged trial with rho_local > 1 and a small start diverging with "
+    "rho_local < 1 are bugs",
+    "[summary][local_stability]") {
+  // Trials: 0 converged, stable; 1 diverged, unstable; 2 converged although unstable (a bug);
+  // 3 diverged from a small start although stable (a bug); 4 diverged from a large start, stable
+  // (outside the linearisation: no bug); 5 a timeout, unstable; 6 depth, no rho_local.
+  TrialTable t;
+  const int status[7] = {0, 4, 0, 4, 4, 1, 2};
+  const double rho[7] = {0.9, 1.2, 1.1, 0.9, 0.9, 1.01, std::nan("")};
+  const double angle_deg[7] = {1, 1, 1, 1, 40, 1, 1};
+  for (int k = 0; k < 7; ++k) {
+    HandRow r;
+    r.status = status[k];
+    r.converged = status[k] == 0;
+    add(t, r);
+    t.columns["rho_local"].push_back(rho[k]);
+    t.columns["init_angle_deg"].push_back(angle_deg[k]);
+    t.columns["init_translation_m"].push_back(0.01);
+    t.columns["z1_star"].push_back(3.5);
+  }
+  const LocalStabilityFlags f = local_stability_flags(t);
+  CHECK(f.converged_unstable == std::vector<std::int64_t>{2});
+  CHECK(f.diverged_stable == std::vector<std::int64_t>{3});
+  CHECK(f.bug_count() == 2);
+  CHECK(f.not_computed == 1);
+  const Table tab = summary_table("local_stability", t, SummaryOptions{});
+  REQUIRE(tab.rows.size() == 2);
+  CHECK(tab.at(0, "converged").n == 1);
+  CHECK(tab.at(0, "diverged").n == 2);
+  CHECK(tab.at(1, "converged").n == 1);
+  CHECK(tab.at(1, "diverged").n == 1);
+  CHECK(tab.at(1, "timeout").n == 1);
+  const std::string md = to_markdown(summarize(t, SummaryOptions{}));
+  CHECK_THAT(md, Contains("1 trial(s) converged although rho_local > 1: a bug"));
+  CHECK_THAT(md, Contains("1 trial(s) diverged from a small start"));
+  CHECK_THAT(to_json(summarize(t, SummaryOptions{})).dump(), Contains("\"local_stability\""));
+}

@@ -52,7 +52,7 @@ struct LocalStability {
   Vector3d ray = Vector3d::Zero();
   int ray_iterations = 0;
   double ray_residual = std::numeric_limits<double>::quiet_NaN();
-  std::uint64_t steps = 0;    // observe() calls spent (the cost, against a run's steps)
+  std::uint64_t steps = 0;  // observe() calls spent (the cost, against a run's steps)
   /// The map could not be evaluated near the goal (a status of observe(), a rejected frame or
   /// no equilibrium found): rho and decay_rate are NaN.
   std::optional<Status> stopped;
