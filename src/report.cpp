@@ -106,6 +106,10 @@ std::string row_markdown(const TrialRow& r, const std::string& title) {
     << "| sign flips | " << r.run.sign_flips << " |\n| largest V increase | "
     << num(r.run.max_V_increase) << " |\n"
     << "| decay rate of V (1/s) | " << num(r.run.decay_rate) << " |\n"
+    << "| rho_local, the loop linearised at the goal over a frame (< 1: stable) | "
+    << num(r.local.rho) << " |\n"
+    << "| decay rate of V it predicts, decay_rate_local (1/s) | " << num(r.local.decay_rate)
+    << " |\n"
     << "| largest pixel error (px) | " << num(r.run.max_pixel_error) << " |\n"
     << "| initial rotation (deg), offset (m) | " << num(r.in.init_angle_deg) << ", "
     << num(r.in.init_translation_m) << " |\n\n";

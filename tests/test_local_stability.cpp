@@ -228,3 +228,24 @@ TEST_CASE(
     CHECK(std::abs(r.decay_rate / ls.decay_rate - 1.0) < kDecayFit);
   }
 }
+
+TEST_CASE(
+    "sign = continuity on either initial branch (Remark 1): the loop reaches the goal on u_+, at "
+    "the rate decay_rate_local gives",
+    "[local_stability]") {
+  for (Branch b : {Branch::plus, Branch::minus}) {
+    SimulationOptions o;
+    o.sign = SignPolicy::continuity;
+    o.initial_branch = b;
+    o.tol_qv = o.tol_e = 1e-10;
+    o.t_max = 80;
+    const LoopSetup setup = paper_setup(1, o);
+    const LocalStability ls = local_stability(setup);
+    const RunResult r =
+        simulate(setup, relative_pose(paper_initial_camera(), paper_scene().desired));
+    INFO("initial branch " << name_of(b) << ": decay_rate " << r.decay_rate << ", local "
+                           << ls.decay_rate << ", status " << name_of(r.status));
+    REQUIRE(r.status == Status::converged);
+    CHECK(std::abs(r.decay_rate / ls.decay_rate - 1.0) < kDecayFit);
+  }
+}
