@@ -824,6 +824,27 @@ Table local_stability_table(const TrialTable& t, const SummaryOptions&) {
     tab.notes.push_back({std::to_string(f.not_computed) +
                          " trial(s) without rho_local (not run, or the linearisation found no "
                          "equilibrium)."});
+  return tab;
+}
+
+// The trials that disagree with rho_local (bugs), as the Theorem 1 flags: the notes in Markdown,
+// the counts and trial lists in the other formats.
+Table local_stability_bugs_table(const TrialTable& t, const SummaryOptions&) {
+  if (!t.has("rho_local") || !any_finite_value(t["rho_local"])) return {};
+  const LocalStabilityFlags f = local_stability_flags(t);
+  Table tab;
+  tab.id = "local_stability_bugs";
+  tab.title = "Trials that disagree with rho_local";
+  tab.level = 0;
+  tab.markdown_notes_only = true;
+  tab.key_columns = 1;
+  tab.columns = {{"check", "check", ""}, {"count", "trials", ""}, {"trials", "trial indices", ""}};
+  tab.add_row({Cell::text("converged_unstable"),
+               Cell::count(static_cast<std::int64_t>(f.converged_unstable.size())),
+               Cell::trials(f.converged_unstable)});
+  tab.add_row({Cell::text("diverged_stable"),
+               Cell::count(static_cast<std::int64_t>(f.diverged_stable.size())),
+               Cell::trials(f.diverged_stable)});
   if (!f.converged_unstable.empty())
     tab.notes.push_back({std::to_string(f.converged_unstable.size()) +
                              " trial(s) converged although rho_local > 1: a bug (the "
@@ -1047,6 +1068,9 @@ const std::vector<SummaryTableDef>& summary_tables() {
       {"local_stability",
        {"rho_local", "status", "trial", "init_angle_deg", "init_translation_m", "z1_star"},
        local_stability_table},
+      {"local_stability_bugs",
+       {"rho_local", "status", "trial", "init_angle_deg", "init_translation_m", "z1_star"},
+       local_stability_bugs_table},
       {"path",
        {"feature_excursion_px", "fov_exit", "t_fov_exit", "vp_exit", "path_length_m", "path_ratio",
         "line_excursion_m", "retreat_m", "rotation_travelled_deg", "rotation_ratio", "peak_v",

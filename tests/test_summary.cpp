@@ -395,6 +395,11 @@ TEST_CASE(
   CHECK(tab.at(1, "converged").n == 1);
   CHECK(tab.at(1, "diverged").n == 1);
   CHECK(tab.at(1, "timeout").n == 1);
+  const Table bugs = summary_table("local_stability_bugs", t, SummaryOptions{});
+  CHECK(bugs.at(0, "check").s == "converged_unstable");
+  CHECK(bugs.at(0, "trials").list == std::vector<std::int64_t>{2});
+  CHECK(bugs.at(1, "check").s == "diverged_stable");
+  CHECK(bugs.at(1, "count").n == 1);
   const std::string md = to_markdown(summarize(t, SummaryOptions{}));
   CHECK_THAT(md, Contains("1 trial(s) converged although rho_local > 1: a bug"));
   CHECK_THAT(md, Contains("1 trial(s) diverged from a small start"));
