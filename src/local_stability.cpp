@@ -90,20 +90,33 @@ constexpr double kEquilibrium = 1e-12;
 // kOnRay of its change.
 constexpr int kMaxRay = 3;
 constexpr double kOnRay = 1e-4;
+constexpr double kRayProgress = 0.5;
 
-// The Jacobian of the first block row at the state xi by central differences of step h, the ring
-// shift below it (xi_j' = xi_{j-1}). Returns false (why) where the map stops.
-bool jacobian(FrameMap& F, const std::vector<Pose6>& xi, double h, Eigen::MatrixXd& J,
-              Failure& why) {
+// The Jacobian of the first block row at the state xi (whose image is f) by central differences
+// of step h, the ring shift below it (xi_j' = xi_{j-1}). An earlier frame's pose whose
+// perturbation (h in all six coordinates at once) leaves the image bit for bit unchanged is not
+// read by this frame (the controller reads frame f0 - L only): its columns are zero, found with
+// one evaluation instead of twelve. Returns false (why) where the map stops.
+bool jacobian(FrameMap& F, const std::vector<Pose6>& xi, const Pose6& f, double h,
+              Eigen::MatrixXd& J, Failure& why) {
   const int n = 6 * static_cast<int>(xi.size());
   J.setZero(n, n);
-  for (int c = 0; c < n; ++c) {
-    std::vector<Pose6> a = xi, b = xi;
-    a[static_cast<std::size_t>(c / 6)](c % 6) += h;
-    b[static_cast<std::size_t>(c / 6)](c % 6) -= h;
-    Pose6 fa, fb;
-    if (!F(a, fa, why) || !F(b, fb, why)) return false;
-    J.block<6, 1>(0, c) = (fa - fb) / (2.0 * h);
+  for (std::size_t j = 0; j < xi.size(); ++j) {
+    if (j > 0) {
+      std::vector<Pose6> a = xi;
+      a[j].array() += h;
+      Pose6 fa;
+      if (!F(a, fa, why)) return false;
+      if (fa == f) continue;
+    }
+    for (int i = 0; i < 6; ++i) {
+      std::vector<Pose6> a = xi, b = xi;
+      a[j](i) += h;
+      b[j](i) -= h;
+      Pose6 fa, fb;
+      if (!F(a, fa, why) || !F(b, fb, why)) return false;
+      J.block<6, 1>(0, 6 * static_cast<int>(j) + i) = (fa - fb) / (2.0 * h);
+    }
   }
   for (int j = 1; 6 * j < n; ++j) J.block<6, 6>(6 * j, 6 * (j - 1)).setIdentity();
   return true;
@@ -158,7 +171,7 @@ LocalStability local_stability(const LoopSetup& setup, double h, double s) {
     if (!F(std::vector<Pose6>(slots, eq), f, why)) return stop(false);
     const Pose6 residual = f - eq;
     if (residual.norm() <= kEquilibrium) break;
-    if (it == kMaxNewton || !jacobian(F, std::vector<Pose6>(slots, eq), s, J, why))
+    if (it == kMaxNewton || !jacobian(F, std::vector<Pose6>(slots, eq), f, s, J, why))
       return stop(it == kMaxNewton);
     const Pose6 delta =
         (row_sum(J) - Eigen::Matrix<double, 6, 6>::Identity()).fullPivLu().solve(residual);
@@ -179,24 +192,39 @@ LocalStability local_stability(const LoopSetup& setup, double h, double s) {
   const auto a = Eigen::EigenSolver<Matrix3d>(L.A_tilde, false).eigenvalues();
   Vector3d v = eigenvector_near(L.A_tilde,
                                 std::min({a(0).real(), a(1).real(), a(2).real()}));  // the slowest
+  // Refined while the image leaves the ray by less at each refinement (halving at least): with
+  // an extrinsic rotation error A~'s double eigenvalue can become a complex pair, whose plane
+  // has no invariant ray; the nearest is kept.
   std::vector<Pose6> x;
+  Eigen::MatrixXd J_best;
   for (int it = 0;; ++it) {
     Pose6 p = eq;
     p.head<3>() += s * v;
     x.assign(slots, p);
     Pose6 f;
-    if (!F(x, f, why) || !jacobian(F, x, h, J, why)) return stop(false);
+    if (!F(x, f, why) || !jacobian(F, x, f, h, J, why)) return stop(false);
     const Vector3d g = (f - eq).head<3>();  // the rotation's image, on the ray lambda s v
     const double lambda = g.dot(v) / s;
-    out.ray_residual = (g - lambda * s * v).norm() / std::max((s * v - g).norm(), 1e-300);
-    if (out.ray_residual <= kOnRay || it == kMaxRay) break;
+    const double residual = (g - lambda * s * v).norm() / std::max((s * v - g).norm(), 1e-300);
+    if (it > 0 && !(residual < kRayProgress * out.ray_residual)) {
+      if (residual < out.ray_residual) {
+        out.ray_residual = residual;
+        out.ray = v;
+        J_best = J;
+      }
+      break;
+    }
+    out.ray_residual = residual;
+    out.ray = v;
+    J_best = J;
+    if (residual <= kOnRay || it == kMaxRay) break;
     const Matrix3d Jr = row_sum(J).topLeftCorner<3, 3>();
     Vector3d w = eigenvector_near(Jr, lambda);
     if (w.dot(v) < 0) w = -w;
     v = w;
     out.ray_iterations = it + 1;
   }
-  out.ray = v;
+  J = std::move(J_best);
   out.steps = F.steps();
   const Eigen::EigenSolver<Eigen::MatrixXd> es(J, /*computeEigenvectors=*/false);
   if (es.info() != Eigen::Success) return out;

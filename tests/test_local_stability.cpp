@@ -86,6 +86,10 @@ TEST_CASE("(38), (41) with latency and A~ = I: rho_local is the root of x_{k+1} 
             make_loop_setup(scene, scene.A, Gains{g(0), g(1), g(2)}, o, fx);  // A_hat = A
         const LocalStability ls = local_stability(setup);
         REQUIRE(ls.dimension == 6 * (L + 1));
+        // The cost (docs/theory.md): two evaluations at the equilibrium and on the ray, twelve
+        // differences of the current pose and of the frame read (f0 - L), one of each unread
+        // earlier frame, each evaluation L + T / dt observe() calls.
+        CHECK(ls.steps == static_cast<std::uint64_t>((14 + L + (L > 0 ? 12 : 0)) * (L + 1)));
         // r = theta u: r' = r - dt K_omega q_v = r - (dt K_omega / 2) r; e' = e - dt K / z1* e
         // (the rotation's coupling into e is triangular: no eigenvalue).
         const double rot = delay_root(0.5 * o.dt * g(0), L),
