@@ -1,5 +1,5 @@
 """Map the empirical convergence region over two columns of a sweep, against the sufficient
-conditions: the paper's (47)-(49) and the sharper condition on K_v1 + K_v2 (cond_49_sum).
+conditions: the paper's (47)-(49) and the sum condition on K_v1 + K_v2 (cond_49_sum).
 
     /usr/bin/python3 analysis/plot_region.py OUT.h5 --x COLUMN --y COLUMN -o FILE.png
         [--bins N] [--logx] [--logy] [--cond COND [COND ...]]
@@ -8,9 +8,10 @@ Each cell of an x-y grid is coloured by the fraction of its trials that converge
 cells are left blank). Over it, for each condition column asked for (default: cond_49 and
 cond_49_sum, overlaid), is drawn the contour at level 0.5 of the cell mean of that column:
 the boundary of the region where the condition holds, hatched on the side where it does,
-each condition in its own colour and hatch. The gap between the (49) region and the
-cond_49_sum region is the paper's algebraic slack (its Kv2 inequality guards a term that is
-identically zero, docs/theory.md), not Lyapunov conservatism. A file without a requested
+each condition in its own colour and hatch. Both regions are fixed-weight conditions: (49)
+the paper's gain condition (weight 2), cond_49_sum the sum condition (weight 1); Theorem 1
+itself needs only (47) (docs/theory.md), so neither gap is "Lyapunov conservatism". A file
+without a requested
 column (one written before it existed) draws the others and says so.
 An axis is logarithmic when --logx/--logy ask for it or, by default, when
 the column is strictly positive and spans more than 1.5 decades. A column with at most 30
@@ -34,8 +35,8 @@ MAX_GRID_VALUES = 30    # a column with at most this many distinct values is a g
 CONDITIONS = {
     "cond_49": "(47)–(49) hold (paper)",
     "cond_49_true": r"(47)–(49) hold (true $z_1^*$, $\|m_1^*\|$)",
-    "cond_49_sum": r"(47) and $K_{v1}+K_{v2}$ > kv_sum_bound (sharper)",
-    "cond_49_sum_true": r"$K_{v1}+K_{v2}$ > kv_sum_bound_true (sharper, true values)",
+    "cond_49_sum": r"(47) and $K_{v1}+K_{v2}$ > kv_sum_bound (sum, weight 1)",
+    "cond_49_sum_true": r"$K_{v1}+K_{v2}$ > kv_sum_bound_true (sum, weight 1, true values)",
 }
 DEFAULT_CONDITIONS = ("cond_49", "cond_49_sum")
 # Contour colour and hatch per condition (the paper's (49) red, the sharper condition white:

@@ -5,17 +5,19 @@
 Everything is computed here from /trials (only the committed rows). DIR/index.html reads top
 to bottom: the file's attributes; "at a glance" (the rate with its 95% Wilson interval, how
 many trials the sufficient conditions cover and how many of those converged, for the
-paper's (47)-(49) and beside it the sharper condition on K_v1 + K_v2, cond_49_sum, SPEC §4);
-a loud warning listing every trial in Theorem 1's scope (in_theorem_scope) that failed where
-a condition holds (it contradicts Theorem 1 or is a bug; only rows of the paper's quaternion
-law count, and depth/fov failures, which violate an assumption, and in-scope timeouts still
-decaying, the finite horizon, are reported apart, as `vsrobust summarize` does); the convergence
+paper's gain condition (49) and beside it the sum condition on K_v1 + K_v2, cond_49_sum);
+"Theorem 1 under (47) alone": the summary's (47) x outcome table over the trials in the
+theorem's scope (converged / censored / failed); a loud warning listing every trial that
+contradicts Theorem 1 (an in-scope trial of the quaternion law where (47) holds that diverged,
+was lost, timed out without decaying or whose V_c grew: docs/theory.md). Both are taken from
+`vsrobust summarize --format json` (tables theorem47 and theorem1, and the overall counts), not
+computed here: the rule and the censoring exist once, in the library. Then the convergence
 against the sampled parameters (root attribute `sampled_parameters`, log axes where the
 `config` attribute says the sampling was log): a rate curve with Wilson bands for a 1-D
 sweep (rate_curve.png), small multiples (rate_by_parameter.png) and region maps
 (region_cond_49.png: the (49) and cond_49_sum regions overlaid, with the bounds;
 region_cond_49_true.png: both with the true values) for more; the tables (overall rate,
-status breakdown, conditions x outcome for (49) and the sharper condition side by side,
+status breakdown, conditions x outcome for (49) and the sum condition side by side,
 margin quantiles for converged and failed trials; the Kaplan-Meier settling table, as
 `vsrobust summarize --format json` computes it: timeouts still decaying right-censored); more
 figures (status_breakdown.png, margins.png, settling.png: P(settled by t) per controller as a
@@ -126,14 +128,30 @@ def rate_cells(successes, n):
 
 # ------------------------------------------------------------------------------- tables
 
-def overall_section(trials):
-    converged = trials.flag("converged")
-    n, k = trials.n, int(converged.sum())
-    rows = [[n, k, n - k] + rate_cells(k, n)]
+def overall_counts(summary):
+    """(trials, converged, censored, failed) over every controller's overall table of the
+    summary (a censored trial timed out with V still decaying: slow, not failed)."""
+    n = k = c = f = 0
+    for name in summary.get("controller_names") or []:
+        table = vsresults.summary_table(summary, "overall", name)
+        if table and table["rows"]:
+            row = table["rows"][0]
+            n += row["trials"]
+            k += row["converged"]
+            c += row.get("censored") or 0
+            f += row.get("failed", row["trials"] - row["converged"]) or 0
+    return n, k, c, f
+
+
+def overall_section(trials, summary):
+    n, k, c, f = overall_counts(summary)
+    rows = [[n, k, c, f] + rate_cells(k, n)]
     several = len(trials.controllers()) > 1
     return "<h2>Overall</h2>\n" + html_table(
-        ["rows (trials × controllers)" if several else "trials", "converged", "not converged",
-         "rate", "95% Wilson interval"], rows)
+        ["rows (trials × controllers)" if several else "trials", "converged", "censored",
+         "failed", "rate", "95% Wilson interval"], rows) + (
+        "<p class='note'>Censored: timed out with V still decaying (slow, not failed; column "
+        "<code>censored</code>). The rate counts converged trials only.</p>")
 
 
 def controllers_section(trials, controllers):
@@ -261,16 +279,12 @@ def status_section(counts, n):
     return "<h2>Status breakdown</h2>\n" + html_table(["code", "status", "trials", "share"], rows)
 
 
-# The condition columns, each with its short name in labels: the paper's (49) and the sharper
-# condition on K_v1 + K_v2 (SPEC §4), with the bounds and with the true z1*, |m1*|.
+# The condition columns, each with its short name in labels: the paper's (49), the gain
+# condition of the weight 2, and the sum condition on K_v1 + K_v2, of the weight 1
+# (docs/theory.md), with the bounds and with the true z1*, |m1*|.
 CONDITION_NAMES = {"cond_49": "(49)", "cond_49_true": "(49)",
                    "cond_49_sum": "Kv1 + Kv2 > kv_sum_bound",
                    "cond_49_sum_true": "Kv1 + Kv2 > kv_sum_bound_true"}
-# Statuses that violate an assumption of Theorem 1 (delta_1, visibility, a degenerate
-# measurement): failures with them are not contradictions.
-ASSUMPTION_STATUSES = ("depth", "fov", "degenerate")
-STILL_DECAYING = 0.1     # decay_rate above this (1/s): an in-scope timeout is the finite horizon
-SAMPLED_LOOP_LIMIT = 1.0  # dt_gain above this: outside the scope in files without in_theorem_scope
 
 
 def condition_rows(trials, cond):
@@ -328,60 +342,85 @@ def margins_section(trials, margin_values):
         ["margin", "group", "trials", "finite"] + [f"{p}%" for p in QUANTILES], rows) + note
 
 
-def contradiction_section(trials, margin_values):
-    """The loud warning: trials in Theorem 1's scope that failed where a sufficient condition
-    holds, by the rule of `vsrobust summarize` (SPEC §4, "Theorem 1's scope"); '' if there are
-    none."""
-    failed = ~trials.flag("converged")
-    theorem_rows = np.zeros(trials.n, dtype=bool)
-    for name, mask in trials.controllers():
-        if name == THEOREM_CONTROLLER:
-            theorem_rows |= mask
-    if trials.has("in_theorem_scope"):
-        in_scope = trials.flag("in_theorem_scope")
-    else:  # a file written before the scope was recorded: the sampled-data rule alone
-        with np.errstate(invalid="ignore"):
-            in_scope = ~(trials.column("dt_gain").astype(float) > SAMPLED_LOOP_LIMIT)
-    names = trials.status_names()
-    status = np.array([trials.status_name(c, names) for c in trials.column("status")])
-    assumption = np.isin(status, ASSUMPTION_STATUSES)
-    decay = (trials.column("decay_rate").astype(float) if trials.has("decay_rate")
-             else np.full(trials.n, np.nan))
-    with np.errstate(invalid="ignore"):
-        grew = (trials.column("Vp_increase_ratio").astype(float) > 1.0
-                if trials.has("Vp_increase_ratio") else np.zeros(trials.n, dtype=bool))
-        finite_horizon = (status == "timeout") & (decay > STILL_DECAYING) & ~grew
-    flagged = theorem_rows & in_scope & ((failed & ~assumption & ~finite_horizon) | grew)
-    holds = {cond: condition_rows(trials, cond)[0][1]
-             for cond in ("cond_49", "cond_49_true", "cond_49_sum", "cond_49_sum_true")
-             if trials.has(cond)}
-    any_holds = np.zeros(trials.n, dtype=bool)
-    for h in holds.values():
-        any_holds |= h
-    listed = np.flatnonzero(flagged & any_holds)
-    if listed.size == 0:
+def theorem_controller(summary):
+    """The controller whose summary section judges Theorem 1: the quaternion law, else the
+    first (whose rows are then all out of the theorem's scope)."""
+    names = summary.get("controller_names") or []
+    return THEOREM_CONTROLLER if THEOREM_CONTROLLER in names else (names[0] if names else None)
+
+
+def summary_rows_html(table, columns, notes=True):
+    """A summary table's rows (summary_of) as HTML, the given columns in order."""
+    def cell(v):
+        if isinstance(v, list):
+            return f"[{pct(v[0])}, {pct(v[1])}]" if len(v) == 2 else " ".join(map(str, v))
+        if isinstance(v, float):
+            return pct(v)
+        return "–" if v is None else v
+    headers = [c["header"] or c["name"] for c in table["columns"] if c["name"] in columns]
+    rows = [[cell(r.get(c)) for c in columns] for r in table["rows"]]
+    text = "".join(f"<p class='note'>{html.escape(n)}</p>" for n in table.get("notes", []))
+    return html_table(headers, rows) + (text if notes else "")
+
+
+def theorem47_section(summary):
+    """The summary's table "(47) x outcome" over the trials in Theorem 1's scope."""
+    name = theorem_controller(summary)
+    table = vsresults.summary_table(summary, "theorem47", name)
+    if table is None:
         return ""
-    extra = [c for c in CONTRADICTION_COLUMNS if trials.has(c)]
+    several = len(summary.get("controller_names") or []) > 1
+    return (f"<h2>{html.escape(table['title'])}</h2>\n"
+            + (f"<p class='note'>Rows of the {html.escape(name)} controller.</p>" if several else "")
+            + summary_rows_html(table, ["condition", "trials", "converged", "censored", "failed",
+                                        "rate", "wilson_95"], notes=False)
+            + "<p class='note'>Censored: timed out with V still decaying (slow, not failed). "
+            "The glance above states what the table says.</p>")
+
+
+def contradiction_section(trials, summary, margin_values):
+    """The loud warning: the trials the summary lists as contradicting Theorem 1 (table
+    theorem1, row contradictions_cond_47: in its scope, (47) holds, and failed, timed out
+    without decaying, or V_c grew), with their columns; '' if there are none."""
+    name = theorem_controller(summary)
+    table = vsresults.summary_table(summary, "theorem1", name)
+    if table is None:
+        return ""
+    by_check = {r["check"]: r for r in table["rows"]}
+    listed_trials = by_check.get("contradictions_cond_47", {}).get("trials") or []
+    if not listed_trials:
+        return ""
+    mask = np.zeros(trials.n, dtype=bool)
+    for cname, m in trials.controllers():
+        if cname == name:
+            mask |= m
     trial_ids = trials.column("trial") if trials.has("trial") else np.arange(trials.n)
+    wanted = set(int(k) for k in listed_trials)
+    listed = [i for i in np.flatnonzero(mask) if int(trial_ids[i]) in wanted]
+    conds = [c for c in ("cond_49", "cond_49_true", "cond_49_sum", "cond_49_sum_true")
+             if trials.has(c)]
+    extra = [c for c in CONTRADICTION_COLUMNS if trials.has(c)]
+    names = trials.status_names()
     rows = []
     for i in listed[:MAX_LISTED_CONTRADICTIONS]:
         rows.append([int(trial_ids[i]), trials.status_name(trials.column("status")[i], names)]
-                    + ["yes" if holds[c][i] else "no" for c in holds]
+                    + ["yes" if trials.flag(c)[i] else "no" for c in conds]
                     + [fmt(float(trials.column(c)[i])) for c in extra]
                     + [fmt(float(v[i])) for v in margin_values.values()])
-    more = listed.size - len(rows)
-    counts = {c: int((flagged & h).sum()) for c, h in holds.items()}
-    return ("<div class='loud'><h2>⚠ WARNING: FAILURES WHERE THEOREM 1 GUARANTEES "
-            "CONVERGENCE</h2>\n"
-            f"<p><b>{listed.size} trial(s) in Theorem 1's scope did not converge (or V′ grew) "
-            "although a sufficient condition holds: "
-            + ", ".join(f"{n} where {c} holds" for c, n in counts.items()) + ".</b></p>\n"
-            + (f"<p>Only rows of the {THEOREM_CONTROLLER} controller are counted: Theorem 1 "
+    more = len(listed_trials) - len(rows)
+    counts = ", ".join(f"{r['count']} where {r['check'][len('contradictions_'):]} holds too"
+                       for c, r in by_check.items()
+                       if c.startswith("contradictions_") and c != "contradictions_cond_47")
+    return ("<div class='loud'><h2>⚠ WARNING: TRIALS THAT CONTRADICT THEOREM 1</h2>\n"
+            f"<p><b>{len(listed_trials)} trial(s) in Theorem 1's scope where (47) holds did not "
+            "converge (diverged, lost, failed numerically or timed out without V decaying) or "
+            f"had V_c grow beyond O(dt²)" + (f" ({counts})" if counts else "") + ".</b></p>\n"
+            + (f"<p>Only rows of the {html.escape(name)} controller are counted: Theorem 1 "
                "says nothing of the others.</p>\n" if len(trials.controllers()) > 1 else "")
-            + "<p>Each contradicts Theorem 1 or is a bug. A timeout with a clearly positive "
-            "decay_rate may be a slow but converging trial (the theorem is asymptotic): "
-            "compare t_max with 1/decay_rate.</p>\n"
-            + html_table(["trial", "status"] + list(holds) + extra + list(margin_values), rows)
+            + "<p>Theorem 1 holds under (47) alone (docs/theory.md): each contradicts it or is "
+            "a bug. The list is the summary's (<code>vsrobust summarize</code>, table "
+            "theorem1).</p>\n"
+            + html_table(["trial", "status"] + conds + extra + list(margin_values), rows)
             + (f"<p>… and {more} more.</p>" if more > 0 else "") + "</div>")
 
 
@@ -600,8 +639,8 @@ def rate_curve_figure(trials, x, filename):
                                         ("cond_49_sum_true", ":", "tab:red")):
                 if trials.has(cond):
                     g = rate_curves.curve(values[mask], trials.flag(cond)[mask], edges)
-                    what = ("(47)–(49) hold" if CONDITION_NAMES[cond] == "(49)"
-                            else "sharper condition holds")
+                    what = ("(49), weight 2, holds" if CONDITION_NAMES[cond] == "(49)"
+                            else "sum condition, weight 1, holds")
                     ax.plot(g["x"], g["rate"], style, color=colour, lw=1.3,
                             label=f"{what} ({cond})")
             rate_curves.draw_counts(count_ax, c)
@@ -722,11 +761,12 @@ def parameters_section(trials, target):
             out.append(f"<h3>Convergence region over {html.escape(pair[0])} and "
                        f"{html.escape(pair[1])} ({cond} and {sharper}, {what})</h3>\n"
                        + img(name, f"region map {cond}",
-                             f"Cell colour: the converged fraction; hatched red: where (47)–(49) "
-                             f"hold ({cond}); hatched white: where the sharper condition "
-                             f"on K_v1 + K_v2 holds ({sharper}); the gap between them is the "
-                             "paper's algebraic slack, not Lyapunov conservatism; blank: no "
-                             "trials."))
+                             f"Cell colour: the converged fraction; hatched red: where the "
+                             f"paper's gain condition (weight 2), (47)–(49), holds ({cond}); "
+                             f"hatched white: where the sum condition (weight 1) on "
+                             f"K_v1 + K_v2 holds ({sharper}); both fix the weight of the "
+                             "Lyapunov function, and Theorem 1 itself needs only (47) "
+                             "(docs/theory.md); blank: no trials."))
     else:
         out.append("<p>No region map: fewer than two sampled inputs vary independently.</p>")
     return "\n".join(out), pair
@@ -808,29 +848,34 @@ def config_section(trials):
             f"<code>config</code> attribute)</summary>\n<pre>{html.escape(text)}</pre></details>")
 
 
-def glance_section(trials):
-    """What a reader wants first: how many trials, how many converged, how many the theorem
-    covers, whether anything contradicts it."""
-    converged = trials.flag("converged")
-    n, k = trials.n, int(converged.sum())
+def glance_section(trials, summary):
+    """What a reader wants first: how many trials, how many converged or were censored, what
+    Theorem 1 (under (47) alone) covers, whether anything contradicts it."""
+    n, k, c, f = overall_counts(summary)
     lo, hi = vsresults.wilson_interval(k, n)
     items = [f"<b>{k} of {n}</b> {'rows' if len(trials.controllers()) > 1 else 'trials'} "
-             f"converged: <b>{pct(k / n if n else np.nan)}</b> (95% Wilson {pct(lo)} – {pct(hi)})."]
+             f"converged: <b>{pct(k / n if n else np.nan)}</b> (95% Wilson {pct(lo)} – {pct(hi)}); "
+             f"{c} censored (timed out with V still decaying), {f} failed."]
+    t47 = vsresults.summary_table(summary, "theorem47", theorem_controller(summary))
+    if t47 is not None:
+        items += [html.escape(note) for note in t47.get("notes", [])]
     for cond, what in (("cond_49", "with the bounds z̄1*, m̄1*"),
                        ("cond_49_true", "with the true z1*, ‖m1*‖")):
         if trials.has(cond):
             holds = trials.flag(cond)
-            text = (f"The paper's sufficient conditions (47)–(49) hold {what} for "
+            conv = trials.flag("converged")
+            text = (f"The paper's gain condition (weight 2), (47)–(49), holds {what} for "
                     f"{int(holds.sum())} ({pct(holds.mean() if n else np.nan)}); of those, "
-                    f"{int((holds & converged).sum())} converged.")
+                    f"{int((holds & conv).sum())} converged.")
             sharper = cond.replace("cond_49", "cond_49_sum")
             if trials.has(sharper):
                 h = trials.flag(sharper)
-                text += (f" The sharper condition K_v1 + K_v2 > kv_sum_bound{'_true' if 'true' in cond else ''} "
+                text += (f" The sum condition (weight 1) K_v1 + K_v2 > kv_sum_bound{'_true' if 'true' in cond else ''} "
                          f"({sharper}) holds for {int(h.sum())} ({pct(h.mean() if n else np.nan)}); "
-                         f"of those, {int((h & converged).sum())} converged.")
+                         f"of those, {int((h & conv).sum())} converged.")
             items.append(text)
     if len(trials.controllers()) > 1:
+        converged = trials.flag("converged")
         items.append("Controllers: " + ", ".join(
             f"{html.escape(name)} {pct(converged[mask].mean() if mask.any() else np.nan)}"
             for name, mask in trials.controllers()) + ".")
@@ -848,6 +893,7 @@ def write_report(trials, out_dir):
 
     margin_values = margins(trials)
     counts = status_counts(trials)
+    summary = vsresults.summary_of(trials.path)
 
     parameters, columns = parameters_section(trials, target)
 
@@ -880,7 +926,7 @@ def write_report(trials, out_dir):
                                         "converged and failed trials; a margin above 1 "
                                         "(λ0 above 0) satisfies that inequality.")]
 
-    settling = settling_tables(vsresults.summary_json(trials.path))
+    settling = settling_tables(summary)
     if settling:
         settling_figure(settling, target("settling.png"))
         figures += ["<h3>Settling time</h3>",
@@ -899,24 +945,27 @@ def write_report(trials, out_dir):
 
     body = [
         header_section(trials),
-        glance_section(trials),
-        contradiction_section(trials, margin_values),
+        glance_section(trials, summary),
+        theorem47_section(summary),
+        contradiction_section(trials, summary, margin_values),
         parameters,
-        overall_section(trials),
+        overall_section(trials, summary),
         controllers_section(trials, controllers) if len(controllers) > 1 else "",
         path_section(trials, controllers),
         boundary_section(trials) if boundary else "",
         sensitivity,
         status_section(counts, trials.n),
         settling_section(settling) if settling else "",
-        "<h2>Conditions × outcome</h2>",
-        "<p class='note'>Left, the paper's (49); right, the sharper condition on K_v1 + K_v2 "
-        "(SPEC §4: the Kv2 inequality of (49) guards a term that is identically zero).</p>",
-        conditions_pair(trials, "cond_49", "cond_49_sum", "cond_49: (49) with the bounds z̄1*, m̄1*",
-                        "cond_49_sum: K_v1 + K_v2 > kv_sum_bound, with the bounds"),
+        "<h2>Fixed-weight conditions × outcome</h2>",
+        "<p class='note'>Left, the paper's gain condition (weight 2), (49); right, the sum "
+        "condition (weight 1) on K_v1 + K_v2. Both fix the weight c of V_c = ‖q_v‖² + (1 − q0)² "
+        "+ (c/2)‖e‖² in advance; Theorem 1 itself needs only (47) (docs/theory.md).</p>",
+        conditions_pair(trials, "cond_49", "cond_49_sum",
+                        "cond_49: the paper's gain condition (weight 2), with the bounds z̄1*, m̄1*",
+                        "cond_49_sum: the sum condition (weight 1), with the bounds"),
         conditions_pair(trials, "cond_49_true", "cond_49_sum_true",
-                        "cond_49_true: (49) with the true z1*, ‖m1*‖",
-                        "cond_49_sum_true: K_v1 + K_v2 > kv_sum_bound_true"),
+                        "cond_49_true: the paper's gain condition (weight 2), true z1*, ‖m1*‖",
+                        "cond_49_sum_true: the sum condition (weight 1), true z1*, ‖m1*‖"),
         margins_section(trials, margin_values),
         "\n".join(figures),
         trajectories_section(trials, target),

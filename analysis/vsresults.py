@@ -92,25 +92,31 @@ def check_file(path):
     """
     if not os.path.isfile(path):
         raise InputError(f"{path}: no such file")
-    return _vsrobust_json("check", path)
+    return _vsrobust_json("check", path, "refused by vsrobust check")
 
 
-def _vsrobust_json(command, path):
-    """`vsrobust COMMAND --format json PATH` as a dict; InputError with its message if refused."""
+def summary_of(path):
+    """`vsrobust summarize --format json PATH` as a dict (docs/summary.md): the summary's own
+    tables, for readers that show them (the Theorem 1 rule, censoring: computed once, in C++)."""
+    return _vsrobust_json("summarize", path, "vsrobust summarize failed")
+
+
+def _vsrobust_json(command, path, failure):
+    """`vsrobust COMMAND --format json PATH` as a dict; InputError with its message if it fails."""
     done = subprocess.run([vsrobust_program(), command, "--format", "json", path],
                           capture_output=True, text=True, check=False)
     if done.returncode != 0:
         message = done.stderr.strip().replace("vsrobust: error: ", "", 1)
-        raise InputError(message or f"{path}: refused by vsrobust {command} "
-                                    f"(exit {done.returncode})")
+        raise InputError(message or f"{path}: {failure} (exit {done.returncode})")
     return json.loads(done.stdout)
 
 
-def summary_json(path):
-    """`vsrobust summarize --format json PATH` as a dict: the summary tables as data, computed
-    once in C++ (docs/summary.md; the Python module's vsrobust.summarize returns the same
-    dict). InputError with its message if refused."""
-    return _vsrobust_json("summarize", path)
+def summary_table(summary, table, controller=None):
+    """One table of a summary (summary_of) as a dict, for `controller` (default: the first);
+    None where that controller's section does not have it."""
+    names = summary.get("controller_names") or []
+    name = controller if controller is not None else (names[0] if names else None)
+    return summary.get("controllers", {}).get(name, {}).get(table)
 
 
 def _open_unlocked(path):

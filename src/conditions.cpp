@@ -13,6 +13,14 @@ double kv_sum_bound(double lambda0, double eig_max_AtA, double k_omega, double z
   return z1_star * k_omega * m1_star_norm * m1_star_norm / (4.0 * lambda0 * lambda0 * gamma_min);
 }
 
+double lyap_weight_max(double lambda0, double eig_max_AtA, double k_v, double k_omega,
+                       double z1_star, double m1_star_norm) {
+  if (!(lambda0 > 0.0)) return std::numeric_limits<double>::quiet_NaN();
+  // 4 gamma_min lambda0^2 K / (z1* K_omega ||m1*||^2): the cross term of dV_c/dt dominated by
+  // completing the square (docs/theory.md, "Theorem 1 under (47) alone").
+  return k_v / kv_sum_bound(lambda0, eig_max_AtA, k_omega, z1_star, m1_star_norm);
+}
+
 void gain_bounds(double lambda0, double eig_min_AtA, double eig_max_AtA, double k_omega,
                  double z1_star, double m1_star_norm, double& kv1, double& kv2) {
   if (!(lambda0 > 0.0)) {
@@ -49,6 +57,8 @@ ConditionReport check_conditions(const Matrix3d& A_tilde, const Gains& gains, co
   c.cond_49_sum_true = c.cond_47 && gains.k_v1 + gains.k_v2 > c.kv_sum_bound_true;
   c.margin_kv1 = gains.k_v1 / c.kv1_bound;
   c.margin_kv2 = gains.k_v2 / c.kv2_bound;
+  c.lyap_weight_max = lyap_weight_max(c.lambda0, c.eig_max_AtA, gains.k_v1 + gains.k_v2,
+                                      gains.k_omega, z1_star, m1_star_norm);
   return c;
 }
 

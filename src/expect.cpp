@@ -232,6 +232,7 @@ ExpectationResult evaluate_one(const Expectation& e, const TrialTable& all, int 
                               ? rate_count(t, [&](std::size_t i) { return t[e.column][i] == 1; })
                               : rate_count(t);
       r.n = c.n;
+      r.censored = c.censored;
       if (c.n == 0) {
         r.reason = e.metric == ExpectMetric::rate_where ? "no trial where " + e.column + " holds"
                                                         : "no trials";
@@ -312,8 +313,11 @@ std::string measured_text(const ExpectationResult& r) {
   if (r.wilson)
     s += ", 95% Wilson [" + format_number(r.wilson->lo, 6) + ", " + format_number(r.wilson->hi, 6) +
          "]";
-  return s + " over " + std::to_string(r.n) +
-         (r.expectation.metric == ExpectMetric::percentile ? " converged trials" : " trials");
+  s += " over " + std::to_string(r.n) +
+       (r.expectation.metric == ExpectMetric::percentile ? " converged trials" : " trials");
+  if (is_rate(r.expectation.metric) && r.censored > 0)
+    s += " (" + std::to_string(r.censored) + " censored: timed out with V still decaying)";
+  return s;
 }
 
 const char* kTheoremName = "Theorem 1: no contradictions (quaternion law)";
@@ -321,7 +325,7 @@ const char* kTheoremName = "Theorem 1: no contradictions (quaternion law)";
 std::string theorem_text(const TheoremCheck& c) {
   if (!c.checked) return "no rows of the quaternion law";
   std::string s = std::to_string(c.contradictions) +
-                  " trial(s) in Theorem 1's scope contradict it where a sufficient condition holds";
+                  " trial(s) in Theorem 1's scope contradict it where (47) holds";
   if (!c.trials.empty()) {
     s += "; trials";
     for (std::size_t i = 0; i < std::min(c.trials.size(), kListedTrials); ++i)
@@ -358,13 +362,10 @@ Table expectations_table(const GateResult& g) {
   tab.title = "Expectations";
   tab.level = 2;
   tab.key_columns = 1;
-  tab.columns = {{"expectation", "expectation", ""},
-                 {"controller", "controller", ""},
-                 {"result", "result", ""},
-                 {"measured", "measured", ""},
-                 {"wilson_95", "95% Wilson", ""},
-                 {"n", "n", ""},
-                 {"reason", "note", ""}};
+  tab.columns = {{"expectation", "expectation", ""}, {"controller", "controller", ""},
+                 {"result", "result", ""},           {"measured", "measured", ""},
+                 {"wilson_95", "95% Wilson", ""},    {"n", "n", ""},
+                 {"censored", "censored", ""},       {"reason", "note", ""}};
   std::int64_t unmet = 0;
   for (const ExpectationResult& r : g.results) {
     unmet += !r.passed;
@@ -374,6 +375,7 @@ Table expectations_table(const GateResult& g) {
                  : is_rate(r.expectation.metric) ? Cell::rate(r.value)
                                                  : Cell::number(r.value),
                  r.wilson ? Cell::interval(*r.wilson) : Cell::none(), Cell::count(r.n),
+                 is_rate(r.expectation.metric) ? Cell::count(r.censored) : Cell::none(),
                  Cell::text(r.reason)});
   }
   const TheoremCheck& c = g.theorem;
@@ -382,7 +384,7 @@ Table expectations_table(const GateResult& g) {
                           : c.passed ? "pass"
                                      : "FAIL"),
                c.checked ? Cell::number(static_cast<double>(c.contradictions)) : Cell::none(),
-               Cell::none(), Cell::none(), Cell::text(theorem_text(c))});
+               Cell::none(), Cell::none(), Cell::none(), Cell::text(theorem_text(c))});
   unmet += !c.passed;
   tab.notes.push_back({unmet == 0
                            ? "All expectations met."

@@ -7,6 +7,7 @@
 #include <type_traits>
 
 #include "elementary.hpp"
+#include "vsrobust/conditions.hpp"
 #include "vsrobust/error.hpp"
 #include "vsrobust/random.hpp"
 
@@ -109,11 +110,14 @@ LoopSetup make_loop_setup(const Scene& scene, const Matrix3d& A_hat, const Gains
   L.law_gains = gains;
   if (L.law->axis_angle && options.axis_angle_k_omega == AxisAngleGain::matched)
     L.law_gains.k_omega = 0.5 * gains.k_omega;
-  const double sigma_max = std::sqrt(Eigen::SelfAdjointEigenSolver<Matrix3d>(
-                                         L.A_tilde.transpose() * L.A_tilde, Eigen::EigenvaluesOnly)
-                                         .eigenvalues()(2));
+  // The loop's own conditions (its A~ and law gains, the true z1*, ||m1*||): sigma_max for the
+  // O(dt^2) allowance, c_max for the weight of V_c.
+  const ConditionReport cond =
+      check_conditions(L.A_tilde, L.law_gains, Bounds{}, L.z1_star, L.m1_star.norm());
+  const double sigma_max = std::sqrt(cond.eig_max_AtA);
   const double G = std::max(gains.k_omega, (gains.k_v1 + gains.k_v2) * sigma_max / L.z1_star);
   L.vp_allowance = (G * options.dt) * (G * options.dt);
+  L.lyap_weight = 0.5 * cond.lyap_weight_max;
   L.noise = noise;
   L.frame_period_steps = frame_period_steps(effects.frame_rate_hz, options.dt);
   // ||e|| <= diverge_e, tested as ||e||^2 <= diverge_e2 (sqrt_at_most).
@@ -138,9 +142,10 @@ LoopState initial_state(const LoopSetup&, const RelativePose& pose) {
   return s;
 }
 
-double lyapunov_V(const Vector4d& q, const Vector3d& e, Branch branch) {
+double lyapunov_Vc(const Vector4d& q, const Vector3d& e, Branch branch, double c) {
   const double one_q0 = branch == Branch::minus ? 1.0 + q(0) : 1.0 - q(0);
-  return q.tail<3>().squaredNorm() + one_q0 * one_q0 + e.squaredNorm();  // (50), Remark 1
+  // (50) at c = 2, V' at c = 1 (the factor 0.5 c is exact there: the same bits as 1 and 0.5)
+  return q.tail<3>().squaredNorm() + one_q0 * one_q0 + (0.5 * c) * e.squaredNorm();
 }
 
 void corrupt_pixels(PixelSet& p, PixelSet& p_v, double sigma_px, bool quantize,
@@ -188,12 +193,6 @@ Vector3d choose_axis(const QuaternionEstimate& qh, SignPolicy policy, Branch ini
     u_prev = u;
   }
   return u;
-}
-
-double lyapunov_Vp(const Vector4d& q, const Vector3d& e, Branch branch) {
-  const double one_q0 = branch == Branch::minus ? 1.0 + q(0) : 1.0 - q(0);
-  return q.tail<3>().squaredNorm() + one_q0 * one_q0 +
-         0.5 * e.squaredNorm();  // (51) differentiates this
 }
 
 Twist control_commands(const ControlLaw& law, const ControlInput& in) {
@@ -649,6 +648,9 @@ RunRecorder::RunRecorder(const LoopSetup& L, Trajectory* trajectory, int record_
   qv2_tol_ = sqrt_threshold(o.tol_qv);
   e2_tol_ = sqrt_threshold(o.tol_e);
   pixel2_tol_ = sqrt_threshold(o.tol_pixel_px);
+  const double eps_per_allowance = std::numeric_limits<double>::epsilon() / L.vp_allowance;
+  lyap_floor_ = kLyapunovFloorFactor * eps_per_allowance * eps_per_allowance;
+  if (!std::isfinite(L.lyap_weight)) r_.max_Vc_increase = kNaN;
 }
 
 bool RunRecorder::after_observe(const LoopState& s, std::optional<Status> stop) {
@@ -686,12 +688,33 @@ bool RunRecorder::after_observe(const LoopState& s, std::optional<Status> stop) 
   qv2_ = s.q.tail<3>().squaredNorm();
   e2_ = s.e.squaredNorm();
   measured_ = true;
+  // The 2 % band of the initial norms (a norm that starts at 0 is not tested).
+  if (k == 0) {
+    const detail::Lanes n0 = detail::Lanes(qv2_, e2_).sqrt();
+    qv2_band_ = n0[0] > 0 ? sqrt_at_most(kSettleBand * n0[0]) : -1.0;
+    e2_band_ = n0[1] > 0 ? sqrt_at_most(kSettleBand * n0[1]) : -1.0;
+  }
+  inside_band_ = (qv2_band_ < 0 || qv2_ <= qv2_band_) && (e2_band_ < 0 || e2_ <= e2_band_);
+  if (!inside_band_) last_outside_band_ = static_cast<std::int64_t>(k);
   max_pixel2_ = std::max(max_pixel2_, pixel_max2);
   if (k > 0) r.max_V_increase = std::max(r.max_V_increase, s.V - prev_V_);
-  if (k > 0) r.max_Vp_increase = std::max(r.max_Vp_increase, s.Vp - prev_Vp_);
-  if (k == 0) Vp0_ = s.Vp;
+  // V' and V_c on the branch the loop applies, read at its first step from the applied q_hat_v:
+  // q_v' q_hat_v = +-gamma q_v' A~ q_v, of the branch's sign under (47) (Remark 1's function on
+  // the minus branch; at theta = pi rounding picks the branch, whatever the sign policy).
+  if (k == 0)
+    lyap_branch_ = s.q_cont.tail<3>().dot(s.q_hat.tail<3>()) < 0.0 ? Branch::minus : Branch::plus;
+  // The largest step increase relative to the value at that step, above the floor.
+  const double Vp = lyapunov_Vc(s.q_cont, s.e, lyap_branch_, 1.0);
+  if (k > 0 && prev_Vp_ > lyap_floor_)
+    r.max_Vp_increase = std::max(r.max_Vp_increase, (Vp - prev_Vp_) / prev_Vp_);
+  if (std::isfinite(L.lyap_weight)) {
+    const double Vc = lyapunov_Vc(s.q_cont, s.e, lyap_branch_, L.lyap_weight);
+    if (k > 0 && prev_Vc_ > lyap_floor_)
+      r.max_Vc_increase = std::max(r.max_Vc_increase, (Vc - prev_Vc_) / prev_Vc_);
+    prev_Vc_ = Vc;
+  }
   prev_V_ = s.V;
-  prev_Vp_ = s.Vp;
+  prev_Vp_ = Vp;
   decay_.add(s.V);
   if (s.sign_strength > kSignResolvable) {
     if (branch_prev_ != 0 && s.branch != branch_prev_) ++r.sign_flips;
@@ -764,8 +787,13 @@ RunResult RunRecorder::finish(const LoopState& s) {
   r.max_pixel_error = std::sqrt(max_pixel2_);
   if (trajectory_ && !recorded_last_) record(*trajectory_, s, r.t_end);
   r.decay_rate = decay_.rate(o.dt);
-  r.Vp_increase_ratio =
-      std::isfinite(Vp0_) && Vp0_ > 0 ? r.max_Vp_increase / (L_.vp_allowance * Vp0_) : 0.0;
+  r.censored = is_censored(r.status, r.decay_rate);
+  r.Vp_increase_ratio = r.max_Vp_increase / L_.vp_allowance;
+  r.Vc_increase_ratio = r.max_Vc_increase / L_.vp_allowance;  // (NaN where (47) fails)
+  const bool ended_running = r.status == Status::converged || r.status == Status::timeout;
+  r.t_settle_2pct = measured_ && ended_running && inside_band_
+                        ? static_cast<double>(last_outside_band_ + 1) * o.dt
+                        : kNaN;
   if (practical_) r.steady = window_.stats();
   r.path = path_.stats();
   return r;

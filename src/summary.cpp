@@ -71,6 +71,12 @@ bool any_finite_value(const std::vector<double>& v) {
   return std::any_of(v.begin(), v.end(), [](double x) { return std::isfinite(x); });
 }
 bool is_converged(const TrialTable& t, std::size_t i) { return truthy(t["converged"][i]); }
+
+// is_censored of row i (false where the table lacks status or decay_rate).
+bool row_censored(const TrialTable& t, std::size_t i) {
+  if (!t.has("status") || !t.has("decay_rate") || !std::isfinite(t["status"][i])) return false;
+  return is_censored(static_cast<Status>(static_cast<int>(t["status"][i])), t["decay_rate"][i]);
+}
 }  // namespace
 
 RateCount rate_count(const TrialTable& t, const std::function<bool(std::size_t)>& where) {
@@ -80,8 +86,17 @@ RateCount rate_count(const TrialTable& t, const std::function<bool(std::size_t)>
     if (where && !where(i)) continue;
     ++c.n;
     c.converged += truthy(conv[i]);
+    c.censored += !truthy(conv[i]) && row_censored(t, i);
   }
   return c;
+}
+
+std::vector<bool> theorem_scope(const TrialTable& t) {
+  const bool scoped = t.has("in_theorem_scope") && any_finite_value(t["in_theorem_scope"]);
+  std::vector<bool> in(t.rows());
+  for (std::size_t i = 0; i < t.rows(); ++i)
+    in[i] = scoped ? truthy(t["in_theorem_scope"][i]) : !(t["dt_gain"][i] > kSampledLoopLimit);
+  return in;
 }
 
 ConditionCounts condition_counts(const TrialTable& t, const std::string& cond) {
@@ -108,24 +123,20 @@ std::vector<std::int64_t> TheoremFlags::all_contradictions() const {
 
 TheoremFlags theorem1_flags(const TrialTable& t) {
   TheoremFlags f;
-  const auto &dt_gain = t["dt_gain"], &trial = t["trial"];
-  auto column_or_nan = [&t](const char* c, std::size_t i) { return t.has(c) ? t[c][i] : kNaN; };
-  // Files written before the scope was recorded (format 1): the sampled-data rule alone.
-  const bool scoped = t.has("in_theorem_scope") && any_finite_value(t["in_theorem_scope"]);
-  const bool vp = t.has("Vp_increase_ratio") && any_finite_value(t["Vp_increase_ratio"]);
+  const auto &dt_gain = t["dt_gain"], &trial = t["trial"], &c47 = t["cond_47"];
+  const std::vector<bool> scope = theorem_scope(t);
+  // V_c is checked in files that have it (format 5); older files get no Lyapunov check.
+  const bool vc = t.has("Vc_increase_ratio") && any_finite_value(t["Vc_increase_ratio"]);
   std::vector<std::string> conds;
   for (const std::string& c : condition_columns())
     if (t.has(c) && any_finite_value(t[c])) conds.push_back(c);
+  f.contradictions["cond_47"];
   for (const std::string& c : conds) f.contradictions[c];
   for (std::size_t i = 0; i < t.rows(); ++i) {
-    const bool in_scope =
-        scoped ? truthy(t["in_theorem_scope"][i]) : !(dt_gain[i] > kSampledLoopLimit);
-    (in_scope ? f.in_scope : f.out_of_scope) += 1;
-    bool holds = false;
-    for (const std::string& c : conds) holds = holds || truthy(t[c][i]);
-    if (!holds) continue;
+    (scope[i] ? f.in_scope : f.out_of_scope) += 1;
+    if (!truthy(c47[i])) continue;  // Theorem 1 says nothing where (47) fails
     const auto k = static_cast<std::int64_t>(trial[i]);
-    const double code = column_or_nan("status", i);
+    const double code = t.has("status") ? t["status"][i] : kNaN;
     const auto st =
         std::isfinite(code) ? static_cast<Status>(static_cast<int>(code)) : Status::timeout;
     const bool converged = is_converged(t, i);
@@ -134,26 +145,22 @@ TheoremFlags theorem1_flags(const TrialTable& t) {
       f.assumption_violations.push_back(k);
       continue;
     }
-    if (!in_scope) {
+    if (!scope[i]) {
       if (!converged) f.out_of_scope_failures.push_back(k);
       if (!converged && dt_gain[i] > kSampledLoopLimit) f.sampled_instabilities.push_back(k);
       continue;
     }
-    const bool still_decaying = is_censored(st, column_or_nan("decay_rate", i));
-    const bool vp_grew = vp && t["Vp_increase_ratio"][i] > 1.0;
-    if (still_decaying && !vp_grew) {
+    const bool vc_grew = vc && t["Vc_increase_ratio"][i] > 1.0;
+    if (row_censored(t, i) && !vc_grew) {
       f.finite_horizon.push_back(k);
       continue;
     }
-    if (converged && !vp_grew) continue;
+    if (converged && !vc_grew) continue;
+    f.contradictions["cond_47"].push_back(k);
     for (const std::string& c : conds)
       if (truthy(t[c][i])) f.contradictions[c].push_back(k);
   }
   return f;
-}
-
-bool is_censored(Status status, double decay_rate) {
-  return status == Status::timeout && decay_rate > kStillDecaying;
 }
 
 SettleObservation settle_observation(const TrialTable& t, std::size_t i) {
@@ -393,6 +400,48 @@ Table conditions_table(const TrialTable& t, const std::string& cond, std::string
 
 namespace {
 
+// Theorem 1 under (47) alone (docs/theory.md): (47) x outcome over the trials in its scope.
+Table theorem47_table(const TrialTable& t, const SummaryOptions&) {
+  Table tab;
+  tab.id = "theorem47";
+  tab.title = "Theorem 1 under (47) alone: (47) x outcome, trials in its scope";
+  tab.level = 2;
+  tab.key_columns = 1;
+  tab.columns = {{"condition", "", ""},          {"trials", "trials", ""},
+                 {"converged", "converged", ""}, {"censored", "censored", ""},
+                 {"failed", "failed", ""},       {"rate", "rate", ""},
+                 {"wilson_95", "95% Wilson", ""}};
+  const std::vector<bool> scope = theorem_scope(t);
+  const auto& c47 = t["cond_47"];
+  for (int holds = 1; holds >= 0; --holds) {
+    const RateCount c =
+        rate_count(t, [&](std::size_t i) { return scope[i] && truthy(c47[i]) == (holds == 1); });
+    tab.add_row({Cell::text(holds ? "(47) holds" : "(47) fails"), Cell::count(c.n),
+                 Cell::count(c.converged), Cell::count(c.censored), Cell::count(c.failed()),
+                 Cell::rate(c.converged, c.n),
+                 c.n > 0 ? Cell::interval(wilson_interval(c.converged, c.n)) : Cell::none()});
+  }
+  const std::int64_t in_scope = std::count(scope.begin(), scope.end(), true);
+  const RateCount h = rate_count(t, [&](std::size_t i) { return scope[i] && truthy(c47[i]); });
+  const std::int64_t contradictions = theorem1_flags(t).contradiction_count();
+  if (in_scope == 0)
+    tab.notes.push_back(
+        {"No trial is in Theorem 1's scope (the paper's law, exact pixels, a frame every period, "
+         "no latency, saturation, extrinsic error, lens, rejected frame or sign flip, dt_gain <= "
+         "1): the theorem says nothing about these " +
+         std::to_string(t.rows()) + " trials."});
+  else
+    tab.notes.push_back(
+        {"Theorem 1 holds under (47) alone (docs/theory.md): of the " + std::to_string(h.n) +
+             " in-scope trials where (47) holds, " + std::to_string(h.converged) + " converged, " +
+             std::to_string(h.censored) + " were censored (timed out with V still decaying) and " +
+             std::to_string(h.failed()) + " failed; " + std::to_string(contradictions) +
+             " contradict the theorem" +
+             (contradictions > 0 ? " or are a bug (the theorem1 flags list them)." : "."),
+         contradictions > 0});
+  return tab;
+}
+
 Table overall_table(const TrialTable& t, const SummaryOptions&) {
   Table tab;
   tab.id = "overall";
@@ -400,13 +449,23 @@ Table overall_table(const TrialTable& t, const SummaryOptions&) {
   tab.level = 2;
   tab.columns = {{"trials", "trials", ""},
                  {"converged", "converged", ""},
+                 {"censored", "censored", ""},
+                 {"failed", "failed", ""},
                  {"rate", "rate", ""},
                  {"wilson_95", "95% Wilson interval", ""},
                  {"clopper_pearson_95", "95% Clopper-Pearson interval", ""}};
   const RateCount c = rate_count(t);
-  tab.add_row({Cell::count(c.n), Cell::count(c.converged), Cell::rate(c.rate()),
+  tab.add_row({Cell::count(c.n), Cell::count(c.converged), Cell::count(c.censored),
+               Cell::count(c.failed()), Cell::rate(c.rate()),
                Cell::interval(wilson_interval(c.converged, c.n)),
                Cell::interval(clopper_pearson_interval(c.converged, c.n))});
+  if (c.censored > 0)
+    tab.notes.push_back(
+        {"converged / censored / failed: " + std::to_string(c.converged) + " / " +
+         std::to_string(c.censored) + " / " + std::to_string(c.failed()) +
+         "; a censored trial timed out with V still decaying (decay_rate > " +
+         format_number(kStillDecaying) +
+         "/s, column censored): slow, not failed. The rate counts converged trials only."});
   if (t.writer_pid)
     tab.notes.push_back({"**In progress:** " + std::to_string(c.n) + " of " +
                              std::to_string(t.total_trials) + " trials committed (a sweep, pid " +
@@ -461,7 +520,7 @@ Table timeouts_table(const TrialTable& t, const SummaryOptions&) {
     if (static_cast<int>(status[i]) == static_cast<int>(Status::timeout) &&
         !(has_window && std::isfinite(t["frac_inside"][i]))) {
       decay.push_back(rate[i]);
-      decaying += rate[i] > kStillDecaying;
+      decaying += is_censored(Status::timeout, rate[i]);
     }
   const Quantiles q = quantiles_of(decay);
   const auto timeouts = static_cast<std::int64_t>(decay.size());
@@ -735,7 +794,7 @@ Table theorem1_table(const TrialTable& t, const SummaryOptions&) {
   const TheoremFlags f = theorem1_flags(t);
   Table tab;
   tab.id = "theorem1";
-  tab.title = "Theorem 1 checked where a sufficient condition holds";
+  tab.title = "Theorem 1 checked where (47) holds";
   tab.level = 0;  // in Markdown, the loud flags after the tables
   tab.markdown_notes_only = true;
   tab.key_columns = 1;
@@ -758,47 +817,50 @@ Table theorem1_table(const TrialTable& t, const SummaryOptions&) {
                Cell::count(static_cast<std::int64_t>(f.sampled_instabilities.size())),
                Cell::trials(f.sampled_instabilities)});
   static const std::map<std::string, std::string> what = {
-      {"cond_49", "(47)-(49) with the bounds"},
-      {"cond_49_true", "(47)-(49) with the true z1*, ‖m1*‖"},
-      {"cond_49_sum", "the sharper condition on K_v1 + K_v2 with the bounds"},
-      {"cond_49_sum_true", "the sharper condition on K_v1 + K_v2 with the true z1*, ‖m1*‖"}};
-  for (const auto& [cond, trials] : f.contradictions)
-    if (!trials.empty())
-      tab.notes.push_back(
-          {std::to_string(trials.size()) + " trial(s) in Theorem 1's scope FAILED although " +
-               what.at(cond) +
-               " hold (diverged, lost, not decaying at t_max, or V' grew beyond O(dt^2)): this "
-               "contradicts Theorem 1 or is a bug. Trials:" +
-               trial_list(trials),
-           true});
+      {"cond_49", "the paper's gain condition (weight 2) with the bounds"},
+      {"cond_49_true", "the paper's gain condition (weight 2) with the true z1*, ‖m1*‖"},
+      {"cond_49_sum", "the sum condition (weight 1) with the bounds"},
+      {"cond_49_sum_true", "the sum condition (weight 1) with the true z1*, ‖m1*‖"}};
+  const std::vector<std::int64_t>& all = f.contradictions.at("cond_47");
+  if (!all.empty()) {
+    std::string also;
+    for (const auto& [cond, trials] : f.contradictions)
+      if (cond != "cond_47")
+        also += std::string(also.empty() ? "" : ", ") + std::to_string(trials.size()) + " where " +
+                what.at(cond) + " holds too";
+    tab.notes.push_back(
+        {std::to_string(all.size()) +
+             " trial(s) in Theorem 1's scope FAILED although (47) holds (diverged, lost, failed "
+             "numerically, timed out without V decaying, or V_c grew beyond O(dt^2)): Theorem 1 "
+             "holds under (47) alone (docs/theory.md), so each contradicts it or is a bug" +
+             (also.empty() ? std::string() : " (" + also + ")") + ". Trials:" + trial_list(all),
+         true});
+  }
   if (!f.assumption_violations.empty())
     tab.notes.push_back(
         {std::to_string(f.assumption_violations.size()) +
-         " trial(s) where a condition holds ended on a violated assumption of Theorem 1 (depth "
-         "below delta_1, a feature out of view, or a degenerate view), not a contradiction. "
-         "Trials:" +
+         " trial(s) where (47) holds ended on a violated assumption of Theorem 1 (depth below "
+         "delta_1, a feature out of view, or a degenerate view), not a contradiction. Trials:" +
          trial_list(f.assumption_violations)});
   if (!f.finite_horizon.empty())
     tab.notes.push_back(
         {std::to_string(f.finite_horizon.size()) +
-         " in-scope trial(s) where a condition holds timed out with V still decaying: the finite "
-         "horizon (t_max), not a contradiction. Trials:" +
+         " in-scope trial(s) where (47) holds were censored (timed out with V still decaying): "
+         "the finite horizon (t_max), not a contradiction. Trials:" +
          trial_list(f.finite_horizon)});
   if (!f.out_of_scope_failures.empty())
     tab.notes.push_back(
         {std::to_string(f.out_of_scope_failures.size()) +
-         " trial(s) failed where a condition holds but outside Theorem 1's scope (another law, "
-         "pixel "
+         " trial(s) failed where (47) holds but outside Theorem 1's scope (another law, pixel "
          "noise or quantization, a camera slower than the control rate, latency, saturation, "
          "extrinsic error, a rejected frame, a sign flip, or dt_gain > " +
          format_number(kSampledLoopLimit) + ": " + std::to_string(f.sampled_instabilities.size()) +
          " of them a sampled-data instability): not a contradiction. Trials:" +
          trial_list(f.out_of_scope_failures)});
   if (f.contradiction_count() == 0)
-    tab.notes.push_back(
-        {"No trial in Theorem 1's scope failed where a sufficient condition holds (" +
-         std::to_string(f.in_scope) + " trials in its scope, " + std::to_string(f.out_of_scope) +
-         " outside)."});
+    tab.notes.push_back({"No trial in Theorem 1's scope where (47) holds failed or had V_c grow (" +
+                         std::to_string(f.in_scope) + " trials in its scope, " +
+                         std::to_string(f.out_of_scope) + " outside)."});
   return tab;
 }
 
@@ -1010,7 +1072,11 @@ Table comparisons_table(const TrialTable& t) {
 // the function. A new table is one function above and one line here.
 const std::vector<SummaryTableDef>& summary_tables() {
   static const std::vector<SummaryTableDef> defs = {
-      {"overall", {"converged"}, overall_table},
+      {"theorem47",
+       {"cond_47", "converged", "status", "decay_rate", "in_theorem_scope", "dt_gain", "trial",
+        "Vc_increase_ratio", "cond_49", "cond_49_true", "cond_49_sum", "cond_49_sum_true"},
+       theorem47_table},
+      {"overall", {"converged", "status", "decay_rate"}, overall_table},
       {"status", {"status"}, status_table},
       {"timeouts", {"status", "decay_rate", "frac_inside"}, timeouts_table},
       {"bad_frames", {"frames_rejected", "max_rejected_run", "status"}, bad_frames_table},
@@ -1019,27 +1085,30 @@ const std::vector<SummaryTableDef>& summary_tables() {
        [](const TrialTable& t, const SummaryOptions&) {
          return conditions_table(
              t, "cond_49", "conditions_bounds",
-             "Conditions x outcome, (49) with the bounds z1_star_max, m1_star_norm_max");
+             "Conditions x outcome, the paper's gain condition (weight 2): (49) with the bounds "
+             "z1_star_max, m1_star_norm_max");
        }},
       {"conditions_true",
        {"cond_47", "cond_49_true", "converged"},
        [](const TrialTable& t, const SummaryOptions&) {
-         return conditions_table(t, "cond_49_true", "conditions_true",
-                                 "Conditions x outcome, (49) with the true z1*, ‖m1*‖");
+         return conditions_table(
+             t, "cond_49_true", "conditions_true",
+             "Conditions x outcome, the paper's gain condition (weight 2): (49) with the true "
+             "z1*, ‖m1*‖");
        }},
       {"conditions_sum",
        {"cond_47", "cond_49_sum", "converged", "bounds_hold", "z1_star", "m1_star_norm"},
        [](const TrialTable& t, const SummaryOptions&) {
          return conditions_table(t, "cond_49_sum", "conditions_sum",
-                                 "Conditions x outcome, the sharper condition K_v1 + K_v2 > "
-                                 "kv_sum_bound, with the bounds");
+                                 "Conditions x outcome, the sum condition (weight 1): K_v1 + "
+                                 "K_v2 > kv_sum_bound, with the bounds");
        }},
       {"conditions_sum_true",
        {"cond_47", "cond_49_sum_true", "converged"},
        [](const TrialTable& t, const SummaryOptions&) {
          return conditions_table(
              t, "cond_49_sum_true", "conditions_sum_true",
-             "Conditions x outcome, the sharper condition with the true z1*, ‖m1*‖");
+             "Conditions x outcome, the sum condition (weight 1) with the true z1*, ‖m1*‖");
        }},
       {"by", {"converged"}, by_table},
       {"margins",
@@ -1063,7 +1132,7 @@ const std::vector<SummaryTableDef>& summary_tables() {
        boundary_table},
       {"theorem1",
        {"converged", "status", "cond_49", "cond_49_true", "cond_49_sum", "cond_49_sum_true",
-        "dt_gain", "trial", "decay_rate", "in_theorem_scope", "Vp_increase_ratio"},
+        "dt_gain", "trial", "decay_rate", "in_theorem_scope", "cond_47", "Vc_increase_ratio"},
        theorem1_table},
       {"local_stability",
        {"rho_local", "status", "trial", "init_angle_deg", "init_translation_m", "z1_star"},

@@ -36,13 +36,29 @@ namespace vsrobust {
   X(max_V_increase, "1", f64, "largest V(k+1) - V(k) of (50) (Remark 1's V on the minus branch)",  \
     run.max_V_increase, 1)                                                                         \
   X(max_Vp_increase, "1", f64,                                                                     \
-    "largest V'(k+1) - V'(k), V' = ||q_v||^2 + (1 - q0)^2 + ||e||^2 / 2 (what (51) "               \
-    "differentiates)",                                                                             \
+    "largest (V'(k+1) - V'(k)) / V'(k) over the steps where V'(k) is above the round-off floor, "  \
+    "V' = ||q_v||^2 + (1 - q0)^2 + ||e||^2 / 2 (what (51) differentiates)",                        \
     run.max_Vp_increase, 2)                                                                        \
   X(Vp_increase_ratio, "1", f64,                                                                   \
-    "max_Vp_increase / ((G dt)^2 V'(0)), G = max(K_omega, (K_v1 + K_v2) sigma_max(A~) / z1*): "    \
-    "above 1 V' grew beyond O(dt^2)",                                                              \
+    "max_Vp_increase / (G dt)^2, G = max(K_omega, (K_v1 + K_v2) sigma_max(A~) / z1*): above 1 V' " \
+    "grew beyond O(dt^2)",                                                                         \
     run.Vp_increase_ratio, 2)                                                                      \
+  X(lyap_weight_max, "1", f64,                                                                     \
+    "c_max = 4 gamma_min lambda0^2 (K_v1 + K_v2) / (z1* K_omega ||m1*||^2), true z1*, ||m1*||: "   \
+    "V_c = ||q_v||^2 + (1 - q0)^2 + (c/2)||e||^2 decreases for 0 < c < c_max; NaN where (47) "     \
+    "fails",                                                                                       \
+    cond.report.lyap_weight_max, 5)                                                                \
+  X(max_Vc_increase, "1", f64,                                                                     \
+    "largest (V_c(k+1) - V_c(k)) / V_c(k), c = c_max / 2 of the loop as run, over the steps "      \
+    "where V_c(k) is above the round-off floor; NaN where (47) fails",                             \
+    run.max_Vc_increase, 5)                                                                        \
+  X(Vc_increase_ratio, "1", f64,                                                                   \
+    "max_Vc_increase / (G dt)^2 (G as for Vp_increase_ratio): above 1 V_c grew beyond O(dt^2)",    \
+    run.Vc_increase_ratio, 5)                                                                      \
+  X(censored, "1", u8,                                                                             \
+    "1 if the run timed out with V still decaying (decay_rate > 0.1/s): right-censored, slow "     \
+    "rather than stuck",                                                                           \
+    run.censored, 5)                                                                               \
   X(in_theorem_scope, "1", u8,                                                                     \
     "the trial is within Theorem 1's assumptions (the paper's law, exact pixels, a frame every "   \
     "period, no latency, saturation, extrinsic error, lens (true or estimated), rejected frame "   \
@@ -87,13 +103,13 @@ namespace vsrobust {
   X(cond_49_true, "1", u8, "(47) and (49) with the true z1*, ||m1*||", cond.report.cond_49_true,   \
     1)                                                                                             \
   X(kv_sum_bound, "m/s", f64,                                                                      \
-    "the sharper condition's bound on K_v1 + K_v2 with the bounds (= kv1_bound)",                  \
+    "the sum condition's (weight 1) bound on K_v1 + K_v2 with the bounds (= kv1_bound)",           \
     cond.report.kv_sum_bound, 2)                                                                   \
   X(kv_sum_bound_true, "m/s", f64,                                                                 \
-    "the sharper condition's bound on K_v1 + K_v2 with the true z1*, ||m1*||",                     \
+    "the sum condition's (weight 1) bound on K_v1 + K_v2 with the true z1*, ||m1*||",              \
     cond.report.kv_sum_bound_true, 2)                                                              \
   X(cond_49_sum, "1", u8,                                                                          \
-    "(47), K_v1 + K_v2 > kv_sum_bound, and the bounds hold: the sharper condition",                \
+    "(47), K_v1 + K_v2 > kv_sum_bound, and the bounds hold: the sum condition (weight 1)",         \
     cond.report.cond_49_sum, 2)                                                                    \
   X(cond_49_sum_true, "1", u8, "(47) and K_v1 + K_v2 > kv_sum_bound_true",                         \
     cond.report.cond_49_sum_true, 2)                                                               \
@@ -169,6 +185,10 @@ namespace vsrobust {
     "practical: the time from which the state stays in the ball to t_max; NaN if it does not (or " \
     "asymptotic)",                                                                                 \
     run.t_settle, 2)                                                                               \
+  X(t_settle_2pct, "s", f64,                                                                       \
+    "the last exit from the 2 % band, ||q_v|| <= 0.02 ||q_v(0)|| and ||e|| <= 0.02 ||e(0)|| (a "   \
+    "norm that starts at 0 is not tested); NaN if the run does not end inside it",                 \
+    run.t_settle_2pct, 5)                                                                          \
   X(ss_angle_deg_rms, "deg", f64,                                                                  \
     "practical: RMS of the true rotation error angle over the steady window",                      \
     run.steady.angle_deg_rms, 2)                                                                   \

@@ -114,7 +114,7 @@ expect 0 "equal-width" -- "$V" summarize "$T/smoke.h5" --by alpha_scale --bins 4
 expect 2 "no such column" -- "$V" summarize "$T/smoke.h5" --by nothing
 expect 0 "\\toprule" -- "$V" summarize "$T/smoke.h5" --format latex
 expect 0 "controller,k_v1_lo,k_v1_hi,trials,converged,rate,wilson_95_lo,wilson_95_hi" -- "$V" summarize "$T/smoke.h5" --by k_v1 --bins 4 --format csv-wide
-expect 0 "controller,trials,converged,rate,wilson_95_lo" -- "$V" summarize "$T/smoke.h5" --format csv-wide
+expect 0 "controller,trials,converged,censored,failed,rate,wilson_95_lo" -- "$V" summarize "$T/smoke.h5" --format csv-wide
 expect 2 "--table nothing: no such table" -- "$V" summarize "$T/smoke.h5" --format csv-wide --table nothing
 expect 0 "### Times by outcome" -- "$V" summarize "$T/smoke.h5"
 "$V" summarize "$T/smoke.h5" --format json | "$PY" -c "

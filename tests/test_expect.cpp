@@ -27,6 +27,9 @@ TrialTable table(int n, int k, int holds = 0, int controller = 0, int failed_whe
     push("cond_49_true", 0);
     push("dt_gain", 0.01);
     push("t_conv", conv ? 1.0 + i : std::nan(""));
+    // A failure where the condition holds is stuck (V not decaying: it contradicts Theorem 1,
+    // which holds under (47) alone); the other failures are censored (V still decaying).
+    push("decay_rate", conv ? 5.0 : (c49 ? 0.0 : 0.5));
   }
   return t;
 }
@@ -125,6 +128,7 @@ TEST_CASE(
   CHECK(g.results[0].value == Approx(0.8).margin(kCountRate));
   REQUIRE(g.results[0].wilson);
   CHECK(g.results[0].wilson->lo == wilson_interval(8, 10).lo);
+  CHECK(g.results[0].censored == 2);  // trials 8, 9: timeouts with V still decaying
   CHECK_FALSE(g.results[1].passed);
   CHECK(g.results[2].value == wilson_interval(8, 10).lo);
   CHECK(g.results[3].passed);

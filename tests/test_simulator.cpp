@@ -96,8 +96,8 @@ TEST_CASE("(50)-(54) V does not increase beyond O(dt^2) where (47)-(49) hold", "
   const RunResult r = simulate(L, relative_pose(paper_initial_camera(), scene.desired));
   CHECK(r.status == Status::converged);
   CHECK(r.max_V_increase <= kLyapunovStep * o.dt * o.dt);
-  CHECK(r.max_Vp_increase <= kLyapunovStep * o.dt * o.dt);
-  CHECK(r.Vp_increase_ratio <= 1.0);  // within the O(dt^2) allowance the flag uses
+  CHECK(r.Vp_increase_ratio <= 1.0);  // within the O(dt^2) allowance, relative to V'(k)
+  CHECK(r.Vc_increase_ratio <= 1.0);  // V_c, c = c_max / 2, likewise
 }
 
 TEST_CASE(
@@ -826,4 +826,127 @@ TEST_CASE("a vanishing point at infinity: the 1-norm certificate decides as the 
   for (const Vector3d& w : {Vector3d(0, 0, 1e200), Vector3d(1e3, 1e3, 2e154), Vector3d(0, 0, 0),
                             Vector3d(1, 0, 1e-12), Vector3d(1, 0, std::nextafter(1e-12, 1.0))})
     CHECK(detail::at_infinity_of(w) == reference(w));
+}
+
+namespace {
+// A pure translation with A~ = I (oracle): q_v stays 0 and e(k) = (1 - g)^k e(0), g = K dt / z1*
+// ((43) with omega = 0, v held over each period).
+struct TranslationRun {
+  LoopSetup L;
+  RelativePose pose;
+  double g = 0;
+};
+TranslationRun translation_run(double k_v, double t_max) {
+  const Scene scene = paper_scene();
+  SimulationOptions o = converge_options();
+  o.measurement = MeasurementMode::oracle;
+  o.t_max = t_max;
+  o.stop_on_convergence = false;
+  TranslationRun t{make_loop_setup(scene, scene.A, Gains{2, 0.5 * k_v, 0.5 * k_v}, o), {}, 0};
+  t.pose.R = Matrix3d::Identity();
+  const Vector3d e0(0.05, -0.03, 0.1);
+  t.pose.x_f = t.L.z1_star * (e0 + t.L.m1_star) - t.L.x_star[t.L.reg];
+  t.g = k_v * o.dt / t.L.z1_star;
+  return t;
+}
+}  // namespace
+
+TEST_CASE(
+    "t_settle_2pct: a pure translation with A~ = I leaves the 2 % band of ||e(0)|| for the last "
+    "time at the first k with (1 - K dt / z1*)^k <= 0.02 ((43), (41))",
+    "[simulator][settling]") {
+  const TranslationRun t = translation_run(3.0, 30.0);
+  int k = 0;
+  double ratio = 1;
+  while (ratio > kSettleBand) {
+    ratio *= 1 - t.g;
+    ++k;
+  }
+  // Away from the band's edge, so that rounding cannot move the step.
+  REQUIRE(std::abs(ratio / kSettleBand - 1) > kOneStep);
+  REQUIRE(std::abs(ratio / (1 - t.g) / kSettleBand - 1) > kOneStep);
+  const RunResult r = simulate(t.L, t.pose);
+  CHECK(r.status == Status::converged);
+  CHECK(r.t_settle_2pct == Approx(k * t.L.options.dt).epsilon(kOneStep));
+  CHECK(r.t_settle_2pct < r.t_conv);  // the 2 % band is reached long before the 1e-5 ball
+  CHECK_FALSE(r.censored);
+  // The same run stopped before it: it ends outside the band, NaN; a timeout with V decaying at
+  // 2 K / z1* > 0.1 /s: censored.
+  const RunResult early = simulate(translation_run(3.0, 0.5 * k * t.L.options.dt).L, t.pose);
+  CHECK(early.status == Status::timeout);
+  CHECK(std::isnan(early.t_settle_2pct));
+  CHECK(early.decay_rate > kStillDecaying);
+  CHECK(early.censored);
+}
+
+TEST_CASE("(46) censored: a timeout with V still decaying is censored, a stuck one is not",
+          "[simulator][settling]") {
+  CHECK(is_censored(Status::timeout, 2 * kStillDecaying));
+  CHECK_FALSE(is_censored(Status::timeout, 0.5 * kStillDecaying));
+  CHECK_FALSE(is_censored(Status::converged, 2 * kStillDecaying));
+  CHECK_FALSE(is_censored(Status::diverged, 2 * kStillDecaying));
+  // K = 0.01: V = ||e||^2 decays at 2 K / z1* = 0.006 /s, below kStillDecaying: stuck at t_max.
+  const TranslationRun slow = translation_run(0.01, 20.0);
+  const RunResult r = simulate(slow.L, slow.pose);
+  CHECK(r.status == Status::timeout);
+  CHECK(r.decay_rate == Approx(2 * 0.01 / slow.L.z1_star).epsilon(kOneTinyStep));
+  CHECK_FALSE(r.censored);
+}
+
+TEST_CASE(
+    "(51) V' and V_c increases are relative to the value at that step: a late increase is seen, "
+    "one below the round-off floor is not",
+    "[simulator][lyapunov47]") {
+  // A hand-made run fed to the bookkeeping: q = 1, so V' = ||e||^2 / 2 and V_c = (c/2)||e||^2.
+  // V' falls from 0.5 to ~1e-8, grows once by 2 (G dt)^2 of itself (invisible against V'(0):
+  // 4e-8 of the allowance there), falls below the floor and doubles there (noise: not counted).
+  const Scene scene = paper_scene();
+  SimulationOptions o = converge_options();
+  o.measurement = MeasurementMode::oracle;
+  o.stop_on_convergence = false;
+  const LoopSetup L = make_loop_setup(scene, paper_A_hat(1), Gains{2, 5, 5}, o);
+  REQUIRE(std::isfinite(L.lyap_weight));
+  const double A = L.vp_allowance;
+  const double eps = std::numeric_limits<double>::epsilon();
+  const double floor = kLyapunovFloorFactor * (eps / A) * (eps / A);
+  std::vector<double> e2 = {1.0};
+  while (e2.back() > 2e-8) e2.push_back(0.81 * e2.back());
+  e2.push_back(e2.back() * (1 + 2 * A));  // the late increase
+  while (e2.back() > 0.2 * floor) e2.push_back(0.81 * e2.back());
+  e2.push_back(2 * e2.back());  // below the floor
+  e2.push_back(0.5 * e2.back());
+  RunRecorder run(L);
+  LoopState s = initial_state(L, RelativePose{});
+  for (std::size_t k = 0; k < e2.size(); ++k) {
+    s.k = k;
+    s.q = s.q_cont = Vector4d(1, 0, 0, 0);
+    s.e = Vector3d(std::sqrt(e2[k]), 0, 0);
+    s.V = lyapunov_V(s.q_cont, s.e, Branch::plus);
+    s.Vp = lyapunov_Vp(s.q_cont, s.e, Branch::plus);
+    s.pixels.resize(4);
+    for (int i = 0; i < 4; ++i) s.pixels[i] = L.p_star[i].head<2>();
+    REQUIRE(run.after_observe(s, std::nullopt));
+  }
+  const RunResult r = run.finish(s);
+  CHECK(r.max_Vp_increase == Approx(2 * A).epsilon(kEstimate));
+  CHECK(r.Vp_increase_ratio == Approx(2.0).epsilon(kEstimate));
+  CHECK(r.max_Vc_increase == Approx(2 * A).epsilon(kEstimate));
+  CHECK(r.Vc_increase_ratio == Approx(2.0).epsilon(kEstimate));
+}
+
+TEST_CASE(
+    "(51) paper simulation 1 down to the round-off floor: no step of V' or V_c counts as growth",
+    "[simulator][lyapunov47]") {
+  // Over 60 s V_c falls from ~1 to its floor ~1e-27, where its relative step changes are ~1e-3,
+  // far beyond (G dt)^2: the floor keeps them out.
+  SimulationOptions o = converge_options();
+  o.measurement = MeasurementMode::oracle;
+  o.t_max = 60;
+  o.stop_on_convergence = false;
+  const PaperRun p = run_paper(1, o, 1000);
+  const RunResult& r = p.result;
+  REQUIRE(r.status == Status::converged);
+  REQUIRE(p.trajectory.V.back() < kFloorReached);  // the run reached the floor
+  CHECK(r.Vp_increase_ratio <= 1.0);
+  CHECK(r.Vc_increase_ratio <= 1.0);
 }

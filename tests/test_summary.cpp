@@ -81,6 +81,8 @@ TEST_CASE("summarize a hand-made table of known counts gives the known table", "
   const Table& overall = find(d, "overall");
   CHECK(overall.at(0, "trials").n == 10);
   CHECK(overall.at(0, "converged").n == 6);
+  CHECK(overall.at(0, "censored").n == 1);  // trial 8: a timeout still decaying
+  CHECK(overall.at(0, "failed").n == 3);
   CHECK(overall.at(0, "rate").x == Approx(0.6).margin(kCountRate));
   const Interval w = wilson_interval(6, 10), cp = clopper_pearson_interval(6, 10);
   CHECK(overall.at(0, "wilson_95").x == w.lo);
@@ -99,10 +101,23 @@ TEST_CASE("summarize a hand-made table of known counts gives the known table", "
   CHECK(bounds[2][0] == 0);
   CHECK(bounds[2][1] == 2);
   CHECK(find(d, "conditions_bounds").at(1, "not_converged").n == 2);
+  // Theorem 1 under (47) alone: trials 6 (a timeout not decaying) and 7 (diverged) contradict
+  // it; trial 7 also where (49) with the true values holds.
   const TheoremFlags f = theorem1_flags(t);
+  CHECK(f.contradictions.at("cond_47") == std::vector<std::int64_t>{6, 7});
   CHECK(f.contradictions.at("cond_49").empty());
   CHECK(f.contradictions.at("cond_49_true") == std::vector<std::int64_t>{7});
-  CHECK(f.contradiction_count() == 1);
+  CHECK(f.contradiction_count() == 2);
+  const Table& t47 = find(d, "theorem47");
+  CHECK(d.sections.at(0).tables.front().id == "theorem47");  // the summary leads with it
+  CHECK(t47.at(0, "condition").s == "(47) holds");
+  CHECK(t47.at(0, "trials").n == 8);
+  CHECK(t47.at(0, "converged").n == 6);
+  CHECK(t47.at(0, "censored").n == 0);
+  CHECK(t47.at(0, "failed").n == 2);
+  CHECK(t47.at(1, "trials").n == 2);
+  CHECK(t47.at(1, "censored").n == 1);
+  CHECK(t47.at(1, "failed").n == 1);
   const Table& by = find(d, "by");
   REQUIRE(by.rows.size() == 2);  // two distinct values: one bin each
   CHECK(by.at(0, "trials").n == 5);
@@ -126,19 +141,22 @@ TEST_CASE("summarize a hand-made table of known counts gives the known table", "
 
   const std::string md = to_markdown(d);
   CHECK_THAT(md, Contains("## Convergence"));
-  CHECK_THAT(
-      md,
-      Contains(
-          "| trials | converged | rate | 95% Wilson interval | 95% Clopper-Pearson interval |"));
-  CHECK_THAT(md, Contains("| 10 | 6 | 60.00% |"));
-  CHECK_THAT(md, Contains("FAILED although (47)-(49) with the true"));
+  CHECK_THAT(md,
+             Contains("| trials | converged | censored | failed | rate | 95% Wilson interval | 95% "
+                      "Clopper-Pearson interval |"));
+  CHECK_THAT(md, Contains("| 10 | 6 | 1 | 3 | 60.00% |"));
+  CHECK_THAT(md, Contains("## Theorem 1 under (47) alone: (47) x outcome, trials in its scope"));
+  CHECK_THAT(md, Contains("2 trial(s) in Theorem 1's scope FAILED although (47) holds"));
+  CHECK_THAT(md, Contains("1 where the paper's gain condition (weight 2) with the true z1*"));
   CHECK_THAT(md, Contains("Of the 2 timeouts, 1 still had V decaying"));
   CHECK_THAT(md, Contains("### Rate by x (one row per value)"));
   const auto j = to_json(d);
   const auto& jo = j["controllers"]["quaternion"]["overall"]["rows"][0];
   CHECK(jo["converged"] == 6);
   CHECK(jo["clopper_pearson_95"].size() == 2);
-  CHECK(j["controllers"]["quaternion"]["theorem1"]["rows"][1]["trials"] == std::vector<int>{7});
+  CHECK(j["controllers"]["quaternion"]["theorem1"]["rows"][0]["trials"] ==
+        std::vector<int>{6, 7});  // contradictions_cond_47
+  CHECK(j["controllers"]["quaternion"]["theorem1"]["rows"][2]["trials"] == std::vector<int>{7});
   const std::string csv = to_csv_long(d);
   CHECK_THAT(csv, Contains("quaternion,overall,all,converged,6"));
   CHECK_THAT(csv, Contains("quaternion,overall,all,clopper_pearson_95_lo,"));
@@ -211,6 +229,61 @@ TEST_CASE("quantile bins put equal counts in each bin, equal-width bins split th
   CHECK(w.bins[0].n == 50);  // k*k < 2450.25 for k <= 49
   CHECK_THAT(to_markdown(summarize(t, SummaryOptions{"x", 4, true})),
              Contains("Rate by x (equal-width bins)"));
+}
+
+TEST_CASE(
+    "Theorem 1 under (47) alone: a contradiction is an in-scope trial where (47) holds that "
+    "diverges, is lost, times out without decaying, or whose V_c grows beyond O(dt^2)",
+    "[summary][lyapunov47]") {
+  // status codes: 0 converged, 1 timeout, 3 fov, 4 diverged, 7 lost
+  struct Case {
+    int status;
+    double decay_rate, vc_ratio;
+    bool cond_47, in_scope;
+  };
+  const std::vector<Case> cases = {
+      {4, 0, 0, true, true},      // 0 diverged: contradiction
+      {7, 0, 0, true, true},      // 1 lost: contradiction
+      {1, 0.05, 0, true, true},   // 2 timeout, V not decaying: contradiction
+      {1, 0.5, 0, true, true},    // 3 censored: the finite horizon
+      {0, 5, 2.0, true, true},    // 4 converged but V_c grew: contradiction
+      {0, 5, 0.5, true, true},    // 5 converged, V_c within its allowance
+      {4, 0, 0, false, true},     // 6 (47) fails: Theorem 1 says nothing
+      {4, 0, 0, true, false},     // 7 out of scope
+      {3, 0, 0, true, true},      // 8 fov: a violated assumption
+      {1, 0.5, 3.0, true, true},  // 9 censored but V_c grew: contradiction
+  };
+  TrialTable t;
+  for (const Case& c : cases) {
+    HandRow r;
+    r.status = c.status;
+    r.converged = c.status == 0;
+    r.cond_47 = c.cond_47;
+    r.decay_rate = c.decay_rate;
+    add(t, r);
+    t.columns["Vc_increase_ratio"].push_back(c.vc_ratio);
+    t.columns["in_theorem_scope"].push_back(c.in_scope);
+  }
+  const TheoremFlags f = theorem1_flags(t);
+  CHECK(f.contradictions.at("cond_47") == std::vector<std::int64_t>{0, 1, 2, 4, 9});
+  CHECK(f.all_contradictions() == std::vector<std::int64_t>{0, 1, 2, 4, 9});
+  CHECK(f.finite_horizon == std::vector<std::int64_t>{3});
+  CHECK(f.out_of_scope_failures == std::vector<std::int64_t>{7});
+  CHECK(f.assumption_violations == std::vector<std::int64_t>{8});
+  CHECK(f.in_scope == 9);
+  // The censored count beside the rate: trials 3 and 9 timed out with V still decaying.
+  const RateCount all = rate_count(t);
+  CHECK(all.converged == 2);
+  CHECK(all.censored == 2);
+  CHECK(all.failed() == 6);
+  const Table t47 = summary_table("theorem47", t, SummaryOptions{});
+  CHECK(t47.at(0, "trials").n == 8);  // in scope, (47) holds: all but 6 and 7
+  CHECK(t47.at(0, "censored").n == 2);
+  CHECK_THAT(t47.notes.at(0).text, Contains("5 contradict the theorem or are a bug"));
+  CHECK(t47.notes.at(0).loud);
+  // A file from before V_c (no column): no Lyapunov check, the rest of the rule alike.
+  t.columns.erase("Vc_increase_ratio");
+  CHECK(theorem1_flags(t).all_contradictions() == std::vector<std::int64_t>{0, 1, 2});
 }
 
 TEST_CASE(
@@ -291,7 +364,7 @@ TEST_CASE("several controllers: one section each and McNemar's comparison of eve
   CHECK_THAT(md, Contains("# Controller: axis_angle") &&
                      Contains("# Controllers compared on the same trials"));
   CHECK_THAT(to_csv_wide(d, "overall"),
-             Contains("quaternion,8,6,0.75,") && Contains("axis_angle,8,2,0.25,"));
+             Contains("quaternion,8,6,0,2,0.75,") && Contains("axis_angle,8,2,0,6,0.25,"));
 }
 
 TEST_CASE(

@@ -35,4 +35,9 @@ constexpr double kLinearisationStep =
            // Jacobian on the ray moves by O((h / s)^2 (a_max / a_min)^2) of A~'s spread
 constexpr double kDecayFit =
     0.05;  // the slope of -ln V over a run's last quarter against -2 ln(rho_local) / T
+constexpr double kOneTinyStep =
+    1e-3;  // dV/dt from one zero-order-hold step of 1e-7 s against the closed form (O(dt G^2))
+constexpr double kCancellation =
+    1e-10;  // an exact identity whose value is ~1% of its terms (two digits lost to cancellation)
+constexpr double kFloorReached = 1e-20;  // V below this: a run is at its round-off floor (~1e-27)
 }  // namespace vsrobust::test

@@ -56,6 +56,7 @@ struct ExpectationResult {
   double value = 0;                // measured (NaN when the subset is empty)
   std::int64_t n = 0;              // trials the value is computed over
   std::optional<Interval> wilson;  // for the rate metrics
+  std::int64_t censored = 0;       // rate metrics: trials of n censored (is_censored), not failed
   std::string controller;          // the controller it was evaluated on
   std::string reason;              // why it failed when it could not be measured
 };

@@ -143,6 +143,9 @@ struct LoopSetup {
   Gains law_gains;  // what the law uses: K_omega / 2 for axis-angle laws when matched
   double vp_allowance =
       0;  // (G dt)^2, G = max(K_omega, (K_v1 + K_v2) sigma_max(A~) / z1*): O(dt^2) of V'
+  // The weight c of V_c the run checks: half of lyap_weight_max (conditions.hpp) for the loop's
+  // A~ and law gains with the true z1*, ||m1*||; NaN where (47) fails (docs/theory.md).
+  double lyap_weight = 0;
   SimulationOptions options;
   LoopEffects effects;
   bool extrinsic_exact = true;  // effects.extrinsic_R = I and extrinsic_t = 0 (set from effects)
@@ -226,10 +229,16 @@ LoopState initial_state(const LoopSetup& setup, const RelativePose& pose);
 
 // The pieces of a step, each on its own so that it can be tested at a hand-made state.
 
-/// V of (50), V = ||q_v||^2 + (1 - q0)^2 + ||e||^2, on a quaternion q kept continuous in time;
-/// on the minus branch Remark 1's V = ||q_v||^2 + (1 + q0)^2 + ||e||^2, whose minimum is
-/// q0 = -1, the same rotation reached the long way round.
-double lyapunov_V(const Vector4d& q, const Vector3d& e, Branch branch);
+/// V_c = ||q_v||^2 + (1 - q0)^2 + (c/2) ||e||^2, the weighted function of Theorem 1 under (47)
+/// alone (docs/theory.md), on a quaternion q kept continuous in time; on the minus branch
+/// Remark 1's (1 + q0)^2, whose minimum is q0 = -1, the same rotation reached the long way
+/// round. c = 2 is V of (50), c = 1 is V' (what (51) differentiates).
+double lyapunov_Vc(const Vector4d& q, const Vector3d& e, Branch branch, double c);
+
+/// V of (50), V = ||q_v||^2 + (1 - q0)^2 + ||e||^2 (Remark 1's on the minus branch): V_c, c = 2.
+inline double lyapunov_V(const Vector4d& q, const Vector3d& e, Branch branch) {
+  return lyapunov_Vc(q, e, branch, 2.0);
+}
 
 /// Pixel corruption of one frame: Gaussian noise of sigma px on every coordinate of the N
 /// target and M vanishing pixels, drawn from (noise key, step), then rounding to whole pixels
@@ -248,8 +257,10 @@ Vector3d choose_axis(const QuaternionEstimate& qh, SignPolicy policy, Branch ini
 
 /// V' = ||q_v||^2 + (1 - q0)^2 + (1/2) ||e||^2 (Remark 1: (1 + q0)^2 on the minus branch): the
 /// function whose derivative the proof of Theorem 1 computes in (51) (a factor 1/2 on the e
-/// term against V of (50)).
-double lyapunov_Vp(const Vector4d& q, const Vector3d& e, Branch branch);
+/// term against V of (50)): V_c, c = 1.
+inline double lyapunov_Vp(const Vector4d& q, const Vector3d& e, Branch branch) {
+  return lyapunov_Vc(q, e, branch, 1.0);
+}
 
 /// The twist of a law at a frame: omega_c (the law's, or (38)) and v_c (the law's, or (41)).
 struct Twist {
@@ -386,6 +397,24 @@ class PathMetrics {
   double t_fov_exit_ = PathStats::NaN();
 };
 
+/// A timeout whose V decays faster than this (1/s: V halves within ~7 s) is still converging.
+constexpr double kStillDecaying = 0.1;
+/// Right-censored: the run timed out while V still decays (decay_rate > kStillDecaying), slow
+/// rather than stuck (the finite horizon t_max). The one home of the rule: the `censored`
+/// column and every summary read it.
+inline bool is_censored(Status status, double decay_rate) {
+  return status == Status::timeout && decay_rate > kStillDecaying;
+}
+
+/// The relative increases of a Lyapunov function below which steps are not checked: a step
+/// counts only where V(k) exceeds kLyapunovFloorFactor (eps / allowance)^2, i.e. where one
+/// ulp-sized perturbation of the state (an absolute error ~eps in q and e, which moves V by
+/// ~2 eps sqrt(V)) is below allowance / kLyapunovFloorFactor^(1/2) relative to V
+/// (docs/theory.md, "Checking V_c along the runs").
+constexpr double kLyapunovFloorFactor = 1e6;
+/// The band of t_settle_2pct: 2 % of the initial ||q_v|| and ||e|| (the textbook's settling).
+constexpr double kSettleBand = 0.02;
+
 struct RunResult {
   Status status = Status::timeout;
   bool converged = false;
@@ -394,8 +423,11 @@ struct RunResult {
   double max_qv_after_conv = 0;  // largest ||q_v|| after first convergence (NaN if never)
   int sign_flips = 0;            // changes of the applied branch (45) vs Remark 1
   double max_V_increase = 0;     // largest V(k+1) - V(k)
-  double max_Vp_increase = 0;    // largest V'(k+1) - V'(k)
-  double Vp_increase_ratio = 0;  // max_Vp_increase / ((G dt)^2 V'(0)): above 1, beyond O(dt^2)
+  double max_Vp_increase = 0;    // largest (V'(k+1) - V'(k)) / V'(k) above the floor
+  double Vp_increase_ratio = 0;  // max_Vp_increase / (G dt)^2: above 1, beyond O(dt^2)
+  double max_Vc_increase = 0;    // the same for V_c, c = lyap_weight (NaN where (47) fails)
+  double Vc_increase_ratio = 0;  // max_Vc_increase / (G dt)^2 (NaN where (47) fails)
+  bool censored = false;         // is_censored(status, decay_rate)
   double decay_rate = 0;         // slope of -ln V over the last quarter of the run, 1/s
   double max_pixel_error = 0;    // largest ||p_i - p_i*||, px
   double t_end = 0;              // time at which the run stopped, s
@@ -404,8 +436,11 @@ struct RunResult {
   int max_rejected_run = 0;           // the longest run of consecutive rejected frames
   double t_settle = std::numeric_limits<double>::quiet_NaN();  // practical: the state stays in the
                                                                // ball from here to t_max
-  SteadyStats steady;                                          // practical: over the steady window
-  PathStats path;  // path metrics (docs/path-metrics.md)
+  // The last exit from the 2 % band, ||q_v|| <= 0.02 ||q_v(0)|| and ||e|| <= 0.02 ||e(0)|| (a
+  // norm that starts at 0 is not tested); NaN if the run does not end inside it.
+  double t_settle_2pct = std::numeric_limits<double>::quiet_NaN();
+  SteadyStats steady;  // practical: over the steady window
+  PathStats path;      // path metrics (docs/path-metrics.md)
 };
 
 /// Run one closed loop from `pose`. When `trajectory` is given, records every
@@ -443,7 +478,14 @@ class RunRecorder {
   std::int64_t last_outside_ = -1;  // the last step outside the ball
   double prev_V_ = std::numeric_limits<double>::quiet_NaN(),
          prev_Vp_ = std::numeric_limits<double>::quiet_NaN(),
-         Vp0_ = std::numeric_limits<double>::quiet_NaN();
+         prev_Vc_ = std::numeric_limits<double>::quiet_NaN();
+  Branch lyap_branch_ = Branch::plus;  // of V', V_c: the applied one, read at the first step
+  double lyap_floor_ = 0;              // V(k) below this: the step's increase is not checked
+  // The 2 % band (squared bounds; a negative bound: that norm is not tested) and the last step
+  // outside it.
+  double qv2_band_ = -1, e2_band_ = -1;
+  std::int64_t last_outside_band_ = -1;
+  bool inside_band_ = false;
   int branch_prev_ = 0;
   std::int64_t streak_start_ = -1, first_conv_ = -1;
   double qv2_tol_ = 0, e2_tol_ = 0, pixel2_tol_ = 0;

@@ -77,13 +77,6 @@ Table summary_table(const std::string& id, const TrialTable& t, const SummaryOpt
 
 // ------------------------------------------------------------------ the statistics
 
-/// A timeout whose V decays faster than this (1/s: V halves within ~7 s) is still converging.
-constexpr double kStillDecaying = 0.1;
-/// A censored trial: it timed out with V still decaying (decay_rate > kStillDecaying), slow
-/// rather than stuck; its settling time is beyond its t_end. Every rule that tells a slow
-/// timeout from a stuck one asks this (the Kaplan-Meier settling table, the boundary search's
-/// edges, Theorem 1's finite horizon).
-bool is_censored(Status status, double decay_rate);
 /// dt_gain above which a failure is attributed to the sampling, not to Theorem 1.
 constexpr double kSampledLoopLimit = 1.0;
 /// A --by column with at most this many distinct values (a grid axis) is binned by value.
@@ -91,12 +84,19 @@ constexpr int kValueBins = 30;
 
 struct RateCount {
   std::int64_t n = 0, converged = 0;
+  std::int64_t censored = 0;  // timed out with V still decaying (is_censored): neither
+  std::int64_t failed() const { return n - converged - censored; }
   double rate() const {
     return n > 0 ? static_cast<double>(converged) / static_cast<double>(n) : 0.0;
   }
 };
-/// Trials and converged trials (where(i), if given, selects the rows).
+/// Trials, converged and censored trials (where(i), if given, selects the rows). Censored is
+/// is_censored(status, decay_rate) of each row (0 where the table lacks those columns).
 RateCount rate_count(const TrialTable& t, const std::function<bool(std::size_t)>& where = nullptr);
+
+/// Whether each row is in Theorem 1's scope: the column in_theorem_scope, or, in files written
+/// before it (format 1), dt_gain <= kSampledLoopLimit alone.
+std::vector<bool> theorem_scope(const TrialTable& t);
 
 /// Conditions x outcome: rows 0 (47)-(49) hold (the 0/1 column `cond`), 1 (47) holds and
 /// `cond` not, 2 (47) fails; columns converged, not.
@@ -107,23 +107,24 @@ ConditionCounts condition_counts(const TrialTable& t, const std::string& cond);
 /// true values, and the sharper condition on K_v1 + K_v2, with both.
 const std::vector<std::string>& condition_columns();
 
-/// Where a condition holds, what Theorem 1 says and what happened (SPEC §4, Theorem 1's
-/// scope). Only a trial in the theorem's scope (column in_theorem_scope) that diverged, was
-/// lost, failed numerically, timed out with V no longer decaying (decay_rate <= kStillDecaying),
-/// or whose V' grew beyond O(dt^2) (Vp_increase_ratio > 1) contradicts Theorem 1 (or is a bug).
-/// An in-scope timeout still decaying is the finite horizon; a depth, fov or degenerate failure
-/// violates an assumption (delta_1, visibility, features in general position); a failure outside
-/// the scope (another law, noise, latency, ...) is no contradiction.
+/// Where (47) holds, what Theorem 1 says and what happened (docs/theory.md: the theorem holds
+/// under (47) alone; Theorem 1's scope). Only a trial in the theorem's scope (in_theorem_scope)
+/// where (47) holds that diverged, was lost, failed numerically, timed out without V decaying
+/// (not is_censored), or whose V_c grew beyond O(dt^2) (Vc_increase_ratio > 1) contradicts
+/// Theorem 1 (or is a bug). An in-scope censored timeout is the finite horizon; a depth, fov or
+/// degenerate failure violates an assumption (delta_1, visibility, features in general
+/// position); a failure outside the scope (another law, noise, latency, ...) is no
+/// contradiction.
 struct TheoremFlags {
-  std::map<std::string, std::vector<std::int64_t>> contradictions;  // per condition column
-  std::int64_t in_scope = 0, out_of_scope = 0;                      // trials
-  std::vector<std::int64_t>
-      finite_horizon;  // in scope, a condition holds, timed out still decaying
-  std::vector<std::int64_t>
-      assumption_violations;  // a condition holds, ended depth / fov / degenerate
-  std::vector<std::int64_t> out_of_scope_failures;  // a condition holds, failed outside the scope
+  // per condition column: "cond_47" lists every contradiction, each other condition column
+  // (condition_columns()) those of them where it holds too
+  std::map<std::string, std::vector<std::int64_t>> contradictions;
+  std::int64_t in_scope = 0, out_of_scope = 0;      // trials
+  std::vector<std::int64_t> finite_horizon;         // in scope, (47) holds, censored
+  std::vector<std::int64_t> assumption_violations;  // (47) holds, ended depth / fov / degenerate
+  std::vector<std::int64_t> out_of_scope_failures;  // (47) holds, failed outside the scope
   std::vector<std::int64_t> sampled_instabilities;  // of those, dt_gain > kSampledLoopLimit
-  /// Trials contradicting any condition (each once): what the CI gate counts.
+  /// Trials contradicting Theorem 1 (each once): what the CI gate counts.
   std::vector<std::int64_t> all_contradictions() const;
   std::int64_t contradiction_count() const {
     return static_cast<std::int64_t>(all_contradictions().size());

@@ -238,10 +238,12 @@ def summarize(path, by=None, bins=10, equal_width=False, expect=()):
                             ...): their verdicts are added as the table "expectations".
 
     Returns the dict `vsrobust summarize --format json` prints: format, trials, controller_names
-    and per controller its tables (overall rate with 95% Wilson and Clopper-Pearson intervals,
-    status breakdown, conditions x outcome, margins, times by outcome, the Kaplan-Meier
-    settling time with its median and p90 ("settling") and curve ("settling_curve": rows t,
-    at_risk, settled, p_settled, p_settled_95), Theorem 1 flags, ...).
+    and per controller its tables ("theorem47": (47) x outcome over the trials in Theorem 1's
+    scope, converged / censored / failed; overall rate with 95% Wilson and Clopper-Pearson
+    intervals and the censored count; status breakdown, conditions x outcome, margins, times
+    by outcome, the Kaplan-Meier settling time with its median and p90 ("settling") and curve
+    ("settling_curve": rows t, at_risk, settled, p_settled, p_settled_95), Theorem 1 flags,
+    the local stability tables, ...).
     Also reads a file whose sweep was interrupted (its committed rows).
     """
     return _vsrobust.summarize(_path(path, "path"), by or "", int(bins), bool(equal_width),

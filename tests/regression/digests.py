@@ -12,6 +12,10 @@ digest of each column of /trials with the reference in tests/regression/digests.
 
 A column present in the file but not in the reference is reported as new and not checked;
 a column of the reference that the file lacks is a failure.
+
+The same runs also check docs/theory.md's derivation of Theorem 1 under (47) alone: on every
+row in Theorem 1's scope (in_theorem_scope) V_c must not grow beyond its O(dt^2) allowance
+(Vc_increase_ratio <= 1, NaN where (47) fails); a row above it is a failure too.
 """
 import hashlib
 import json
@@ -37,6 +41,18 @@ def column_digests(path):
             a = np.ascontiguousarray(d[:n])
             out[name] = hashlib.sha256(a.dtype.str.encode() + a.tobytes()).hexdigest()[:20]
         return out
+
+
+def lyapunov_violations(path):
+    """Rows in Theorem 1's scope whose V_c grew beyond its allowance (Vc_increase_ratio > 1)."""
+    with h5py.File(path, "r") as f:
+        n = int(f.attrs["rows_committed"])
+        t = f["trials"]
+        if "Vc_increase_ratio" not in t:
+            return []
+        scope = t["in_theorem_scope"][:n] == 1
+        ratio = t["Vc_increase_ratio"][:n]
+        return [int(k) for k in t["trial"][:n][scope & (ratio > 1)]]
 
 
 def run(vsrobust, experiment, trials, out):
@@ -67,6 +83,11 @@ def main():
             run(vsrobust, os.path.join(exp_dir, name + ".json"), trials, out)
             got = column_digests(out)
             new_ref[name] = {"trials": trials, "columns": got}
+            grew = lyapunov_violations(out)
+            if grew:
+                failures += 1
+                print(f"{name}: V_c grew beyond O(dt^2) on in-scope trials {grew} "
+                      "(Vc_increase_ratio > 1): contradicts docs/theory.md or is a bug")
             if update:
                 continue
             if not ref:
