@@ -1,4 +1,4 @@
-"""Write an HTML report of a sweep: the summary tables of SPEC §5 and their figures.
+"""Write an HTML report of a sweep: the summary tables of docs/summary.md and their figures.
 
     /usr/bin/python3 analysis/report.py OUT.h5 -o DIR
 
@@ -288,7 +288,8 @@ CONDITION_NAMES = {"cond_49": "(49)", "cond_49_true": "(49)",
 
 
 def condition_rows(trials, cond):
-    """The three condition classes of SPEC §5 as (label, mask)."""
+    """The three condition classes of a conditions x outcome table (docs/summary.md):
+    [(label, mask)]."""
     c47, c49 = trials.flag("cond_47"), trials.flag(cond)
     what = CONDITION_NAMES.get(cond, "(49)")
     return [(f"(47) and {what} hold" if what != "(49)" else "(47)–(49) hold", c47 & c49),

@@ -1,4 +1,4 @@
-"""Shared reading code for the vsrobust HDF5 results (SPEC §5, "Results file").
+"""Shared reading code for the vsrobust HDF5 results (docs/results.md).
 
 The analysis scripts import this module from their own directory (Python puts a script's
 directory first on sys.path). It needs numpy and h5py, and the vsrobust program: every file
