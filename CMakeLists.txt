@@ -40,6 +40,7 @@ find_package(HDF5 REQUIRED COMPONENTS C)
 find_package(CLI11 REQUIRED)
 find_package(nlohmann_json 3 REQUIRED)
 find_package(OpenMP REQUIRED COMPONENTS CXX)
+find_package(NLopt REQUIRED)              # DIRECT-L and BOBYQA of the box searches (src/worst.cpp)
 find_package(Boost 1.70 REQUIRED)          # header-only: boost/random/sobol.hpp, boost/math
 find_path(RANDOM123_INCLUDE_DIR Random123/philox.h REQUIRED)
 
@@ -120,6 +121,7 @@ add_library(vsrobust_core STATIC
   src/report.cpp
   src/sensitivity.cpp
   src/simulate_lanes.cpp
+  src/worst.cpp
   ${CMAKE_CURRENT_BINARY_DIR}/version.cpp
   $<TARGET_OBJECTS:vsrobust_msun>)
 if(VSROBUST_LANES_AVX2)
@@ -153,6 +155,7 @@ target_compile_options(vsrobust_core PRIVATE
 target_link_libraries(vsrobust_core
   PUBLIC Eigen3::Eigen nlohmann_json::nlohmann_json OpenMP::OpenMP_CXX
   PRIVATE HDF5::HDF5  # behind results.hpp: only src/h5.hpp and src/results_*.cpp include <hdf5.h>
+  PRIVATE NLopt::nlopt  # behind worst.hpp: only src/worst.cpp includes <nlopt.h>
   PRIVATE $<BUILD_INTERFACE:Boost::headers> $<BUILD_INTERFACE:vsrobust_warnings>)
 
 set(VSROBUST_HAVE_MPI OFF)
@@ -179,7 +182,8 @@ endif()
 
 add_executable(vsrobust src/cli/main.cpp src/cli/common.cpp src/cli/progress.cpp src/cli/cmd_run.cpp
   src/cli/cmd_summarize.cpp src/cli/cmd_simulate.cpp src/cli/cmd_other.cpp src/cli/cmd_compare.cpp
-  src/cli/cmd_export.cpp src/cli/gate.cpp src/cli/cmd_docs.cpp src/cli/cmd_check.cpp)
+  src/cli/cmd_export.cpp src/cli/gate.cpp src/cli/cmd_docs.cpp src/cli/cmd_check.cpp
+  src/cli/cmd_worst.cpp)
 target_link_libraries(vsrobust PRIVATE vsrobust_core CLI11::CLI11 vsrobust_warnings)
 
 # Python: one interpreter for the module and every test that runs Python (analysis/, h5py

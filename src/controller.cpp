@@ -1,5 +1,7 @@
 #include "vsrobust/controller.hpp"
 
+#include <Eigen/Eigenvalues>
+#include <Eigen/SVD>
 #include <cmath>
 #include <deque>
 #include <limits>
@@ -45,6 +47,29 @@ Vector3d theta_u_visp(const Eigen::Matrix3d& R) {
   return theta * Vector3d(x, y, z);
 }
 
+Eigen::Matrix3d nearest_rotation(const Eigen::Matrix3d& R_hat) {
+  const Eigen::JacobiSVD<Eigen::Matrix3d> svd(R_hat, Eigen::ComputeFullU | Eigen::ComputeFullV);
+  Eigen::Matrix3d U = svd.matrixU();
+  if ((U * svd.matrixV().transpose()).determinant() < 0) U.col(2) = -U.col(2);
+  return U * svd.matrixV().transpose();
+}
+
+Vector3d vee_skew_part(const Eigen::Matrix3d& B) {
+  return 0.5 * Vector3d(B(2, 1) - B(1, 2), B(0, 2) - B(2, 0), B(1, 0) - B(0, 1));
+}
+
+double min_real_eigenvalue(const Eigen::Matrix3d& N) {
+  return Eigen::EigenSolver<Eigen::Matrix3d>(N, false).eigenvalues().real().minCoeff();
+}
+
+Eigen::Matrix3d thetau_linearisation(const Eigen::Matrix3d& A_tilde) {
+  const Eigen::Matrix3d A_tilde_inv = A_tilde.inverse();
+  Eigen::Matrix3d M;
+  for (int i = 0; i < 3; ++i)
+    M.col(i) = vee_skew_part(A_tilde * skew(Vector3d::Unit(i)) * A_tilde_inv);
+  return M;
+}
+
 namespace {
 // The built-in laws, declared once; their order is their id (ControllerKind).
 std::deque<ControlLaw> builtin_laws() {
@@ -55,6 +80,9 @@ std::deque<ControlLaw> builtin_laws() {
   q.description =
       "the paper's (38), omega_c = -K_omega q_hat_v, and (41), v_c = (K_v1 + K_v2) e_hat";
   q.paper_law = true;
+  q.local_decay = [](const Eigen::Matrix3d& A_tilde) {
+    return min_real_eigenvalue(A_tilde) > 0 ? 0.5 : -0.5;  // q_hat_v = q_v on A~'s slowest axis
+  };
   laws.push_back(q);
   ControlLaw a;
   a.name = "axis_angle";
@@ -63,6 +91,10 @@ std::deque<ControlLaw> builtin_laws() {
       "[21]: omega_c = -K_omega theta_hat u_hat, theta_hat = 2 atan2(||q_hat_v||, q_hat0) and the "
       "axis of (29) with the sign policy; (41)";
   a.axis_angle = true;
+  // theta_hat u_hat = 2 q_hat_v near the goal: twice (38)'s rate.
+  a.local_decay = [](const Eigen::Matrix3d& A_tilde) {
+    return min_real_eigenvalue(A_tilde) > 0 ? 1.0 : -1.0;
+  };
   a.omega = [](const ControlInput& in) -> Vector3d {
     return angular_velocity_axis_angle(
         in.gains, 2.0 * elementary::atan2(in.q_hat.half_chord, in.q_hat.q0), in.u_hat);
@@ -87,7 +119,20 @@ std::deque<ControlLaw> builtin_laws() {
   t.omega = [](const ControlInput& in) -> Vector3d {
     return in.gains.k_omega * theta_u_visp(in.measurement.R_hat);
   };
+  t.local_decay = [](const Eigen::Matrix3d& A_tilde) {
+    return min_real_eigenvalue(thetau_linearisation(A_tilde));
+  };
   laws.push_back(t);
+  ControlLaw o = t;
+  o.name = "thetau_orthonormal";
+  o.version = "1";
+  o.description =
+      "omega_c = -K_omega theta u with theta u extracted as axis_angle_thetau does from the "
+      "rotation nearest R_hat (its SVD polar factor, det +1); (41)";
+  o.omega = [](const ControlInput& in) -> Vector3d {
+    return in.gains.k_omega * theta_u_visp(nearest_rotation(in.measurement.R_hat));
+  };
+  laws.push_back(o);
   return laws;
 }
 

@@ -560,6 +560,26 @@ json PosesCodec::schema() const {
   return {{"type", "array"}, {"minItems", 1}, {"items", DesiredPoseCodec{}.schema()}};
 }
 
+void UnitPointsCodec::read(const json& v, const std::string& path,
+                           std::vector<std::vector<double>>& out) const {
+  if (!v.is_array() || v.empty()) fail(path, v, "must be a non-empty array of points");
+  out.assign(v.size(), {});
+  for (std::size_t i = 0; i < v.size(); ++i) {
+    const std::string pi = path + "/" + std::to_string(i);
+    if (!v[i].is_array()) fail(pi, v[i], "must be an array of numbers in [0, 1]");
+    for (std::size_t j = 0; j < v[i].size(); ++j)
+      out[i].push_back(checked(as_number(v[i][j], pi + "/" + std::to_string(j)),
+                               pi + "/" + std::to_string(j), Rule{0, 1, false, false}));
+  }
+}
+json UnitPointsCodec::write(const std::vector<std::vector<double>>& p) const { return p; }
+json UnitPointsCodec::schema() const {
+  return {{"type", "array"},
+          {"minItems", 1},
+          {"items",
+           {{"type", "array"}, {"items", {{"type", "number"}, {"minimum", 0}, {"maximum", 1}}}}}};
+}
+
 void ImageSizeCodec::read(const json& v, const std::string& path, Scene& out) const {
   if (!v.is_array() || v.size() != 2) fail(path, v, "must be [width, height] in px");
   out.image_width = checked(as_number(v[0], path + "/0"), path + "/0", kPositive);
@@ -846,6 +866,17 @@ void validate(const Experiment& e) {
   // The sampler and what only some samplers take.
   if (e.sampler != SamplerKind::boundary && !is_default(e.boundary))
     fail("/boundary", as_json(e.boundary), "needs \"sampler\": \"boundary\"");
+  if (e.sampler != SamplerKind::points && !is_default(e.points))
+    fail("/points", as_json(e.points), "needs \"sampler\": \"points\"");
+  if (e.sampler == SamplerKind::points) {
+    if (e.points.unit.empty())
+      fail("/points/unit", json::array(), "must be a non-empty array of points");
+    const std::size_t d = sampled_dimensions(e).size();
+    for (std::size_t i = 0; i < e.points.unit.size(); ++i)
+      if (e.points.unit[i].size() != d)
+        fail("/points/unit/" + std::to_string(i), e.points.unit[i],
+             "must have one coordinate per sampled quantity (" + std::to_string(d) + ")");
+  }
   if (e.sampler == SamplerKind::boundary && e.boundary.tol >= e.boundary.max_error)
     fail("/boundary/tol", e.boundary.tol, "must be < max_error = " + fmt(e.boundary.max_error));
   if (e.stop.ci_half_width > 0 &&

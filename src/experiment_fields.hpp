@@ -65,6 +65,13 @@ struct ControllersCodec
   json write(const std::vector<ControllerKind>& c) const override;
   json schema() const override;
 };
+struct UnitPointsCodec
+    : Codec<std::vector<std::vector<double>>> {  // a non-empty list of points of [0, 1]^d
+  void read(const json& v, const std::string& path,
+            std::vector<std::vector<double>>& out) const override;
+  json write(const std::vector<std::vector<double>>& p) const override;
+  json schema() const override;
+};
 struct BoundaryParameterCodec : Codec<std::string> {  // "" or a named parameter
   void read(const json& v, const std::string& path, std::string& out) const override;
   json write(const std::string& p) const override { return p; }
@@ -97,6 +104,19 @@ void fields(A& a, BoundarySpec& b) {
             kPositive},
            b.max_error);
   a.number({"tol", "1", "bisection tolerance on s, < max_error", kPositive}, b.tol);
+}
+
+template <class A>
+void fields(A& a, PointsSpec& p) {
+  a.value({"unit", "1",
+           "the points of [0, 1]^d, one per trial (trial k takes point k mod n), each with one "
+           "coordinate per sampled quantity in the order of the results' sampled_parameters"},
+          p.unit, UnitPointsCodec{});
+  a.integer({"stream_trial", "1",
+             "the trial whose other random draws (initial pose axis and direction, extrinsic "
+             "directions, pixel noise) every point takes, >= 0",
+             at_least(0)},
+            p.stream_trial);
 }
 
 template <class A>
@@ -549,11 +569,14 @@ void fields(A& a, SimulationKeys& s) {
             "(status degenerate)"},
            o.bad_frame);
   a.choice({"axis_angle_k_omega", "",
-            "the K_omega of the axis-angle laws (axis_angle, axis_angle_thetau): \"matched\" runs "
-            "them at K_omega / 2, "
-            "the small-angle gain of (38) (q_hat_v ~ theta_hat u_hat / 2), so that a comparison "
-            "compares "
-            "parameterizations at one loop bandwidth; \"same\" at K_omega"},
+            "the K_omega of the axis-angle laws (axis_angle, axis_angle_thetau, "
+            "thetau_orthonormal): \"matched\" runs them at K_omega / 2, the small-angle gain of "
+            "(38) (q_hat_v ~ theta_hat u_hat / 2), one loop bandwidth at A_tilde = I only; "
+            "\"same\" at K_omega; \"matched_local\" per trial at the gain whose rotation loop, "
+            "linearised at the goal, has the quaternion law's slowest decay rate at the trial's "
+            "A_tilde: K_omega min Re eig(A_tilde / 2) / min Re eig(N), N = A_tilde for axis_angle "
+            "(so K_omega / 2 again) and N = M, column i vee of the skew part of A_tilde [e_i]x "
+            "A_tilde^-1, for the theta u laws (docs/theory.md, \"A fair theta u baseline\")"},
            o.axis_angle_k_omega);
   a.integer({"max_rejected_frames", "1",
              "more consecutive rejected frames than this end the trial with status lost (30: a "
@@ -650,7 +673,8 @@ void fields(A& a, Experiment& e) {
             "loop converges and "
             "at which (47)-(49) hold), \"saltelli\" (Saltelli's scheme for vsrobust sensitivity: "
             "trials base points, "
-            "each run as d + 2 trials)"},
+            "each run as d + 2 trials), \"points\" (the listed points of the unit cube: what "
+            "vsrobust worst writes)"},
            e.sampler);
   a.exclusive({{"controller"}, {"controllers"}},
               "give either \"controller\" or \"controllers\", not both");
@@ -674,6 +698,8 @@ void fields(A& a, Experiment& e) {
               e.stop);
   a.only_if(e.sampler == SamplerKind::boundary)
       .object({"boundary", "", "settings of \"sampler\": \"boundary\" (only with it)"}, e.boundary);
+  a.only_if(e.sampler == SamplerKind::points)
+      .object({"points", "", "the trials of \"sampler\": \"points\" (only with it)"}, e.points);
   SceneWithPreset scene{e.scene, e.scene_preset, e.distortion, e.simulation.desired_image};
   a.object({"scene", "",
             "the viewed scene: the true camera A, N >= 4 coplanar target points, M >= 4 vanishing "

@@ -8,6 +8,7 @@
 #include <cerrno>
 #include <chrono>
 #include <cstdlib>
+#include <fstream>
 #include <thread>
 
 #include "results_impl.hpp"
@@ -276,6 +277,13 @@ void detail::ReaderState::copy_trajectories(hid_t destination, std::int64_t belo
       throw FileError(path + ": copying " + p + " failed (" + h5::error_text() +
                       "): the file is damaged");
   }
+}
+
+bool is_results_file(const std::string& path) {
+  static constexpr char kSignature[8] = {'\x89', 'H', 'D', 'F', '\r', '\n', '\x1a', '\n'};
+  std::ifstream in(path, std::ios::binary);
+  char head[8] = {};
+  return in.read(head, sizeof head) && std::equal(head, head + 8, kSignature);
 }
 
 }  // namespace vsrobust

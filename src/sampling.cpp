@@ -133,6 +133,9 @@ std::vector<double> TrialSampler::unit_point(std::int64_t k) const {
     case SamplerKind::saltelli:
       u = saltelli_point(uk, d, shift_);
       break;
+    case SamplerKind::points:
+      u = e_.points.unit[static_cast<std::size_t>(uk % e_.points.unit.size())];
+      break;
     case SamplerKind::grid: {
       // Mixed radix over the values axes, the last axis fastest; cell k mod cells.
       std::int64_t cell = k % cells_;
@@ -148,10 +151,16 @@ std::vector<double> TrialSampler::unit_point(std::int64_t k) const {
 }
 
 TrialInputs TrialSampler::sample(std::int64_t k) const {
+  return sample_at(k, unit_point(k),
+                   e_.sampler == SamplerKind::points ? e_.points.stream_trial : k);
+}
+
+TrialInputs TrialSampler::sample_at(std::int64_t trial, const std::vector<double>& u,
+                                    std::int64_t k, bool with_pose) const {
   TrialInputs p;
-  p.trial = k;
+  p.trial = trial;
+  p.stream = k;
   p.pixel_quantization = e_.simulation.pixel_quantization;
-  const std::vector<double> u = unit_point(k);
   std::size_t next = 0;
   auto draw = [&](const Distribution& d) { return d.sampled() ? d.at(u[next++]) : d.value; };
   const CalibrationSpec& c = e_.calibration;
@@ -220,6 +229,7 @@ TrialInputs TrialSampler::sample(std::int64_t k) const {
     p.effects.extrinsic_R = so3_exp(deg2rad(p.extrinsic_rotation_deg) * unit_vector(a1, a2));
     p.effects.extrinsic_t = p.extrinsic_lever_arm_m * unit_vector(b1, b2);
   }
+  if (!with_pose) return p;
   const InitialPoseSpec& ip = e_.initial_pose;
   // What the initial pose is, whatever the model: its angle and axis u (q_v = u sin(theta/2),
   // (25)-(26)), its offset ||x_f||.

@@ -108,8 +108,8 @@ LoopSetup make_loop_setup(const Scene& scene, const Matrix3d& A_hat, const Gains
         "\": a law of the program that wrote the results file, not of this "
         "program: its rows can be read, not simulated (link the program that registers it)");
   L.law_gains = gains;
-  if (L.law->axis_angle && options.axis_angle_k_omega == AxisAngleGain::matched)
-    L.law_gains.k_omega = 0.5 * gains.k_omega;
+  L.law_gains.k_omega =
+      axis_angle_gain(*L.law, options.axis_angle_k_omega, gains.k_omega, L.A_tilde);
   // The loop's own conditions (its A~ and law gains, the true z1*, ||m1*||): sigma_max for the
   // O(dt^2) allowance, c_max for the weight of V_c.
   const ConditionReport cond =
@@ -124,6 +124,16 @@ LoopSetup make_loop_setup(const Scene& scene, const Matrix3d& A_hat, const Gains
   L.diverge_e2 = sqrt_at_most(options.diverge_e);
   L.depth_ratio_min = 1.0 / options.depth_ratio_max;
   return L;
+}
+
+double axis_angle_gain(const ControlLaw& law, AxisAngleGain gain, double k_omega,
+                       const Matrix3d& A_tilde) {
+  if (!law.axis_angle || gain == AxisAngleGain::same) return k_omega;
+  if (gain == AxisAngleGain::matched || !law.local_decay) return 0.5 * k_omega;
+  const double quaternion = control_law(ControllerKind::quaternion).local_decay(A_tilde);
+  const double own = law.local_decay(A_tilde);
+  if (!(quaternion > 0) || !(own > 0)) return 0.5 * k_omega;
+  return k_omega * quaternion / own;
 }
 
 std::uint64_t frame_period_steps(double frame_rate_hz, double dt) {

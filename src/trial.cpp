@@ -395,7 +395,7 @@ LoopSetup trial_setup(const Experiment& e, const TrialInputs& in, ControllerKind
   LoopEffects fx = in.effects;
   if (calibrated) fx.lens_hat = fx.lens;
   return make_loop_setup(e.scene, A_hat, in.gains, e.simulation, fx, controller,
-                         NoiseKey{e.seed, static_cast<std::uint64_t>(in.trial)});
+                         NoiseKey{e.seed, static_cast<std::uint64_t>(in.stream)});
 }
 
 // The trial's loop linearised at its equilibrium (noise off): the row's rho_local columns.

@@ -40,4 +40,8 @@ constexpr double kOneTinyStep =
 constexpr double kCancellation =
     1e-10;  // an exact identity whose value is ~1% of its terms (two digits lost to cancellation)
 constexpr double kFloorReached = 1e-20;  // V below this: a run is at its round-off floor (~1e-27)
+constexpr double kBoxSearch =
+    1e-6;  // DIRECT-L then BOBYQA on a smooth closed form of one or two parameters: its extreme
+constexpr double kLinearisedDecay =
+    0.02;  // decay_rate of a run from 3 deg vs another's: higher-order terms and the log fit
 }  // namespace vsrobust::test

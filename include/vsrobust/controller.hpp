@@ -60,6 +60,22 @@ inline Vector3d linear_velocity(const Gains& g, const Vector3d& e_hat) {
 /// others' from the off-diagonal sums. R is taken as it is (a measured R_hat is not orthonormal).
 Vector3d theta_u_visp(const Eigen::Matrix3d& R);
 
+/// The rotation of a measured R_hat nearest in the Frobenius norm: its polar factor U V' from
+/// the SVD R_hat = U S V', with the sign of the last singular pair chosen so that det = +1.
+Eigen::Matrix3d nearest_rotation(const Eigen::Matrix3d& R_hat);
+
+/// vee of the skew-symmetric part of B: (B - B') / 2 = [vee]x.
+Vector3d vee_skew_part(const Eigen::Matrix3d& B);
+
+/// The smallest real part of the eigenvalues of a 3x3 matrix.
+double min_real_eigenvalue(const Eigen::Matrix3d& N);
+
+/// The linearisation at the goal of a theta u extracted from R_hat = A~ R A~^-1 (14), raw or
+/// projected to the nearest rotation (both agree to first order): with R = exp(-[theta]x), theta
+/// = 2 q_v to first order (21)-(26), theta_u_visp(R_hat) ~ -M theta with column i of M
+/// vee_skew_part(A~ [e_i]x A~^-1). M = I at A~ = I.
+Eigen::Matrix3d thetau_linearisation(const Eigen::Matrix3d& A_tilde);
+
 /// What a control law sees at a frame.
 struct ControlInput {
   const Measurement& measurement;   // R_hat (14), z1/z1*, m_hat_1 (8), m_hat_1* (9)
@@ -83,6 +99,15 @@ struct ControlLaw {
   bool paper_law = false;
   /// Known by name only (register_foreign_control_law): it can be read, not run.
   bool foreign = false;
+  /// The decay rate of ||q_v|| at the goal per unit of the K_omega the law runs at, at A~, on
+  /// the slowest mode (what a run's decay_rate measures as t -> oo), 1/s per rad/s; <= 0: not
+  /// locally stable. (38): 1/2, for every A~ whose eigenvalues are positive: q_hat_v = ||q_v||
+  /// A~ q_v / ||A~ q_v|| is not linear in q_v; near the goal its axis settles on A~'s eigenvector
+  /// of the smallest eigenvalue, where q_hat_v = q_v and q_v' = -K_omega q_v / 2 (39).
+  /// axis_angle: 1 (theta_hat u_hat = 2 q_hat_v there). The theta u laws: min Re lambda(M)
+  /// (thetau_linearisation: theta' = -K M theta, linear). What simulation.axis_angle_k_omega =
+  /// "matched_local" equalises. Empty: not known (matched_local then runs it at K_omega / 2).
+  std::function<double(const Eigen::Matrix3d& A_tilde)> local_decay;
   /// omega_c; empty: (38).
   std::function<Vector3d(const ControlInput&)> omega;
   /// v_c; empty: (41) with e_hat of (42).
@@ -97,11 +122,14 @@ struct ControlLaw {
 ///   axis_angle_thetau      omega = -K_omega theta u with theta u extracted from R_hat as a
 ///                          practitioner's library does for a rotation matrix (ViSP's
 ///                          vpThetaUVector, its own sign and its own branch near pi)
+///   thetau_orthonormal     the same theta u from the rotation nearest R_hat (nearest_rotation:
+///                          the projection a 2 1/2-D pipeline makes before extracting it)
 enum class ControllerKind : int {
   quaternion,
   axis_angle,
   calibrated_quaternion,
-  axis_angle_thetau
+  axis_angle_thetau,
+  thetau_orthonormal
 };
 
 /// Register a law (before any sweep starts; not thread-safe against running sweeps). Returns

@@ -44,7 +44,7 @@ struct Distribution {
   double at(double u) const;
 };
 
-#define VSROBUST_SAMPLERS(X) X(random) X(lhs) X(sobol) X(grid) X(boundary) X(saltelli)
+#define VSROBUST_SAMPLERS(X) X(random) X(lhs) X(sobol) X(grid) X(boundary) X(saltelli) X(points)
 VSROBUST_ENUM(SamplerKind, VSROBUST_SAMPLERS)
 #define VSROBUST_SCENE_PRESETS(X) X(paper) X(lab) X(custom)
 VSROBUST_ENUM(ScenePreset, VSROBUST_SCENE_PRESETS)
@@ -163,6 +163,15 @@ struct BoundarySpec {
   double tol = 0.01;       // bisection stops when the bracket is below tol
 };
 
+/// "sampler": "points": trial k is the point unit[k mod n] of (0, 1)^d (the sampled
+/// dimensions in sampled_dimensions order, mapped by each distribution's quantile), its other
+/// random draws (the initial pose's axis and direction, the extrinsic directions, the pixel
+/// noise) those of trial stream_trial. What `vsrobust worst` writes: each evaluated point a trial.
+struct PointsSpec {
+  std::vector<std::vector<double>> unit;
+  std::int64_t stream_trial = 0;
+};
+
 struct Experiment {
   std::string name = "unnamed";
   std::string description;  // free text, kept with the results
@@ -175,6 +184,7 @@ struct Experiment {
   std::vector<ControllerKind> controllers = {ControllerKind::quaternion};
   StopSpec stop;
   BoundarySpec boundary;
+  PointsSpec points;
   ScenePreset scene_preset = ScenePreset::paper;
   Scene scene = paper_scene();
   DistortionSpec distortion;  // the true camera's lens ("scene.distortion")

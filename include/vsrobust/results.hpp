@@ -141,6 +141,10 @@ class ResultsReader {
   std::unique_ptr<detail::ReaderState> impl_;
 };
 
+/// Whether `path` begins with the HDF5 signature (a results file, not an experiment's JSON);
+/// false when it cannot be read.
+bool is_results_file(const std::string& path);
+
 /// Why this build cannot resume the file (besides a different experiment, which resume checks
 /// against the config it is given, and a live writer, which the lock refuses), or nothing.
 std::optional<std::string> resume_refusal(const ResultsReader& r);

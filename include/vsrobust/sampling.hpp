@@ -33,6 +33,10 @@ RelativePose orbit_pose(const Scene& scene, const OrbitDraw& o, double tilt_dire
 /// effects, and the sampled values as the results file records them.
 struct TrialInputs {
   std::int64_t trial = 0;
+  // The index the trial's other random draws are keyed by (the initial pose's axis and
+  // direction, the extrinsic error's directions, the pixel noise): the trial index, except for
+  // the points sampler, whose every trial takes those of points.stream_trial.
+  std::int64_t stream = 0;
   Matrix3d A_hat = Matrix3d::Identity();
   Gains gains;
   RelativePose pose;
@@ -83,6 +87,13 @@ class TrialSampler {
   /// The sampler's point in (0, 1)^d for trial k (before the distributions' quantiles).
   std::vector<double> unit_point(std::int64_t k) const;
   TrialInputs sample(std::int64_t k) const;
+  /// Trial k's inputs at a given point u of (0, 1)^d (the distributions' quantiles of its
+  /// coordinates, in dimension_names() order) with its other draws keyed by `stream`:
+  /// sample(k) is sample_at(k, unit_point(k), k) (points: stream points.stream_trial). A point
+  /// of the unit cube is a trial. Without `with_pose` the initial pose is not drawn (the
+  /// calibration, gains and loop effects only: what (47)-(49) need).
+  TrialInputs sample_at(std::int64_t k, const std::vector<double>& u, std::int64_t stream,
+                        bool with_pose = true) const;
 
  private:
   const Experiment& e_;

@@ -49,8 +49,10 @@ VSROBUST_ENUM(Rejection, VSROBUST_REJECTIONS)
 
 /// The K_omega of the axis-angle laws: "matched" runs them at K_omega / 2, the small-angle
 /// gain of (38) (q_hat_v ~ theta_hat u_hat / 2), so that a comparison compares
-/// parameterizations at one loop bandwidth; "same" at the experiment's K_omega.
-#define VSROBUST_AXIS_ANGLE_GAINS(X) X(matched) X(same)
+/// parameterizations at one loop bandwidth (at A~ = I); "same" at the experiment's K_omega;
+/// "matched_local" per trial at the gain whose linearised rotation loop at the goal decays as
+/// fast as the quaternion law's at the trial's A~ (axis_angle_gain).
+#define VSROBUST_AXIS_ANGLE_GAINS(X) X(matched) X(same) X(matched_local)
 VSROBUST_ENUM(AxisAngleGain, VSROBUST_AXIS_ANGLE_GAINS)
 
 /// Outcome of one closed loop; the codes (the order of the list) are stored in the results
@@ -117,6 +119,15 @@ struct LoopEffects {
 };
 
 constexpr int kMaxLatencyFrames = 15;
+
+/// The K_omega an axis-angle law runs at (LoopSetup::law_gains) for the experiment's k_omega:
+/// same: k_omega; matched: k_omega / 2; matched_local: the K at which the law's rotation loop
+/// decays at the goal as fast as (38)'s at k_omega (ControlLaw::local_decay), K = k_omega
+/// local_decay_(38)(A~) / local_decay_law(A~): k_omega / (2 min Re lambda(M)) for the theta u
+/// laws, k_omega / 2 for axis_angle; k_omega / 2 where the law has no local_decay or either
+/// rate is <= 0 (no gain equalises them). Other laws: k_omega.
+double axis_angle_gain(const ControlLaw& law, AxisAngleGain gain, double k_omega,
+                       const Matrix3d& A_tilde);
 
 /// Control periods per camera frame: round(1 / (frame_rate_hz dt)), at least 1 (1 for a
 /// frame rate of 0: a frame every control period).

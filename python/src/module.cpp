@@ -32,6 +32,7 @@
 #include "vsrobust/sweep.hpp"
 #include "vsrobust/trial.hpp"
 #include "vsrobust/version.hpp"
+#include "vsrobust/worst.hpp"
 
 namespace py = pybind11;
 using nlohmann::json;
@@ -288,6 +289,40 @@ py::object conditions(const std::string& kind, py::handle value, std::int64_t tr
   return d;
 }
 
+py::object conditions_box_py(const std::string& kind, py::handle value, int budget) {
+  const Experiment e = load_experiment(load(kind, value).config);
+  json j;
+  {
+    py::gil_scoped_release release;
+    j = conditions_box_json(conditions_box(e, budget));
+  }
+  return to_py(j);
+}
+
+py::object worst_py(const std::string& kind, py::handle value, const std::string& objective,
+                    const std::string& output, int budget, std::int64_t trials,
+                    const std::string& against, std::int64_t stream_trial,
+                    std::optional<std::string> controller, bool force) {
+  const Experiment e = load_experiment(load(kind, value).config);
+  WorstOptions o;
+  o.objective = objective;
+  o.budget = budget;
+  o.stream_trial = stream_trial;
+  o.controller = e.controllers.front();
+  if (controller) {
+    const auto c = enum_from_name<ControllerKind>(*controller);
+    if (!c) throw ConfigError("controller = \"" + *controller + "\": not a control law");
+    o.controller = *c;
+  }
+  worst_objective(objective, e);
+  json j;
+  {
+    py::gil_scoped_release release;
+    j = worst_json(run_worst(e, o, trials, against, output, force).comparison);
+  }
+  return to_py(j);
+}
+
 py::object run(const std::string& kind, py::handle value, const std::string& output, int threads,
                bool resume, bool force, std::int64_t trials, std::int64_t block,
                py::object progress) {
@@ -442,6 +477,8 @@ PYBIND11_MODULE(_vsrobust, m) {
   m.def("validate", &validate);
   m.def("simulate", &simulate);
   m.def("conditions", &conditions);
+  m.def("conditions_box", &conditions_box_py);
+  m.def("worst", &worst_py);
   m.def("run", &run);
   m.def("read_trials", &read_trials);
   m.def("results_info", &results_info);

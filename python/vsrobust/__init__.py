@@ -6,6 +6,8 @@ The same names as the command line and the experiment file:
     validate(config)                          -> dict       vsrobust validate
     simulate(config, trial=0, ...)            -> Result     vsrobust simulate
     conditions(config, trial=0)               -> dict       vsrobust conditions
+    conditions_box(config, budget=4000)       -> dict       vsrobust conditions --box
+    worst(config, objective, output, ...)     -> dict       vsrobust worst --format json
     run(config, output, threads=None, ...)    -> dict       vsrobust run
     summarize(path, by=None, ...)             -> dict       vsrobust summarize --format json
     read_trials(path)                         -> dict       /trials of a results file
@@ -27,7 +29,7 @@ from . import _vsrobust
 from ._errors import ConfigError, FileError, InputError, Interrupted, WriteError
 
 __all__ = [
-    "validate", "simulate", "conditions", "run", "summarize", "read_trials", "results_info",
+    "validate", "simulate", "conditions", "conditions_box", "worst", "run", "summarize", "read_trials", "results_info",
     "columns", "schema", "preset", "wilson_interval", "clopper_pearson_interval", "Result",
     "ConfigError", "FileError", "InputError", "Interrupted", "WriteError",
     "PRESETS", "STATUS_NAMES", "CONTROLLER_NAMES", "mpi_available", "__version__",
@@ -166,6 +168,39 @@ def conditions(config, trial=0):
     """
     kind, value = _source(config)
     return _vsrobust.conditions(kind, value, int(trial))
+
+
+def conditions_box(config, budget=4000):
+    """(47)-(49) over the box of the experiment's sampled calibration and gain ranges
+    (`vsrobust conditions --box --format json`): min lambda0 and where, the largest
+    kv_sum_bound, kv1_bound, kv2_bound (m/s) and where, each beside the extreme over the box's
+    corners, and whether (47), the sum condition and (49) hold on the whole box. Each extreme
+    is searched by NLopt's DIRECT-L, then BOBYQA, with `budget` evaluations.
+    """
+    kind, value = _source(config)
+    return _vsrobust.conditions_box(kind, value, int(budget))
+
+
+def worst(config, objective, output, budget=1000, *, trials=1000, against=None,
+          stream_trial=None, controller=None, force=False):
+    """The worst trial over the box of every sampled quantity (`vsrobust worst --format json`).
+
+    objective     "t_settle", "ss_angle_deg_p95", "ss_e_p95", "feature_excursion_px" or
+                  "converged" (a margin: docs/theory.md, "Worst cases"); larger is worse.
+    output        the results file of every evaluated trial (the "points" sampler: summarize
+                  and simulate --trial read it like a sweep's).
+    budget        closed loops the search may run (DIRECT-L, then BOBYQA).
+    trials        the Monte-Carlo sweep compared with (or `against`, a results file of it).
+    stream_trial  the trial whose other random draws every point takes (None: the sweep's worst).
+
+    Returns the comparison: the objective, the evaluations, the search's and the sweep's worst
+    (value, row or trial, status, the sampled quantities). The GIL is released while it runs.
+    """
+    kind, value = _source(config)
+    return _vsrobust.worst(kind, value, str(objective), os.fspath(output), int(budget),
+                           int(trials), "" if against is None else os.fspath(against),
+                           -1 if stream_trial is None else int(stream_trial), controller,
+                           bool(force))
 
 
 class _ProgressBar:

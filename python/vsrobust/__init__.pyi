@@ -61,6 +61,19 @@ def simulate(
     record: bool = True,
 ) -> Result: ...
 def conditions(config: Config, trial: int = 0) -> Dict[str, Any]: ...
+def conditions_box(config: Config, budget: int = 4000) -> Dict[str, Any]: ...
+def worst(
+    config: Config,
+    objective: str,
+    output: Union[str, "os.PathLike[str]"],
+    budget: int = 1000,
+    *,
+    trials: int = 1000,
+    against: Optional[Union[str, "os.PathLike[str]"]] = None,
+    stream_trial: Optional[int] = None,
+    controller: Optional[str] = None,
+    force: bool = False,
+) -> Dict[str, Any]: ...
 def run(
     config: Optional[Config],
     output: Union[str, "os.PathLike[str]"],

@@ -37,6 +37,7 @@ Subcommand add_export(CLI::App& app);
 Subcommand add_schema(CLI::App& app);
 Subcommand add_columns(CLI::App& app);
 Subcommand add_check(CLI::App& app);
+Subcommand add_worst(CLI::App& app);
 
 // Shared by the subcommands.
 

@@ -8,6 +8,7 @@
 #include "vsrobust/report.hpp"
 #include "vsrobust/results.hpp"
 #include "vsrobust/sweep.hpp"
+#include "vsrobust/worst.hpp"
 
 namespace vsrobust::cli {
 
@@ -17,6 +18,8 @@ struct TrialArgs {
   std::int64_t trial = 0;
   std::vector<std::string> sets;
   bool force = false;
+  bool box = false;
+  int budget = 4000;
 };
 
 struct Chosen {
@@ -82,6 +85,14 @@ int simulate_cmd(const TrialArgs& a) {
 
 int conditions_cmd(const TrialArgs& a) {
   check_format(a.format, {"md", "json"});
+  if (a.box) {
+    const Experiment e = load_experiment(experiment_json(a.file, a.preset, a.sets));
+    const ConditionsBox b = conditions_box(e, a.budget);
+    std::cout << (a.format == "json"
+                      ? conditions_box_json(b).dump(2) + "\n"
+                      : conditions_box_markdown(b, !a.preset.empty() ? a.preset : e.name));
+    return kExitOk;
+  }
   const TrialSampler* sampler = nullptr;
   std::unique_ptr<TrialSampler> holder;
   const Chosen c = choose(a, sampler, holder);
@@ -116,6 +127,11 @@ Subcommand add_conditions(CLI::App& app) {
   auto a = std::make_shared<TrialArgs>();
   CLI::App* c = app.add_subcommand("conditions", "(47)-(49) without simulating");
   add_common(c, *a);
+  c->add_flag("--box", a->box,
+              "over the box of the sampled calibration and gain ranges: min lambda0, the largest "
+              "bounds, where, and the corners'");
+  c->add_option("--budget", a->budget, "--box: evaluations per extreme (DIRECT-L, then BOBYQA)")
+      ->check(CLI::Range(1, 10000000));
   return {c, [a] { return conditions_cmd(*a); }};
 }
 

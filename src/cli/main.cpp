@@ -22,7 +22,8 @@ int run_cli(int argc, char** argv, const MpiSession& mpi) {
   const std::vector<Subcommand> subcommands = {
       add_run(app, mpi),    add_summarize(app), add_simulate(app), add_conditions(app),
       add_sensitivity(app), add_paper(app),     add_validate(app), add_schema(app),
-      add_columns(app),     add_compare(app),   add_export(app),   add_check(app)};
+      add_columns(app),     add_compare(app),   add_export(app),   add_check(app),
+      add_worst(app)};
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {
