@@ -12,6 +12,7 @@
 #include <thread>
 
 #include "results_impl.hpp"
+#include "vsrobust/experiment.hpp"
 
 namespace vsrobust {
 
@@ -284,6 +285,11 @@ bool is_results_file(const std::string& path) {
   std::ifstream in(path, std::ios::binary);
   char head[8] = {};
   return in.read(head, sizeof head) && std::equal(head, head + 8, kSignature);
+}
+
+nlohmann::json experiment_file_json(const std::string& path) {
+  return is_results_file(path) ? parse_json_text(ResultsReader(path).config(), path)
+                               : read_json_file(path);
 }
 
 }  // namespace vsrobust

@@ -52,8 +52,9 @@ double nlopt_objective(unsigned n, const double* x, double*, void* data) {
     s.best.u = u;
     s.any = true;
   }
-  return std::isfinite(v) ? -v : (v > 0 ? -std::numeric_limits<double>::max()
-                                        : std::numeric_limits<double>::max());
+  return std::isfinite(v)
+             ? -v
+             : (v > 0 ? -std::numeric_limits<double>::max() : std::numeric_limits<double>::max());
 }
 
 int run_nlopt(nlopt_algorithm algorithm, std::size_t d, std::vector<double> x, int evaluations,
@@ -77,8 +78,7 @@ int run_nlopt(nlopt_algorithm algorithm, std::size_t d, std::vector<double> x, i
 }  // namespace
 
 BoxMaximum maximise_on_box(std::size_t d,
-                           const std::function<double(const std::vector<double>&)>& f,
-                           int budget) {
+                           const std::function<double(const std::vector<double>&)>& f, int budget) {
   BoxMaximum best;
   if (d == 0 || budget <= 1) {
     best.u.assign(d, 0.5);
@@ -91,9 +91,22 @@ BoxMaximum maximise_on_box(std::size_t d,
   const bool bobyqa = d >= 2 && polish >= static_cast<int>(2 * d + 2);
   if (!bobyqa) direct = budget;
   Search s{f, best, 0, 0, false, nullptr, nullptr};
-  best.direct_evaluations =
-      run_nlopt(NLOPT_GN_DIRECT_L, d, std::vector<double>(d, 0.5), direct, s);
+  best.direct_evaluations = run_nlopt(NLOPT_GN_DIRECT_L, d, std::vector<double>(d, 0.5), direct, s);
   if (bobyqa) best.bobyqa_evaluations = run_nlopt(NLOPT_LN_BOBYQA, d, best.u, polish, s);
+  return best;
+}
+
+BoxMaximum polish_on_box(std::size_t d, const std::function<double(const std::vector<double>&)>& f,
+                         const std::vector<double>& start, int budget) {
+  BoxMaximum best;
+  if (d < 2 || budget < static_cast<int>(2 * d + 2)) {
+    best.u = start;
+    best.value = f(start);
+    best.bobyqa_evaluations = 1;
+    return best;
+  }
+  Search s{f, best, 0, 0, false, nullptr, nullptr};
+  best.bobyqa_evaluations = run_nlopt(NLOPT_LN_BOBYQA, d, start, budget, s);
   return best;
 }
 
@@ -136,9 +149,9 @@ std::string support_of(const Distribution& original) {
 }
 
 bool is_calibration_or_gain(const std::string& name) {
-  for (const char* n : {"alpha_scale", "beta_scale", "phi_offset_deg", "u0_offset_px",
-                        "v0_offset_px", "at11", "at12", "at13", "at22", "at23", "k_omega", "k_v1",
-                        "k_v2"})
+  for (const char* n :
+       {"alpha_scale", "beta_scale", "phi_offset_deg", "u0_offset_px", "v0_offset_px", "at11",
+        "at12", "at13", "at22", "at23", "k_omega", "k_v1", "k_v2"})
     if (name == n) return true;
   return false;
 }
@@ -171,15 +184,27 @@ BoxExtreme box_extreme(const std::vector<std::size_t>& search, std::size_t d,
   r.corner_value = std::numeric_limits<double>::quiet_NaN();
   if (search.size() <= kMaxCornerDims) {
     double best = -std::numeric_limits<double>::infinity();
+    std::vector<double> best_corner;
     for (std::uint64_t c = 0; c < (std::uint64_t{1} << search.size()); ++c) {
       std::vector<double> x(search.size());
       for (std::size_t i = 0; i < search.size(); ++i) x[i] = (c >> i) & 1 ? 1.0 : 0.0;
       const double v = sign * quantity(full(x));
       if (c == 0 || v > best) {
         best = v;
+        best_corner = x;
         r.corner_value = sign * v;
         r.corner_at = values(x);
       }
+    }
+    // A corner more extreme than the search: BOBYQA from it (the box's extreme is then the
+    // better of the two).
+    if (best > m.value) {
+      const BoxMaximum p = polish_on_box(
+          search.size(), [&](const std::vector<double>& x) { return sign * quantity(full(x)); },
+          best_corner, budget - static_cast<int>(std::ceil(kDirectShare * budget)));
+      r.evaluations += p.bobyqa_evaluations;
+      r.value = sign * std::max(best, p.value);
+      r.at = p.value > best ? values(p.u) : values(best_corner);
     }
   }
   return r;
@@ -213,8 +238,8 @@ ConditionsBox conditions_box(const Experiment& e, int budget) {
   r.bounds_hold = at_middle.bounds_hold;
   if (r.cond_47) {
     r.kv_sum_bound_max = box_extreme(
-        search, d, dists, [&](const std::vector<double>& u) { return report(u).kv_sum_bound; },
-        1.0, budget);
+        search, d, dists, [&](const std::vector<double>& u) { return report(u).kv_sum_bound; }, 1.0,
+        budget);
     r.kv1_bound_max = box_extreme(
         search, d, dists, [&](const std::vector<double>& u) { return report(u).kv1_bound; }, 1.0,
         budget);
@@ -291,7 +316,7 @@ std::string conditions_box_markdown(const ConditionsBox& b, const std::string& t
         << " | " << d.support << " |\n";
     o << "\n";
   }
-  o << "| | box search | where | corners | where |\n|:---|---:|:---|---:|:---|\n";
+  o << "| | over the box | where | over the corners | where |\n|:---|---:|:---|---:|:---|\n";
   auto line = [&](const char* name, const BoxExtreme& x) {
     o << "| " << name << " | " << format_number(x.value, 6) << " | " << where(b, x.at) << " | "
       << format_number(x.corner_value, 6) << " | " << where(b, x.corner_at) << " |\n";
@@ -303,12 +328,15 @@ std::string conditions_box_markdown(const ConditionsBox& b, const std::string& t
   o << "\n(47) on the whole box: " << (b.cond_47 ? "yes" : "no")
     << ". The bounds hold (z1* <= z1_star_max, ||m1*|| <= m1_star_norm_max): "
     << (b.bounds_hold ? "yes" : "no") << ".\n"
-    << "The sum condition on the whole box (smallest K_v1 + K_v2 = " << format_number(b.kv_sum_min, 6)
+    << "The sum condition on the whole box (smallest K_v1 + K_v2 = "
+    << format_number(b.kv_sum_min, 6)
     << " > largest kv_sum_bound): " << (b.cond_49_sum ? "yes" : "no") << ".\n"
     << "(49) on the whole box (smallest K_v1 = " << format_number(b.kv1_min, 6)
-    << ", K_v2 = " << format_number(b.kv2_min, 6) << " above the largest bounds): "
-    << (b.cond_49 ? "yes" : "no") << ".\n"
-    << "Each extreme: NLopt DIRECT-L, then BOBYQA (" << b.lambda0_min.evaluations
+    << ", K_v2 = " << format_number(b.kv2_min, 6)
+    << " above the largest bounds): " << (b.cond_49 ? "yes" : "no") << ".\n"
+    << "Each extreme over the box: NLopt DIRECT-L, then BOBYQA from its best point, and from the "
+       "best corner where that is more extreme ("
+    << b.lambda0_min.evaluations
     << " evaluations for lambda0); lambda0 is not extremal at corners in general.\n";
   return o.str();
 }
@@ -332,7 +360,8 @@ double beyond(const Experiment& e, const TrialRow& r) {  // >= 0 for every uncon
   return std::max(converged_margin(e, r), 0.0);
 }
 double t_settle_badness(const Experiment& e, const TrialRow& r) {
-  const double t = e.simulation.convergence == Convergence::practical ? r.run.t_settle : r.run.t_conv;
+  const double t =
+      e.simulation.convergence == Convergence::practical ? r.run.t_settle : r.run.t_conv;
   return std::isfinite(t) ? t : e.simulation.t_max * (1.0 + beyond(e, r));
 }
 double ss_angle_badness(const Experiment& e, const TrialRow& r) {
@@ -394,8 +423,9 @@ std::size_t worst_row_index(const Experiment& e, const WorstObjective& objective
 
 WorstResult worst_search(const Experiment& e, const WorstOptions& o) {
   if (e.sampler == SamplerKind::boundary)
-    throw ConfigError("/sampler = \"boundary\": worst searches the sampled quantities of a sweep, "
-                      "not a boundary search");
+    throw ConfigError(
+        "/sampler = \"boundary\": worst searches the sampled quantities of a sweep, "
+        "not a boundary search");
   const WorstObjective& objective = worst_objective(o.objective, e);
   WorstResult w;
   w.experiment = box_experiment(e, false);
@@ -507,8 +537,10 @@ std::string worst_markdown(const WorstComparison& c, const std::string& title) {
   for (std::size_t j = 0; j < c.names.size(); ++j)
     o << "| " << c.names[j] << " | " << format_number(c.search_at[j], 6) << " | "
       << (j < c.sweep_at.size() ? format_number(c.sweep_at[j], 6) : "-") << " |\n";
-  o << "\n" << c.evaluations << " evaluations (DIRECT-L " << c.direct_evaluations << ", BOBYQA "
-    << c.bobyqa_evaluations << ") against a sweep of " << c.sweep_trials << " trials: the search is "
+  o << "\n"
+    << c.evaluations << " evaluations (DIRECT-L " << c.direct_evaluations << ", BOBYQA "
+    << c.bobyqa_evaluations << ") against a sweep of " << c.sweep_trials
+    << " trials: the search is "
     << (c.sweep_trials == 0 || c.search_value >= c.sweep_value ? "at least as bad" : "less bad")
     << ".\n";
   return o.str();
@@ -543,16 +575,15 @@ std::vector<TrialRow> results_rows(const std::string& path, const Experiment& e,
   std::vector<TrialRow> rows;
   for (const TrialRow& row : r.read_rows(0, r.rows()))
     if (row.controller == c) rows.push_back(row);
-  if (rows.empty())
-    throw ConfigError("--against " + path + ": no row of controller " + name_of(c));
+  if (rows.empty()) throw ConfigError("--against " + path + ": no row of controller " + name_of(c));
   return rows;
 }
 
 WorstRun run_worst(const Experiment& e, WorstOptions o, std::int64_t sweep_trials,
                    const std::string& against, const std::string& output, bool force) {
   const WorstObjective& objective = worst_objective(o.objective, e);
-  const std::vector<TrialRow> sweep =
-      against.empty() ? sweep_rows(e, o.controller, sweep_trials) : results_rows(against, e, o.controller);
+  const std::vector<TrialRow> sweep = against.empty() ? sweep_rows(e, o.controller, sweep_trials)
+                                                      : results_rows(against, e, o.controller);
   if (o.stream_trial < 0) o.stream_trial = sweep[worst_row_index(e, objective, sweep)].trial;
   WorstRun w;
   w.result = worst_search(e, o);

@@ -97,10 +97,7 @@ bool same_rows(const std::vector<TrialRow>& a, const std::vector<TrialRow>& b) {
 TEST_CASE("worst: deterministic, on 1 and 2 threads, at least as bad as a small sweep's worst",
           "[worst]") {
   const Experiment e = load_experiment_text(kSmallSweep, "t");
-  WorstOptions o;
-  o.objective = "converged";
-  o.budget = 60;
-  o.stream_trial = -1;
+  const WorstOptions o{"converged", 60, ControllerKind::quaternion, -1};  // -1: the sweep's worst
   omp_set_num_threads(1);
   const WorstRun one = run_worst(e, o, 24, "", "", false);
   omp_set_num_threads(2);
@@ -124,10 +121,7 @@ TEST_CASE("worst: deterministic, on 1 and 2 threads, at least as bad as a small 
 TEST_CASE("worst: the results file's experiment reproduces every evaluated trial",
           "[worst][results]") {
   const Experiment e = load_experiment_text(kSmallSweep, "t");
-  WorstOptions o;
-  o.objective = "t_settle";
-  o.budget = 20;
-  o.stream_trial = 5;
+  const WorstOptions o{"t_settle", 20, ControllerKind::quaternion, 5};
   const WorstResult w = worst_search(e, o);
   const std::string path = "test_worst_reproduce.h5";
   std::remove(path.c_str());
@@ -148,8 +142,8 @@ TEST_CASE("worst: the results file's experiment reproduces every evaluated trial
   // The sweep's trial 5 is the box's point at its unit point with stream 5: the same row.
   const TrialSampler sweep(e), box(w.experiment);
   const TrialRow a = simulate_trial(e, sweep.sample(5), ControllerKind::quaternion);
-  const TrialRow b =
-      simulate_trial(w.experiment, box.sample_at(5, sweep.unit_point(5), 5), ControllerKind::quaternion);
+  const TrialRow b = simulate_trial(w.experiment, box.sample_at(5, sweep.unit_point(5), 5),
+                                    ControllerKind::quaternion);
   CHECK(same_rows({a}, {b}));
 }
 
@@ -189,8 +183,8 @@ TEST_CASE("thetau_orthonormal: axis_angle_thetau at A_tilde = I; the nearest rot
   A_hat(0, 2) += 30;
   const Vector3d w_raw2 = omega(A_hat, ControllerKind::axis_angle_thetau);
   const Vector3d w_orth2 = omega(A_hat, ControllerKind::thetau_orthonormal);
-  const Matrix3d A_tilde = calibration_error(A_hat, scene.A);       // (10)
-  const Matrix3d R_hat = A_tilde * pose.R * A_tilde.inverse();      // (14)
+  const Matrix3d A_tilde = calibration_error(A_hat, scene.A);   // (10)
+  const Matrix3d R_hat = A_tilde * pose.R * A_tilde.inverse();  // (14)
   const Matrix3d R = nearest_rotation(R_hat);
   CHECK((R.transpose() * R - Matrix3d::Identity()).norm() < kRotation);
   CHECK(R.determinant() == Approx(1.0).epsilon(kRotation));
@@ -236,7 +230,8 @@ TEST_CASE("matched_local: the theta u laws decay at the goal as the quaternion l
   // (38): ||q_v|| decays at K_omega / 2 whatever A~, V at K_omega.
   const double quaternion = decay("matched", ControllerKind::quaternion);
   CHECK(quaternion == Approx(3.0).epsilon(kLinearisedDecay));
-  for (ControllerKind law : {ControllerKind::axis_angle_thetau, ControllerKind::thetau_orthonormal}) {
+  for (ControllerKind law :
+       {ControllerKind::axis_angle_thetau, ControllerKind::thetau_orthonormal}) {
     INFO(name_of(law));
     CHECK(decay("matched_local", law) == Approx(quaternion).epsilon(kLinearisedDecay));
     // "matched" (K_omega / 2) is the same decay only at A~ = I: here 1.45 times faster.

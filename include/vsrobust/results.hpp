@@ -24,6 +24,7 @@
 // user's description.
 #include <cstdint>
 #include <memory>
+#include <nlohmann/json.hpp>
 #include <optional>
 #include <string>
 #include <vector>
@@ -144,6 +145,10 @@ class ResultsReader {
 /// Whether `path` begins with the HDF5 signature (a results file, not an experiment's JSON);
 /// false when it cannot be read.
 bool is_results_file(const std::string& path);
+
+/// The experiment JSON of a file: an experiment file as read_json_file reads it, or the
+/// experiment a results file stores (its config).
+nlohmann::json experiment_file_json(const std::string& path);
 
 /// Why this build cannot resume the file (besides a different experiment, which resume checks
 /// against the config it is given, and a live writer, which the lock refuses), or nothing.

@@ -34,8 +34,13 @@ struct BoxMaximum {
 /// deterministic) for ceil(kDirectShare budget) of them, then BOBYQA (NLOPT_LN_BOBYQA) from
 /// DIRECT-L's best point, initial step 0.1, for the rest. Deterministic: the same f gives the
 /// same points in the same order. `f` must not return NaN. d = 0: f at the empty point, once.
-BoxMaximum maximise_on_box(std::size_t d, const std::function<double(const std::vector<double>&)>& f,
-                           int budget);
+BoxMaximum maximise_on_box(std::size_t d,
+                           const std::function<double(const std::vector<double>&)>& f, int budget);
+
+/// BOBYQA alone from `start`, at most `budget` evaluations (f at `start` once when d < 2 or
+/// the budget is below 2d + 2).
+BoxMaximum polish_on_box(std::size_t d, const std::function<double(const std::vector<double>&)>& f,
+                         const std::vector<double>& start, int budget);
 
 /// The experiment whose unit cube the searches cover: `e` with each untruncated normal
 /// distribution truncated at mean +- 4 sd (every other distribution as it is: uniform and
@@ -54,10 +59,10 @@ struct BoxDimension {
 
 /// The extreme of one closed-form quantity over the box, and the extreme over its corners.
 struct BoxExtreme {
-  double value = 0;                  // the search's
-  std::vector<double> at;            // the parameters there (BoxDimension order)
-  double corner_value = 0;           // over the 2^d corners (NaN when d > kMaxCornerDims)
-  std::vector<double> corner_at;     // the corner
+  double value = 0;               // the box's: the search's, or from the best corner on
+  std::vector<double> at;         // the parameters there (BoxDimension order)
+  double corner_value = 0;        // over the 2^d corners (NaN when d > kMaxCornerDims)
+  std::vector<double> corner_at;  // the corner
   int evaluations = 0;
 };
 inline constexpr std::size_t kMaxCornerDims = 16;
@@ -68,15 +73,17 @@ struct ConditionsBox {
   BoxExtreme lambda0_min;       // min lambda0 (47)
   BoxExtreme kv_sum_bound_max;  // max kv_sum_bound (the sum condition's bound, the bounds')
   BoxExtreme kv1_bound_max, kv2_bound_max;  // max of the (49) bounds
-  bool cond_47 = false;      // lambda0 > 0 on the whole box (its minimum found > 0)
+  bool cond_47 = false;                     // lambda0 > 0 on the whole box (its minimum found > 0)
   bool bounds_hold = false;  // z1* <= z1_star_max and ||m1*|| <= m1_star_norm_max (the scene's)
   double kv1_min = 0, kv2_min = 0, kv_sum_min = 0;  // the box's smallest gains
   bool cond_49_sum = false;  // cond_47, bounds_hold and kv_sum_min > kv_sum_bound_max
-  bool cond_49 = false;      // cond_47, bounds_hold, kv1_min > kv1_bound_max, kv2_min > kv2_bound_max
+  bool cond_49 = false;  // cond_47, bounds_hold, kv1_min > kv1_bound_max, kv2_min > kv2_bound_max
 };
 
 /// The box search of (47)-(49): each extreme by maximise_on_box with `budget` evaluations of
-/// trial_conditions at the box's points. The bounds are +inf where lambda0 <= 0: when
+/// trial_conditions at the box's points, and the 2^d corners; where a corner is more extreme
+/// than the search, BOBYQA from that corner too (its share of the budget), and the extreme is
+/// the more extreme of the two. The bounds are +inf where lambda0 <= 0: when
 /// cond_47 fails their maxima are +inf at lambda0's minimum (no search).
 ConditionsBox conditions_box(const Experiment& e, int budget = 4000);
 nlohmann::json conditions_box_json(const ConditionsBox& b);
@@ -142,7 +149,8 @@ struct WorstComparison {
   int direct_evaluations = 0, bobyqa_evaluations = 0;
 };
 WorstComparison compare_worst(const Experiment& e, const WorstResult& w,
-                              const std::vector<TrialRow>& sweep_rows, const std::string& objective);
+                              const std::vector<TrialRow>& sweep_rows,
+                              const std::string& objective);
 nlohmann::json worst_json(const WorstComparison& c);
 std::string worst_markdown(const WorstComparison& c, const std::string& title);
 

@@ -123,7 +123,7 @@ json from_py(py::handle o, const std::string& path) {
 json experiment_source(const std::string& kind, py::handle value) {
   if (kind == "json") return from_py(value, "");
   if (kind == "text") return parse_json_text(value.cast<std::string>(), "<string>");
-  if (kind == "file") return read_json_file(value.cast<std::string>());
+  if (kind == "file") return experiment_file_json(value.cast<std::string>());  // or a results file
   if (kind == "preset") return preset_json(value.cast<std::string>());
   return default_sweep_json();
 }

@@ -1,4 +1,5 @@
 """simulate and conditions give what the CLI gives, bit for bit."""
+import json
 import math
 import struct
 
@@ -117,3 +118,35 @@ def test_trial_out_of_range():
         vsrobust.simulate("paper-1", trial=5)
     with pytest.raises(vsrobust.ConfigError, match=r"^record_every = 0: must be >= 1$"):
         vsrobust.simulate("paper-1", record_every=0)
+
+
+SMALL = {"seed": 3, "trials": 24,
+         "calibration": {"alpha_scale": {"dist": "uniform", "min": 0.3, "max": 3}},
+         "gains": {"k_omega": {"dist": "uniform", "min": 0.3, "max": 3}, "k_v1": 1, "k_v2": 1},
+         "initial_pose": {"preset": "random",
+                          "rotation_angle_deg": {"dist": "uniform", "min": 5, "max": 60},
+                          "translation_offset_m": 0.1},
+         "simulation": {"measurement": "oracle", "dt": 0.01, "t_max": 4, "dwell_s": 0.1,
+                        "tol_qv": 1e-3, "tol_e": 1e-3}}
+
+
+def test_conditions_box_equals_the_cli(cli, tmp_path):
+    path = tmp_path / "small.json"
+    path.write_text(json.dumps(SMALL))
+    box = vsrobust.conditions_box(SMALL, budget=300)
+    assert box == cli_json(cli, "conditions", path, "--box", "--budget", 300, "--format", "json")
+    assert [d["name"] for d in box["box"]] == ["alpha_scale", "k_omega"]
+    assert box["lambda0_min"]["value"] <= box["lambda0_min"]["corners"]
+
+
+def test_worst_equals_the_cli_and_its_file_reruns(cli, tmp_path):
+    path = tmp_path / "small.json"
+    path.write_text(json.dumps(SMALL))
+    w = vsrobust.worst(SMALL, "converged", tmp_path / "py.h5", budget=40, trials=24)
+    c = cli_json(cli, "worst", path, "--objective", "converged", "--budget", 40, "--trials", 24,
+                 "-o", tmp_path / "cli.h5", "--format", "json")
+    assert w == c
+    assert w["search"]["value"] >= w["sweep"]["value"]
+    k = w["search"]["row"]
+    row = vsrobust.simulate(str(tmp_path / "py.h5"), trial=k, record=False).row
+    assert all(same_value(row[n], v) for n, v in file_row(tmp_path / "py.h5", k).items())

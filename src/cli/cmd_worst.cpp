@@ -65,7 +65,8 @@ Subcommand add_worst(CLI::App& app) {
                 "the trial whose other random draws every point takes (default: the sweep's "
                 "worst)")
       ->check(CLI::NonNegativeNumber);
-  c->add_option("--controller", a->controller, "the law searched (default: the experiment's first)");
+  c->add_option("--controller", a->controller,
+                "the law searched (default: the experiment's first)");
   c->add_option("--threads", a->threads, "OpenMP threads of the sweep (the search is serial)")
       ->check(CLI::NonNegativeNumber);
   c->add_option("--set", a->sets, "override a key (repeatable)");

@@ -16,13 +16,10 @@ void check_format(const std::string& format, const std::vector<std::string>& all
 ExperimentInput experiment_input(const std::string& file, const std::string& preset,
                                  const std::vector<std::string>& sets) {
   // A results file (HDF5) stands for the experiment it stores (its config).
-  auto read_file = [](const std::string& path) {
-    return is_results_file(path) ? parse_json_text(ResultsReader(path).config(), path)
-                                 : read_json_file(path);
-  };
-  nlohmann::json j = !preset.empty() ? preset_json(preset)
-                                     : (!file.empty() ? read_file(file) : default_sweep_json());
-  if (!preset.empty() && !file.empty()) j.merge_patch(read_file(file));
+  nlohmann::json j = !preset.empty()
+                         ? preset_json(preset)
+                         : (!file.empty() ? experiment_file_json(file) : default_sweep_json());
+  if (!preset.empty() && !file.empty()) j.merge_patch(experiment_file_json(file));
   for (const auto& s : sets) apply_override(j, s);
   ExperimentInput in;
   in.expect = take_expectations(j);  // the CI gate's, not the experiment's (nor its config_hash)
