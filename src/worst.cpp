@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cmath>
 #include <exception>
+#include <fstream>
 #include <limits>
 #include <sstream>
 
@@ -582,6 +583,8 @@ std::vector<TrialRow> results_rows(const std::string& path, const Experiment& e,
 WorstRun run_worst(const Experiment& e, WorstOptions o, std::int64_t sweep_trials,
                    const std::string& against, const std::string& output, bool force) {
   const WorstObjective& objective = worst_objective(o.objective, e);
+  if (!output.empty() && !force && std::ifstream(output).good())  // before any closed loop
+    throw FileExistsError(output + ": the results file exists; use --force to overwrite it");
   const std::vector<TrialRow> sweep = against.empty() ? sweep_rows(e, o.controller, sweep_trials)
                                                       : results_rows(against, e, o.controller);
   if (o.stream_trial < 0) o.stream_trial = sweep[worst_row_index(e, objective, sweep)].trial;

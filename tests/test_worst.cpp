@@ -150,6 +150,15 @@ TEST_CASE("worst: the results file's experiment reproduces every evaluated trial
 TEST_CASE("worst: an unknown objective and a practical-only one are refused by name",
           "[worst][config]") {
   const Experiment e = load_experiment_text(kSmallSweep, "t");
+  {  // an existing output without force: refused before any closed loop, the file untouched
+    const std::string path = "test_worst_exists.h5";
+    std::FILE* f = std::fopen(path.c_str(), "w");
+    REQUIRE(f != nullptr);
+    std::fclose(f);
+    CHECK_THROWS_WITH(run_worst(e, WorstOptions{}, 1, "", path, false),
+                      path + ": the results file exists; use --force to overwrite it");
+    std::remove(path.c_str());
+  }
   CHECK_THROWS_WITH(worst_objective("fastest", e),
                     "--objective fastest: must be one of t_settle, ss_angle_deg_p95, ss_e_p95, "
                     "feature_excursion_px, converged");
