@@ -7,6 +7,7 @@
 #include <cstdio>
 #include <limits>
 
+#include "test_util.hpp"
 #include "tolerances.hpp"
 #include "vsrobust/experiment.hpp"
 #include "vsrobust/results.hpp"
@@ -251,4 +252,17 @@ TEST_CASE("matched_local: the theta u laws decay at the goal as the quaternion l
                         A_tilde) == Approx(0.5).epsilon(kMachine));
   CHECK(decay("matched_local", ControllerKind::axis_angle) ==
         Approx(quaternion).epsilon(kLinearisedDecay));
+}
+
+TEST_CASE("the points sampler's keys: each rule named with its path and value", "[worst][config]") {
+  using vsrobust::test::error_of;
+  CHECK(error_of(R"({"sampler": "points", "points": {"unit": [[0.5]]}})") ==
+        "/points/unit/0 = [0.5]: must have one coordinate per sampled quantity (0)");
+  CHECK(error_of(R"({"points": {"unit": [[0.5]]}})") ==
+        "/points = {\"stream_trial\":0,\"unit\":[[0.5]]}: needs \"sampler\": \"points\"");
+  CHECK(error_of(R"({"sampler": "points"})") ==
+        "/points/unit = []: must be a non-empty array of points");
+  CHECK(error_of(R"({"sampler": "points", "calibration": {"alpha_scale": {"dist": "uniform",
+      "min": 0.5, "max": 2}}, "points": {"unit": [[1.5]]}})") ==
+        "/points/unit/0/0 = 1.5: must be >= 0 and <= 1");
 }

@@ -13,7 +13,8 @@ The same names as the command line and the experiment file:
     read_trials(path)                         -> dict       /trials of a results file
     columns(), schema(), preset(name)                       vsrobust columns / schema
 
-`config` is an experiment: a dict, a JSON string, a path to a JSON file, or a preset name
+`config` is an experiment: a dict, a JSON string, a path to a JSON file (or to a results
+file: the experiment it stores), or a preset name
 ("paper-1", "paper-2", "paper-3": the paper's Section 8; "lab": the lab scene's real loop).
 Bad input raises ConfigError (or another InputError) with the CLI's message, before any work.
 Units are SI with angles in degrees where the key says so (`*_deg`) and pixels in px;
