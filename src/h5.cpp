@@ -7,6 +7,18 @@
 
 namespace vsrobust::h5 {
 
+namespace {
+// No HDF5 clean-up at exit: after a failed write (a full disk) HDF5 can refuse to close an
+// object (evicting its metadata on close needs a write), and its exit handler then closes that
+// object after its file, and crashes (exit 139 instead of the write error's 1). Every file we
+// open is closed by its Handle; what is left at exit is what could not be written anyway.
+// Before HDF5's first call (which registers the handler), from this static initializer.
+const bool kNoHdf5AtExit = [] {
+  H5dont_atexit();
+  return true;
+}();
+}  // namespace
+
 bool Handle::close() {
   if (id_ < 0) return true;
   herr_t s = -1;

@@ -1,5 +1,6 @@
 #include "results_schema.hpp"
 
+#include <algorithm>
 #include <cerrno>
 #include <cstdio>
 
@@ -117,6 +118,17 @@ void create_layout(hid_t file, hsize_t chunk) {
   const h5::Handle dcpl = column_creation(chunk);
   for (const Column& c : trial_columns())
     if (c.since <= kResultsFormat.version) create_column(g.get(), c, dcpl.get());
+}
+
+h5::Handle writer_creation(std::int64_t chunks) {
+  h5::Handle fcpl(H5Pcreate(H5P_FILE_CREATE));
+  // 2 ik entries per node: a root of 2 ik >= chunks is a leaf that every chunk fits in.
+  constexpr std::int64_t kDefaultIk = 32;
+  const std::int64_t ik = std::max(kDefaultIk, (chunks + 1) / 2);
+  if (ik != kDefaultIk)
+    h5::check(H5Pset_istore_k(fcpl.get(), static_cast<unsigned>(ik)),
+              "setting the chunk index size");
+  return fcpl;
 }
 
 // File access for writing: HDF5's metadata cache grows adaptively up to 32 MiB; capped at

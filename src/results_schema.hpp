@@ -46,6 +46,13 @@ std::optional<std::vector<std::string>> code_names(const Column& c);
 /// /trajectories. WriteError on failure.
 void create_layout(hid_t file, hsize_t chunk);
 
+/// File creation for writing a sweep of `chunks` chunks per column and `trajectory_groups`
+/// trajectory groups: each column's chunk index, a v1 B-tree, gets a root node that holds every
+/// chunk (H5Pset_istore_k), so that it never splits; the default (32: 64 entries) when that is
+/// enough, so that small files are laid out as before (docs/results.md, "Crash consistency").
+/// The caller has checked chunks <= kMaxBlocksPerColumn.
+h5::Handle writer_creation(std::int64_t chunks);
+
 /// File access for writing (a small metadata cache, evict-on-close). A reader in the writer's
 /// own process opens with it too: HDF5 shares the open file only between matching settings.
 h5::Handle writer_access();

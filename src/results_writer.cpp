@@ -29,6 +29,12 @@ struct detail::WriterState {
     file.close();
     if (!tmp.empty()) std::remove(tmp.c_str());  // nothing committed: `path` is as it was
   }
+  /// What a failed write leaves behind, for its message.
+  std::string left_behind() const {
+    if (!tmp.empty()) return "nothing was committed, and " + path + " is as it was";
+    return "the " + std::to_string(committed) +
+           " rows committed before are intact and the sweep can be resumed";
+  }
   /// Once the first rows are committed, the file takes the place of `path`.
   void put_in_place() {
     if (tmp.empty() || defer_rename) return;
@@ -77,15 +83,27 @@ std::unique_ptr<detail::WriterState> new_file(std::unique_ptr<PathLock> lock,
                                               const std::string& path,
                                               const std::string& config_json, std::uint64_t seed,
                                               std::int64_t trials, std::int64_t block_rows,
-                                              const std::string& provenance) {
+                                              const std::string& provenance,
+                                              const ResultsExtent& extent) {
   auto w = std::make_unique<detail::WriterState>();
   w->lock = std::move(lock);
   w->path = path;
   w->chunk = static_cast<hsize_t>(std::max<std::int64_t>(1, block_rows));
+  const std::int64_t rows = extent.rows > 0 ? extent.rows : trials;
+  const auto chunk = static_cast<std::int64_t>(w->chunk);
+  const std::int64_t chunks = (rows + chunk - 1) / chunk;
+  if (chunks > kMaxBlocksPerColumn)
+    throw FileError(path + ": " + std::to_string(rows) + " rows in blocks of " +
+                    std::to_string(chunk) + " are " + std::to_string(chunks) +
+                    " blocks; a results file holds at most " + std::to_string(kMaxBlocksPerColumn) +
+                    " (its crash-safe chunk index, docs/results.md): use blocks of at least " +
+                    std::to_string((rows + kMaxBlocksPerColumn - 1) / kMaxBlocksPerColumn) +
+                    " rows (--block)");
   const std::string tmp = temporary_path(path);
+  const h5::Handle fcpl = schema::writer_creation(chunks);
   const h5::Handle fapl = schema::writer_access();
   errno = 0;
-  w->file = h5::Handle(H5Fcreate(tmp.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, fapl.get()));
+  w->file = h5::Handle(H5Fcreate(tmp.c_str(), H5F_ACC_TRUNC, fcpl.get(), fapl.get()));
   if (!w->file.valid())
     throw FileError(path + ": cannot create the results file (" + h5::error_text() + ")");
   w->tmp = tmp;
@@ -115,16 +133,18 @@ std::int64_t ResultsWriter::rows_committed() const { return impl_->committed; }
 
 ResultsWriter ResultsWriter::create(const std::string& path, const std::string& config_json,
                                     std::uint64_t seed, std::int64_t trials, bool force,
-                                    std::int64_t block_rows, const std::string& provenance) {
+                                    std::int64_t block_rows, const std::string& provenance,
+                                    const ResultsExtent& extent) {
   const h5::QuietErrors quiet;
   auto lock = std::make_unique<PathLock>(path);  // before anything is touched
   if (!force && exists(path)) throw FileExistsError(path + ": the results file exists");
   return ResultsWriter(
-      new_file(std::move(lock), path, config_json, seed, trials, block_rows, provenance));
+      new_file(std::move(lock), path, config_json, seed, trials, block_rows, provenance, extent));
 }
 
 ResultsWriter ResultsWriter::resume(const std::string& path, const std::string& config_json,
-                                    std::int64_t block_rows, const std::string& provenance) {
+                                    std::int64_t block_rows, const std::string& provenance,
+                                    const ResultsExtent& extent) {
   const h5::QuietErrors quiet;
   auto lock = std::make_unique<PathLock>(path);  // before anything is touched
   // A writer killed mid-block may leave metadata half-written after the last commit, so the
@@ -150,7 +170,7 @@ ResultsWriter ResultsWriter::resume(const std::string& path, const std::string& 
     }
     const std::int64_t committed = old.rows();
     ResultsWriter copy(new_file(std::move(lock), path, config_json, old.seed(), old.trials(),
-                                block_rows, provenance));
+                                block_rows, provenance, extent));
     copy.impl_->defer_rename = true;  // the old file stays until every committed row is copied
     for (std::int64_t first = 0; first < committed; first += block_rows)
       copy.append(old.read_rows(first, block_rows));
@@ -177,12 +197,8 @@ void ResultsWriter::append(const std::vector<TrialRow>& rows) {
   std::vector<std::int32_t> i32(count);
   std::vector<std::uint8_t> u8(count);
   auto fail = [&](const std::string& cause) {
-    const std::string head = w.path + ": writing trials " + std::to_string(start) + ".." +
-                             std::to_string(total - 1) + " failed (" + cause + "); ";
-    if (!w.tmp.empty())
-      return WriteError(head + "nothing was committed, and " + w.path + " is as it was");
-    return WriteError(head + "the " + std::to_string(w.committed) +
-                      " rows committed before are intact and the sweep can be resumed");
+    return WriteError(w.path + ": writing trials " + std::to_string(start) + ".." +
+                      std::to_string(total - 1) + " failed (" + cause + "); " + w.left_behind());
   };
   for (std::size_t c = 0; c < cols.size(); ++c) {
     errno = 0;
@@ -281,7 +297,11 @@ void write_trajectory_group(const detail::WriterState& ws, const std::string& gr
 void ResultsWriter::write_trajectory(const std::string& group, const Trajectory& tr,
                                      const PixelSet& p_star) {
   const h5::QuietErrors quiet;
-  naming(impl_->path, [&] { write_trajectory_group(*impl_, group, tr, p_star); });
+  try {
+    write_trajectory_group(*impl_, group, tr, p_star);
+  } catch (const WriteError& e) {
+    throw WriteError(impl_->path + ": " + e.what() + "; " + impl_->left_behind());
+  }
 }
 
 void ResultsWriter::set_text_attribute(const std::string& name, const std::string& value) {

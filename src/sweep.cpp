@@ -20,10 +20,12 @@ ResultsWriter open_results(const Experiment& e, const TrialSampler& sampler,
                            const std::string& config_json, const RunOptions& opt) {
   const auto nc = static_cast<std::int64_t>(e.controllers.size());
   const std::string provenance = sweep_provenance(e);
-  ResultsWriter w = opt.resume
-                        ? ResultsWriter::resume(opt.output, config_json, opt.block * nc, provenance)
-                        : ResultsWriter::create(opt.output, config_json, e.seed, sampler.trials(),
-                                                opt.force, opt.block * nc, provenance);
+  const ResultsExtent extent = sweep_extent(e, sampler);
+  ResultsWriter w =
+      opt.resume
+          ? ResultsWriter::resume(opt.output, config_json, opt.block * nc, provenance, extent)
+          : ResultsWriter::create(opt.output, config_json, e.seed, sampler.trials(), opt.force,
+                                  opt.block * nc, provenance, extent);
   if (w.rows_committed() % nc != 0)
     throw FileError(opt.output + ": rows_committed is not a whole number of trials x controllers");
   // The sampled parameters in sampler order (the d of Saltelli's scheme, for readers).
@@ -39,6 +41,19 @@ std::string sweep_provenance(const Experiment& e) {
     laws.push_back(law.name + "@" + law.version);
   }
   return nlohmann::json{{"sampling_scheme", kSamplingScheme}, {"control_laws", laws}}.dump();
+}
+
+ResultsExtent sweep_extent(const Experiment& e, const TrialSampler& sampler) {
+  const auto nc = static_cast<std::int64_t>(e.controllers.size());
+  ResultsExtent x;
+  x.rows = sampler.trials() * nc;
+  const std::int64_t recorded = std::min<std::int64_t>(e.record.trajectories, sampler.trials());
+  for (std::int64_t k = 0; k < recorded; ++k)
+    for (std::size_t c = 0; c < e.controllers.size(); ++c)
+      x.trajectory_name_bytes +=
+          static_cast<std::int64_t>(trajectory_name(k, e.controllers[c], c == 0).size());
+  x.trajectory_groups = recorded * nc;
+  return x;
 }
 
 std::int64_t block_length(std::int64_t first, std::int64_t block, std::int64_t total) {

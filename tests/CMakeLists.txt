@@ -68,6 +68,16 @@ add_test(NAME cli_end_to_end
   COMMAND ${CMAKE_COMMAND} -E env VSROBUST=$<TARGET_FILE:vsrobust> PYTHON=${Python3_EXECUTABLE}
           bash ${PROJECT_SOURCE_DIR}/tests/cli_test.sh ${PROJECT_SOURCE_DIR})
 
+# The kill-in-the-window test (docs/results.md, "Crash consistency"): a writer killed at many
+# points of its I/O (an LD_PRELOAD shim on pwrite), by SIGXFSZ and, privileged, by ENOSPC; after
+# each, check and --resume recover every committed row, identical to an uninterrupted run.
+add_library(vsrobust_kill_at_write MODULE crash/kill_at_write.c)
+target_link_libraries(vsrobust_kill_at_write PRIVATE ${CMAKE_DL_LIBS})
+add_test(NAME crash_consistency
+  COMMAND ${CMAKE_COMMAND} -E env VSROBUST=$<TARGET_FILE:vsrobust> PYTHON=${Python3_EXECUTABLE}
+          KILL_SHIM=$<TARGET_FILE:vsrobust_kill_at_write>
+          bash ${PROJECT_SOURCE_DIR}/tests/crash_test.sh ${PROJECT_SOURCE_DIR})
+
 # Regression digests of the shipped experiments (a prefix of each), bitwise per column, against
 # tests/regression/digests.json: a restructuring must not move a single result.
 add_test(NAME regression_digests

@@ -431,3 +431,62 @@ TEST_CASE("results: a grid sweep without \"trials\" (one trial per cell) validat
   CHECK(r.rows() == 3);
   CHECK(r.trials() == 3);
 }
+
+namespace {
+// The bytes of /trials/<column>'s chunk index (its v1 B-tree nodes), from HDF5's own count.
+hsize_t chunk_index_bytes(const std::string& path, const char* column) {
+  const h5::QuietErrors quiet;
+  const h5::Handle fapl = schema::writer_access();  // the writer's (this process has it open)
+  const h5::Handle f(H5Fopen(path.c_str(), H5F_ACC_RDONLY, fapl.get()));
+  H5O_info_t info;
+  const std::string where = std::string("/trials/") + column;
+  REQUIRE(H5Oget_info_by_name2(f.get(), where.c_str(), &info, H5O_INFO_META_SIZE, H5P_DEFAULT) >=
+          0);
+  return info.meta_size.obj.index_size;
+}
+}  // namespace
+
+TEST_CASE(
+    "results: a column's chunk index never restructures after the first commit (one root node "
+    "sized for the sweep)",
+    "[results][crash]") {
+  // 100 blocks of one row: the default index (64 entries a node) splits at the 65th chunk, and a
+  // writer killed while it splits loses every committed row (tests/crash_test.sh). Sized for
+  // the sweep, the index is one node from the first block to the last: its bytes never change.
+  const TempFile path("index.h5");
+  constexpr std::int64_t kRows = 100;
+  ResultsExtent extent;
+  extent.rows = kRows;
+  ResultsWriter w = ResultsWriter::create(path, config(kRows), 7, kRows, true, 1, {}, extent);
+  w.append({row(0)});
+  const hsize_t first = chunk_index_bytes(path, "trial");
+  REQUIRE(first > 0);
+  for (std::int64_t k = 1; k < kRows; ++k) {
+    w.append({row(k)});
+    if (chunk_index_bytes(path, "trial") != first) FAIL("the chunk index grew at block " << k);
+  }
+  w.set_complete();
+  const ResultsReader r(path);
+  CHECK(r.rows() == kRows);
+  CHECK(r.column("trial") == [] {
+    std::vector<double> v;
+    for (std::int64_t k = 0; k < kRows; ++k) v.push_back(static_cast<double>(k));
+    return v;
+  }());
+}
+
+TEST_CASE("results: a sweep of more blocks than one index node holds is refused before any write",
+          "[results][crash][errors]") {
+  const TempFile path("blocks.h5");
+  ResultsExtent extent;
+  extent.rows = kMaxBlocksPerColumn + 1;
+  CHECK_THROWS_WITH(
+      ResultsWriter::create(path, config(10), 7, 10, true, 1, {}, extent),
+      path.path() +
+          ": 65535 rows in blocks of 1 are 65535 blocks; a results file holds at most 65534 "
+          "(its crash-safe chunk index, docs/results.md): use blocks of at least 2 rows (--block)");
+  CHECK_FALSE(fs::exists(path.path()));
+  CHECK_FALSE(fs::exists(path.path() + ".tmp"));
+  extent.rows = kMaxBlocksPerColumn;
+  CHECK_NOTHROW(ResultsWriter::create(path, config(10), 7, 10, true, 1, {}, extent));
+}

@@ -10,6 +10,13 @@
 // root attribute rows_committed is written and flushed, so a reader (or --resume) trusts
 // exactly the rows below rows_committed. --resume never writes into a killed file: it copies
 // the committed rows into a fresh file that atomically replaces it.
+// The index structures that committed rows depend on never restructure after the first commit:
+// each column's chunk index (a v1 B-tree) is created with a root node large enough for every
+// chunk of the sweep (ResultsExtent), so adding a chunk rewrites that node in place with the
+// committed entries unchanged instead of splitting it; the /trajectories group is sized the
+// same way for its trajectory groups. docs/results.md ("Crash consistency") has the argument and
+// tests/crash_test.sh the proof (a writer killed at every phase of its I/O across the window
+// where the old layout split its index).
 //
 // One writer per path: a writer holds a lock on the path (OUT.h5.lock beside it) from before
 // it touches anything until it is gone; a second writer is refused ("OUT.h5 is being written
@@ -52,21 +59,37 @@ constexpr ResultsFormat kResultsFormat{"vsrobust-trials", 5};
 /// "vsrobust-trials/<version>".
 std::string format_string(int version = kResultsFormat.version);
 
+/// What a sweep will write, known when its file is created: the file's index structures are
+/// sized once for all of it (docs/results.md, "Crash consistency"). A writer that is given less
+/// still writes everything, without that guarantee for what lies beyond.
+struct ResultsExtent {
+  std::int64_t rows = 0;                   // trials x controllers (0: the trials given to create)
+  std::int64_t trajectory_groups = 0;      // /trajectories/<k>[_<controller>] groups
+  std::int64_t trajectory_name_bytes = 0;  // the lengths of their names, summed
+};
+
+/// The most chunks (committed blocks) of one column that a results file indexes without ever
+/// restructuring its index: HDF5's v1 B-tree node holds at most 2 x 32 767 entries.
+constexpr std::int64_t kMaxBlocksPerColumn = 65534;
+
 /// Writes a results file.
 class ResultsWriter {
  public:
   /// Create `path` (FileExistsError if it exists and !force; FileError if another process is
-  /// writing it or it cannot be created).
+  /// writing it or it cannot be created, or if `extent` needs more than kMaxBlocksPerColumn
+  /// blocks of `block_rows`).
   /// `provenance` (written as the root attribute of that name when not empty) enters
   /// config_hash beside the config.
   static ResultsWriter create(const std::string& path, const std::string& config_json,
                               std::uint64_t seed, std::int64_t trials, bool force,
-                              std::int64_t block_rows = 1024, const std::string& provenance = {});
+                              std::int64_t block_rows = 1024, const std::string& provenance = {},
+                              const ResultsExtent& extent = {});
   /// Continue a file (validated as every reader does, of this build's format version, made
   /// from the same config): its committed rows and trajectories are copied into a fresh file
   /// that atomically replaces it; rows beyond rows_committed are dropped.
   static ResultsWriter resume(const std::string& path, const std::string& config_json,
-                              std::int64_t block_rows = 1024, const std::string& provenance = {});
+                              std::int64_t block_rows = 1024, const std::string& provenance = {},
+                              const ResultsExtent& extent = {});
   ResultsWriter(ResultsWriter&&) noexcept;
   ResultsWriter& operator=(ResultsWriter&&) = delete;
   ResultsWriter(const ResultsWriter&) = delete;

@@ -38,14 +38,18 @@ struct RunOutcome {
   double seconds = 0;
 };
 
-/// Rows of the block starting at `first`: blocks end on multiples of `block` (one HDF5 chunk
-/// each, see results.hpp), also after a resume from any row.
 /// What a sweep's rows depend on besides the experiment file: the sampling scheme
 /// (kSamplingScheme) and the name@version of each control law the experiment runs, as
 /// compact JSON, e.g. {"control_laws":["quaternion@1"],"sampling_scheme":1}. Written as the
 /// results' `provenance` attribute and hashed into config_hash with the config.
 std::string sweep_provenance(const Experiment& e);
 
+/// What the sweep writes (rows, trajectory groups and their names' lengths), for sizing the
+/// results file's index structures once (results.hpp, ResultsExtent).
+ResultsExtent sweep_extent(const Experiment& e, const TrialSampler& sampler);
+
+/// Rows of the block starting at `first`: blocks end on multiples of `block` (one HDF5 chunk
+/// each, see results.hpp), also after a resume from any row.
 std::int64_t block_length(std::int64_t first, std::int64_t block, std::int64_t total);
 
 /// Run trials [first, first + n) with every controller of the experiment (n x controllers

@@ -1,0 +1,142 @@
+#!/usr/bin/env bash
+# The kill-in-the-window test (issue 28, docs/results.md "Crash consistency"): a sweep is killed
+# at many points of its I/O across the window where the chunk index of the old layout
+# restructured (a v1 B-tree root of 64 chunks splits when the 65th is added: trial 64 with
+# --block 1), and at random points; after every kill, `vsrobust check` must find the file
+# sound (every committed row read and its checksum verified), `run --resume` must complete
+# it, and the completed /trials must be bitwise identical to an uninterrupted run's.
+#   SIGKILL  at the Nth pwrite of the writer (an LD_PRELOAD shim, tests/crash/kill_at_write.c):
+#            every STRIDE-th write across the window, and random writes over the whole run;
+#   SIGXFSZ  the file size limit (ulimit -f) set at sizes across the window;
+#   ENOSPC   a small tmpfs, only with VSROBUST_PRIVILEGED_TESTS=1 (it mounts: root).
+# Usage: VSROBUST=path/to/vsrobust PYTHON=python3 KILL_SHIM=path/to/kill_at_write.so \
+#        crash_test.sh SOURCE_DIR
+set -u
+SRC="$1"
+V="${VSROBUST:?}"
+PY="${PYTHON:-python3}"
+SHIM="${KILL_SHIM:?}"
+PRIVILEGED="${VSROBUST_PRIVILEGED_TESTS:-0}"
+T="$(mktemp -d)"
+trap 'mountpoint -q "$T/small" 2>/dev/null && umount "$T/small"; rm -rf "$T"' EXIT
+pass=0
+fail=0
+ok() { pass=$((pass + 1)); }
+bad() { fail=$((fail + 1)); echo "FAIL: $*" >&2; }
+
+# 80 trials of 0.02 s, one block (one chunk) per trial, every trajectory recorded (so that
+# /trajectories grows across the window too).
+EXP="$T/fast.json"
+cat > "$EXP" <<JSON
+{"name":"crash","trials":80,"seed":5,"sampler":"random",
+ "calibration":{"alpha_scale":{"dist":"loguniform","min":0.5,"max":2}},
+ "gains":{"k_v1":{"dist":"loguniform","min":1,"max":100}},
+ "simulation":{"t_max":0.02,"dt":0.001},"record":{"trajectories":${CRASH_TRAJECTORIES:-80},"every":1}}
+JSON
+ARGS=(--block 1 --threads 1 --quiet)
+run() { "$V" run "$EXP" "${ARGS[@]}" "$@" 2>/dev/null; }
+# The number of writes of a sweep of N trials (the writes before its block N end there).
+writes() {
+  rm -f "$T/count.h5"
+  VSROBUST_COUNT_WRITES="$T/count" LD_PRELOAD="$SHIM" run --trials "$1" -o "$T/count.h5"
+  cat "$T/count"
+}
+
+run -o "$T/full.h5" || bad "uninterrupted run"
+total=$(writes 80)
+first=$(writes 60)
+last=$(writes 70)
+echo "crash: $total writes in the sweep; the window (trials 60..70) is writes $first..$last"
+
+# After a writer died: check, resume, keep the completed file for the comparison at the end.
+# A writer that died before its first commit leaves no OUT.h5 (only OUT.h5.tmp): a new run
+# must then complete.
+n=0
+recover() {
+  local what="$1" f="$2"
+  n=$((n + 1))
+  if [ ! -e "$f" ]; then
+    run -o "$f" || { bad "$what: a new run after a writer died before its first commit"; return; }
+  else
+    local out
+    out="$("$V" check "$f" 2>&1)"
+    if [ $? -ne 0 ] || ! grep -q ": sound," <<<"$out"; then bad "$what: check: $out"; return; fi
+    run -o "$f" --resume || { bad "$what: --resume failed: $("$V" run "$EXP" "${ARGS[@]}" -o "$f" --resume 2>&1 | tail -1)"; return; }
+  fi
+  mv "$f" "$T/done_$n.h5" && ok
+}
+
+# SIGKILL at every STRIDE-th write across the window (a stride prime to the writes of a block,
+# so that the kills fall at every phase of a block: chunk writes, index nodes, object headers,
+# flush, commit marker) and at random writes over the whole sweep. CRASH_TORN=1 makes each kill
+# cut its write at a page boundary instead (docs/results.md: what that can still damage).
+STRIDE=${CRASH_STRIDE:-241}
+TORN=${CRASH_TORN:-0}
+RANDOM=28
+points=()
+for ((k = first; k <= last; k += STRIDE)); do points+=("$k"); done
+for i in 1 2 3 4; do points+=($((1 + (RANDOM * 32768 + RANDOM) % total))); done
+for k in "${points[@]}"; do
+  f="$T/k.h5"
+  rm -f "$f" "$f.tmp" "$f.lock"
+  { VSROBUST_KILL_AT_WRITE=$k VSROBUST_KILL_TORN=$TORN LD_PRELOAD="$SHIM" run -o "$f"; } 2>/dev/null
+  rc=$?
+  [ "$rc" -eq 137 ] || { bad "SIGKILL at write $k: exit $rc, want 137"; continue; }
+  recover "SIGKILL at write $k" "$f"
+done
+
+# SIGXFSZ: the file size limit at sizes across the window (the sizes of sweeps of 60..70 trials).
+size() { rm -f "$T/s.h5"; run --trials "$1" -o "$T/s.h5"; stat -c %s "$T/s.h5"; }
+lo=$(($(size 60) / 1024))
+hi=$(($(size 70) / 1024))
+step=$(((hi - lo) / 6 + 1))
+for ((kb = lo; kb <= hi; kb += step)); do
+  f="$T/x.h5"
+  rm -f "$f" "$f.tmp" "$f.lock"
+  { (ulimit -f "$kb"; exec "$V" run "$EXP" "${ARGS[@]}" -o "$f" 2>/dev/null); } 2>/dev/null
+  rc=$?
+  [ "$rc" -eq 153 ] || [ "$rc" -eq 1 ] || { bad "ulimit -f $kb: exit $rc, want 153 (SIGXFSZ) or 1"; continue; }
+  recover "SIGXFSZ at $kb KiB" "$f"
+done
+
+# ENOSPC: a tmpfs of a size across the window; the sweep stops with exit 1, the file (copied
+# out of the full filesystem) is checked and resumed.
+if [ "$PRIVILEGED" != 1 ]; then
+  echo "crash: full-disk cases skipped (they mount a tmpfs: set VSROBUST_PRIVILEGED_TESTS=1, as root)"
+else
+  mkdir -p "$T/small"
+  for ((kb = lo + 4; kb <= hi + 4; kb += 2 * step)); do
+    mount -t tmpfs -o size=${kb}k tmpfs "$T/small" 2>/dev/null || { echo "crash: cannot mount a tmpfs: full-disk cases skipped"; break; }
+    "$V" run "$EXP" "${ARGS[@]}" -o "$T/small/x.h5" >/dev/null 2>&1
+    rc=$?
+    [ "$rc" -eq 1 ] || bad "ENOSPC at $kb KiB: exit $rc, want 1"
+    rm -f "$T/e.h5"
+    [ -e "$T/small/x.h5" ] && cp "$T/small/x.h5" "$T/e.h5"
+    umount "$T/small"
+    recover "ENOSPC at $kb KiB" "$T/e.h5"
+  done
+fi
+
+# Every completed file: complete, and /trials bitwise identical to the uninterrupted run's
+# (column digests as tests/regression/digests.py computes them), trajectories included.
+"$PY" - "$SRC" "$T/full.h5" "$T"/done_*.h5 <<'PYEOF' || bad "a recovered file differs from the uninterrupted run"
+import sys, h5py, numpy as np
+sys.path.insert(0, sys.argv[1] + "/tests/regression")
+from digests import column_digests
+ref = column_digests(sys.argv[2])
+with h5py.File(sys.argv[2], "r") as f:
+    traj = {k: {d: f["trajectories"][k][d][()].tobytes() for d in f["trajectories"][k]} for k in f["trajectories"]}
+bad = 0
+for p in sys.argv[3:]:
+    with h5py.File(p, "r") as f:
+        if f.attrs["complete"] != 1 or int(f.attrs["rows_committed"]) != 80:
+            print(p, "not complete"); bad += 1; continue
+        got = {k: {d: f["trajectories"][k][d][()].tobytes() for d in f["trajectories"][k]} for k in f["trajectories"]}
+    moved = [c for c, h in column_digests(p).items() if ref.get(c) != h]
+    if moved or set(ref) != set(column_digests(p)) or got != traj:
+        print(p, "differs:", moved[:5], "trajectories differ" if got != traj else ""); bad += 1
+print(f"crash: {len(sys.argv) - 3} recovered files identical to the uninterrupted run" if not bad else f"crash: {bad} differ")
+sys.exit(1 if bad else 0)
+PYEOF
+echo "crash: $n kills, $pass passed, $fail failed"
+[ "$fail" -eq 0 ] && [ "$n" -gt 0 ]
