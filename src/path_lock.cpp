@@ -8,6 +8,7 @@
 #include <cerrno>
 #include <chrono>
 #include <cstring>
+#include <filesystem>
 #include <sstream>
 #include <thread>
 
@@ -51,25 +52,68 @@ void write_info(int fd, const WriterInfo& w) {
     return;
 }
 
-bool same_file(int fd, const std::string& path) {
+bool same_open_file(int fd, const std::string& path) {
   struct stat a, b;
   return ::fstat(fd, &a) == 0 && ::stat(path.c_str(), &b) == 0 && a.st_dev == b.st_dev &&
          a.st_ino == b.st_ino;
 }
 }  // namespace
 
+std::optional<std::string> not_a_regular_file(const std::string& path) {
+  struct stat st;
+  if (::lstat(path.c_str(), &st) != 0) return std::nullopt;  // absent (or unreachable: open says)
+  if (S_ISREG(st.st_mode)) return std::nullopt;
+  if (S_ISLNK(st.st_mode)) return "a symbolic link";
+  if (S_ISDIR(st.st_mode)) return "a directory";
+  if (S_ISCHR(st.st_mode)) return "a character device";
+  if (S_ISBLK(st.st_mode)) return "a block device";
+  if (S_ISFIFO(st.st_mode)) return "a FIFO";
+  if (S_ISSOCK(st.st_mode)) return "a socket";
+  return "not a file";
+}
+
+void check_output_path(const std::string& path, const std::string& label) {
+  if (const auto kind = not_a_regular_file(path))
+    throw FileError(label + path + ": " + *kind + ", not a regular file: refusing to write it");
+}
+
+bool same_file(const std::string& a, const std::string& b) {
+  struct stat sa, sb;
+  if (::stat(a.c_str(), &sa) == 0 && ::stat(b.c_str(), &sb) == 0)
+    return sa.st_dev == sb.st_dev && sa.st_ino == sb.st_ino;
+  namespace fs = std::filesystem;
+  std::error_code ea, eb;
+  const fs::path pa = fs::absolute(a, ea), pb = fs::absolute(b, eb);
+  if (ea || eb) return false;
+  const fs::path da = fs::weakly_canonical(pa.parent_path(), ea),
+                 db = fs::weakly_canonical(pb.parent_path(), eb);
+  return !ea && !eb && da == db && pa.filename() == pb.filename();
+}
+
 std::string lock_path(const std::string& path) { return path + ".lock"; }
 
 PathLock::PathLock(const std::string& path) : lock_path_(lock_path(path)) {
+  // Never through a symbolic link, never a FIFO or device (O_NONBLOCK: opening a FIFO does not
+  // wait for a writer; it is then refused as not a regular file).
+  if (const auto kind = not_a_regular_file(lock_path_))
+    throw FileError(path + ": its lock file " + lock_path_ + " is " + *kind +
+                    ", not a regular file: refusing to use it");
   for (int attempt = 1;; ++attempt) {
-    const int fd = ::open(lock_path_.c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0644);
+    const int fd =
+        ::open(lock_path_.c_str(), O_RDWR | O_CREAT | O_CLOEXEC | O_NOFOLLOW | O_NONBLOCK, 0644);
     if (fd < 0)
       throw FileError(path + ": cannot create the results file (its lock file " + lock_path_ +
                       ": " + std::strerror(errno) + ")");
+    struct stat st;
+    if (::fstat(fd, &st) != 0 || !S_ISREG(st.st_mode)) {
+      ::close(fd);
+      throw FileError(path + ": its lock file " + lock_path_ +
+                      " is not a regular file: refusing to use it");
+    }
     if (::flock(fd, LOCK_EX | LOCK_NB) == 0) {
       // The previous holder removes the lock file before releasing it: if it did so between
       // our open and our lock, we hold a file no one else will open; start again.
-      if (same_file(fd, lock_path_)) {
+      if (same_open_file(fd, lock_path_)) {
         fd_ = fd;
         break;
       }
@@ -103,8 +147,13 @@ void PathLock::record_file(const std::string& written) {
 }
 
 std::optional<WriterInfo> live_writer(const std::string& path) {
-  const int fd = ::open(lock_path(path).c_str(), O_RDONLY | O_CLOEXEC);
+  const int fd = ::open(lock_path(path).c_str(), O_RDONLY | O_CLOEXEC | O_NOFOLLOW | O_NONBLOCK);
   if (fd < 0) return std::nullopt;
+  struct stat st;
+  if (::fstat(fd, &st) != 0 || !S_ISREG(st.st_mode)) {
+    ::close(fd);
+    return std::nullopt;
+  }
   std::optional<WriterInfo> w;
   if (::flock(fd, LOCK_SH | LOCK_NB) == 0)
     ::flock(fd, LOCK_UN);  // no one holds it: a lock file left by a killed writer

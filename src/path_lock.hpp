@@ -36,6 +36,20 @@ class PathLock {
   std::string lock_path_;
 };
 
+/// What is at `path` if it is something an output may not replace (a symbolic link, a
+/// directory, a device, a FIFO, a socket): "a FIFO", ...; nothing if it is absent or a regular
+/// file. lstat: a symbolic link is not followed.
+std::optional<std::string> not_a_regular_file(const std::string& path);
+
+/// Refuse an output path that is neither absent nor a regular file: FileError
+/// "<label><path>: <kind>, not a regular file: refusing to write it" (label e.g. "-o ").
+/// Outputs are never written through a symbolic link (docs/cli.md, "Paths").
+void check_output_path(const std::string& path, const std::string& label = {});
+
+/// Whether two paths name the same file: by (st_dev, st_ino) when both exist, else by the
+/// canonical path of the parent directory and the name.
+bool same_file(const std::string& a, const std::string& b);
+
 /// The lock file of a results path.
 std::string lock_path(const std::string& path);
 

@@ -1,5 +1,6 @@
 // ResultsWriter: creates, resumes and appends to a results file (layout in results_schema.cpp).
 #include <sys/stat.h>
+#include <unistd.h>
 
 #include <algorithm>
 #include <cerrno>
@@ -100,10 +101,17 @@ std::unique_ptr<detail::WriterState> new_file(std::unique_ptr<PathLock> lock,
                     std::to_string((rows + kMaxBlocksPerColumn - 1) / kMaxBlocksPerColumn) +
                     " rows (--block)");
   const std::string tmp = temporary_path(path);
+  // A temporary file left by a killed writer, or a symbolic link planted there, is removed
+  // (unlinking a link leaves its target alone), and the file is created exclusively: nothing
+  // at that name is ever written through. Anything else there is refused.
+  if (const auto kind = not_a_regular_file(tmp); kind && *kind != "a symbolic link")
+    throw FileError(path + ": its temporary file " + tmp + " is " + *kind +
+                    ", not a regular file: refusing to use it");
+  ::unlink(tmp.c_str());
   const h5::Handle fcpl = schema::writer_creation(chunks);
   const h5::Handle fapl = schema::writer_access();
   errno = 0;
-  w->file = h5::Handle(H5Fcreate(tmp.c_str(), H5F_ACC_TRUNC, fcpl.get(), fapl.get()));
+  w->file = h5::Handle(H5Fcreate(tmp.c_str(), H5F_ACC_EXCL, fcpl.get(), fapl.get()));
   if (!w->file.valid())
     throw FileError(path + ": cannot create the results file (" + h5::error_text() + ")");
   w->tmp = tmp;
@@ -136,6 +144,7 @@ ResultsWriter ResultsWriter::create(const std::string& path, const std::string& 
                                     std::int64_t block_rows, const std::string& provenance,
                                     const ResultsExtent& extent) {
   const h5::QuietErrors quiet;
+  check_output_path(path);                       // absent or a regular file, with or without force
   auto lock = std::make_unique<PathLock>(path);  // before anything is touched
   if (!force && exists(path)) throw FileExistsError(path + ": the results file exists");
   return ResultsWriter(
@@ -146,6 +155,7 @@ ResultsWriter ResultsWriter::resume(const std::string& path, const std::string& 
                                     std::int64_t block_rows, const std::string& provenance,
                                     const ResultsExtent& extent) {
   const h5::QuietErrors quiet;
+  check_output_path(path);
   auto lock = std::make_unique<PathLock>(path);  // before anything is touched
   // A writer killed mid-block may leave metadata half-written after the last commit, so the
   // file is not written into again: its committed rows and trajectories are copied into a

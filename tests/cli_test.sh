@@ -481,6 +481,41 @@ else
   echo "cli: full-disk test skipped (cannot mount a tmpfs)"
 fi
 
+# Paths (issue 28, docs/cli.md "Paths"): nothing planted at OUT.h5.lock or OUT.h5.tmp is
+# written through; -o and --junit are a regular file or absent (a FIFO, a directory, a
+# symbolic link are refused, with or without --force), and never an input of the same command.
+P="$T/paths"
+mkdir -p "$P"
+SMOKE=(--trials 4 --quiet)
+echo untouched > "$P/target"
+ln -s "$P/target" "$P/out.h5.lock"
+expect 2 "$P/out.h5: its lock file $P/out.h5.lock is a symbolic link, not a regular file: refusing to use it" -- "$V" run "$SRC/experiments/smoke.json" -o "$P/out.h5" "${SMOKE[@]}"
+rm "$P/out.h5.lock"
+ln -s "$P/target" "$P/out.h5.tmp"
+expect 0 "" -- "$V" run "$SRC/experiments/smoke.json" -o "$P/out.h5" "${SMOKE[@]}"
+[ "$(cat "$P/target")" = untouched ] && [ ! -e "$P/out.h5.tmp" ] && ok || bad "a symbolic link at OUT.h5.tmp had its target written"
+mkfifo "$P/fifo"
+ln -s "$P/target" "$P/link.h5"
+mkdir "$P/dir"
+for force in "" --force; do
+  expect 2 "-o $P/fifo: a FIFO, not a regular file: refusing to write it" -- "$V" run "$SRC/experiments/smoke.json" -o "$P/fifo" "${SMOKE[@]}" $force
+  expect 2 "-o $P/link.h5: a symbolic link, not a regular file: refusing to write it" -- "$V" run "$SRC/experiments/smoke.json" -o "$P/link.h5" "${SMOKE[@]}" $force
+  expect 2 "-o $P/dir: a directory, not a regular file: refusing to write it" -- "$V" simulate --preset paper-1 -o "$P/dir" $force
+done
+expect 2 "-o $P/fifo: a FIFO, not a regular file: refusing to write it" -- "$V" export "$P/out.h5" -o "$P/fifo"
+expect 2 "--junit $P/fifo: a FIFO, not a regular file: refusing to write it" -- "$V" summarize "$P/out.h5" --junit "$P/fifo"
+[ -p "$P/fifo" ] && [ -L "$P/link.h5" ] && [ "$(cat "$P/target")" = untouched ] && ok || bad "a refused output was changed"
+sum_out="$(md5sum < "$P/out.h5")"
+expect 2 "-o $P/out.h5: the same file as the results file $P/out.h5: refusing to overwrite it" -- "$V" export "$P/out.h5" -o "$P/out.h5"
+expect 2 "-o $P/../paths/out.h5: the same file as the results file $P/out.h5: refusing to overwrite it" -- "$V" export "$P/out.h5" -o "$P/../paths/out.h5"
+ln "$P/out.h5" "$P/hard.h5"
+expect 2 "-o $P/hard.h5: the same file as the results file $P/out.h5: refusing to overwrite it" -- "$V" export "$P/out.h5" -o "$P/hard.h5"
+expect 2 "--junit $P/out.h5: the same file as the results file $P/out.h5: refusing to overwrite it" -- "$V" summarize "$P/out.h5" --junit "$P/out.h5"
+expect 2 "--junit $P/./new.h5: the same file as -o $P/new.h5: refusing to overwrite it" -- "$V" run "$SRC/experiments/smoke.json" -o "$P/new.h5" --junit "$P/./new.h5" "${SMOKE[@]}"
+cp "$SRC/experiments/smoke.json" "$P/exp.json"
+expect 2 "-o $P/exp.json: the same file as the experiment $P/exp.json: refusing to overwrite it" -- "$V" run "$P/exp.json" -o "$P/exp.json" --force "${SMOKE[@]}"
+[ "$sum_out" = "$(md5sum < "$P/out.h5")" ] && [ ! -e "$P/new.h5" ] && cmp -s "$P/exp.json" "$SRC/experiments/smoke.json" && ok || bad "an input was changed by a refused command"
+
 # The analysis scripts on real output.
 if "$PY" -c "import h5py, matplotlib" 2>/dev/null; then
   "$PY" "$SRC/analysis/plot_paper_figures.py" "$T/traj.h5" -o "$T/fig" >/dev/null && [ -s "$T/fig/quaternion_error.png" ] && ok || bad "plot_paper_figures.py"

@@ -43,6 +43,11 @@ Subcommand add_worst(CLI::App& app);
 
 /// --format must be one of `allowed`.
 void check_format(const std::string& format, const std::vector<std::string>& allowed);
+/// An output file of a command (`label` e.g. "-o", "--junit"): absent or a regular file, and
+/// none of `inputs` (label and path; the command's inputs and its other outputs), compared as
+/// files (docs/cli.md, "Paths"). ConfigError / FileError (exit 2) before any work.
+void check_output(const std::string& label, const std::string& path,
+                  const std::vector<std::pair<std::string, std::string>>& inputs = {});
 /// The experiment JSON from a file, a preset or the built-in default sweep, with --set
 /// applied (a preset with a file: the file's keys merged over the preset's, RFC 7386).
 nlohmann::json experiment_json(const std::string& file, const std::string& preset,

@@ -15,6 +15,7 @@ struct ExportArgs {
 
 int export_cmd(const ExportArgs& a) {
   check_format(a.format, {"csv"});
+  check_output("-o", a.output, {{"the results file", a.file}});
   const ResultsReader r(a.file);
   if (a.output.empty() || a.output == "-") {
     write_trials_csv(r, std::cout);

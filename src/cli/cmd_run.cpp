@@ -21,9 +21,10 @@ struct RunArgs {
 };
 
 int run(const RunArgs& a, const MpiSession& mpi) {
+  check_output("-o", a.output, {{"the experiment", a.file}});  // before any work
   ExperimentInput in = experiment_input(a.file, "", a.sets);
-  const std::vector<Expectation> expect =
-      gate_expectations(a.gate, std::move(in.expect));  // before any work
+  const std::vector<Expectation> expect = gate_expectations(
+      a.gate, std::move(in.expect), {{"the experiment", a.file}, {"-o", a.output}});
   nlohmann::json& j = in.experiment;
   if (a.trials > 0) j["trials"] = a.trials;
   const Experiment e = load_experiment(j);

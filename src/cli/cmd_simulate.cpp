@@ -31,6 +31,7 @@ Chosen choose(const TrialArgs& a, const TrialSampler*& sampler_out,
               std::unique_ptr<TrialSampler>& holder) {
   if (a.file.empty() && a.preset.empty())
     throw ConfigError("give an experiment file or --preset paper-1|paper-2|paper-3|lab");
+  check_output("-o", a.output, {{"the experiment", a.file}});  // before any work
   Chosen c{load_experiment(experiment_json(a.file, a.preset, a.sets)), ""};
   holder = std::make_unique<TrialSampler>(c.e);
   sampler_out = holder.get();

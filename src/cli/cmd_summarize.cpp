@@ -52,7 +52,8 @@ int run(const SummarizeArgs& a) {
     throw ConfigError("--by " + a.options.by + ": no such column in " + a.file + "; columns are " +
                       list);
   }
-  const std::vector<Expectation> expect = gate_expectations(a.gate, file_expectations(r));
+  const std::vector<Expectation> expect =
+      gate_expectations(a.gate, file_expectations(r), {{"the results file", a.file}});
   const TrialTable t = read_trial_table(r, summary_columns(a.options, expectation_columns(expect)));
   TableDocument doc = summarize(t, a.options);
   bool passed = true;

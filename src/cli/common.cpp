@@ -1,3 +1,4 @@
+#include "../path_lock.hpp"
 #include "cli.hpp"
 #include "gate.hpp"
 #include "vsrobust/experiment.hpp"
@@ -11,6 +12,16 @@ void check_format(const std::string& format, const std::vector<std::string>& all
   std::string list;
   for (const auto& a : allowed) list += (list.empty() ? "" : ", ") + a;
   throw ConfigError("--format " + format + ": must be one of " + list);
+}
+
+void check_output(const std::string& label, const std::string& path,
+                  const std::vector<std::pair<std::string, std::string>>& inputs) {
+  if (path.empty() || path == "-") return;
+  check_output_path(path, label + " ");
+  for (const auto& [in_label, in] : inputs)
+    if (!in.empty() && same_file(path, in))
+      throw ConfigError(label + " " + path + ": the same file as " + in_label + " " + in +
+                        ": refusing to overwrite it");
 }
 
 ExperimentInput experiment_input(const std::string& file, const std::string& preset,

@@ -16,9 +16,12 @@ void add_gate_options(CLI::App* c, GateArgs& a) {
   c->add_option("--junit", a.junit, "write the expectations as JUnit XML to this file");
 }
 
-std::vector<Expectation> gate_expectations(const GateArgs& a, std::vector<Expectation> from_file) {
+std::vector<Expectation> gate_expectations(
+    const GateArgs& a, std::vector<Expectation> from_file,
+    const std::vector<std::pair<std::string, std::string>>& files) {
   for (const std::string& x : a.expect) from_file.push_back(parse_expectation(x, "--expect"));
   if (!a.junit.empty()) {
+    check_output("--junit", a.junit, files);
     const std::filesystem::path dir = std::filesystem::absolute(a.junit).parent_path();
     std::error_code ec;
     if (!std::filesystem::is_directory(dir, ec))

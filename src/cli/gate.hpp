@@ -27,8 +27,11 @@ ExperimentInput experiment_input(const std::string& file, const std::string& pre
                                  const std::vector<std::string>& sets);
 
 /// The gate's expectations: `from_file` then the parsed --expect ones. Checks --junit's
-/// directory. Throws ConfigError (exit 2) before any work.
-std::vector<Expectation> gate_expectations(const GateArgs& a, std::vector<Expectation> from_file);
+/// directory, and that it is a regular file or absent and none of `files` (the command's
+/// inputs and outputs, check_output). Throws ConfigError (exit 2) before any work.
+std::vector<Expectation> gate_expectations(
+    const GateArgs& a, std::vector<Expectation> from_file,
+    const std::vector<std::pair<std::string, std::string>>& files = {});
 
 /// Whether a gate was asked for (an expectation or --junit).
 inline bool gate_active(const GateArgs& a, const std::vector<Expectation>& e) {
