@@ -37,6 +37,8 @@ class Handle {
   bool valid() const { return id_ >= 0; }
   /// Close now; false if HDF5 reported a failure.
   bool close();
+  /// Give the id up without closing it (HDF5 then never writes through it again).
+  void abandon() { id_ = H5I_INVALID_HID; }
 
  private:
   hid_t id_ = H5I_INVALID_HID;

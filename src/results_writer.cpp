@@ -21,11 +21,19 @@ struct detail::WriterState {
   std::string tmp;  // the file being written, until it is renamed to `path` ("" after)
   h5::Handle file;
   bool defer_rename = false;  // resume: rename once every committed row is copied
+  bool failed = false;        // a write failed: nothing more is written to the file
   std::int64_t committed = 0;
   hsize_t chunk = 1024;
 
   ~WriterState() {
     const h5::QuietErrors quiet;
+    // After a failed write (a full disk, a file size limit) the file is left exactly as that
+    // write left it, as if the writer had been killed there (tests/crash_test.sh: committed
+    // rows survive that). Flushing or closing it would write HDF5's metadata again, e.g. a
+    // superblock recording an end of file that the failed extension never reached, which no
+    // reader could open. The id is given up and nothing writes through it again (no HDF5
+    // clean-up at exit either: h5.cpp).
+    if (failed) file.abandon();
     if (file.valid()) H5Fflush(file.get(), H5F_SCOPE_GLOBAL);
     file.close();
     if (!tmp.empty()) std::remove(tmp.c_str());  // nothing committed: `path` is as it was
@@ -66,6 +74,17 @@ void naming(const std::string& path, F f) {
     f();
   } catch (const WriteError& e) {
     throw WriteError(path + ": " + e.what());
+  }
+}
+
+// naming(), and a failure marks the file as failed (nothing more is written to it).
+template <class F>
+void writing(detail::WriterState& w, F f) {
+  try {
+    naming(w.path, f);
+  } catch (const WriteError&) {
+    w.failed = true;
+    throw;
   }
 }
 
@@ -207,6 +226,7 @@ void ResultsWriter::append(const std::vector<TrialRow>& rows) {
   std::vector<std::int32_t> i32(count);
   std::vector<std::uint8_t> u8(count);
   auto fail = [&](const std::string& cause) {
+    w.failed = true;
     return WriteError(w.path + ": writing trials " + std::to_string(start) + ".." +
                       std::to_string(total - 1) + " failed (" + cause + "); " + w.left_behind());
   };
@@ -310,13 +330,14 @@ void ResultsWriter::write_trajectory(const std::string& group, const Trajectory&
   try {
     write_trajectory_group(*impl_, group, tr, p_star);
   } catch (const WriteError& e) {
+    impl_->failed = true;
     throw WriteError(impl_->path + ": " + e.what() + "; " + impl_->left_behind());
   }
 }
 
 void ResultsWriter::set_text_attribute(const std::string& name, const std::string& value) {
   const h5::QuietErrors quiet;
-  naming(impl_->path, [&] {
+  writing(*impl_, [&] {
     h5::write_text(impl_->file.get(), name.c_str(), value);
     impl_->flush();
   });
@@ -324,7 +345,7 @@ void ResultsWriter::set_text_attribute(const std::string& name, const std::strin
 
 void ResultsWriter::set_complete() {
   const h5::QuietErrors quiet;
-  naming(impl_->path, [&] {
+  writing(*impl_, [&] {
     h5::write_scalar<std::int32_t>(impl_->file.get(), "complete", 1);
     impl_->flush();
   });

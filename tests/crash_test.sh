@@ -7,7 +7,8 @@
 # it, and the completed /trials must be bitwise identical to an uninterrupted run's.
 #   SIGKILL  at the Nth pwrite of the writer (an LD_PRELOAD shim, tests/crash/kill_at_write.c):
 #            every STRIDE-th write across the window, and random writes over the whole run;
-#   SIGXFSZ  the file size limit (ulimit -f) set at sizes across the window;
+#   EFBIG    the file size limit (ulimit -f) set at sizes across the window (the program
+#            ignores SIGXFSZ: exit 1 with the message);
 #   ENOSPC   a small tmpfs, only with VSROBUST_PRIVILEGED_TESTS=1 (it mounts: root).
 # Usage: VSROBUST=path/to/vsrobust PYTHON=python3 KILL_SHIM=path/to/kill_at_write.so \
 #        crash_test.sh SOURCE_DIR
@@ -93,9 +94,10 @@ step=$(((hi - lo) / 6 + 1))
 for ((kb = lo; kb <= hi; kb += step)); do
   f="$T/x.h5"
   rm -f "$f" "$f.tmp" "$f.lock"
-  { (ulimit -f "$kb"; exec "$V" run "$EXP" "${ARGS[@]}" -o "$f" 2>/dev/null); } 2>/dev/null
+  (ulimit -f "$kb"; exec "$V" run "$EXP" "${ARGS[@]}" -o "$f" 2>"$T/err")
   rc=$?
-  [ "$rc" -eq 153 ] || [ "$rc" -eq 1 ] || { bad "ulimit -f $kb: exit $rc, want 153 (SIGXFSZ) or 1"; continue; }
+  # SIGXFSZ is ignored: the write fails with EFBIG and is reported as a write error.
+  [ "$rc" -eq 1 ] && grep -qE "failed \(File too large\); (the [0-9]+ rows committed before are intact|nothing was committed)" "$T/err" || { bad "ulimit -f $kb: exit $rc (want 1): $(tail -1 "$T/err")"; continue; }
   recover "SIGXFSZ at $kb KiB" "$f"
 done
 

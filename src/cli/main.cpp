@@ -1,5 +1,6 @@
 // vsrobust: the command line. Parses, dispatches to one subcommand, and maps failures to exit
 // codes: 0 ok, 1 internal or write error, 2 bad input, 3 unmet expectation, 130 interrupted.
+#include <csignal>
 #include <iostream>
 
 #include "../simulate_lanes.hpp"
@@ -50,6 +51,9 @@ int run_cli(int argc, char** argv, const MpiSession& mpi) {
 }  // namespace
 
 int main(int argc, char** argv) {
+  // A file size limit (ulimit -f) reached: the write fails with EFBIG and is reported as any
+  // write error (exit 1, the message naming what was committed) instead of killing the process.
+  std::signal(SIGXFSZ, SIG_IGN);
   MpiSession mpi(argc, argv);
   try {
     return run_cli(argc, argv, mpi);
