@@ -409,6 +409,20 @@ rc=$?
 grep -q -- "--resume" "$T/int.out" && ok || bad "no resume command after SIGINT: $(cat "$T/int.out")"
 "$PY" -c "import h5py,sys; f=h5py.File('$T/int.h5','r'); assert f.attrs['complete']==0 and 0 < f.attrs['rows_committed'] < 20000" && ok || bad "interrupted file state"
 
+# A second SIGINT stops at once (exit 130) without finishing the block, here the first block
+# (several seconds long): nothing was committed, and nothing is at OUT.h5. (A stop at any
+# later moment leaves the committed rows intact: tests/crash_test.sh.)
+"$V" run "$SWEEP" -o "$T/int2.h5" --trials 40000 --block 20000 --set simulation.t_max=2 --quiet >"$T/int2.out" 2>&1 &
+pid=$!
+sleep 1
+kill -INT "$pid"
+sleep 0.3
+kill -INT "$pid"
+wait "$pid"
+rc=$?
+[ "$rc" -eq 130 ] && grep -qF "interrupted again: stopped now, without finishing the block; the rows committed to $T/int2.h5, if any, are intact (continue with --resume)" "$T/int2.out" && ok || bad "second SIGINT: exit $rc (want 130): $(cat "$T/int2.out")"
+[ ! -e "$T/int2.h5" ] && ok || bad "a sweep stopped before its first commit left $T/int2.h5"
+
 # --version says how many trials the loop steps in lanes, and VSROBUST_LANES chooses.
 "$V" --version | grep -qE "loop lanes: [24]\)" && ok || bad "--version: loop lanes"
 VSROBUST_LANES=off "$V" --version | grep -q "loop lanes: 0)" && ok || bad "--version: VSROBUST_LANES=off"

@@ -41,7 +41,7 @@ int run(const RunArgs& a, const MpiSession& mpi) {
   o.block = a.block;
   o.progress = [&bar](std::int64_t done, std::int64_t total) { bar.update(done, total); };
   o.stop = &g_stop_requested;
-  install_stop_handlers();
+  install_stop_handlers(a.output);
   RunOutcome out;
   try {
     out = run_sweep_mpi(e, to_json(e).dump(), o, mpi);

@@ -2,8 +2,10 @@
 
 #include <unistd.h>
 
+#include <algorithm>
 #include <csignal>
 #include <cstdio>
+#include <cstring>
 #include <string>
 
 namespace vsrobust::cli {
@@ -11,10 +13,30 @@ namespace vsrobust::cli {
 std::atomic<bool> g_stop_requested{false};
 
 namespace {
-void on_signal(int) { g_stop_requested.store(true); }
+// The message of a second signal, made before any signal can come (a handler may only write).
+char g_again[512] = "vsrobust: interrupted again: stopped now\n";
+std::size_t g_again_length = std::strlen(g_again);
+
+void on_signal(int) {
+  // The first signal: stop at the next block boundary (the sweep commits what it has). The
+  // second: stop now. The file is then what a kill at this moment leaves, whose committed
+  // rows are intact (docs/results.md, "Crash consistency").
+  if (g_stop_requested.exchange(true)) {
+    [[maybe_unused]] const ssize_t n = ::write(STDERR_FILENO, g_again, g_again_length);
+    ::_exit(130);
+  }
+}
 }  // namespace
 
-void install_stop_handlers() {
+void install_stop_handlers(const std::string& output) {
+  if (!output.empty()) {
+    const std::string m =
+        "vsrobust: interrupted again: stopped now, without finishing the block; "
+        "the rows committed to " +
+        output + ", if any, are intact (continue with --resume)\n";
+    g_again_length = std::min(m.size(), sizeof g_again - 1);
+    std::memcpy(g_again, m.data(), g_again_length);
+  }
   std::signal(SIGINT, on_signal);
   std::signal(SIGTERM, on_signal);
 }

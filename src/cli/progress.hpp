@@ -2,6 +2,7 @@
 // A progress bar with rate and ETA on stderr (only when stderr is a terminal), and the
 // SIGINT/SIGTERM handler that asks a running sweep to stop at its next block boundary.
 #include <atomic>
+#include <string>
 #include <chrono>
 #include <cstdint>
 
@@ -19,8 +20,9 @@ class ProgressBar {
   std::chrono::steady_clock::time_point t0_;
 };
 
-/// Set by SIGINT / SIGTERM once install_stop_handlers() was called.
+/// Set by SIGINT / SIGTERM once install_stop_handlers() was called. A second signal exits at
+/// once (130), saying that the rows committed to `output` are intact.
 extern std::atomic<bool> g_stop_requested;
-void install_stop_handlers();
+void install_stop_handlers(const std::string& output = {});
 
 }  // namespace vsrobust::cli
