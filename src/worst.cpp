@@ -378,7 +378,11 @@ double excursion_badness(const Experiment&, const TrialRow& r) {
   return std::isfinite(x) ? x : 0.0;
 }
 
-// The objectives, one line each (a new one, e.g. rho_local, is one more line).
+double rho_local_badness(const Experiment&, const TrialRow& r) {
+  return std::isfinite(r.local.rho) ? r.local.rho : 0.0;
+}
+
+// The objectives, one line each (a new one is one more line).
 const std::vector<WorstObjective> kObjectives = {
     {"t_settle",
      "t_settle (practical) or t_conv (asymptotic), s; never settled: t_max (1 + the converged "
@@ -391,6 +395,10 @@ const std::vector<WorstObjective> kObjectives = {
      ss_e_badness},
     {"feature_excursion_px", "feature_excursion_px, px; a trial without a run: 0", false,
      excursion_badness},
+    {"rho_local",
+     "rho_local, the spectral radius of the loop linearised at its equilibrium over one frame "
+     "(docs/theory.md); not computed: 0",
+     false, rho_local_badness},
     {"converged",
      "the converged margin: converged -(1 - t_conv / t_max) in (-1, 0], timeout log10 of the "
      "distance from the ball at t_max in [0, 99], a failure 100 + (1 - t_end / t_max)",

@@ -162,7 +162,7 @@ TEST_CASE("worst: an unknown objective and a practical-only one are refused by n
   }
   CHECK_THROWS_WITH(worst_objective("fastest", e),
                     "--objective fastest: must be one of t_settle, ss_angle_deg_p95, ss_e_p95, "
-                    "feature_excursion_px, converged");
+                    "feature_excursion_px, rho_local, converged");
   CHECK_THROWS_WITH(worst_objective("ss_e_p95", e),
                     "--objective ss_e_p95: needs simulation.convergence = \"practical\" (a steady "
                     "window)");
