@@ -472,10 +472,13 @@ void simulate_rows(const Experiment& e, const TrialSampler& sampler, std::int64_
 }
 
 BoundaryOutcome boundary_outcome(const TrialRow& row) {
+  // The loop as simulated, linearised at its equilibrium, unstable there: whatever the run did
+  // from its start, the point is not stable (a converged run with rho_local > 1 is a bug the
+  // summary flags; a slow one may still be on its way out).
+  if (row.local.rho >= 1.0) return BoundaryOutcome::unstable;
   if (row.run.converged) return BoundaryOutcome::converged;
   if (is_censored(row.run.status, row.run.decay_rate)) return BoundaryOutcome::slow;
-  // Diverged, lost, stuck, numerical, depth, fov, degenerate. (When the linearised sampled
-  // loop's rho_local >= 1 is recorded, it makes a point unstable here too.)
+  // Diverged, lost, stuck, numerical, depth, fov, degenerate.
   return BoundaryOutcome::unstable;
 }
 
