@@ -2,7 +2,7 @@
 
     /usr/bin/python3 analysis/plot_paper_figures.py TRAJ.h5 -o DIR [--trial N]
 
-Reads /trajectories/<N>/ (t, q, qhat, e, v, omega, pixels, V; SPEC §5) from a file written
+Reads /trajectories/<N>/ (t, q, qhat, e, v, omega, pixels, V; docs/results.md) from a file written
 by `vsrobust simulate -o` or `vsrobust run` with recorded trajectories, and writes to DIR:
   translation_error.png  e(t) (42)                      Figures 2, 8, 10
   quaternion_error.png   q(t) and its estimate q_hat(t)  Figures 3, 9, 11

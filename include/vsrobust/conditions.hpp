@@ -1,6 +1,6 @@
 #pragma once
 // The sufficient conditions (47)-(49) of Theorem 1 for one trial, with the user's bounds
-// z1_star_max, m1_star_norm_max and with the trial's true z1*, ||m1*|| (SPEC §4).
+// z1_star_max, m1_star_norm_max and with the trial's true z1*, ||m1*|| (docs/theory.md).
 #include <Eigen/Core>
 
 #include "vsrobust/controller.hpp"

@@ -3,7 +3,7 @@
 // v_c = (K_v1 + K_v2) e_hat (41), e_hat = (z1/z1*) m_hat_1 - m_hat_1* (42); the baselines it is
 // compared with; and the laws a user registers (the extension point: register_control_law).
 //
-// A law sees only what the measurement pipeline gives the controller (SPEC §3): the measured
+// A law sees only what the measurement pipeline gives the controller (docs/paper.md): the measured
 // R_hat, z1/z1*, m_hat_1, m_hat_1*, the quaternion estimate of (28)-(29) with the applied axis
 // u_hat (the sign policy already applied), the gains and the time. It returns the twist
 // (v_c, omega_c) in the camera frame. Every law runs in the same simulator, sweeps, rows and

@@ -1,5 +1,5 @@
 #pragma once
-// What the controller can measure (SPEC §3): R_hat (14), z1/z1*, m_hat_1, m_hat_1* and the
+// What the controller can measure (docs/paper.md): R_hat (14), z1/z1*, m_hat_1, m_hat_1* and the
 // quaternion estimate (28)-(29), from pixels and A_hat alone (image mode) or from the true
 // state (oracle mode).
 #include <array>
@@ -97,7 +97,7 @@ Measurement measure_oracle(const Matrix3d& A_tilde, const Matrix3d& A_tilde_inv,
 /// exact R_hat = A~ R A~^-1 and grows with the noise of a measured one.
 double similarity_defect(const Matrix3d& R_hat);
 
-/// The quaternion estimate of (28)-(29) with the branch of (45) resolved (SPEC §3).
+/// The quaternion estimate of (28)-(29) with the branch of (45) resolved (docs/paper.md).
 struct QuaternionEstimate {
   double q0 = 1;                        // (28)
   double half_chord = 0;                // ||q_hat_v|| = (1/2) sqrt(3 - tr R_hat)

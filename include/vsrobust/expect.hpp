@@ -1,5 +1,5 @@
 #pragma once
-// The CI gate (SPEC §5): expectations on a sweep's results, `METRIC OP NUMBER`, e.g.
+// The CI gate (docs/ci.md): expectations on a sweep's results, `METRIC OP NUMBER`, e.g.
 // "rate >= 0.9", "quaternion:rate_lower > 0.8", "rate_where_cond_49 == 1",
 // "contradictions == 0", "t_conv_p50 <= 12", "km_median <= 10". They come from an experiment's
 // "expect" list or from --expect; they are checked against the summary's statistics (summary.hpp),

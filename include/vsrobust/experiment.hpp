@@ -1,5 +1,5 @@
 #pragma once
-// The experiment file of SPEC §5 as plain typed structs with every default (in-class
+// The experiment file of docs/experiment.md as plain typed structs with every default (in-class
 // initialisers), its loader, validation before any work, and `--set key.path=value`.
 //
 // Every key is declared once, with its unit, rule and description (src/experiment_fields.hpp,
@@ -24,8 +24,8 @@
 
 namespace vsrobust {
 
-/// A sampled quantity D of SPEC §5: a number, {"dist": "uniform"|"loguniform", "min", "max"},
-/// {"dist": "normal", "mean", "sd", optional "min"/"max"}, or {"values": [...]}.
+/// A sampled quantity D (docs/experiment.md): a number, {"dist": "uniform"|"loguniform", "min",
+/// "max"}, {"dist": "normal", "mean", "sd", optional "min"/"max"}, or {"values": [...]}.
 struct Distribution {
   enum class Kind { fixed, uniform, loguniform, normal, values };
   Kind kind = Kind::fixed;

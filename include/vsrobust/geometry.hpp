@@ -1,7 +1,7 @@
 #pragma once
 // Rotations, skew matrices, the SE(3) exponential and the unit quaternion of the paper.
 //
-// Conventions (SPEC §2): a rotation R maps F* to F (x = R x* + x_f). The quaternion
+// Conventions (docs/paper.md): a rotation R maps F* to F (x = R x* + x_f). The quaternion
 // q = [q0, q_v] follows (21): R(q) = (q0^2 - q_v'q_v) I + 2 q_v q_v' - 2 q0 [q_v]x, with
 // q0 >= 0 (25). Under (21), a rotation by theta about the unit axis u is
 // q = [cos(theta/2), u sin(theta/2)] and R = exp(-theta [u]x).
@@ -48,7 +48,7 @@ struct Pose {
 /// J(w) = I + (1-cos th)/th^2 [w]x + (th - sin th)/th^3 [w]x^2 (series near th = 0).
 Pose se3_exp(const Vector3d& v, const Vector3d& w);
 
-/// Exact pose update over one control period under a zero-order hold (SPEC §2): a static
+/// Exact pose update over one control period under a zero-order hold (docs/paper.md): a static
 /// point obeys xdot = -v_c - w_c x x, so (R, x_f) <- exp(-xi^ dt) (R, x_f).
 void pose_update_zoh(Matrix3d& R, Vector3d& x_f, const Vector3d& v_c, const Vector3d& w_c,
                      double dt);

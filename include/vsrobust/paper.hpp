@@ -13,7 +13,7 @@ struct PrintedPixels {
 };
 PrintedPixels printed_pixels();
 
-/// The same pixels computed from the §8 scene with the errata of SPEC §2.
+/// The same pixels computed from the §8 scene with the errata of docs/paper.md.
 PrintedPixels computed_pixels();
 
 /// The sufficient gains (49) printed for simulation 1, 2, 3: (K_v1, K_v2).

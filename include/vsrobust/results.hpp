@@ -1,5 +1,5 @@
 #pragma once
-// The results file of SPEC §5 (HDF5): root attributes, /trials/<column> (1-D, chunked,
+// The results file (HDF5; docs/results.md): root attributes, /trials/<column> (1-D, chunked,
 // compressed, units as attributes) and /trajectories/<trial>/. HDF5 stays behind this header
 // (src/h5.hpp, src/results_*.cpp): its users need no HDF5 headers.
 //

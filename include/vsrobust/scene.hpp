@@ -1,6 +1,6 @@
 #pragma once
 // The viewed scene of Section 8: four coplanar target points, four vanishing points, the
-// true camera and the desired pose, with the errata of SPEC §2.
+// true camera and the desired pose, with the errata of docs/paper.md.
 #include <array>
 
 #include "vsrobust/camera.hpp"
@@ -25,7 +25,7 @@ struct Scene {
   double image_height = 200;  // px
 };
 
-/// The relative pose of the loop: x = R x* + x_f, R = R1 R2', x_f = x_f1 - R x_f2 (SPEC §2).
+/// The relative pose of the loop: x = R x* + x_f, R = R1 R2', x_f = x_f1 - R x_f2 (docs/paper.md).
 struct RelativePose {
   Matrix3d R = Matrix3d::Identity();
   Vector3d x_f = Vector3d::Zero();
@@ -41,10 +41,10 @@ Points points_in_desired(const Scene& s);
 Points desired_pixels(const Scene& s);
 
 /// The §8 scene: A (7), O_i (55) with O3/O4 as the pixel table needs, m_v* = [+-0.02, +-0.02, 1],
-/// R2 = Rx(120) Rz(80) Ry(-20), x_f2 = [1, 1, 3.5] (the x-z-y order of SPEC §2).
+/// R2 = Rx(120) Rz(80) Ry(-20), x_f2 = [1, 1, 3.5] (the x-z-y order of docs/paper.md).
 Scene paper_scene();
 
-/// The lab scene (SPEC §3): a 640 x 480 camera at f = 800 px, A = [[800, 0, 320], [0, 800,
+/// The lab scene (docs/scenes.md): a 640 x 480 camera at f = 800 px, A = [[800, 0, 320], [0, 800,
 /// 240], [0, 0, 1]]; a 0.2 m square target [+-0.1, +-0.1, 0] m in the paper preset's order;
 /// vanishing directions [+-0.2, +-0.2, 1] in F* (at +-160 px from the principal point); the
 /// desired pose R2 = Rx(15 deg), x_f2 = [0, 0, 0.6] m (the target ~270 px across).

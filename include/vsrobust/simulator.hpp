@@ -1,6 +1,6 @@
 #pragma once
 // The closed loop of the paper: camera kinematics under a zero-order hold, the measurement
-// pipeline of SPEC §3 and the controller (38), (41); stop rules and per-run statistics.
+// pipeline of docs/paper.md and the controller (38), (41); stop rules and per-run statistics.
 //
 // One step is observe() then advance(): observe() projects the true state into the image,
 // corrupts the pixels (noise, quantization), measures R_hat and z1/z1* and computes the
@@ -34,8 +34,8 @@ VSROBUST_ENUM(FovPolicy, VSROBUST_FOV_POLICIES)
 /// as it is.
 #define VSROBUST_DESIRED_IMAGES(X) X(taught) X(model)
 VSROBUST_ENUM(DesiredImage, VSROBUST_DESIRED_IMAGES)
-/// What the loop does with a rejected frame (SPEC §3, "bad frames"): keep the last command,
-/// stop the camera, or end the trial (status degenerate).
+/// What the loop does with a rejected frame (docs/real-loop.md, "bad frames"): keep the last
+/// command, stop the camera, or end the trial (status degenerate).
 #define VSROBUST_BAD_FRAME_POLICIES(X) X(hold) X(zero) X(fail)
 VSROBUST_ENUM(BadFramePolicy, VSROBUST_BAD_FRAME_POLICIES)
 /// asymptotic: converged once ||q_v||, ||e|| stay below the tolerances for dwell_s (the
@@ -260,7 +260,7 @@ inline double lyapunov_V(const Vector4d& q, const Vector3d& e, Branch branch) {
 void corrupt_pixels(PixelSet& p, PixelSet& p_v, double sigma_px, bool quantize,
                     const NoiseKey& noise, std::uint64_t step);
 
-/// The branch of u_hat the controller applies (SPEC §3): `resolved` takes u_+ every step;
+/// The branch of u_hat the controller applies (docs/paper.md): `resolved` takes u_+ every step;
 /// `continuity` takes the initial branch at t = 0, then keeps u_hat continuous against the
 /// last u_hat whose sign was resolvable (u_prev, updated here).
 Vector3d choose_axis(const QuaternionEstimate& qh, SignPolicy policy, Branch initial_branch,
@@ -279,7 +279,7 @@ struct Twist {
 };
 Twist control_commands(const ControlLaw& law, const ControlInput& in);
 
-/// The checks of one measured frame (SPEC §3, bad frames): a degenerate homography
+/// The checks of one measured frame (docs/real-loop.md, bad frames): a degenerate homography
 /// (conditioning below degenerate_tol), non-finite values, a depth ratio z1/z1* outside
 /// [1/depth_ratio_max, depth_ratio_max] (z1/z1* <= 0 is a target behind the camera), and an
 /// R_hat whose similarity defect |c2(R_hat) - tr R_hat| exceeds similarity_tol (no rotation

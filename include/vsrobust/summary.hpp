@@ -1,5 +1,5 @@
 #pragma once
-// The summary tables of SPEC §5, as data (table.hpp): overall rate with 95% Wilson and
+// The summary tables (docs/summary.md), as data (table.hpp): overall rate with 95% Wilson and
 // Clopper-Pearson intervals, status breakdown, timeouts still decaying, conditions x outcome
 // (with the bounds and with the true values), rates binned by a column, margin quantiles and
 // the time statistics by outcome, boundary-search edges, the Theorem 1 flags; per controller,

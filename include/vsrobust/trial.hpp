@@ -87,9 +87,9 @@ std::string column_code_name(const std::string& column, double code);
 double column_value(const TrialRow& r, std::size_t column_index);
 void set_column_value(TrialRow& r, std::size_t column_index, double value);
 
-/// Theorem 1's scope (SPEC §4): the paper's law (38), (41), in continuous time, with exact pixels,
-/// no latency, a measurement every period, no saturation, exact extrinsics, one consistent sign
-/// branch: no noise, no quantization, frame rate = control rate, latency 0, no saturation, no
+/// Theorem 1's scope (docs/theory.md): the paper's law (38), (41), in continuous time, with exact
+/// pixels, no latency, a measurement every period, no saturation, exact extrinsics, one consistent
+/// sign branch: no noise, no quantization, frame rate = control rate, latency 0, no saturation, no
 /// extrinsic error, no lens (neither scene.distortion nor calibration.distortion), no rejected
 /// frame, no sign flip, and dt_gain <= 1 (the sampled loop close to
 /// the continuous one). Depths above delta_1 and visibility are assumptions too: a depth or fov
