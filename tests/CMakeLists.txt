@@ -51,7 +51,8 @@ endif()
 target_include_directories(vsrobust_tests PRIVATE ${PROJECT_SOURCE_DIR}/src)
 target_link_libraries(vsrobust_tests PRIVATE vsrobust_core HDF5::HDF5 Catch2::Catch2 vsrobust_warnings)
 target_compile_definitions(vsrobust_tests PRIVATE VSROBUST_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
-catch_discover_tests(vsrobust_tests)
+# Label "unit": the Catch2 suite, what the sanitizer job runs (ctest -L unit; .ci/run).
+catch_discover_tests(vsrobust_tests PROPERTIES LABELS unit)
 
 # The no-allocation test needs Eigen's malloc guard compiled into the code it calls.
 list(TRANSFORM VSROBUST_LOOP_SOURCES PREPEND ${PROJECT_SOURCE_DIR}/ OUTPUT_VARIABLE nomalloc_sources)
