@@ -387,8 +387,13 @@ bool start_row(const Experiment& e, const TrialInputs& in, ControllerKind contro
   return false;
 }
 
-// The loop of a trial. The calibrated ideal measures with the true A (A_tilde = I) and corrects
-// the true lens.
+// The trial's loop linearised at its equilibrium (noise off): the row's rho_local columns.
+LocalColumns local_columns(const LoopSetup& L) {
+  const LocalStability ls = local_stability(L);
+  return {ls.rho, ls.decay_rate};
+}
+}  // namespace
+
 LoopSetup trial_setup(const Experiment& e, const TrialInputs& in, ControllerKind controller) {
   const bool calibrated = control_law(controller).calibrated;
   const Matrix3d& A_hat = calibrated ? e.scene.A : in.A_hat;
@@ -397,13 +402,6 @@ LoopSetup trial_setup(const Experiment& e, const TrialInputs& in, ControllerKind
   return make_loop_setup(e.scene, A_hat, in.gains, e.simulation, fx, controller,
                          NoiseKey{e.seed, static_cast<std::uint64_t>(in.stream)});
 }
-
-// The trial's loop linearised at its equilibrium (noise off): the row's rho_local columns.
-LocalColumns local_columns(const LoopSetup& L) {
-  const LocalStability ls = local_stability(L);
-  return {ls.rho, ls.decay_rate};
-}
-}  // namespace
 
 TrialRow simulate_trial(const Experiment& e, const TrialInputs& in, ControllerKind controller,
                         Trajectory* trajectory) {

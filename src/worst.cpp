@@ -9,6 +9,7 @@
 #include <limits>
 #include <sstream>
 
+#include "vsrobust/local_stability.hpp"
 #include "vsrobust/results.hpp"
 #include "vsrobust/sweep.hpp"
 #include "vsrobust/table.hpp"
@@ -254,6 +255,16 @@ ConditionsBox conditions_box(const Experiment& e, int budget) {
       x->evaluations = 0;
     }
   }
+  // The loop as simulated, linearised at its equilibrium (the first controller's law).
+  r.rho_local_max = box_extreme(
+      search, d, dists,
+      [&](const std::vector<double>& u) {
+        const double rho = local_stability(trial_setup(b, sampler.sample_at(0, u, 0, false),
+                                                       b.controllers.front()))
+                               .rho;
+        return std::isfinite(rho) ? rho : 0.0;
+      },
+      1.0, budget);
   // The smallest gains of the box: each gain's distribution at quantile 0 (or its value).
   r.kv1_min = b.gains.k_v1.sampled() ? b.gains.k_v1.at(0.0) : b.gains.k_v1.value;
   r.kv2_min = b.gains.k_v2.sampled() ? b.gains.k_v2.at(0.0) : b.gains.k_v2.value;
@@ -296,6 +307,7 @@ nlohmann::json conditions_box_json(const ConditionsBox& b) {
           {"kv_sum_bound_max", extreme_json(b, b.kv_sum_bound_max)},
           {"kv1_bound_max", extreme_json(b, b.kv1_bound_max)},
           {"kv2_bound_max", extreme_json(b, b.kv2_bound_max)},
+          {"rho_local_max", extreme_json(b, b.rho_local_max)},
           {"cond_47", b.cond_47},
           {"bounds_hold", b.bounds_hold},
           {"k_v1_min", b.kv1_min},
@@ -326,6 +338,8 @@ std::string conditions_box_markdown(const ConditionsBox& b, const std::string& t
   line("max kv_sum_bound (sum condition)", b.kv_sum_bound_max);
   line("max kv1_bound (49)", b.kv1_bound_max);
   line("max kv2_bound (49)", b.kv2_bound_max);
+  line("max rho_local (the loop linearised at its goal; other quantities at their middle)",
+       b.rho_local_max);
   o << "\n(47) on the whole box: " << (b.cond_47 ? "yes" : "no")
     << ". The bounds hold (z1* <= z1_star_max, ||m1*|| <= m1_star_norm_max): "
     << (b.bounds_hold ? "yes" : "no") << ".\n"

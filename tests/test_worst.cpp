@@ -13,6 +13,7 @@
 #include "vsrobust/results.hpp"
 #include "vsrobust/simulator.hpp"
 #include "vsrobust/trial.hpp"
+#include "vsrobust/local_stability.hpp"
 #include "vsrobust/worst.hpp"
 
 using namespace vsrobust;
@@ -72,6 +73,35 @@ TEST_CASE("(47) over a box that crosses lambda0 = 0: not on the whole box, bound
   // lambda_min of the symmetric part is concave in A_tilde's entries: its minimum over a box of
   // them is a corner, and the search finds that corner's value.
   CHECK(b.lambda0_min.value == Approx(b.lambda0_min.corner_value).margin(kBoxSearch));
+}
+
+TEST_CASE("rho_local over a box: at least every corner's, and the value at the point it names",
+          "[worst][conditions][local_stability]") {
+  // The paper's scene at 30 Hz with one frame of latency and a large K_v2: the focal scale decides
+  // whether the sampled loop is stable at its goal, so rho_local spans 1 on the box.
+  const Experiment e = load_experiment_text(
+      R"({"calibration": {"alpha_scale": {"dist": "loguniform", "min": 0.5, "max": 2}},
+      "gains": {"k_omega": 2, "k_v1": 1, "k_v2": 120},
+      "simulation": {"frame_rate_hz": 30, "latency_frames": 1}, "trials": 1})",
+      "t");
+  const ConditionsBox b = conditions_box(e, 60);
+  REQUIRE(b.dims.size() == 1);
+  CHECK(b.rho_local_max.value >= b.rho_local_max.corner_value - kBoxSearch);
+  // The value is rho_local of the trial at the point it names (the same closed loop).
+  const TrialSampler sampler(e);
+  const double u = std::log(b.rho_local_max.at[0] / 0.5) / std::log(4.0);
+  const double rho =
+      local_stability(trial_setup(e, sampler.sample_at(0, {u}, 0, false), e.controllers.front()))
+          .rho;
+  CHECK(b.rho_local_max.value == Approx(rho).epsilon(kBoxSearch));
+  // And it is the largest of a scan along the box.
+  double scan = 0;
+  for (int i = 0; i <= 20; ++i)
+    scan = std::max(scan, local_stability(trial_setup(e, sampler.sample_at(0, {i / 20.0}, 0, false),
+                                                      e.controllers.front()))
+                              .rho);
+  CHECK(b.rho_local_max.value >= scan - kBoxSearch);
+  CHECK(conditions_box_json(b).contains("rho_local_max"));
 }
 
 namespace {

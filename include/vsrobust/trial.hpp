@@ -43,6 +43,10 @@ struct BoundaryEdges {
   int runs = 0;           // closed loops the bisection used
 };
 
+/// The loop of trial inputs `in` under `controller` (the calibrated ideal measures with the true A,
+/// A_tilde = I, and corrects the true lens): what simulate() runs and local_stability() linearises.
+LoopSetup trial_setup(const Experiment& e, const TrialInputs& in, ControllerKind controller);
+
 /// The loop linearised at its equilibrium over one camera frame (local_stability.hpp), noise
 /// off: NaN where the trial did not run or the map could not be evaluated.
 struct LocalColumns {

@@ -73,7 +73,10 @@ struct ConditionsBox {
   BoxExtreme lambda0_min;       // min lambda0 (47)
   BoxExtreme kv_sum_bound_max;  // max kv_sum_bound (the sum condition's bound, the bounds')
   BoxExtreme kv1_bound_max, kv2_bound_max;  // max of the (49) bounds
-  bool cond_47 = false;                     // lambda0 > 0 on the whole box (its minimum found > 0)
+  // max rho_local (local_stability.hpp) over the same box, every other sampled quantity (the
+  // gains K_v1, K_v2, the loop's effects) at its middle (quantile 0.5); not computed: 0
+  BoxExtreme rho_local_max;
+  bool cond_47 = false;      // lambda0 > 0 on the whole box (its minimum found > 0)
   bool bounds_hold = false;  // z1* <= z1_star_max and ||m1*|| <= m1_star_norm_max (the scene's)
   double kv1_min = 0, kv2_min = 0, kv_sum_min = 0;  // the box's smallest gains
   bool cond_49_sum = false;  // cond_47, bounds_hold and kv_sum_min > kv_sum_bound_max
