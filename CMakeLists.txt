@@ -108,6 +108,8 @@ add_library(vsrobust_core STATIC
   src/h5.cpp
   src/path_lock.cpp
   src/results_schema.cpp
+  src/results_hash.cpp
+  src/results_storage.cpp
   src/results_validate.cpp
   src/results_writer.cpp
   src/results_reader.cpp

@@ -4,7 +4,6 @@
 #include <cctype>
 #include <cmath>
 #include <cstdlib>
-#include <regex>
 #include <set>
 #include <sstream>
 
@@ -97,6 +96,10 @@ std::string join(const std::vector<std::string>& v) {
 }  // namespace
 
 Expectation parse_expectation(const std::string& text, const std::string& where) {
+  if (text.size() > kMaxExpectation)
+    throw ConfigError(where + " = \"" + text.substr(0, 32) +
+                      "...\": " + std::to_string(text.size()) + " characters, more than the " +
+                      std::to_string(kMaxExpectation) + " an expectation may have");
   const std::string head = where + " = \"" + text + "\": ";
   auto fail = [&](const std::string& rule) -> Expectation { throw ConfigError(head + rule); };
   Expectation e;
@@ -132,8 +135,21 @@ Expectation parse_expectation(const std::string& text, const std::string& where)
                   join(enum_names<ControllerKind>()) + "; did you mean \"" +
                   nearest(e.controller, enum_names<ControllerKind>()) + "\"?");
   }
-  static const std::regex percentile(R"(^(.+)_p([0-9]+(\.[0-9]+)?)$)");
-  std::smatch m;
+  // COLUMN_pQ: the last "_p" followed by digits with at most one '.' between digits.
+  std::string percentile_column, percentile_q;
+  if (const auto p = lhs.rfind("_p"); p != std::string::npos && p > 0) {
+    const std::string q = lhs.substr(p + 2);
+    const auto dot = q.find('.');
+    auto digits = [](const std::string& d) {
+      return !d.empty() &&
+             std::all_of(d.begin(), d.end(), [](char ch) { return ch >= '0' && ch <= '9'; });
+    };
+    if (dot == std::string::npos ? digits(q)
+                                 : digits(q.substr(0, dot)) && digits(q.substr(dot + 1))) {
+      percentile_column = lhs.substr(0, p);
+      percentile_q = q;
+    }
+  }
   const std::string kWhere = "rate_where_";
   if (lhs == "rate")
     e.metric = ExpectMetric::rate;
@@ -154,15 +170,15 @@ Expectation parse_expectation(const std::string& text, const std::string& where)
     if (std::find(conds.begin(), conds.end(), e.column) == conds.end())
       return fail("\"" + e.column + "\" is not a 0/1 column; rate_where_COND takes one of " +
                   join(conds) + "; did you mean \"" + nearest(e.column, conds) + "\"?");
-  } else if (std::regex_match(lhs, m, percentile)) {
+  } else if (!percentile_column.empty()) {
     e.metric = ExpectMetric::percentile;
-    e.column = m[1];
-    e.q = std::strtod(m[2].str().c_str(), nullptr);
+    e.column = percentile_column;
+    e.q = std::strtod(percentile_q.c_str(), nullptr);
     if (column_index(e.column) < 0)
       return fail("no column \"" + e.column + "\" for COLUMN_pQ; did you mean \"" +
                   nearest(e.column, column_names()) + "\"? (columns: " + join(column_names()) +
                   ")");
-    if (e.q > 100) return fail("percentile " + m[2].str() + ": must be in [0, 100]");
+    if (e.q > 100) return fail("percentile " + percentile_q + ": must be in [0, 100]");
   } else {
     const std::vector<std::string> metrics = {"rate",           "rate_lower", "rate_upper",
                                               "contradictions", "km_median",  "km_p90"};
@@ -285,6 +301,13 @@ ExpectationResult evaluate_one(const Expectation& e, const TrialTable& all, int 
 std::string xml_escape(const std::string& s) {
   std::string out;
   for (char ch : s) switch (ch) {
+      // XML 1.0 has no way to write the other control characters, not even as references:
+      // they are written as the text \xHH.
+      case '\t':
+      case '\n':
+      case '\r':
+        out += ch;
+        break;
       case '&':
         out += "&amp;";
         break;
@@ -301,7 +324,12 @@ std::string xml_escape(const std::string& s) {
         out += "&apos;";
         break;
       default:
-        out += ch;
+        if (static_cast<unsigned char>(ch) < 0x20) {
+          static const char* const kHex = "0123456789abcdef";
+          out += std::string("\\x") + kHex[(ch >> 4) & 0xf] + kHex[ch & 0xf];
+        } else {
+          out += ch;
+        }
     }
   return out;
 }

@@ -7,12 +7,15 @@
 #include <algorithm>
 #include <cerrno>
 #include <chrono>
+#include <set>
 #include <cstdlib>
 #include <fstream>
 #include <thread>
 
+#include "results_hash.hpp"
 #include "results_impl.hpp"
 #include "vsrobust/experiment.hpp"
+#include "results_storage.hpp"
 
 namespace vsrobust {
 
@@ -164,7 +167,8 @@ std::vector<double> ResultsReader::column(const std::string& name, std::int64_t 
     const h5::Handle d(H5Dopen2(r.file.get(), where.c_str(), H5P_DEFAULT));
     if (!d.valid())
       throw FileError(r.path + ": " + where + ": cannot be opened (" + h5::error_text() + ")");
-    schema::read_column(d.get(), r.path, where, first, count, out.data());
+    results_hash::read_column(d.get(), r.path, where, first, count, out.data(), r.facts.version,
+                              rows());
     return 0;
   });
   return out;
@@ -216,7 +220,8 @@ VerifyReport ResultsReader::verify() const {
       for (std::int64_t first = 0; first < rows(); first += kPiece) {
         const std::int64_t m = std::min(kPiece, rows() - first);
         buf.resize(static_cast<std::size_t>(m));
-        schema::read_column(d.get(), r.path, where, first, m, buf.data());
+        results_hash::read_column(d.get(), r.path, where, first, m, buf.data(), r.facts.version,
+                                  rows());
       }
       return (rows() + static_cast<std::int64_t>(chunk) - 1) / static_cast<std::int64_t>(chunk);
     });
@@ -226,27 +231,42 @@ VerifyReport ResultsReader::verify() const {
   if (H5Lexists(r.file.get(), schema::kTrajectories, H5P_DEFAULT) <= 0) return out;
   r.retrying([&] {
     out.trajectories = out.trajectory_datasets = 0;
+    std::set<haddr_t> seen;  // each trajectory dataset one of its own
+    if (const std::string p = storage::group_problem(r.file.get(), schema::kTrajectories);
+        !p.empty())
+      throw FileError(r.path + ": " + schema::kTrajectories + ": " + p);
     const h5::Handle g(H5Gopen2(r.file.get(), schema::kTrajectories, H5P_DEFAULT));
+    hsize_t file_size = 0;
+    H5Fget_filesize(r.file.get(), &file_size);
     for (const std::string& name : h5::link_names(g.get())) {
       const std::string group = std::string(schema::kTrajectories) + "/" + name;
       if (!trajectory_trial(name))
         throw FileError(r.path + ": " + group +
                         ": not a trajectory (named <trial> or <trial>_<controller>)");
+      if (const std::string p = storage::group_problem(r.file.get(), group); !p.empty())
+        throw FileError(r.path + ": " + group + ": " + p);
       const h5::Handle tg(H5Gopen2(r.file.get(), group.c_str(), H5P_DEFAULT));
       if (!tg.valid()) throw FileError(r.path + ": " + group + ": not a group");
       ++out.trajectories;
       for (const std::string& ds : h5::link_names(tg.get())) {
         const std::string where = group + "/" + ds;
+        if (const std::string p =
+                storage::dataset_problem(r.file.get(), where, storage::Filters::checksum, seen);
+            !p.empty())
+          throw FileError(r.path + ": " + where + ": " + p);
         const h5::Handle d(H5Dopen2(tg.get(), ds.c_str(), H5P_DEFAULT));
         if (!d.valid()) throw FileError(r.path + ": " + where + ": not a dataset");
-        const h5::Handle space(H5Dget_space(d.get()));
+        const h5::Handle type(H5Dget_type(d.get())), space(H5Dget_space(d.get()));
+        if (!storage::exact_type(type.get(), ColumnType::f64))
+          throw FileError(r.path + ": " + where + ": type " + schema::type_description(type.get()) +
+                          ", expected float64 of the standard layout");
+        // Stored uncompressed: more values than the file has bytes for is a damaged dataspace.
         const hssize_t n = H5Sget_simple_extent_npoints(space.get());
-        buf.resize(static_cast<std::size_t>(std::max<hssize_t>(n, 0)));
-        errno = 0;
-        if (n > 0 &&
-            H5Dread(d.get(), H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, buf.data()) < 0)
-          throw FileError(r.path + ": " + where + ": cannot be read (" + h5::error_text() +
-                          "): the file is damaged");
+        if (n < 0 || static_cast<hsize_t>(n) > file_size / sizeof(double))
+          throw FileError(r.path + ": " + where + ": " + std::to_string(n) +
+                          " values, more than the file's " + std::to_string(file_size) +
+                          " bytes hold (the file is damaged)");
+        results_hash::read_trajectory(d.get(), r.path, where, r.facts.version, buf);
         ++out.trajectory_datasets;
       }
     }

@@ -4,6 +4,7 @@
 #include <cerrno>
 #include <cstdio>
 
+#include "results_hash.hpp"
 #include "vsrobust/error.hpp"
 
 namespace vsrobust::schema {
@@ -172,8 +173,9 @@ void write_trajectory_dataset(hid_t group, const char* name, const std::vector<d
   errno = 0;
   h5::Handle d(H5Dcreate2(group, name, H5T_NATIVE_DOUBLE, space.get(), H5P_DEFAULT, dcpl.get(),
                           H5P_DEFAULT));
-  const bool ok = d.valid() && H5Dwrite(d.get(), H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT,
-                                        data.data()) >= 0;
+  bool ok = d.valid() &&
+            H5Dwrite(d.get(), H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, data.data()) >= 0;
+  if (ok) results_hash::write_dataset_hash(d.get(), data);  // its hash (results_hash.hpp)
   const std::string cause = ok ? "" : h5::error_text();
   const bool closed = d.close();
   if (!ok || !closed)

@@ -4,8 +4,11 @@
 #include <cmath>
 #include <functional>
 #include <limits>
+#include <set>
 
+#include "results_hash.hpp"
 #include "results_schema.hpp"
+#include "results_storage.hpp"
 #include "vsrobust/controller.hpp"
 #include "vsrobust/experiment.hpp"
 
@@ -108,12 +111,20 @@ std::vector<std::string> validate(hid_t f, const std::string& path, const Schema
   const bool has_group =
       H5Lexists(f, kTrials, H5P_DEFAULT) > 0 && H5Oexists_by_name(f, kTrials, H5P_DEFAULT) > 0;
   if (!has_group) report(kTrials, "missing");
-  for (std::size_t i = 0; has_group && i < table.size(); ++i) {
+  std::set<haddr_t> seen;  // the datasets checked: each a dataset of its own
+  const std::string group = has_group ? storage::group_problem(f, kTrials) : "";
+  if (!group.empty()) report(kTrials, group);
+  for (std::size_t i = 0; has_group && group.empty() && i < table.size(); ++i) {
     const Column& c = table[i];
     if (c.since > facts.version) continue;  // a later column: absent, not an error
     const std::string where = column_path(c);
     if (H5Lexists(f, where.c_str(), H5P_DEFAULT) <= 0) {
       report(where, "missing (format version " + std::to_string(facts.version) + " has it)");
+      continue;
+    }
+    if (const std::string p = storage::dataset_problem(f, where, storage::Filters::column, seen);
+        !p.empty()) {
+      report(where, p);
       continue;
     }
     h5::Handle d(H5Dopen2(f, where.c_str(), H5P_DEFAULT));
@@ -124,6 +135,11 @@ std::vector<std::string> validate(hid_t f, const std::string& path, const Schema
     const h5::Handle type(H5Dget_type(d.get())), space(H5Dget_space(d.get()));
     if (!type_matches(type.get(), c.type)) {
       report(where, "type " + type_description(type.get()) + ", expected " + column_dtype(c.type));
+      continue;
+    }
+    if (!storage::exact_type(type.get(), c.type)) {  // a flipped bit in the type's layout
+      report(where, "type " + type_description(type.get()) + " of a layout other than the " +
+                        "standard one (" + storage::layout_description(type.get()) + ")");
       continue;
     }
     if (H5Sget_simple_extent_ndims(space.get()) != 1) {
@@ -189,7 +205,7 @@ std::vector<std::string> validate(hid_t f, const std::string& path, const Schema
   std::int64_t sampler_trials = 0, grid_cells = 0;
   if (config) {
     try {
-      nlohmann::json j = nlohmann::json::parse(*config);
+      nlohmann::json j = parse_json_text(*config, "config");  // the limits of every JSON text
       e = load_experiment(j);
       sampler_trials = TrialSampler(*e).trials();
       if (e->sampler == SamplerKind::grid) {
@@ -230,6 +246,22 @@ std::vector<std::string> validate(hid_t f, const std::string& path, const Schema
       report("attribute rows_committed", "= " + std::to_string(*committed) +
                                              ": not a whole number of trials x " +
                                              std::to_string(facts.controllers) + " controllers");
+  }
+
+  // The block hashes (from format version 5), stored as a dataset of their own.
+  if (rows_ok && facts.version >= results_hash::kSince) {
+    std::string p =
+        storage::dataset_problem(f, results_hash::kDataset, storage::Filters::checksum, seen);
+    if (!p.empty()) {
+      report(results_hash::kDataset, p);
+      rows_ok = false;
+    }
+    for (const std::string& x :
+         rows_ok ? results_hash::validate(f, facts.version, table, facts.rows_committed)
+                 : std::vector<std::string>{}) {
+      bad.push_back(path + ": " + x);
+      rows_ok = false;
+    }
   }
 
   // The committed values of the code, flag and trial columns.
@@ -292,8 +324,8 @@ std::vector<std::string> validate(hid_t f, const std::string& path, const Schema
       for (std::size_t k = 0; k < rules.size(); ++k) {
         piece[k].resize(static_cast<std::size_t>(n));
         const Column& c = table[rules[k].column];
-        read_column(datasets[rules[k].column].get(), path, column_path(c), first, n,
-                    piece[k].data());
+        results_hash::read_column(datasets[rules[k].column].get(), path, column_path(c), first, n,
+                                  piece[k].data(), facts.version, facts.rows_committed);
         for (std::int64_t j = 0; j < n; ++j) {
           const std::string p = rules[k].problem(piece[k][static_cast<std::size_t>(j)]);
           if (p.empty()) continue;

@@ -9,6 +9,7 @@
 #include <cstring>
 
 #include "path_lock.hpp"
+#include "results_hash.hpp"
 #include "results_impl.hpp"
 #include "results_schema.hpp"
 #include "vsrobust/version.hpp"
@@ -24,6 +25,7 @@ struct detail::WriterState {
   bool failed = false;        // a write failed: nothing more is written to the file
   std::int64_t committed = 0;
   hsize_t chunk = 1024;
+  results_hash::Running hashes;  // block hashes (results_hash.hpp)
 
   ~WriterState() {
     const h5::QuietErrors quiet;
@@ -146,6 +148,7 @@ std::unique_ptr<detail::WriterState> new_file(std::unique_ptr<PathLock> lock,
     h5::write_scalar<std::int64_t>(f, "trials", trials);
     h5::write_scalar<std::int32_t>(f, "complete", 0);
     schema::create_layout(f, w->chunk);
+    w->hashes = results_hash::create(f, w->chunk);  // block hashes (results_hash.hpp)
     w->commit(0);
   });
   return w;
@@ -274,6 +277,8 @@ void ResultsWriter::append(const std::vector<TrialRow>& rows) {
     if (!ok) throw fail(cause);
   }
   try {
+    // Block hashes (results_hash.hpp): written with the rows, before the commit.
+    results_hash::record(w.file.get(), w.hashes, static_cast<std::int64_t>(start), rows);
     w.commit(static_cast<std::int64_t>(total));
     w.put_in_place();
   } catch (const WriteError& e) {

@@ -4,12 +4,26 @@
 #include <boost/math/distributions/binomial.hpp>
 #include <boost/math/special_functions/beta.hpp>
 #include <cmath>
+#include <string>
+
+#include "vsrobust/error.hpp"
 
 #include "elementary.hpp"
 
 namespace vsrobust {
 
+namespace {
+// k successes in n trials: 0 <= k <= n (ConfigError otherwise).
+void check_successes(std::int64_t k, std::int64_t n) {
+  if (n < 0) throw ConfigError("n = " + std::to_string(n) + ": must be >= 0");
+  if (k < 0 || k > n)
+    throw ConfigError("successes = " + std::to_string(k) +
+                      ": must be >= 0 and <= n = " + std::to_string(n));
+}
+}  // namespace
+
 Interval wilson_interval(std::int64_t k, std::int64_t n, double z) {
+  check_successes(k, n);
   if (n <= 0) return {0, 1};
   const double p = static_cast<double>(k) / static_cast<double>(n), dn = static_cast<double>(n);
   const double den = 1 + z * z / dn;
@@ -20,6 +34,7 @@ Interval wilson_interval(std::int64_t k, std::int64_t n, double z) {
 }
 
 Interval clopper_pearson_interval(std::int64_t k, std::int64_t n, double alpha) {
+  check_successes(k, n);
   if (n <= 0) return {0, 1};
   const double dk = static_cast<double>(k), dn = static_cast<double>(n);
   Interval i;

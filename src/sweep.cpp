@@ -2,8 +2,16 @@
 
 #include <omp.h>
 
+#include <sys/resource.h>
+#include <sys/statvfs.h>
+#include <unistd.h>
+
 #include <atomic>
 #include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <limits>
 
 #include "vsrobust/controller.hpp"
 #include "vsrobust/sampling.hpp"
@@ -12,6 +20,8 @@
 namespace vsrobust {
 
 namespace {
+constexpr double kFootprintWarning = 0.5;  // of a limit
+
 double now_s() {
   return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
 }
@@ -33,6 +43,103 @@ ResultsWriter open_results(const Experiment& e, const TrialSampler& sampler,
   return w;
 }
 }  // namespace
+
+void check_run_options(const RunOptions& o) {
+  auto range = [](const char* name, std::int64_t v, std::int64_t lo, std::int64_t hi) {
+    if (v < lo || v > hi)
+      throw ConfigError(std::string(name) + " = " + std::to_string(v) +
+                        ": must be >= " + std::to_string(lo) + " and <= " + std::to_string(hi));
+  };
+  range("threads", o.threads, 0, kMaxThreads);
+  range("block", o.block, 1, kMaxBlock);
+  if (o.max_memory < 0) range("max_memory", o.max_memory, 0, INT64_MAX);
+  if (o.max_disk < 0) range("max_disk", o.max_disk, 0, INT64_MAX);
+}
+
+SweepFootprint sweep_footprint(const Experiment& e, std::int64_t block) {
+  SweepFootprint f;
+  const auto nc = static_cast<double>(e.controllers.size());
+  const TrialSampler sampler(e);
+  const double trials = static_cast<double>(sampler.trials());
+  // A trajectory's row: t, q, q_hat, e, v, omega, V and the N target pixels (Trajectory).
+  const double points = static_cast<double>(desired_pixels(e.scene).size());
+  const double row_disk = 8.0 * (1 + 4 + 4 + 3 + 3 + 3 + 1) + 16.0 * points;
+  const double row_memory = row_disk + sizeof(std::vector<Eigen::Vector2d>);
+  const double steps = std::ceil(e.simulation.t_max / e.simulation.dt) + 1;
+  const double rows = std::floor(steps / std::max(1, e.record.every)) + 2;  // + the final state
+  const double recorded = std::min<double>(e.record.trajectories, trials);
+  f.trajectory_rows = static_cast<std::int64_t>(std::min(rows, 9e18));
+  f.trajectories = static_cast<std::int64_t>(recorded * nc);
+  f.held = static_cast<std::int64_t>(std::min<double>(recorded, static_cast<double>(block)) * nc);
+  f.memory = static_cast<double>(f.held) * rows * row_memory;
+  f.disk = trials * nc * 8.0 * static_cast<double>(trial_columns().size()) +
+           recorded * nc * rows * row_disk;
+  return f;
+}
+
+std::pair<double, double> footprint_limits(const RunOptions& o) {
+  double memory = static_cast<double>(o.max_memory), disk = static_cast<double>(o.max_disk);
+  if (memory <= 0) {
+    memory = static_cast<double>(::sysconf(_SC_PHYS_PAGES)) *
+             static_cast<double>(::sysconf(_SC_PAGESIZE));
+    struct rlimit as;
+    if (::getrlimit(RLIMIT_AS, &as) == 0 && as.rlim_cur != RLIM_INFINITY)
+      memory = std::min(memory, static_cast<double>(as.rlim_cur));
+  }
+  if (disk <= 0) {
+    std::filesystem::path dir = std::filesystem::absolute(o.output.empty() ? "." : o.output);
+    dir = dir.parent_path();
+    struct statvfs fs;
+    disk = ::statvfs(dir.c_str(), &fs) == 0
+               ? static_cast<double>(fs.f_bavail) * static_cast<double>(fs.f_frsize)
+               : std::numeric_limits<double>::infinity();  // a missing directory fails later
+  }
+  return {memory, disk};
+}
+
+std::string byte_text(double bytes) {
+  const char* units[] = {"bytes", "kB", "MB", "GB", "TB", "PB", "EB"};
+  int u = 0;
+  while (bytes >= 1000 && u < 6) {
+    bytes /= 1000;
+    ++u;
+  }
+  char buf[64];
+  std::snprintf(buf, sizeof buf, u == 0 ? "%.0f %s" : "%.1f %s", bytes, units[u]);
+  return buf;
+}
+
+std::vector<std::string> check_footprint(const Experiment& e, const RunOptions& o) {
+  const SweepFootprint f = sweep_footprint(e, o.block);
+  const auto [memory, disk] = footprint_limits(o);
+  const std::string held = "(" + std::to_string(f.held) + " recorded trajector" +
+                           (f.held == 1 ? "y" : "ies") + " of " +
+                           std::to_string(f.trajectory_rows) + " rows held at once)";
+  const std::string on_disk = "(the rows, and " + std::to_string(f.trajectories) +
+                              " recorded trajector" + (f.trajectories == 1 ? "y" : "ies") + " of " +
+                              std::to_string(f.trajectory_rows) + " rows)";
+  const std::string mem_rule =
+      o.max_memory > 0 ? "max_memory" : "max_memory: by default the machine's memory";
+  const std::string disk_rule =
+      o.max_disk > 0 ? "max_disk" : "max_disk: by default the free space where the output goes";
+  if (f.memory > memory)
+    throw ConfigError("/record: the sweep's trajectories take about " + byte_text(f.memory) +
+                      " of memory " + held + ", more than the " + byte_text(memory) + " allowed (" +
+                      mem_rule + ")");
+  if (f.disk > disk)
+    throw ConfigError("/record: the sweep takes about " + byte_text(f.disk) + " of disk " +
+                      on_disk + ", more than the " + byte_text(disk) + " allowed (" + disk_rule +
+                      ")");
+  std::vector<std::string> warnings;
+  if (f.memory > kFootprintWarning * memory)
+    warnings.push_back("the sweep's trajectories take about " + byte_text(f.memory) +
+                       " of memory " + held + ", more than half of the " + byte_text(memory) +
+                       " allowed");
+  if (f.disk > kFootprintWarning * disk)
+    warnings.push_back("the sweep takes about " + byte_text(f.disk) + " of disk " + on_disk +
+                       ", more than half of the " + byte_text(disk) + " allowed");
+  return warnings;
+}
 
 std::string sweep_provenance(const Experiment& e) {
   nlohmann::json laws = nlohmann::json::array();
@@ -120,7 +227,7 @@ void AdaptiveStop::add_committed(const ResultsReader& r) {
 }
 
 SweepCore::SweepCore(const Experiment& e, const std::string& config_json, const RunOptions& options)
-    : e_(e),
+    : e_((check_run_options(options), check_footprint(e, options), e)),
       sampler_(e),
       options_(options),
       writer_((check_initial_poses(e, sampler_), open_results(e, sampler_, config_json, options))),

@@ -39,6 +39,9 @@ struct Expectation {
   double threshold = 0;
 };
 
+/// The longest expectation text parsed (a longer one is refused, its length named).
+constexpr std::size_t kMaxExpectation = 1024;
+
 /// Parse one expectation; `where` names it in errors ("--expect" or "/expect/2"). Throws
 /// ConfigError: "/expect/2 = \"rate >> 1\": ...: the rule".
 Expectation parse_expectation(const std::string& text, const std::string& where);

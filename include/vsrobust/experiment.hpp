@@ -211,8 +211,16 @@ void validate(const Experiment& e);
 /// do not bound the scene, so that cond_49 and cond_49_sum can never hold.
 std::vector<std::string> experiment_warnings(const Experiment& e);
 
+/// Limits on every JSON text read (an experiment file or string, a --set value, a results
+/// file's stored config): a text longer, a nesting deeper or a string (key or value) longer is
+/// refused as ConfigError naming the JSON path and the limit, before anything else is done
+/// with it (docs/experiment-files.md).
+constexpr std::size_t kMaxJsonText = std::size_t{64} << 20;   // bytes
+constexpr std::size_t kMaxJsonDepth = 64;                     // nested objects and arrays
+constexpr std::size_t kMaxJsonString = std::size_t{1} << 16;  // bytes of one key or string
+
 /// The raw JSON of a file: syntax errors and duplicate keys as ConfigError (with line and
-/// column, or the JSON path of the duplicate).
+/// column, or the JSON path of the duplicate); the limits above as ConfigError.
 nlohmann::json parse_json_text(const std::string& text, const std::string& source);
 nlohmann::json read_json_file(const std::string& path);
 

@@ -11,7 +11,8 @@ namespace vsrobust {
 struct Interval {
   double lo = 0, hi = 0;
 };
-/// 95% Wilson score interval for k successes in n ([0, 1] for n = 0).
+/// 95% Wilson score interval for k successes in n ([0, 1] for n = 0); ConfigError unless
+/// 0 <= k <= n (as clopper_pearson_interval).
 Interval wilson_interval(std::int64_t k, std::int64_t n, double z = 1.959963984540054);
 /// Clopper-Pearson (exact) interval at level 1 - alpha.
 Interval clopper_pearson_interval(std::int64_t k, std::int64_t n, double alpha = 0.05);

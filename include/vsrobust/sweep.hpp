@@ -10,6 +10,7 @@
 #include <cstdint>
 #include <functional>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "vsrobust/results.hpp"
@@ -29,7 +30,36 @@ struct RunOptions {
   /// When set and true, the sweep stops at the next block boundary (the file stays
   /// consistent and resumable, complete = 0).
   const std::atomic<bool>* stop = nullptr;
+  /// Bytes the sweep may take (0: the machine's: its physical memory, or the address-space
+  /// limit if lower; the free space of the output's file system). Checked before any work.
+  std::int64_t max_memory = 0, max_disk = 0;
 };
+
+/// What a sweep will take, from the experiment alone (computed before any work): the memory of
+/// the trajectories of one block (the block's recorded trials are held until it is written)
+/// and the disk of the rows (uncompressed: gzip only makes it less) and of every trajectory.
+struct SweepFootprint {
+  std::int64_t trajectory_rows = 0;  // rows of one recorded trajectory
+  std::int64_t trajectories = 0;     // recorded in the sweep (trials x controllers)
+  std::int64_t held = 0;             // recorded trajectories held at once (one block's)
+  double memory = 0, disk = 0;       // bytes
+};
+SweepFootprint sweep_footprint(const Experiment& e, std::int64_t block);
+/// The limits that apply to a sweep of these options (options.max_* or the machine's).
+std::pair<double, double> footprint_limits(const RunOptions& options);
+/// ConfigError "/record: the sweep's trajectories take about 600.0 GB of memory (...), more
+/// than the 3.1 GB allowed (...)" above a limit; the warnings above half of one.
+std::vector<std::string> check_footprint(const Experiment& e, const RunOptions& options);
+/// "1.5 GB" (decimal units).
+std::string byte_text(double bytes);
+
+/// The ranges of RunOptions (the CLI's --threads and --block): threads 0 (OpenMP's default) to
+/// kMaxThreads, block 1 to kMaxBlock.
+constexpr int kMaxThreads = 4096;
+constexpr std::int64_t kMaxBlock = std::int64_t{1} << 20;
+/// ConfigError "block = 0: must be >= 1 and <= 1048576" for options outside their ranges; every
+/// sweep runs it before any work (the Python module's run() included).
+void check_run_options(const RunOptions& options);
 
 struct RunOutcome {
   std::int64_t trials = 0;     // trials committed in the file at the end

@@ -13,6 +13,7 @@
 
 #include <Python.h>
 
+#include <algorithm>
 #include <atomic>
 #include <limits>
 #include <memory>
@@ -73,8 +74,15 @@ py::object to_py(const json& j) {
 }
 
 // A Python value as JSON; `path` names it in a TypeError (a JSON pointer, as ConfigErrors do).
-json from_py(py::handle o, const std::string& path) {
+// The limits of a JSON text hold here too (a dict that contains itself is nested without end).
+json from_py(py::handle o, const std::string& path, std::size_t depth = 0) {
   if (o.is_none()) return nullptr;
+  const bool nested = py::isinstance<py::dict>(o) || py::isinstance<py::list>(o) ||
+                      py::isinstance<py::tuple>(o) || py::isinstance<py::array>(o);
+  if (nested && depth >= kMaxJsonDepth)
+    throw ConfigError((path.empty() ? "/" : path) + ": nested deeper than the " +
+                      std::to_string(kMaxJsonDepth) +
+                      " levels of objects and arrays a JSON text may have");
   if (py::isinstance<py::bool_>(o) || py::isinstance(o, py::module_::import("numpy").attr("bool_")))
     return o.cast<bool>();
   if (py::isinstance<py::int_>(o)) {
@@ -89,7 +97,14 @@ json from_py(py::handle o, const std::string& path) {
     throw py::value_error((path.empty() ? "/" : path) + ": integer out of range");
   }
   if (py::isinstance<py::float_>(o)) return o.cast<double>();
-  if (py::isinstance<py::str>(o)) return o.cast<std::string>();
+  if (py::isinstance<py::str>(o)) {
+    std::string text = o.cast<std::string>();
+    if (text.size() > kMaxJsonString)
+      throw ConfigError((path.empty() ? "/" : path) + ": a string of " +
+                        std::to_string(text.size()) + " bytes: longer than the " +
+                        std::to_string(kMaxJsonString) + " bytes a string may have");
+    return text;
+  }
   if (py::isinstance<py::dict>(o)) {
     json j = json::object();
     for (const auto& kv : o.cast<py::dict>()) {
@@ -97,7 +112,7 @@ json from_py(py::handle o, const std::string& path) {
         throw py::type_error((path.empty() ? "/" : path) + ": keys must be strings, not " +
                              std::string(py::str(py::type::of(kv.first).attr("__name__"))));
       const std::string k = kv.first.cast<std::string>();
-      j[k] = from_py(kv.second, path + "/" + k);
+      j[k] = from_py(kv.second, path + "/" + k, depth + 1);
     }
     return j;
   }
@@ -107,7 +122,7 @@ json from_py(py::handle o, const std::string& path) {
     for (py::handle x :
          py::iter(py::isinstance<py::array>(o) ? o.attr("tolist")()
                                                : py::reinterpret_borrow<py::object>(o)))
-      j.push_back(from_py(x, path + "/" + std::to_string(i++)));
+      j.push_back(from_py(x, path + "/" + std::to_string(i++), depth + 1));
     return j;
   }
   if (py::hasattr(o, "__index__"))
@@ -323,21 +338,32 @@ py::object worst_py(const std::string& kind, py::handle value, const std::string
   return to_py(j);
 }
 
-py::object run(const std::string& kind, py::handle value, const std::string& output, int threads,
-               bool resume, bool force, std::int64_t trials, std::int64_t block,
-               py::object progress) {
+py::object run(const std::string& kind, py::handle value, const std::string& output,
+               std::int64_t threads, bool resume, bool force, std::optional<std::int64_t> trials,
+               std::int64_t block, py::object progress) {
   Loaded l = load(kind, value);
-  if (trials > 0) l.config["trials"] = trials;
+  if (trials) {  // the CLI's --trials range
+    if (*trials < 1 || *trials > kMaxTrials)
+      throw ConfigError("trials = " + std::to_string(*trials) +
+                        ": must be >= 1 and <= " + std::to_string(kMaxTrials));
+    l.config["trials"] = *trials;
+  }
   const Experiment e = load_experiment(l.config);
   std::atomic<bool> stop{false};
   std::optional<py::error_already_set> raised;  // a KeyboardInterrupt or the callback's error
   RunOptions o;
   o.output = output;
-  o.threads = threads;
+  // Out of int's range: a value check_run_options refuses (its message names the value given
+  // only when it fits).
+  o.threads = static_cast<int>(std::clamp<std::int64_t>(threads, -1, kMaxThreads + 1));
   o.resume = resume;
   o.force = force;
   o.block = block;
   o.stop = &stop;
+  if (threads != o.threads)
+    throw ConfigError("threads = " + std::to_string(threads) +
+                      ": must be >= 0 and <= " + std::to_string(kMaxThreads));
+  check_run_options(o);  // before the sweep starts (it checks again)
   // Called by the sweep before the first block and after each committed block, in this
   // thread, without the GIL: take it, let Python run its signal handlers (Ctrl-C raises
   // KeyboardInterrupt there), report progress; an exception stops the sweep at this block

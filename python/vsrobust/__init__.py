@@ -21,10 +21,11 @@ Units are SI with angles in degrees where the key says so (`*_deg`) and pixels i
 equation numbers are the paper's. docs/python.md is the guide.
 """
 import math
+import operator
 import os
 import sys
 import time
-from collections.abc import Mapping
+from collections.abc import Iterable, Mapping
 
 from . import _vsrobust
 from ._errors import ConfigError, FileError, InputError, Interrupted, WriteError
@@ -65,6 +66,25 @@ def _source(config):
         return "file", config
     raise TypeError("config must be a dict, a JSON string, a path or a preset name "
                     f"({', '.join(PRESETS)}), not {type(config).__name__}")
+
+
+def _integer(x, what):
+    """An integer argument (an int or a NumPy integer): 1.5 or "3" is refused, not rounded."""
+    try:
+        return operator.index(x)
+    except TypeError:
+        raise ConfigError(f"{what} = {x!r}: must be an integer") from None
+
+
+def _strings(xs, what):
+    """A list of strings ("rate >= 0.9" alone is one expectation, not a list of characters)."""
+    if isinstance(xs, (str, bytes)) or not isinstance(xs, Iterable):
+        raise TypeError(f"{what} must be a list of strings, not {type(xs).__name__}")
+    xs = list(xs)
+    for i, x in enumerate(xs):
+        if not isinstance(x, str):
+            raise TypeError(f"{what}[{i}] must be a string, not {type(x).__name__}")
+    return xs
 
 
 def _path(p, what):
@@ -152,8 +172,9 @@ def simulate(config, trial=0, controller=None, record_every=1, *, record=True):
     or controller. The GIL is released while the loop runs.
     """
     kind, value = _source(config)
-    return Result(_vsrobust.simulate(kind, value, int(trial), controller, int(record_every),
-                                     bool(record)), int(trial))
+    trial = _integer(trial, "trial")
+    return Result(_vsrobust.simulate(kind, value, trial, controller,
+                                     _integer(record_every, "record_every"), bool(record)), trial)
 
 
 def conditions(config, trial=0):
@@ -168,7 +189,7 @@ def conditions(config, trial=0):
     cond_49_true, bounds_hold as bool; z1_star, m1_star_norm.
     """
     kind, value = _source(config)
-    return _vsrobust.conditions(kind, value, int(trial))
+    return _vsrobust.conditions(kind, value, _integer(trial, "trial"))
 
 
 def conditions_box(config, budget=4000):
@@ -258,8 +279,9 @@ def run(config, output, threads=None, resume=False, progress=True, *, force=Fals
     callback = bar if bar is not None else (progress if callable(progress) else None)
     try:
         return _vsrobust.run(kind, value, _path(output, "output"),
-                             0 if threads is None else int(threads), bool(resume), bool(force),
-                             0 if trials is None else int(trials), int(block), callback)
+                             0 if threads is None else _integer(threads, "threads"), bool(resume),
+                             bool(force), None if trials is None else _integer(trials, "trials"),
+                             _integer(block, "block"), callback)
     finally:
         if bar is not None:
             bar.finish()
@@ -282,8 +304,8 @@ def summarize(path, by=None, bins=10, equal_width=False, expect=()):
     the local stability tables, ...).
     Also reads a file whose sweep was interrupted (its committed rows).
     """
-    return _vsrobust.summarize(_path(path, "path"), by or "", int(bins), bool(equal_width),
-                               [str(e) for e in expect])
+    return _vsrobust.summarize(_path(path, "path"), by or "", _integer(bins, "bins"),
+                               bool(equal_width), _strings(expect, "expect"))
 
 
 def read_trials(path, as_frame=False):
@@ -340,9 +362,10 @@ def preset(name):
 def wilson_interval(successes, n, z=1.959963984540054):
     """The Wilson score interval (lo, hi) of a binomial proportion successes / n (95% by
     default); the one the summaries and the CI gate use. (0, 1) for n = 0."""
-    return _vsrobust.wilson_interval(int(successes), int(n), float(z))
+    return _vsrobust.wilson_interval(_integer(successes, "successes"), _integer(n, "n"), float(z))
 
 
 def clopper_pearson_interval(successes, n, alpha=0.05):
     """The Clopper-Pearson (exact) interval (lo, hi) at level 1 - alpha."""
-    return _vsrobust.clopper_pearson_interval(int(successes), int(n), float(alpha))
+    return _vsrobust.clopper_pearson_interval(_integer(successes, "successes"), _integer(n, "n"),
+                                              float(alpha))

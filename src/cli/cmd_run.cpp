@@ -14,7 +14,7 @@ namespace {
 struct RunArgs {
   std::string file, output;
   int threads = 0;
-  std::int64_t trials = 0, block = 1024;
+  std::int64_t trials = 0, block = 1024, max_memory = 0, max_disk = 0;
   std::vector<std::string> sets;
   bool resume = false, force = false, quiet = false;
   GateArgs gate;
@@ -39,6 +39,11 @@ int run(const RunArgs& a, const MpiSession& mpi) {
   o.resume = a.resume;
   o.force = a.force;
   o.block = a.block;
+  o.max_memory = a.max_memory;
+  o.max_disk = a.max_disk;
+  if (rank0)
+    for (const std::string& w : check_footprint(e, o))  // refuses above the limits
+      std::cerr << "vsrobust: warning: " << w << "\n";
   o.progress = [&bar](std::int64_t done, std::int64_t total) { bar.update(done, total); };
   o.stop = &g_stop_requested;
   install_stop_handlers(a.output);
@@ -104,12 +109,20 @@ Subcommand add_run(CLI::App& app, const MpiSession& mpi) {
   c->add_option("experiment", a->file, "experiment JSON (default: the built-in sweep)");
   c->add_option("-o,--output", a->output, "results file (HDF5)")->required();
   c->add_option("--threads", a->threads, "OpenMP threads (default: all cores)")
-      ->check(CLI::Range(1, 4096));
+      ->check(CLI::Range(1, kMaxThreads));
   c->add_option("--trials", a->trials, "override the number of trials")
       ->check(CLI::Range(std::int64_t{1}, kMaxTrials));
   c->add_option("--set", a->sets, "override a key: --set simulation.dt=0.002 (repeatable)");
   c->add_option("--block", a->block, "rows per committed block")
-      ->check(CLI::Range(std::int64_t{1}, std::int64_t{1} << 20));
+      ->check(CLI::Range(std::int64_t{1}, kMaxBlock));
+  c->add_option("--max-memory", a->max_memory,
+                "refuse a sweep whose recorded trajectories take more memory than this "
+                "(bytes, or 3GB, 500MB; default: the machine's memory)")
+      ->transform(CLI::AsSizeValue(true));
+  c->add_option("--max-disk", a->max_disk,
+                "refuse a sweep whose results take more disk than this (bytes, or 3GB, 500MB; "
+                "default: the free space where the output goes)")
+      ->transform(CLI::AsSizeValue(true));
   c->add_flag("--resume", a->resume, "continue an interrupted sweep from its last committed block");
   c->add_flag("--force", a->force, "overwrite an existing results file");
   c->add_flag("--quiet", a->quiet,
