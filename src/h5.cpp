@@ -70,6 +70,19 @@ Handle open_attribute(hid_t obj, const char* name) {
   if (H5Aexists(obj, name) <= 0) return Handle();
   return Handle(H5Aopen(obj, name, H5P_DEFAULT));
 }
+
+// Whether an attribute's sizes are plausible before anything is allocated for it: at most
+// kMaxAttributeEntries elements, and a fixed-size element no larger than the file (a damaged
+// dataspace or datatype can claim terabytes).
+bool bounded(hid_t obj, hid_t attribute, hid_t type, hid_t space) {
+  const hssize_t n = H5Sget_simple_extent_npoints(space);
+  if (n < 0 || static_cast<hsize_t>(n) > kMaxAttributeEntries) return false;
+  const Handle file(H5Iget_file_id(obj));
+  hsize_t file_size = 0;
+  if (H5Fget_filesize(file.get(), &file_size) < 0) return false;
+  const std::size_t size = H5Tget_size(type);
+  return size > 0 && size <= file_size && H5Aget_storage_size(attribute) <= file_size;
+}
 }  // namespace
 
 std::string error_text() {
@@ -134,7 +147,8 @@ std::optional<std::string> read_text(hid_t obj, const char* name) {
   const Handle ftype(H5Aget_type(a.get()));
   const Handle space(H5Aget_space(a.get()));
   if (H5Tget_class(ftype.get()) != H5T_STRING ||
-      H5Sget_simple_extent_type(space.get()) != H5S_SCALAR)
+      H5Sget_simple_extent_type(space.get()) != H5S_SCALAR ||
+      !bounded(obj, a.get(), ftype.get(), space.get()))
     return std::nullopt;
   if (H5Tis_variable_str(ftype.get()) > 0) {
     const Handle type(H5Tcopy(ftype.get()));  // same size and character set as stored
@@ -155,7 +169,8 @@ std::optional<std::vector<std::string>> read_text_list(hid_t obj, const char* na
   const Handle ftype(H5Aget_type(a.get()));
   const Handle space(H5Aget_space(a.get()));
   if (H5Tget_class(ftype.get()) != H5T_STRING || H5Tis_variable_str(ftype.get()) <= 0 ||
-      H5Sget_simple_extent_ndims(space.get()) != 1)
+      H5Sget_simple_extent_ndims(space.get()) != 1 ||
+      !bounded(obj, a.get(), ftype.get(), space.get()))
     return std::nullopt;
   hsize_t n = 0;
   H5Sget_simple_extent_dims(space.get(), &n, nullptr);
@@ -179,7 +194,7 @@ std::optional<T> read_int(hid_t obj, const char* name, bool want_signed) {
   const Handle ftype(H5Aget_type(a.get()));
   const Handle space(H5Aget_space(a.get()));
   if (H5Tget_class(ftype.get()) != H5T_INTEGER ||
-      H5Sget_simple_extent_type(space.get()) != H5S_SCALAR)
+      H5Sget_simple_extent_type(space.get()) != H5S_SCALAR || H5Tget_size(ftype.get()) > 16)
     return std::nullopt;
   const bool is_signed = H5Tget_sign(ftype.get()) == H5T_SGN_2;
   T out = 0;

@@ -95,6 +95,10 @@ void write_text_list(hid_t obj, const char* name, const std::vector<std::string>
 template <class T>
 void write_scalar(hid_t obj, const char* name, T value);
 
+/// The most elements an attribute read here may have (a list of code names is ~10); a larger
+/// one, or one whose element is larger than the file, is refused before anything is allocated.
+constexpr hsize_t kMaxAttributeEntries = 1 << 16;
+
 /// Whether the object has the attribute.
 bool has_attribute(hid_t obj, const char* name);
 /// A scalar string attribute (fixed or variable length).

@@ -80,8 +80,8 @@ std::vector<std::uint64_t> read_entries(const Table& t, const std::string& path,
   H5Sselect_hyperslab(fspace.get(), H5S_SELECT_SET, start, nullptr, count, nullptr);
   const h5::Handle mspace(H5Screate_simple(2, count, nullptr));
   errno = 0;
-  if (H5Dread(t.d.get(), H5T_NATIVE_UINT64, mspace.get(), fspace.get(), H5P_DEFAULT,
-              out.data()) < 0)
+  if (H5Dread(t.d.get(), H5T_NATIVE_UINT64, mspace.get(), fspace.get(), H5P_DEFAULT, out.data()) <
+      0)
     throw FileError(path + ": " + kDataset + ": cannot be read (" + h5::error_text() +
                     "): the file is damaged");
   return out;
@@ -93,7 +93,8 @@ std::uint64_t hash_values(std::uint64_t h, const double* values, std::size_t n) 
     std::uint64_t bits = 0;
     std::memcpy(&bits, &values[i], sizeof bits);
     // A multiply-rotate step: every bit of a value moves every later state (zeros too).
-    h = rotl(h ^ (bits * 0xff51afd7ed558ccdull), 31) * 0xc4ceb9fe1a85ec53ull + 0x165667b19e3779f9ull;
+    h = rotl(h ^ (bits * 0xff51afd7ed558ccdull), 31) * 0xc4ceb9fe1a85ec53ull +
+        0x165667b19e3779f9ull;
   }
   return h;
 }
@@ -110,8 +111,8 @@ Running create(hid_t file, hsize_t rows) {
   h5::check(H5Pset_chunk(dcpl.get(), 2, chunk), "setting the chunk size of /trials_hash");
   h5::check(H5Pset_fletcher32(dcpl.get()), "setting the Fletcher32 filter of /trials_hash");
   errno = 0;
-  const h5::Handle d(H5Dcreate2(file, kDataset, H5T_STD_U64LE, space.get(), H5P_DEFAULT,
-                                dcpl.get(), H5P_DEFAULT));
+  const h5::Handle d(
+      H5Dcreate2(file, kDataset, H5T_STD_U64LE, space.get(), H5P_DEFAULT, dcpl.get(), H5P_DEFAULT));
   h5::check(d.valid() ? 0 : -1, std::string("creating ") + kDataset);
   h5::write_scalar<std::int64_t>(d.get(), "rows", static_cast<std::int64_t>(rows));
   h5::write_text_list(d.get(), "columns", names);
@@ -134,7 +135,8 @@ void record(hid_t file, Running& running, std::int64_t start, const std::vector<
     for (std::int64_t k = k0; k < k1; ++k) {
       const std::int64_t a = std::max(start, k * block), b = std::min(end, (k + 1) * block);
       if (a % block == 0) running.h[i] = kSeed;  // a new block
-      running.h[i] = hash_values(running.h[i], v.data() + (a - start), static_cast<std::size_t>(b - a));
+      running.h[i] =
+          hash_values(running.h[i], v.data() + (a - start), static_cast<std::size_t>(b - a));
       entries[static_cast<std::size_t>(k - k0) * width + 1 + i] = running.h[i];
       entries[static_cast<std::size_t>(k - k0) * width] = static_cast<std::uint64_t>(b);
     }
@@ -150,9 +152,9 @@ void record(hid_t file, Running& running, std::int64_t start, const std::vector<
                 count[2] = {static_cast<hsize_t>(k1 - k0), width};
   H5Sselect_hyperslab(fspace.get(), H5S_SELECT_SET, at, nullptr, count, nullptr);
   const h5::Handle mspace(H5Screate_simple(2, count, nullptr));
-  h5::check(H5Dwrite(d.get(), H5T_NATIVE_UINT64, mspace.get(), fspace.get(), H5P_DEFAULT,
-                     entries.data()),
-            std::string("writing ") + kDataset);
+  h5::check(
+      H5Dwrite(d.get(), H5T_NATIVE_UINT64, mspace.get(), fspace.get(), H5P_DEFAULT, entries.data()),
+      std::string("writing ") + kDataset);
 }
 
 void write_dataset_hash(hid_t dataset, const std::vector<double>& data) {
@@ -165,6 +167,9 @@ std::vector<std::string> validate(hid_t file, int version, const std::vector<Col
   const std::string where = kDataset;
   if (H5Lexists(file, kDataset, H5P_DEFAULT) <= 0)
     return {where + ": missing (format version " + std::to_string(version) + " has it)"};
+  H5L_info_t link;  // not followed elsewhere (results_storage.hpp says why)
+  if (H5Lget_info(file, kDataset, &link, H5P_DEFAULT) < 0 || link.type != H5L_TYPE_HARD)
+    return {where + ": a soft, external or user-defined link (refused: only datasets of its own)"};
   const h5::Handle d(H5Dopen2(file, kDataset, H5P_DEFAULT));
   if (!d.valid()) return {where + ": not a dataset, or cannot be opened"};
   const h5::Handle type(H5Dget_type(d.get())), space(H5Dget_space(d.get()));
@@ -217,8 +222,7 @@ void read_column(hid_t dataset, const std::string& path, const std::string& name
     if (e > hi && hi == rows_committed && e <= (k + 1) * t.rows) continue;
     if (e != hi)
       throw FileError(path + ": " + name + rows_text(lo, hi) + ": its block hash covers rows " +
-                      std::to_string(lo) + ".." + std::to_string(e - 1) +
-                      " (the file is damaged)");
+                      std::to_string(lo) + ".." + std::to_string(e - 1) + " (the file is damaged)");
     const std::uint64_t h =
         hash_values(kSeed, v.data() + (lo - a), static_cast<std::size_t>(hi - lo));
     if (h != hashes[static_cast<std::size_t>(k - k0)])
@@ -229,8 +233,8 @@ void read_column(hid_t dataset, const std::string& path, const std::string& name
   std::copy(v.begin() + (first - a), v.begin() + (end - a), out);
 }
 
-void read_trajectory(hid_t dataset, const std::string& path, const std::string& where,
-                     int version, std::vector<double>& out) {
+void read_trajectory(hid_t dataset, const std::string& path, const std::string& where, int version,
+                     std::vector<double>& out) {
   const h5::Handle space(H5Dget_space(dataset));
   const hssize_t n = H5Sget_simple_extent_npoints(space.get());
   out.assign(static_cast<std::size_t>(std::max<hssize_t>(n, 0)), 0.0);

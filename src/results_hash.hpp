@@ -29,7 +29,7 @@ std::uint64_t hash_values(std::uint64_t h, const double* values, std::size_t n);
 
 /// What the writer keeps between commits: the hash of the rows of the block being filled.
 struct Running {
-  hsize_t rows = 0;  // the block length
+  hsize_t rows = 0;              // the block length
   std::vector<std::uint64_t> h;  // per column of the build's version
 };
 
@@ -51,7 +51,7 @@ void read_column(hid_t dataset, const std::string& path, const std::string& name
                  std::int64_t first, std::int64_t count, double* out, int version,
                  std::int64_t rows_committed);
 /// Read a trajectory dataset and check its hash (the attribute is required from kSince).
-void read_trajectory(hid_t dataset, const std::string& path, const std::string& where,
-                     int version, std::vector<double>& out);
+void read_trajectory(hid_t dataset, const std::string& path, const std::string& where, int version,
+                     std::vector<double>& out);
 
 }  // namespace vsrobust::results_hash

@@ -55,8 +55,7 @@ std::string group_problem(hid_t file, const std::string& where) {
   return "";
 }
 
-std::string dataset_problem(hid_t file, const std::string& where, Filters filters,
-                            std::set<haddr_t>& seen) {
+std::string dataset_link_problem(hid_t file, const std::string& where, std::set<haddr_t>& seen) {
   if (std::string p = link_problem(file, where); !p.empty()) return p;
   H5O_info_t o;
   if (H5Oget_info_by_name2(file, where.c_str(), &o, H5O_INFO_BASIC, H5P_DEFAULT) < 0 ||
@@ -64,6 +63,16 @@ std::string dataset_problem(hid_t file, const std::string& where, Filters filter
     return "not a dataset";
   if (!seen.insert(o.addr).second)
     return "a second name of a dataset already read (refused: only datasets of its own)";
+  return "";
+}
+
+std::string dataset_problem(hid_t file, const std::string& where, Filters filters,
+                            std::set<haddr_t>& seen) {
+  if (std::string p = dataset_link_problem(file, where, seen); !p.empty()) return p;
+  return storage_problem(file, where, filters);
+}
+
+std::string storage_problem(hid_t file, const std::string& where, Filters filters) {
   const h5::Handle d(H5Dopen2(file, where.c_str(), H5P_DEFAULT));
   if (!d.valid()) return "cannot be opened";
   const h5::Handle dcpl(H5Dget_create_plist(d.get()));
@@ -88,8 +97,8 @@ std::string dataset_problem(hid_t file, const std::string& where, Filters filter
     unsigned flags = 0;
     std::size_t nelem = 0;
     unsigned config = 0;
-    same = H5Pget_filter2(dcpl.get(), static_cast<unsigned>(i), &flags, &nelem, nullptr, 0,
-                          nullptr, &config) == want[static_cast<std::size_t>(i)];
+    same = H5Pget_filter2(dcpl.get(), static_cast<unsigned>(i), &flags, &nelem, nullptr, 0, nullptr,
+                          &config) == want[static_cast<std::size_t>(i)];
   }
   if (!same)
     return filters == Filters::column ? "filters other than shuffle, gzip and Fletcher32"

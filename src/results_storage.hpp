@@ -25,6 +25,10 @@ std::string layout_description(hid_t stored);
 /// the objects already checked (a second name of one of them is refused).
 std::string dataset_problem(hid_t file, const std::string& where, Filters filters,
                             std::set<haddr_t>& seen);
+/// The two halves of dataset_problem: how it is linked (read before the dataset is opened),
+/// and how its values are stored.
+std::string dataset_link_problem(hid_t file, const std::string& where, std::set<haddr_t>& seen);
+std::string storage_problem(hid_t file, const std::string& where, Filters filters);
 /// "" if `where` is a hard link to a group.
 std::string group_problem(hid_t file, const std::string& where);
 

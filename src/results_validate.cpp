@@ -122,8 +122,7 @@ std::vector<std::string> validate(hid_t f, const std::string& path, const Schema
       report(where, "missing (format version " + std::to_string(facts.version) + " has it)");
       continue;
     }
-    if (const std::string p = storage::dataset_problem(f, where, storage::Filters::column, seen);
-        !p.empty()) {
+    if (const std::string p = storage::dataset_link_problem(f, where, seen); !p.empty()) {
       report(where, p);
       continue;
     }
@@ -140,6 +139,11 @@ std::vector<std::string> validate(hid_t f, const std::string& path, const Schema
     if (!storage::exact_type(type.get(), c.type)) {  // a flipped bit in the type's layout
       report(where, "type " + type_description(type.get()) + " of a layout other than the " +
                         "standard one (" + storage::layout_description(type.get()) + ")");
+      continue;
+    }
+    if (const std::string p = storage::storage_problem(f, where, storage::Filters::column);
+        !p.empty()) {
+      report(where, p);
       continue;
     }
     if (H5Sget_simple_extent_ndims(space.get()) != 1) {
@@ -204,8 +208,10 @@ std::vector<std::string> validate(hid_t f, const std::string& path, const Schema
   std::optional<Experiment> e;
   std::int64_t sampler_trials = 0, grid_cells = 0;
   if (config) {
+    bool parsed = false;  // a ConfigError before: the text is not JSON (or beyond the limits)
     try {
       nlohmann::json j = parse_json_text(*config, "config");  // the limits of every JSON text
+      parsed = true;
       e = load_experiment(j);
       sampler_trials = TrialSampler(*e).trials();
       if (e->sampler == SamplerKind::grid) {
@@ -219,7 +225,8 @@ std::vector<std::string> validate(hid_t f, const std::string& path, const Schema
       report("attribute config", std::string("not JSON (") + x.what() + ")");
     } catch (const std::exception& x) {
       report("attribute config",
-             std::string("not an experiment this build reads (") + x.what() + ")");
+             std::string(parsed ? "not an experiment this build reads (" : "not JSON (") +
+                 x.what() + ")");
     }
     const std::string want = config_hash(*config, facts.provenance);
     if (facts.config_hash && *facts.config_hash != want)
@@ -250,16 +257,16 @@ std::vector<std::string> validate(hid_t f, const std::string& path, const Schema
 
   // The block hashes (from format version 5), stored as a dataset of their own.
   if (rows_ok && facts.version >= results_hash::kSince) {
-    std::string p =
-        storage::dataset_problem(f, results_hash::kDataset, storage::Filters::checksum, seen);
-    if (!p.empty()) {
-      report(results_hash::kDataset, p);
+    for (const std::string& x :
+         results_hash::validate(f, facts.version, table, facts.rows_committed)) {
+      bad.push_back(path + ": " + x);
       rows_ok = false;
     }
-    for (const std::string& x :
-         rows_ok ? results_hash::validate(f, facts.version, table, facts.rows_committed)
-                 : std::vector<std::string>{}) {
-      bad.push_back(path + ": " + x);
+    const std::string p = rows_ok ? storage::dataset_problem(f, results_hash::kDataset,
+                                                             storage::Filters::checksum, seen)
+                                  : "";
+    if (!p.empty()) {
+      report(results_hash::kDataset, p);
       rows_ok = false;
     }
   }

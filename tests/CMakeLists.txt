@@ -78,6 +78,11 @@ add_test(NAME crash_consistency
   COMMAND ${CMAKE_COMMAND} -E env VSROBUST=$<TARGET_FILE:vsrobust> PYTHON=${Python3_EXECUTABLE}
           KILL_SHIM=$<TARGET_FILE:vsrobust_kill_at_write>
           bash ${PROJECT_SOURCE_DIR}/tests/crash_test.sh ${PROJECT_SOURCE_DIR})
+# Random bit flips of a small results file (tests/fuzz/bitflip.py, issue 28): each copy is
+# refused with a message or reads as the original; no crash, no silent change (a few seconds).
+add_test(NAME bitflip_results
+  COMMAND ${Python3_EXECUTABLE} ${PROJECT_SOURCE_DIR}/tests/fuzz/bitflip.py $<TARGET_FILE:vsrobust>
+          ${PROJECT_SOURCE_DIR}/tests/fuzz/seed_results.json --flips 24 --seed 28)
 
 # Regression digests of the shipped experiments (a prefix of each), bitwise per column, against
 # tests/regression/digests.json: a restructuring must not move a single result.

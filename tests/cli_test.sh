@@ -251,12 +251,12 @@ while IFS='|' read -r name message; do
 done <<'LIST'
 rc_beyond|attribute rows_committed: = 45: more than the 40 rows the columns hold
 rc_negative|attribute rows_committed: = -3: must be >= 0
-status_code|/trials/status row 3: code 42 is not one of the
+status_code|/trials/status rows 0..15: the values do not match their block hash in /trials_hash (the file is damaged)
 short_column|/trials/k_v1: 39 rows, fewer than rows_committed = 40
 wrong_type|/trials/converged: type float64, expected uint8
 no_config|attribute config: missing
 bad_config|attribute config: not JSON
-converged_2|/trials/converged row 5: 2, must be 0 or 1
+converged_2|/trials/converged rows 0..15: the values do not match their block hash in /trials_hash (the file is damaged)
 missing_column|/trials/lambda0: missing (format version 
 foreign|not a vsrobust results file (format 'someone-else/1'
 flipped|/trials/status rows 0..39: cannot be read (data error detected by Fletcher32 checksum): the file is damaged
@@ -282,7 +282,7 @@ expect 2 "--by t_settle: $T/v1.h5 is vsrobust-trials/1, older than the column" -
 expect 2 "written in format vsrobust-trials/1; this build writes vsrobust-trials/" -- "$V" run "${DMG[@]}" -o "$T/v1.h5" --resume
 expect 0 "" -- "$V" export "$T/v1.h5" -o "$T/v1.csv"
 VSROBUST="$V" "$PY" "$SRC/analysis/report.py" "$T/dmg/status_code.h5" -o "$T/dmg-report" >"$T/dmg-report.out" 2>&1
-[ $? -eq 2 ] && grep -qF "code 42 is not one of the" "$T/dmg-report.out" && ok || bad "report.py read a damaged file: $(cat "$T/dmg-report.out")"
+[ $? -eq 2 ] && grep -qF "the values do not match their block hash" "$T/dmg-report.out" && ok || bad "report.py read a damaged file: $(cat "$T/dmg-report.out")"
 
 # Issue 6 and 7 commands: controllers compared, boundary search, Sobol indices.
 printf '{"trials": 6, "controllers": ["quaternion", "axis_angle"], "simulation": {"t_max": 3}}' > "$T/ctl.json"
@@ -545,6 +545,22 @@ if "$PY" -c "import h5py, matplotlib" 2>/dev/null; then
   "$PY" "$SRC/analysis/plot_compare.py" "$T/smoke.h5" -o "$T/compare1.png" 2>/dev/null; [ $? -eq 2 ] && ok || bad "plot_compare.py with one file must exit 2"
   "$PY" "$SRC/analysis/plot_compare.py" "$T/smoke.h5" "$T/oom.h5" -o "$T/compare2.png" >/dev/null && ok || bad "plot_compare.py over the common parameter alpha_scale"
 fi
+
+# Hostile input (issue 28): deep JSON, long strings, 1e400, long --expect, bounds before work,
+# control characters in a JUnit report; each crashed (139), exited 1 or wrote a file before.
+"$PY" -c "n=70000; open('$T/deep.json','w').write('{\"name\":' + '['*n + ']'*n + '}')"
+expect 2 ": nested deeper than the 64 levels of objects and arrays a JSON text may have" -- "$V" validate "$T/deep.json"
+expect 2 "override name: /0/0/" -- "$V" simulate --preset paper-1 --set "name=$(printf '%*s' 70000 '' | tr ' ' '[')"
+expect 2 "override simulation.dt: malformed JSON: number overflow parsing '1e400' (numbers must be finite doubles)" -- "$V" simulate --preset paper-1 --set simulation.dt=1e400
+expect 2 "characters, more than the 1024 an expectation may have" -- "$V" run "$SRC/experiments/smoke.json" -o "$T/long.h5" --expect "$(printf '%*s' 30000 '' | tr ' ' 'a')_p50 <= 1"
+[ ! -e "$T/long.h5" ] && ok || bad "file written for a bad --expect"
+echo '{"trials":1,"simulation":{"dt":1e-6,"t_max":1000,"stop_on_convergence":false},"record":{"trajectories":1,"every":1}}' > "$T/huge.json"
+expect 2 "/record: the sweep's trajectories take about 240.0 GB of memory (1 recorded trajectory of 1000000003 rows held at once), more than the 3.0 GB allowed (max_memory)" -- "$V" run "$T/huge.json" -o "$T/huge.h5" --max-memory 3GB
+[ ! -e "$T/huge.h5" ] && [ ! -e "$T/huge.h5.tmp" ] && [ ! -e "$T/huge.h5.lock" ] && ok || bad "files left by a sweep refused for its memory"
+expect 2 "of disk (the rows, and 2 recorded trajectories of" -- "$V" run "$SRC/experiments/smoke.json" -o "$T/disk.h5" --max-disk 10kB
+expect 0 "more than half of the" -- "$V" run "$SRC/experiments/smoke.json" -o "$T/disk.h5" --trials 4 --quiet --max-memory 1GB --max-disk 300kB
+"$V" run "$SRC/experiments/smoke.json" -o "$T/ctrlchar.h5" --trials 4 --quiet --set "name=a$(printf '\x01')b" --expect 'rate >= 0' --junit "$T/ctrlchar.xml" >/dev/null 2>&1
+"$PY" -c "import sys, xml.dom.minidom as m; m.parse(sys.argv[1])" "$T/ctrlchar.xml" && grep -qF 'a\x01b' "$T/ctrlchar.xml" && ok || bad "JUnit XML with a control character in the name is not XML"
 
 echo "cli: $pass passed, $fail failed"
 [ "$fail" -eq 0 ]

@@ -228,3 +228,38 @@ TEST_CASE("km_median and km_p90 read the Kaplan-Meier settling estimate: pass, f
         "over 10 trials");
   CHECK_FALSE(g.passed());
 }
+
+TEST_CASE(
+    "JUnit XML: control characters in the experiment's name are written as text, the "
+    "document stays XML 1.0",
+    "[expect][errors]") {
+  const TrialTable t = table(10, 8);
+  const GateResult g = evaluate_gate({parse_expectation("rate >= 0.5", "x")}, t);
+  const std::string xml = junit_xml(g, std::string("bell\x07 esc\x1b tab\t"));
+  CHECK_THAT(xml, Contains("<testsuite name=\"bell\\x07 esc\\x1b tab\t\""));
+  for (char ch : xml) {  // XML 1.0 allows no other character below 0x20
+    const auto c = static_cast<unsigned char>(ch);
+    CHECK((c >= 0x20 || c == '\t' || c == '\n' || c == '\r'));
+  }
+}
+
+TEST_CASE(
+    "a hostile expectation: 30 000 characters are refused by length, COLUMN_pQ parsed "
+    "without std::regex",
+    "[expect][errors]") {
+  // std::regex recursed once a character and segfaulted here before (issue 28).
+  const std::string huge = std::string(30000, 'a') + "_p50 <= 1";
+  CHECK_THROWS_WITH(parse_expectation(huge, "--expect"),
+                    "--expect = \"" + huge.substr(0, 32) +
+                        "...\": 30009 characters, more than the " +
+                        std::to_string(kMaxExpectation) + " an expectation may have");
+  const Expectation e = parse_expectation("t_conv_p97.5 <= 20", "x");
+  CHECK(e.metric == ExpectMetric::percentile);
+  CHECK(e.column == "t_conv");
+  CHECK(e.q == 97.5);
+  CHECK_THROWS_WITH(parse_expectation("t_conv_p9.x <= 20", "x"),
+                    Contains("unknown metric \"t_conv_p9.x\""));
+  CHECK_THROWS_WITH(parse_expectation("_p50 <= 20", "x"), Contains("unknown metric \"_p50\""));
+  CHECK_THROWS_WITH(parse_expectation("t_conv_p101 <= 20", "x"),
+                    Contains("percentile 101: must be in [0, 100]"));
+}

@@ -296,3 +296,47 @@ TEST_CASE(
   CHECK(plain["simulation"].contains("tol_qv"));
   CHECK_FALSE(plain["simulation"].contains("tol_angle_deg"));
 }
+
+TEST_CASE("hostile JSON: nesting, strings and texts beyond the limits are refused, not crashed on",
+          "[experiment][errors]") {
+  // 70 000 levels segfaulted before (issue 28): refused at the first level too deep.
+  const std::size_t deep = 70000;
+  const std::string nested = std::string(deep, '[') + std::string(deep, ']');
+  std::string at = "";
+  for (std::size_t i = 0; i < kMaxJsonDepth; ++i) at += "/0";  // the element too deep
+  CHECK_THROWS_WITH(parse_json_text(nested, "x.json"),
+                    "x.json: " + at + ": nested deeper than the " + std::to_string(kMaxJsonDepth) +
+                        " levels of objects and arrays a JSON text may have");
+  CHECK_THROWS_WITH(parse_json_text("{\"name\": " + nested + "}", "x.json"),
+                    Contains("x.json: /name/0/0/") && Contains(": nested deeper than the"));
+  // The deepest nesting allowed still parses.
+  CHECK_NOTHROW(
+      parse_json_text(std::string(kMaxJsonDepth, '[') + std::string(kMaxJsonDepth, ']'), "x.json"));
+  const std::string long_name(kMaxJsonString + 1, 'a');
+  CHECK_THROWS_WITH(parse_json_text("{\"name\": \"" + long_name + "\"}", "x.json"),
+                    "x.json: /name: a string of " + std::to_string(kMaxJsonString + 1) +
+                        " bytes: longer than the " + std::to_string(kMaxJsonString) +
+                        " bytes a string may have");
+  CHECK_THROWS_WITH(parse_json_text(std::string(kMaxJsonText + 1, ' '), "x.json"),
+                    "x.json: " + std::to_string(kMaxJsonText + 1) +
+                        " bytes of JSON: more than the " + std::to_string(kMaxJsonText) +
+                        " bytes a text may have");
+}
+
+TEST_CASE("hostile --set values: the limits of every JSON text, and 1e400 as a bad value",
+          "[experiment][set][errors]") {
+  json j = json::object();
+  // 1e400 was an internal error (exit 1) before (issue 28): a ConfigError (exit 2) now.
+  CHECK_THROWS_AS(apply_override(j, "simulation.dt=1e400"), ConfigError);
+  CHECK_THROWS_WITH(apply_override(j, "simulation.dt=1e400"),
+                    "override simulation.dt: malformed JSON: number overflow parsing '1e400' "
+                    "(numbers must be finite doubles)");
+  CHECK_THROWS_WITH(apply_override(j, "name=" + std::string(70000, '[')),
+                    Contains("override name: /0/0/") && Contains("nested deeper than the"));
+  CHECK_THROWS_WITH(apply_override(j, "name=" + std::string(kMaxJsonString + 1, 'a')),
+                    "override name: a string of " + std::to_string(kMaxJsonString + 1) +
+                        " bytes: longer than the " + std::to_string(kMaxJsonString) +
+                        " bytes a string may have");
+  apply_override(j, "name=" + std::string(kMaxJsonString, 'a'));  // at the limit: a string
+  CHECK(j["name"].get<std::string>().size() == kMaxJsonString);
+}

@@ -4,6 +4,7 @@
 #include <catch2/catch.hpp>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -11,6 +12,7 @@
 
 #include "h5.hpp"
 #include "path_lock.hpp"
+#include "results_hash.hpp"
 #include "results_impl.hpp"
 #include "test_util.hpp"
 #include "vsrobust/experiment.hpp"
@@ -62,16 +64,44 @@ void tamper(const std::string& path, const std::function<void(hid_t)>& change) {
   change(f.get());
 }
 
-template <class T>
-void write_values(hid_t file, const char* dataset, std::int64_t first,
-                  const std::vector<T>& values) {
+// Recompute the block hashes of a column in /trials_hash (results_hash.hpp): values written
+// behind the hashes' back then reach the value checks, as a writer's bug would.
+void rehash(hid_t file, const char* dataset) {
   const h5::Handle d(H5Dopen2(file, dataset, H5P_DEFAULT));
-  const h5::Handle fspace(H5Dget_space(d.get()));
-  const hsize_t start = static_cast<hsize_t>(first), n = values.size();
-  H5Sselect_hyperslab(fspace.get(), H5S_SELECT_SET, &start, nullptr, &n, nullptr);
-  const h5::Handle mspace(H5Screate_simple(1, &n, nullptr));
-  REQUIRE(H5Dwrite(d.get(), h5::native_type<T>(), mspace.get(), fspace.get(), H5P_DEFAULT,
-                   values.data()) >= 0);
+  const h5::Handle space(H5Dget_space(d.get()));
+  std::vector<double> v(static_cast<std::size_t>(H5Sget_simple_extent_npoints(space.get())));
+  REQUIRE(H5Dread(d.get(), H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, v.data()) >= 0);
+  const h5::Handle t(H5Dopen2(file, results_hash::kDataset, H5P_DEFAULT));
+  const auto rows = static_cast<std::size_t>(*h5::read_integer(t.get(), "rows"));
+  const auto names = *h5::read_text_list(t.get(), "columns");
+  const std::string column = std::string(dataset).substr(std::string(dataset).rfind('/') + 1);
+  const auto at =
+      static_cast<hsize_t>(1 + (std::find(names.begin(), names.end(), column) - names.begin()));
+  const h5::Handle tspace(H5Dget_space(t.get()));
+  for (std::size_t k = 0; k * rows < v.size(); ++k) {
+    const std::uint64_t h = results_hash::hash_values(results_hash::kSeed, v.data() + k * rows,
+                                                      std::min(rows, v.size() - k * rows));
+    const hsize_t start[2] = {k, at}, count[2] = {1, 1};
+    H5Sselect_hyperslab(tspace.get(), H5S_SELECT_SET, start, nullptr, count, nullptr);
+    const h5::Handle one(H5Screate_simple(2, count, nullptr));
+    REQUIRE(H5Dwrite(t.get(), H5T_NATIVE_UINT64, one.get(), tspace.get(), H5P_DEFAULT, &h) >= 0);
+  }
+}
+
+// Write values into a column; with `hashed`, its block hashes follow (see rehash).
+template <class T>
+void write_values(hid_t file, const char* dataset, std::int64_t first, const std::vector<T>& values,
+                  bool hashed = true) {
+  {
+    const h5::Handle d(H5Dopen2(file, dataset, H5P_DEFAULT));
+    const h5::Handle fspace(H5Dget_space(d.get()));
+    const hsize_t start = static_cast<hsize_t>(first), n = values.size();
+    H5Sselect_hyperslab(fspace.get(), H5S_SELECT_SET, &start, nullptr, &n, nullptr);
+    const h5::Handle mspace(H5Screate_simple(1, &n, nullptr));
+    REQUIRE(H5Dwrite(d.get(), h5::native_type<T>(), mspace.get(), fspace.get(), H5P_DEFAULT,
+                     values.data()) >= 0);
+  }
+  if (hashed) rehash(file, dataset);
 }
 
 void replace_dataset(hid_t file, const char* name, hid_t type, hsize_t n) {
@@ -444,6 +474,51 @@ hsize_t chunk_index_bytes(const std::string& path, const char* column) {
           0);
   return info.meta_size.obj.index_size;
 }
+
+// A 1-D dataset as the writer makes a column (chunks of 4, shuffle, gzip, Fletcher32) of `type`.
+void replace_column(hid_t file, const char* name, hid_t type, const std::vector<double>& values) {
+  REQUIRE(H5Ldelete(file, name, H5P_DEFAULT) >= 0);
+  const hsize_t n = values.size(), chunk = 4;
+  const h5::Handle space(H5Screate_simple(1, &n, nullptr));
+  const h5::Handle dcpl(H5Pcreate(H5P_DATASET_CREATE));
+  H5Pset_chunk(dcpl.get(), 1, &chunk);
+  H5Pset_shuffle(dcpl.get());
+  H5Pset_deflate(dcpl.get(), 4);
+  H5Pset_fletcher32(dcpl.get());
+  const h5::Handle d(
+      H5Dcreate2(file, name, type, space.get(), H5P_DEFAULT, dcpl.get(), H5P_DEFAULT));
+  REQUIRE(d.valid());
+  REQUIRE(H5Dwrite(d.get(), H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, values.data()) >= 0);
+}
+
+std::vector<double> column_of(const std::string& path, const char* name) {
+  const h5::QuietErrors quiet;
+  const h5::Handle f(H5Fopen(path.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT));
+  const h5::Handle d(H5Dopen2(f.get(), name, H5P_DEFAULT));
+  const h5::Handle space(H5Dget_space(d.get()));
+  std::vector<double> v(static_cast<std::size_t>(H5Sget_simple_extent_npoints(space.get())));
+  REQUIRE(H5Dread(d.get(), H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, v.data()) >= 0);
+  return v;
+}
+
+// Overwrite the stored bytes of a dataset's first chunk with zeros (its Fletcher32 is then 0).
+void zero_first_chunk(const std::string& path, const char* name) {
+  haddr_t where = 0;
+  hsize_t size = 0;
+  {
+    const h5::QuietErrors quiet;
+    const h5::Handle f(H5Fopen(path.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT));
+    const h5::Handle d(H5Dopen2(f.get(), name, H5P_DEFAULT));
+    const h5::Handle space(H5Dget_space(d.get()));
+    std::vector<hsize_t> offset(static_cast<std::size_t>(H5Sget_simple_extent_ndims(space.get())));
+    unsigned mask = 0;
+    REQUIRE(H5Dget_chunk_info_by_coord(d.get(), offset.data(), &mask, &where, &size) >= 0);
+  }
+  REQUIRE(size > 0);
+  std::fstream io(path, std::ios::in | std::ios::out | std::ios::binary);
+  io.seekp(static_cast<std::streamoff>(where));
+  io.write(std::string(size, '\0').data(), static_cast<std::streamsize>(size));
+}
 }  // namespace
 
 TEST_CASE(
@@ -489,4 +564,102 @@ TEST_CASE("results: a sweep of more blocks than one index node holds is refused 
   CHECK_FALSE(fs::exists(path.path() + ".tmp"));
   extent.rows = kMaxBlocksPerColumn;
   CHECK_NOTHROW(ResultsWriter::create(path, config(10), 7, 10, true, 1, {}, extent));
+}
+
+TEST_CASE(
+    "results: no silent misread: a type's layout, links, external storage and values "
+    "behind their block hash are refused",
+    "[results][errors]") {
+  const TempFile path("misread.h5");
+  write_file(path, 8, true);
+  SECTION("a float column whose exponent bias was changed (class and size still float64)") {
+    tamper(path, [&](hid_t f) {
+      const h5::Handle t(H5Tcopy(H5T_IEEE_F64LE));
+      REQUIRE(H5Tset_ebias(t.get(), 1024) >= 0);
+      replace_column(f, "/trials/k_v1", t.get(), std::vector<double>(8, 2.0));
+    });
+    CHECK_THROWS_WITH(
+        ResultsReader(path),
+        Contains(path.path() + ": /trials/k_v1: type float64 of a layout other than the standard "
+                               "one (precision 64, offset 0, order little-endian, sign bit 63, "
+                               "exponent 11 bits at 52 with bias 1024, mantissa 52 bits at 0)"));
+  }
+  SECTION("a column that is a soft link to another") {
+    tamper(path, [](hid_t f) {
+      REQUIRE(H5Ldelete(f, "/trials/k_v1", H5P_DEFAULT) >= 0);
+      REQUIRE(H5Lcreate_soft("/trials/k_v2", f, "/trials/k_v1", H5P_DEFAULT, H5P_DEFAULT) >= 0);
+    });
+    CHECK_THROWS_WITH(ResultsReader(path),
+                      Contains(": /trials/k_v1: a soft link (refused: only datasets of its own)"));
+  }
+  SECTION("a column that is a second name of another") {
+    tamper(path, [](hid_t f) {
+      REQUIRE(H5Ldelete(f, "/trials/k_v1", H5P_DEFAULT) >= 0);
+      REQUIRE(H5Lcreate_hard(f, "/trials/k_v2", f, "/trials/k_v1", H5P_DEFAULT, H5P_DEFAULT) >= 0);
+    });
+    CHECK_THROWS_WITH(
+        ResultsReader(path),
+        Contains("a second name of a dataset already read (refused: only datasets of its own)"));
+  }
+  SECTION("a column stored in an external file") {
+    tamper(path, [](hid_t f) {
+      REQUIRE(H5Ldelete(f, "/trials/k_v1", H5P_DEFAULT) >= 0);
+      const hsize_t n = 8;
+      const h5::Handle space(H5Screate_simple(1, &n, nullptr));
+      const h5::Handle dcpl(H5Pcreate(H5P_DATASET_CREATE));
+      REQUIRE(H5Pset_external(dcpl.get(), "elsewhere.raw", 0, 64) >= 0);
+      const h5::Handle d(H5Dcreate2(f, "/trials/k_v1", H5T_IEEE_F64LE, space.get(), H5P_DEFAULT,
+                                    dcpl.get(), H5P_DEFAULT));
+      REQUIRE(d.valid());
+    });
+    CHECK_THROWS_WITH(ResultsReader(path),
+                      Contains(": /trials/k_v1: stored in external files (refused: only datasets "
+                               "of its own)"));
+  }
+  SECTION("a value rewritten in place, its chunk's checksums recomputed by HDF5") {
+    tamper(path, [](hid_t f) { write_values<double>(f, "/trials/k_v1", 5, {42.0}, false); });
+    const ResultsReader r(path);  // k_v1 is not among the columns read at open
+    const std::string damaged = path.path() +
+                                ": /trials/k_v1 rows 4..7: the values do not match their block "
+                                "hash in /trials_hash (the file is damaged)";
+    CHECK_THROWS_WITH(r.column("k_v1"), damaged);
+    CHECK_THROWS_WITH(r.column("k_v1", 6, 1), damaged);  // a part of the block: the block read
+    CHECK(r.column("k_v1", 0, 4) == std::vector<double>{1, 2, 3, 4});  // the blocks not touched
+    CHECK_THROWS_WITH(r.verify(), damaged);
+  }
+  SECTION("the block hashes missing") {
+    tamper(path, [](hid_t f) { REQUIRE(H5Ldelete(f, "/trials_hash", H5P_DEFAULT) >= 0); });
+    CHECK_THROWS_WITH(ResultsReader(path),
+                      Contains(": /trials_hash: missing (format version " +
+                               std::to_string(kResultsFormat.version) + " has it)"));
+  }
+}
+
+TEST_CASE("results: a trajectory chunk overwritten with zeros is refused by its hash",
+          "[results][errors]") {
+  const TempFile path("zeroed.h5");
+  {
+    ResultsWriter w = ResultsWriter::create(path, config(10), 7, 10, true, 4);
+    Trajectory tr;
+    for (int i = 0; i < 5; ++i) {
+      tr.t.push_back(0.1 * i);
+      tr.q.push_back(Vector4d(1, 0.1 * i, 0, 0));
+      tr.q_hat.push_back(Vector4d(1, 0, 0.1 * i, 0));
+      tr.e.push_back(Vector3d(i, 0, 0));
+      tr.v.push_back(Vector3d(0, i, 0));
+      tr.omega.push_back(Vector3d(0, 0, i));
+      tr.pixels.push_back({});
+      tr.V.push_back(1.0 / (1 + i));
+    }
+    w.write_trajectory("0", tr, desired_pixels(paper_scene()));
+    w.append({row(0), row(1), row(2), row(3)});
+  }
+  CHECK(ResultsReader(path).verify().trajectory_datasets == 9);
+  const std::vector<double> q = column_of(path, "/trajectories/0/q");
+  zero_first_chunk(path, "/trajectories/0/q");
+  CHECK_THROWS_WITH(ResultsReader(path).verify(),
+                    path.path() +
+                        ": /trajectories/0/q: the values do not match their attribute hash (the "
+                        "file is damaged)");
+  CHECK(column_of(path, "/trajectories/0/q") != q);  // HDF5 itself reads the zeros
 }

@@ -169,3 +169,11 @@ TEST_CASE("Kaplan-Meier without censoring is the share settled by t, inside its 
   }
   CHECK(km.steps.back().p_settled == Approx(32.0 / 40).epsilon(kCountRate));
 }
+
+TEST_CASE("Wilson and Clopper-Pearson intervals refuse k outside 0..n", "[stats][errors]") {
+  CHECK_THROWS_WITH(wilson_interval(11, 10), "successes = 11: must be >= 0 and <= n = 10");
+  CHECK_THROWS_WITH(clopper_pearson_interval(-1, 10), "successes = -1: must be >= 0 and <= n = 10");
+  CHECK_THROWS_WITH(wilson_interval(0, -1), "n = -1: must be >= 0");
+  CHECK(wilson_interval(0, 0).lo == 0);
+  CHECK(wilson_interval(10, 10).hi == 1);
+}

@@ -251,3 +251,61 @@ TEST_CASE("the smoke sweep runs and its summary is sane", "[sweep][smoke]") {
   CHECK(condition_counts(t, "cond_49")[0][0] > 0);      // some trials satisfy (47)-(49)
   CHECK(bins_of(t, o).bins.size() == 5);
 }
+
+TEST_CASE("a sweep's options are checked before any work, the Python module's included",
+          "[sweep][errors]") {
+  const TempFile path("options.h5");
+  const Experiment e = load_experiment(nlohmann::json{{"trials", 2}});
+  // block = 0 divided by zero (SIGFPE) in the Python module before (issue 28).
+  CHECK_THROWS_WITH(run_sweep(e, to_json(e).dump(), options(path, 0)),
+                    "block = 0: must be >= 1 and <= " + std::to_string(kMaxBlock));
+  CHECK_THROWS_WITH(run_sweep(e, to_json(e).dump(), options(path, 1024, 1000000)),
+                    "threads = 1000000: must be >= 0 and <= " + std::to_string(kMaxThreads));
+  CHECK_FALSE(std::filesystem::exists(path.path()));
+}
+
+TEST_CASE(
+    "bounds before work: the memory and disk of a sweep from the experiment, refused "
+    "above a limit with the figure, a warning above half",
+    "[sweep][errors]") {
+  // Issue 28's experiment: one trajectory of 10^9 rows (it aborted under a 3 GB limit).
+  const Experiment big = load_experiment(nlohmann::json::parse(
+      R"({"trials": 1, "simulation": {"dt": 1e-6, "t_max": 1000, "stop_on_convergence": false},
+          "record": {"trajectories": 1, "every": 1}})"));
+  const SweepFootprint f = sweep_footprint(big, 1024);
+  CHECK(f.trajectory_rows == 1000000003);  // t_max / dt + 1 steps, every one, and the final
+  CHECK(f.trajectories == 1);
+  CHECK(f.held == 1);
+  const double points = static_cast<double>(desired_pixels(big.scene).size());
+  const double row = 8.0 * 19 + 16 * points;  // t, q, q_hat, e, v, omega, V and the pixels
+  CHECK(f.memory == 1000000003.0 * (row + sizeof(std::vector<Eigen::Vector2d>)));
+  CHECK(f.disk == 8.0 * static_cast<double>(trial_columns().size()) + 1000000003.0 * row);
+  const TempFile path("big.h5");
+  RunOptions o = options(path);
+  o.max_memory = 3'000'000'000;
+  CHECK_THROWS_WITH(run_sweep(big, to_json(big).dump(), o),
+                    "/record: the sweep's trajectories take about " + byte_text(f.memory) +
+                        " of memory (1 recorded trajectory of 1000000003 rows held at once), "
+                        "more than the 3.0 GB allowed (max_memory)");
+  CHECK_FALSE(std::filesystem::exists(path.path()));
+  CHECK_FALSE(std::filesystem::exists(path.path() + ".tmp"));
+  // The memory held is one block's trajectories; the disk is every trajectory and row.
+  Experiment many = big;
+  many.trials = 5000;
+  many.record.trajectories = 3000;
+  many.simulation.t_max = 1;
+  many.simulation.dt = 0.001;
+  const SweepFootprint m = sweep_footprint(many, 1024);
+  CHECK(m.held == 1024);
+  CHECK(m.trajectories == 3000);
+  CHECK(m.memory == 1024.0 * 1003 * (row + sizeof(std::vector<Eigen::Vector2d>)));
+  CHECK(sweep_footprint(many, 512).memory == m.memory / 2);
+  o.max_memory = static_cast<std::int64_t>(1.5 * m.memory);
+  o.max_disk = static_cast<std::int64_t>(1.5 * m.disk);
+  const std::vector<std::string> w = check_footprint(many, o);
+  REQUIRE(w.size() == 2);
+  CHECK_THAT(w[0], Contains("more than half of the " + byte_text(1.5 * m.memory) + " allowed"));
+  CHECK_THAT(w[1], Contains("(the rows, and 3000 recorded trajectories of 1003 rows)"));
+  o.max_disk = static_cast<std::int64_t>(0.9 * m.disk);
+  CHECK_THROWS_WITH(check_footprint(many, o), Contains("of disk") && Contains("(max_disk)"));
+}

@@ -95,3 +95,68 @@ def test_results_file_errors(tmp_path):
     (tmp_path / "text.h5").write_text("plain text")
     with pytest.raises(vsrobust.FileError, match="not an HDF5 file"):
         vsrobust.summarize(tmp_path / "text.h5")
+
+
+# Hostile arguments (issue 28): each crashed the interpreter (SIGFPE, a stack overflow), was
+# ignored or was silently changed before; now the CLI's validation, before any work.
+SMALL = {"trials": 2, "simulation": {"t_max": 0.05, "dt": 0.01}}
+
+
+@pytest.mark.parametrize("kwargs,message", [
+    ({"block": 0}, "block = 0: must be >= 1 and <= 1048576"),
+    ({"threads": 10**6}, "threads = 1000000: must be >= 0 and <= 4096"),
+    ({"trials": 0}, "trials = 0: must be >= 1 and <= 1000000000"),
+    ({"trials": 1.5}, "trials = 1.5: must be an integer"),
+    ({"block": "8"}, "block = '8': must be an integer"),
+])
+def test_run_checks_every_argument_before_any_work(tmp_path, kwargs, message):
+    out = tmp_path / "o.h5"
+    with pytest.raises(vsrobust.ConfigError) as e:
+        vsrobust.run(SMALL, out, progress=False, **kwargs)
+    assert str(e.value).startswith(message)
+    assert not out.exists() and not (tmp_path / "o.h5.tmp").exists()
+
+
+def test_nested_values_are_bounded_like_json_text():
+    cyclic = {"name": "x"}
+    cyclic["gains"] = cyclic
+    with pytest.raises(vsrobust.ConfigError, match="nested deeper than the 64 levels"):
+        vsrobust.validate(cyclic)
+    deep = []
+    for _ in range(10**5):
+        deep = [deep]
+    with pytest.raises(vsrobust.ConfigError, match=r"^/name/0/0/.*: nested deeper than the 64"):
+        vsrobust.validate({"name": deep})
+    with pytest.raises(vsrobust.ConfigError, match="a string of 65537 bytes: longer than the 65536"):
+        vsrobust.validate({"name": "a" * 65537})
+
+
+def test_integers_are_not_rounded_and_lists_not_split(tmp_path):
+    with pytest.raises(vsrobust.ConfigError, match=r"^trial = 1.5: must be an integer$"):
+        vsrobust.simulate(SMALL, trial=1.5)
+    with pytest.raises(vsrobust.ConfigError, match=r"^trial = 1.5: must be an integer$"):
+        vsrobust.conditions(SMALL, trial=1.5)
+    assert vsrobust.simulate(SMALL, trial=vsrobust._integer(1, "trial")).trial == 1
+    with pytest.raises(vsrobust.ConfigError, match=r"^successes = 11: must be >= 0 and <= n = 10$"):
+        vsrobust.wilson_interval(11, 10)
+    with pytest.raises(vsrobust.ConfigError, match=r"^successes = -1: must be >= 0 and <= n = 10$"):
+        vsrobust.clopper_pearson_interval(-1, 10)
+    out = tmp_path / "o.h5"
+    vsrobust.run(SMALL, out, progress=False)
+    with pytest.raises(TypeError, match="^expect must be a list of strings, not str$"):
+        vsrobust.summarize(out, expect="rate >= 0")
+    assert "expectations" in vsrobust.summarize(out, expect=["rate >= 0"])["tables"]
+
+
+def test_summarize_in_the_process_running_run(tmp_path):
+    # From the progress callback, in the thread running the sweep, between committed blocks.
+    out = tmp_path / "o.h5"
+    seen = []
+
+    def progress(done, total):
+        if done:
+            seen.append(vsrobust.summarize(out)["trials"])
+
+    vsrobust.run({"trials": 4, "simulation": {"t_max": 0.05, "dt": 0.01}}, out, progress=progress,
+                 block=2)
+    assert seen == [2, 4]

@@ -10,3 +10,13 @@ target_link_libraries(vsrobust_fuzz_experiment PRIVATE Eigen3::Eigen nlohmann_js
 # -gline-tables-only: the line numbers of a finding's stack trace, at a fraction of -g's compile time.
 target_compile_options(vsrobust_fuzz_experiment PRIVATE -fsanitize=fuzzer,address,undefined -gline-tables-only -O1)
 target_link_options(vsrobust_fuzz_experiment PRIVATE -fsanitize=fuzzer,address,undefined)
+
+# The results reader (issue 28): the library as a whole, instrumented in this build directory
+# (which builds nothing but the fuzzers), HDF5 itself as installed (not instrumented).
+add_executable(vsrobust_fuzz_results fuzz_results.cpp)
+target_link_libraries(vsrobust_fuzz_results PRIVATE vsrobust_core)
+target_compile_options(vsrobust_core PRIVATE -fsanitize=fuzzer-no-link,address,undefined -g)
+target_compile_options(vsrobust_fuzz_results PRIVATE -fsanitize=fuzzer,address,undefined -g -O1)
+target_link_options(vsrobust_fuzz_results PRIVATE -fsanitize=fuzzer,address,undefined)
+# (whatever links the instrumented library, the CLI that writes the seed file included)
+target_link_options(vsrobust_core INTERFACE -fsanitize=address,undefined)
