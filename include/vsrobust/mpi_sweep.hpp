@@ -25,6 +25,8 @@ class MpiSession {
   MpiSession& operator=(const MpiSession&) = delete;
   int rank() const { return rank_; }
   int size() const { return size_; }
+  /// Whether MPI was initialised (the process was started by mpirun).
+  bool active() const { return active_; }
   /// End every rank's process with this exit code (a failing rank ends the job).
   [[noreturn]] void abort(int code) const;
 
