@@ -21,8 +21,9 @@ echo "fuzzing the experiment loader for ${HALF} s"
 RESULTS="$BUILD/corpus_results"
 rm -rf "$RESULTS" && mkdir -p "$RESULTS"
 "$BUILD/vsrobust" run "$ROOT/tests/fuzz/seed_results.json" -o "$RESULTS/seed.h5" --block 4 --quiet 2>/dev/null
+# (the flipped copies are the seeds here; the verdicts are bitflip_results' and the fuzzer's)
 python3 "$ROOT/tests/fuzz/bitflip.py" "$BUILD/vsrobust" "$RESULTS/seed.h5" --flips 16 --corpus "$RESULTS" \
-  >/dev/null
+  --limit-mb 0 >/dev/null || true
 echo "fuzzing the results reader for ${HALF} s"
 "$BUILD/tests/fuzz/vsrobust_fuzz_results" "$RESULTS" -max_total_time="$HALF" -max_len=1048576 \
   -timeout=10 -rss_limit_mb=2048 -malloc_limit_mb=512 -print_final_stats=1 2>&1 | tail -15

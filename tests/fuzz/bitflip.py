@@ -26,7 +26,8 @@ import tempfile
 def run(cmd, limit_bytes, timeout):
     """(returncode or -signal, stdout, stderr, peak RSS in kB) of cmd under RLIMIT_AS."""
     def limit():
-        resource.setrlimit(resource.RLIMIT_AS, (limit_bytes, limit_bytes))
+        if limit_bytes > 0:  # 0: none (an AddressSanitizer build reserves terabytes)
+            resource.setrlimit(resource.RLIMIT_AS, (limit_bytes, limit_bytes))
         resource.setrlimit(resource.RLIMIT_CORE, (0, 0))
     p = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, preexec_fn=limit)
     try:
@@ -46,7 +47,8 @@ def main():
     ap.add_argument("file")
     ap.add_argument("--flips", type=int, default=2300)
     ap.add_argument("--seed", type=int, default=1)
-    ap.add_argument("--limit-mb", type=int, default=1024, help="address-space limit of a child")
+    ap.add_argument("--limit-mb", type=int, default=1024,
+                    help="address-space limit of a child (0: none)")
     ap.add_argument("--timeout", type=float, default=60)
     ap.add_argument("--keep", help="copy the files of unexpected outcomes here")
     ap.add_argument("--corpus", help="also copy every flipped file here (a fuzzer's seeds)")
