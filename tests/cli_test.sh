@@ -562,5 +562,17 @@ expect 0 "more than half of the" -- "$V" run "$SRC/experiments/smoke.json" -o "$
 "$V" run "$SRC/experiments/smoke.json" -o "$T/ctrlchar.h5" --trials 4 --quiet --set "name=a$(printf '\x01')b" --expect 'rate >= 0' --junit "$T/ctrlchar.xml" >/dev/null 2>&1
 "$PY" -c "import sys, xml.dom.minidom as m; m.parse(sys.argv[1])" "$T/ctrlchar.xml" && grep -qF 'a\x01b' "$T/ctrlchar.xml" && ok || bad "JUnit XML with a control character in the name is not XML"
 
+# Three bit flips of this file that crash HDF5 1.10 itself (SIGSEGV, SIGSEGV, SIGFPE) in a
+# reader's own process: the reading subcommands read in a child and report it (exit 2). (Another
+# layout may move the flips elsewhere: then they must still be refused or read, never a signal.)
+"$V" run "$SRC/tests/fuzz/seed_results.json" -o "$T/seed.h5" --block 4 --quiet 2>/dev/null
+for flip in 80897:0 67310:1 25594:1; do
+  "$PY" -c "import sys; b, i = map(int, sys.argv[2].split(':')); d = bytearray(open(sys.argv[1], 'rb').read()); d[b] ^= 1 << i; open(sys.argv[1] + '.flip', 'wb').write(d)" "$T/seed.h5" "$flip"
+  for cmd in check summarize export; do
+    out="$("$V" $cmd "$T/seed.h5.flip" 2>&1 >/dev/null)"; rc=$?
+    { [ "$rc" -eq 0 ] || { [ "$rc" -eq 2 ] && grep -q "^vsrobust: error: " <<<"$out"; }; } && ok || bad "$cmd of flip $flip: exit $rc: $out"
+  done
+done
+
 echo "cli: $pass passed, $fail failed"
 [ "$fail" -eq 0 ]
