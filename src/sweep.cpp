@@ -141,6 +141,20 @@ std::vector<std::string> check_footprint(const Experiment& e, const RunOptions& 
   return warnings;
 }
 
+std::vector<std::string> check_trial_footprint(const Experiment& e, int every,
+                                               const std::string& output) {
+  Experiment one = e;
+  one.sampler = SamplerKind::random;  // one trial, whatever the sampler
+  one.trials = 1;
+  one.record.trajectories = 1;
+  one.record.every = every;
+  RunOptions o;
+  o.block = 1;
+  o.output = output;
+  if (output.empty()) o.max_disk = INT64_MAX;  // nothing written
+  return check_footprint(one, o);
+}
+
 std::string sweep_provenance(const Experiment& e) {
   nlohmann::json laws = nlohmann::json::array();
   for (ControllerKind c : e.controllers) {

@@ -50,6 +50,11 @@ std::pair<double, double> footprint_limits(const RunOptions& options);
 /// ConfigError "/record: the sweep's trajectories take about 600.0 GB of memory (...), more
 /// than the 3.1 GB allowed (...)" above a limit; the warnings above half of one.
 std::vector<std::string> check_footprint(const Experiment& e, const RunOptions& options);
+/// The same for one trial recorded every `every` control periods (simulate -o, the Python
+/// module's simulate): its one trajectory held, and written to `output` ("" : none) with the
+/// machine's limits.
+std::vector<std::string> check_trial_footprint(const Experiment& e, int every,
+                                               const std::string& output);
 /// "1.5 GB" (decimal units).
 std::string byte_text(double bytes);
 

@@ -270,6 +270,7 @@ py::object simulate(const std::string& kind, py::handle value, std::int64_t tria
                         names);
   }
   e.record.every = record_every;  // what is recorded, not what is simulated
+  if (record) check_trial_footprint(e, record_every, "");  // refused above the machine's memory
   auto tr = std::make_unique<Trajectory>();
   TrialRow row;
   {

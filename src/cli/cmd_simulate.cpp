@@ -76,6 +76,9 @@ int simulate_cmd(const TrialArgs& a) {
       throw ConfigError("--controller " + a.controller + ": the experiment's controllers are " +
                         names);
   }
+  if (!a.output.empty())  // the trajectory it records: refused above the machine's limits
+    for (const std::string& w : check_trial_footprint(c.e, c.e.record.every, a.output))
+      std::cerr << "vsrobust: warning: " << w << "\n";
   Trajectory tr;
   const TrialRow row =
       run_trial(c.e, *sampler, a.trial, a.output.empty() ? nullptr : &tr, controller);
