@@ -481,7 +481,9 @@ mkdir -p "$T/full"
 if [ "$PRIVILEGED" != 1 ]; then
   echo "cli: full-disk test skipped (it mounts a tmpfs: set VSROBUST_PRIVILEGED_TESTS=1, as root)"
 elif mount -t tmpfs -o size=600k tmpfs "$T/full" 2>/dev/null; then
-  expect 1 "No space left on device" -- "$V" run "$SWEEP" -o "$T/full/x.h5" --trials 20000 --block 1024 --set simulation.t_max=0.01 --quiet
+  # (--max-disk: past the check before work, which would refuse this sweep for the tmpfs's free
+  # space, exit 2; the disk must fill while the sweep writes)
+  expect 1 "No space left on device" -- "$V" run "$SWEEP" -o "$T/full/x.h5" --trials 20000 --block 1024 --set simulation.t_max=0.01 --max-disk 1GB --quiet
   "$PY" - "$T/full/x.h5" <<'PYEOF' && ok || bad "rows committed before the disk filled are not intact"
 import sys, h5py, numpy as np
 f = h5py.File(sys.argv[1], "r")
