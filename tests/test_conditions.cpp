@@ -95,6 +95,18 @@ Matrix3d random_A_tilde(std::mt19937_64& g) {
 }
 }  // namespace
 
+namespace {
+// The continuous closed loop (38), (41) as the library steps it, for a derivative from one step:
+// exact R_hat = A~ R A~^-1 and z1/z1* (oracle measurement), one zero-order-hold period of 1e-7 s.
+constexpr double kTinyStep = 1e-7;
+LoopSetup tiny_step_loop(const Scene& scene, const Matrix3d& At, const Gains& gains) {
+  SimulationOptions o;
+  o.measurement = MeasurementMode::oracle;
+  o.dt = kTinyStep;
+  return make_loop_setup(scene, scene.A * At.inverse(), gains, o);
+}
+}  // namespace
+
 TEST_CASE(
     "(51) the sharper condition: where K_v1 + K_v2 > kv_sum_bound_true, the exact V' of the closed "
     "loop decreases",
@@ -117,10 +129,7 @@ TEST_CASE(
     const Gains gains{k_omega, 0.9 * sum, 0.1 * sum};
     c = check_conditions(At, gains, Bounds{}, z1, m1);
     REQUIRE(c.cond_49_sum_true);
-    SimulationOptions o;
-    o.measurement = MeasurementMode::oracle;
-    o.dt = 1e-7;
-    const LoopSetup L = make_loop_setup(scene, scene.A * At.inverse(), gains, o);
+    const LoopSetup L = tiny_step_loop(scene, At, gains);
     RelativePose pose;
     pose.R = so3_exp((0.2 + 2.5 * unit(g)) * test::random_unit(g));
     pose.x_f = 0.4 * unit(g) * test::random_unit(g);
@@ -279,10 +288,7 @@ TEST_CASE(
   for (int i = 0; i < 600; ++i) {
     const Matrix3d At = random_A_tilde(g);
     const Gains gains{0.5 + 5 * unit(g), 0.01 + 5 * unit(g), 0.01 + 5 * unit(g)};
-    SimulationOptions o;
-    o.measurement = MeasurementMode::oracle;
-    o.dt = 1e-7;
-    const LoopSetup L = make_loop_setup(scene, scene.A * At.inverse(), gains, o);
+    const LoopSetup L = tiny_step_loop(scene, At, gains);
     if (!std::isfinite(L.lyap_weight)) continue;
     const ConditionReport c =
         check_conditions(L.A_tilde, gains, Bounds{}, L.z1_star, L.m1_star.norm());
@@ -305,7 +311,7 @@ TEST_CASE(
         Vc_dot(L.A_tilde, gains.k_omega, K, L.z1_star, L.m1_star, q, e, L.lyap_weight);
     INFO("draw " << i << " c " << L.lyap_weight);
     CHECK(exact < 0);
-    CHECK((V1 - V0) / o.dt == Approx(exact).epsilon(kOneTinyStep));
+    CHECK((V1 - V0) / kTinyStep == Approx(exact).epsilon(kOneTinyStep));
     ++checked;
   }
   CHECK(checked > 100);
