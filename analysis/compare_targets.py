@@ -5,21 +5,19 @@
 
 For each column: the median and mean over trials present in both files with a finite value in
 both, and the median of the per-trial ratio A / B; with the convergence rate and the status
-counts of each file. Reads HDF5 only (h5py).
+counts of each file. Reads the files with the vsrobust module (vsrobust.read_trials).
 """
 import sys
 
-import h5py
 import numpy as np
+
+import vsresults
 
 
 def read(path, columns):
-    with h5py.File(path, "r", locking=False) as f:
-        n = int(f.attrs["rows_committed"])
-        t = f["trials"]
-        out = {c: np.asarray(t[c][:n]) for c in columns + ["trial", "status", "converged"]}
-        names = [s.decode() if isinstance(s, bytes) else str(s) for s in t["status"].attrs.get("names", [])]
-    return out, names
+    """The committed rows' columns (and trial, status, converged) of a results file."""
+    t = vsresults.committed_trials(path)
+    return {c: t.column(c) for c in columns + ["trial", "status", "converged"]}
 
 
 def main(argv):
@@ -29,10 +27,10 @@ def main(argv):
     columns = ["ss_e_p95", "ss_angle_deg_p95"]
     if "--columns" in argv:
         columns = argv[argv.index("--columns") + 1].split(",")
-    a, names = read(argv[0], columns)
-    b, _ = read(argv[1], columns)
+    a = read(argv[0], columns)
+    b = read(argv[1], columns)
     for label, d, path in (("A", a, argv[0]), ("B", b, argv[1])):
-        counts = {names[k] if k < len(names) else str(k): int(np.sum(d["status"] == k)) for k in np.unique(d["status"])}
+        counts = {str(k): int(np.sum(d["status"] == k)) for k in np.unique(d["status"])}
         print(f"{label} = {path}: {len(d['trial'])} trials, converged {np.mean(d['converged']):.3f}, status {counts}")
     common, ia, ib = np.intersect1d(a["trial"], b["trial"], return_indices=True)
     print(f"trials in both: {len(common)}")
@@ -48,4 +46,4 @@ def main(argv):
 
 
 if __name__ == "__main__":
-    sys.exit(main(sys.argv[1:]))
+    vsresults.run_main(lambda: main(sys.argv[1:]))

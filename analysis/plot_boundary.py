@@ -122,11 +122,10 @@ def error_label(search):
 
 def read_edges(trials):
     """[Edges] per controller; InputError if no row has a finite edge_empirical."""
-    missing = [c for c in vsresults.BOUNDARY_COLUMNS if not trials.has(c)]
-    if missing:
+    if trials.config().get("sampler") != "boundary" or not trials.has("edge_empirical"):
         raise vsresults.InputError(
-            f"{trials.path}: no boundary-search columns ({', '.join(missing)} missing); "
-            "run the sweep with \"sampler\": \"boundary\"")
+            f"{trials.path}: not a boundary search (config \"sampler\" is "
+            f"\"{trials.config().get('sampler')}\"); run the sweep with \"sampler\": \"boundary\"")
     empirical = trials.column("edge_empirical").astype(float)
     finite = np.isfinite(empirical)
     if not finite.any():

@@ -9,7 +9,9 @@ bands: before and after a code change, two gain sets, two calibration ranges.
 their values; one point per value for a grid axis); the axis is logarithmic where the first
 file's config sampled the parameter log-uniformly (or on a values grid spanning decades),
 unless --logx/--linx say otherwise. Files with several controllers get one curve per
-controller. Labels default to the file names. Below the curves: trials per bin and file.
+controller. Labels default to the file names. Below the curves: trials per bin and file (the
+trials, not the rows: every law of a file runs the same trials, so its first law's rows are
+counted).
 """
 import argparse
 import contextlib
@@ -42,6 +44,14 @@ def default_x(files):
     return common[0]
 
 
+def trials_per_bin(trials, values, edges):
+    """The trials of a file per bin (rate_curves.curve's "counts"): the rows of its first
+    law, since every law of a sweep runs the same trials (a file of 4 laws x 400 trials has
+    400 trials, not 1600)."""
+    _, first = trials.controllers()[0]
+    return rate_curves.curve(values[first], np.ones(int(first.sum()), dtype=bool), edges)
+
+
 def save_compare_figure(files, labels, x, filename, bins=rate_curves.CURVE_BINS, log=None):
     for t in files:
         if not t.has(x):
@@ -49,7 +59,7 @@ def save_compare_figure(files, labels, x, filename, bins=rate_curves.CURVE_BINS,
     values = [t.column(x).astype(float) for t in files]
     union = np.concatenate(values)
     if log is None:
-        log = rate_curves.log_axis(files[0].config(), x, union)
+        log = rate_curves.log_axis(files[0], x, union)
     elif log and not (np.nanmin(union) > 0):
         raise vsresults.InputError(f"--logx needs positive values of {x}")
     edges = rate_curves.edges_for(union, log, bins)
@@ -67,14 +77,16 @@ def save_compare_figure(files, labels, x, filename, bins=rate_curves.CURVE_BINS,
             rate_curves.draw_curve(ax, c, f"{text} ({k}/{n} = {100 * k / n:.1f}%)" if n else text,
                                    COLOURS[j % len(COLOURS)], MARKERS[j % len(MARKERS)])
             j += 1
-        c = rate_curves.curve(v, np.ones_like(v, dtype=bool), edges)
-        count_ax.plot(c["x"], c["n"], drawstyle="steps-mid", color=COLOURS[(j - 1) % len(COLOURS)],
-                      lw=1.2, label=label)
+        c = trials_per_bin(t, v, edges)
+        count_ax.plot(c["counts"]["left"] / 2 + c["counts"]["right"] / 2, c["counts"]["n"],
+                      drawstyle="steps-mid", color=COLOURS[(j - 1) % len(COLOURS)], lw=1.2,
+                      label=label)
     rate_curves.style_rate_axis(ax, "", log)
     ax.set_xlabel("")
     ax.legend(fontsize="small", loc="best")
     ax.set_title(f"Convergence rate against {x}, {width} runs (95% Wilson bands)")
-    count_ax.set_ylabel("trials")
+    several = any(len(t.controllers()) > 1 for t in files)
+    count_ax.set_ylabel("trials per law" if several else "trials")
     count_ax.set_xlabel(files[0].label(x))
     count_ax.grid(True, alpha=0.3)
     count_ax.set_ylim(0, 1.15 * max(count_ax.get_ylim()[1], 1))

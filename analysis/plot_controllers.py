@@ -56,9 +56,11 @@ def dodged(axis, j, m):
 def save_controllers_figure(trials, x, filename, bins=12, logx=None):
     """Rate and median t_conv of each controller against column x, saved as filename.
 
-    logx: True or False forces the x axis, None chooses as plot_region.bin_axis does.
+    logx: True or False forces the x axis, None: as the sweep sampled x (plot_region.sampled_log).
     """
     xs = trials.column(x).astype(float)
+    if logx is None:
+        logx = plot_region.sampled_log(trials, x, xs)
     converged = trials.flag("converged")
     t_conv = trials.column("t_conv").astype(float)
     keep = np.isfinite(xs)

@@ -9,7 +9,6 @@ marked o, goal marked x), the image border dashed. Points that leave the image s
 paths outside the border (the loop runs on with simulation.fov = "ignore").
 """
 import argparse
-import json
 
 import matplotlib
 
@@ -28,38 +27,38 @@ def main():
     ap.add_argument("-o", "--output", required=True)
     ap.add_argument("--max-trials", type=int, default=8, help="at most this many trials (rows), default 8")
     args = ap.parse_args()
-    f = vsresults.open_h5(args.results)
-    if "trajectories" not in f:
-        raise vsresults.InputError(f"{args.results}: no trajectories recorded (set record.trajectories)")
-    config = json.loads(vsresults.attr_text(f.attrs["config"]))
-    controllers = config.get("controllers") or [config.get("controller", "quaternion")]
-    width, height = config["scene"].get("image_size", [640, 480]) if isinstance(config.get("scene"), dict) else (640, 480)
-    groups = f["trajectories"]
-    trials = sorted({int(k.split("_")[0]) for k in groups.keys()})[: args.max_trials]
-    if not trials:
-        raise vsresults.InputError(f"{args.results}: no trajectories recorded")
-    angle = f["trials/init_angle_deg"][:]
-    offset = f["trials/init_translation_m"][:]
-    rows_per_trial = len(controllers)
+    with vsresults.committed_trials(args.results) as t:
+        config = t.config()
+        controllers = config["controllers"]
+        width, height = config["scene"].get("image_size", [640, 480])
+        recorded = set(t.recorded())
+        trials = sorted({k for k, _ in recorded})[: args.max_trials]
+        if not trials:
+            raise vsresults.InputError(f"{args.results}: no trajectories recorded "
+                                       "(set record.trajectories)")
+        results = {(k, name): t.result(k, name) for k, name in recorded if k in trials}
+        angle = t.column("init_angle_deg")
+        offset = t.column("init_translation_m")
+        row_of = {int(k): i for i, k in reversed(list(enumerate(t.column("trial"))))}
     fig, axes = plt.subplots(len(trials), len(controllers), squeeze=False,
                              figsize=(PANEL_IN * len(controllers), PANEL_IN * 0.8 * len(trials)))
     for r, k in enumerate(trials):
         for c, name in enumerate(controllers):
             ax = axes[r][c]
-            key = str(k) if c == 0 else f"{k}_{name}"
             ax.plot([0, width, width, 0, 0], [0, 0, height, height, 0], "k--", lw=0.7)
-            if key in groups:
-                px = groups[key]["pixels"][:]
-                star = groups[key]["p_star"][:]
+            if (k, name) in results:
+                px = results[(k, name)].pixels
+                star = results[(k, name)].p_star
                 for i in range(px.shape[1]):
-                    ax.plot(px[:, i, 0], px[:, i, 1], color=COLOURS[i], lw=0.9)
-                    ax.plot(px[0, i, 0], px[0, i, 1], "o", color=COLOURS[i], ms=3)
-                    ax.plot(star[i, 0], star[i, 1], "x", color=COLOURS[i], ms=4)
+                    colour = COLOURS[i % len(COLOURS)]
+                    ax.plot(px[:, i, 0], px[:, i, 1], color=colour, lw=0.9)
+                    ax.plot(px[0, i, 0], px[0, i, 1], "o", color=colour, ms=3)
+                    ax.plot(star[i, 0], star[i, 1], "x", color=colour, ms=4)
             ax.set_xlim(-0.5 * width, 1.5 * width)
             ax.set_ylim(1.5 * height, -0.5 * height)  # image v axis points down
             ax.set_aspect("equal")
             ax.tick_params(labelsize=6)
-            row = k * rows_per_trial
+            row = row_of[k]
             if r == 0:
                 ax.set_title(name, fontsize=8)
             if c == 0:

@@ -37,11 +37,10 @@ def level_stats(trials, x):
     """Per distinct value of column x: n, converged, Wilson band, steady-state medians, statuses."""
     xs = trials.column(x).astype(float)
     conv = trials.flag("converged")
-    status = trials.column("status").astype(int)
-    names = trials.status_names()
+    status = trials.column("status")
     ss = {c: trials.column(c).astype(float) for c, _ in SS_COLUMNS}
     # Trials that ran to t_max (converged or timeout): their steady window exists, converged or not.
-    ran = np.isin(status, [code for code, name in names.items() if name in ("converged", "timeout")])
+    ran = np.isin(status, ["converged", "timeout"])
     rows = []
     for level in np.unique(xs):
         m = xs == level
@@ -49,7 +48,7 @@ def level_stats(trials, x):
         lo, hi = vsresults.wilson_interval(k, n)
         row = {"level": float(level), "n": n, "converged": k, "rate": k / n if n else float("nan"),
                "lo": lo, "hi": hi,
-               "failures": collections.Counter(names.get(int(s), str(s)) for s in status[m & ~conv])}
+               "failures": collections.Counter(str(s) for s in status[m & ~conv])}
         for c, _ in SS_COLUMNS:
             for key, sel in ((c, m & conv), (c + "_ran", m & ran)):
                 v = ss[c][sel]

@@ -2,7 +2,8 @@
 
     /usr/bin/python3 analysis/plot_paper_figures.py TRAJ.h5 -o DIR [--trial N]
 
-Reads /trajectories/<N>/ (t, q, qhat, e, v, omega, pixels, V; docs/results.md) from a file written
+Reads the recorded trial N (default: the first the file recorded) as a vsrobust.Result
+(vsrobust.read_result: t, q, qhat, e, v, omega, pixels, V; docs/python.md) from a file written
 by `vsrobust simulate -o` or `vsrobust run` with recorded trajectories, and writes to DIR:
   translation_error.png  e(t) (42)                      Figures 2, 8, 10
   quaternion_error.png   q(t) and its estimate q_hat(t)  Figures 3, 9, 11
@@ -11,12 +12,11 @@ by `vsrobust simulate -o` or `vsrobust run` with recorded trajectories, and writ
   linear_velocity.png    v_c(t) (41)                     Figure 6
   angular_velocity.png   omega_c(t) (38)                 Figure 7
   lyapunov.png           V(t) (50) on a log axis
-The desired pixels p_i* are taken from the dataset /trajectories/<N>/p_star or the root
-attribute p_star (4x2) when present; otherwise the last recorded pixels stand in for the
-final positions. Exit 2 on bad input.
+The desired pixels p_i* are the Result's p_star (the dataset /trajectories/<N>/p_star) when
+the file has it; otherwise the last recorded pixels stand in for the final positions. Exit 2
+on bad input (a trial the file did not record: the message lists those it did).
 """
 import argparse
-import json
 import os
 
 import matplotlib
@@ -28,17 +28,6 @@ from matplotlib.patches import Rectangle  # noqa: E402
 
 import vsresults  # noqa: E402
 
-# Expected trailing shape of each trajectory dataset (the leading axis is time).
-TRAJECTORY_SHAPES = {
-    "t": (),
-    "q": (4,),
-    "qhat": (4,),
-    "e": (3,),
-    "v": (3,),
-    "omega": (3,),
-    "pixels": (None, 2),  # n x N x 2: N >= 4 target points (format 3; 4 before)
-    "V": (),
-}
 POINT_COLOURS = ("tab:blue", "tab:orange", "tab:green", "tab:red")
 
 
@@ -47,71 +36,40 @@ def point_colour(i):
     return POINT_COLOURS[i] if i < len(POINT_COLOURS) else f"C{i % 10}"
 
 
-def shape_matches(shape, tail):
-    """shape[1:] equals tail, with None in tail matching any extent."""
-    return len(shape) == len(tail) + 1 and all(t is None or s == t for s, t in zip(shape[1:], tail))
 DPI = 120
 
 
-def find_trial_group(f, path, trial):
-    """The group /trajectories/<trial> (its name may be zero-padded)."""
-    trajectories = f.get("trajectories")
-    if trajectories is None or len(trajectories) == 0:
-        raise vsresults.InputError(f"{path}: no /trajectories group, or it is empty "
-                                   "(record trajectories with `vsrobust simulate -o` "
-                                   "or record.trajectories > 0)")
-    if str(trial) in trajectories:
-        return trajectories[str(trial)]
-    for name, group in trajectories.items():
-        if name.isdigit() and int(name) == trial:
-            return group
-    available = sorted(trajectories.keys(), key=lambda s: (len(s), s))
-    shown = ", ".join(available[:20]) + (" ..." if len(available) > 20 else "")
-    raise vsresults.InputError(f"{path}: no trajectory for trial {trial}; "
-                               f"recorded trials: {shown}")
+# The trajectory arrays of a vsrobust.Result that the figures draw (the leading axis is time).
+TRAJECTORY_FIELDS = ("t", "q", "qhat", "e", "v", "omega", "pixels", "V")
 
 
-def read_trajectory(path, trial):
-    """Dict of the trajectory datasets of one trial, plus 'p_star' (N x 2) or None."""
-    with vsresults.open_h5(path) as f:
-        group = find_trial_group(f, path, trial)
-        data = {}
-        for name, tail in TRAJECTORY_SHAPES.items():
-            if name not in group:
-                raise vsresults.InputError(f"{path}: {group.name} has no dataset '{name}'")
-            values = np.asarray(group[name][()], dtype=float)
-            if values.ndim == 0 or not shape_matches(values.shape, tail):
-                raise vsresults.InputError(
-                    f"{path}: {group.name}/{name} has shape {values.shape}, "
-                    f"expected (n{''.join(', ' + ('N' if d is None else str(d)) for d in tail)})")
-            data[name] = values
-        n = data["t"].shape[0]
-        if n == 0:
-            raise vsresults.InputError(f"{path}: {group.name} is empty")
-        for name, values in data.items():
-            if values.shape[0] != n:
-                raise vsresults.InputError(f"{path}: {group.name}/{name} has "
-                                           f"{values.shape[0]} rows, t has {n}")
-        p_star = group["p_star"][()] if "p_star" in group else f.attrs.get("p_star")
-        if p_star is not None:
-            p_star = np.asarray(p_star, dtype=float)
-            n_points = data["pixels"].shape[1]
-            if p_star.shape != (n_points, 2):
-                raise vsresults.InputError(f"{path}: p_star has shape {p_star.shape}, "
-                                           f"expected ({n_points}, 2)")
-        data["p_star"] = p_star
-        data["image_size"] = image_size(f)
+def trajectory_data(result):
+    """The arrays of a recorded trial (a vsrobust.Result) for the figures: TRAJECTORY_FIELDS,
+    'p_star' (N x 2, or None) and 'image_size' ((width, height) px from the experiment's
+    scene.image_size, or None)."""
+    data = {name: np.asarray(getattr(result, name), dtype=float) for name in TRAJECTORY_FIELDS}
+    data["p_star"] = None if result.p_star is None else np.asarray(result.p_star, dtype=float)
+    data["image_size"] = image_size(result.config)
     return data
 
 
-def image_size(f):
-    """(width, height) in px from the config attribute's scene.image_size, or None."""
-    if "config" not in f.attrs:
-        return None
+def read_trajectory(path, trial=None):
+    """trajectory_data of a recorded trial of a results file: `trial`, else the first the file
+    recorded (vsrobust.recorded); InputError naming the recorded trials if it has not that one."""
+    recorded = vsresults.vsrobust.recorded(path)
+    if not recorded:
+        raise vsresults.InputError(f"{path}: no recorded trajectory (record trajectories with "
+                                   "`vsrobust simulate -o` or record.trajectories > 0)")
+    return trajectory_data(vsresults.vsrobust.read_result(
+        path, recorded[0][0] if trial is None else trial))
+
+
+def image_size(config):
+    """(width, height) in px from an experiment's scene.image_size, or None."""
     try:
-        size = json.loads(vsresults.attr_text(f.attrs["config"]))["scene"]["image_size"]
+        size = config["scene"]["image_size"]
         width, height = float(size[0]), float(size[1])
-    except (ValueError, KeyError, IndexError, TypeError):
+    except (KeyError, IndexError, TypeError, ValueError):
         return None
     return (width, height) if width > 0 and height > 0 else None
 
@@ -288,8 +246,8 @@ def main():
     parser.add_argument("traj", metavar="TRAJ.h5", help="file with /trajectories/<trial>/")
     parser.add_argument("-o", "--output", metavar="DIR", required=True,
                         help="directory for the PNGs (created if needed)")
-    parser.add_argument("--trial", type=int, default=0, metavar="N",
-                        help="trial whose trajectory to draw (default 0)")
+    parser.add_argument("--trial", type=int, default=None, metavar="N",
+                        help="trial whose trajectory to draw (default: the first recorded)")
     args = parser.parse_args()
 
     data = read_trajectory(args.traj, args.trial)

@@ -13,9 +13,14 @@ the paper's gain condition (weight 2), cond_49_sum the sum condition (weight 1);
 itself needs only (47) (docs/theory.md), so neither gap is "Lyapunov conservatism". A file
 without a requested
 column (one written before it existed) draws the others and says so.
-An axis is logarithmic when --logx/--logy ask for it or, by default, when
-the column is strictly positive and spans more than 1.5 decades. A column with at most 30
-distinct values (a grid axis) gets one cell per value, centred on it.
+An axis is logarithmic when --logx/--logy ask for it or, by default, where the sweep sampled
+the column on a log scale (`loguniform`, or a values grid spanning decades:
+vsrobust.sampled_parameters); a column the sweep did not sample, when it is strictly positive
+and spans more than 1.5 decades. A column with at most 30 distinct values (a grid axis) gets
+one cell per value, centred on it; a continuous axis gets cells for the sample's density
+(density_bins: about CELL_TRIALS trials per cell) unless --bins says. The map is of one control
+law's trials (--controller, default the experiment's first): every law runs the same trials,
+and the title counts them.
 """
 import argparse
 from dataclasses import dataclass
@@ -32,6 +37,8 @@ import vsresults  # noqa: E402
 
 AUTO_LOG_DECADES = 1.5  # a positive column spanning more than this gets a log axis
 MAX_GRID_VALUES = 30    # a column with at most this many distinct values is a grid axis
+CELL_TRIALS = 10        # density_bins: about this many trials per cell of a continuous map
+MIN_BINS, MAX_BINS = 4, 20
 CONDITIONS = {
     "cond_49": "(47)–(49) hold (paper)",
     "cond_49_true": r"(47)–(49) hold (true $z_1^*$, $\|m_1^*\|$)",
@@ -62,6 +69,25 @@ def spans_decades(values, decades=AUTO_LOG_DECADES):
     """True if values are strictly positive and span more than `decades` decades."""
     return bool(values.size and values.min() > 0
                 and np.log10(values.max() / values.min()) > decades)
+
+
+def sampled_log(trials, name, values, grid_decades=AUTO_LOG_DECADES):
+    """Whether an axis of column `name` is logarithmic: where the sweep sampled it, as it was
+    sampled (`loguniform`: yes; uniform, normal: no; a values grid: spanning more than
+    grid_decades decades); a column it did not sample, spans_decades of its values."""
+    d = trials.distributions().get(name)
+    values = values[np.isfinite(values)]
+    if isinstance(d, dict):
+        if isinstance(d.get("values"), list):
+            return spans_decades(values, grid_decades)
+        return d.get("dist") == "loguniform"
+    return spans_decades(values)
+
+
+def density_bins(n):
+    """Cells per continuous axis of a map of n trials: about CELL_TRIALS trials per cell
+    (sqrt(n / CELL_TRIALS) per axis), within MIN_BINS..MAX_BINS."""
+    return int(np.clip(round(np.sqrt(n / CELL_TRIALS)), MIN_BINS, MAX_BINS))
 
 
 def bin_axis(values, bins, log):
@@ -151,19 +177,41 @@ def draw_condition(ax, x_axis, y_axis, holds, cond, notes):
     return None
 
 
-def draw_region(ax, trials, x, y, bins=20, logx=None, logy=None, cond=DEFAULT_CONDITIONS):
-    """Draw the convergence-rate map of trials over columns x, y into ax, with the region of
-    each condition column in cond (a name or a sequence of names) outlined and hatched.
+def law_rows(trials, controller=None):
+    """(name, mask) of one control law's rows: `controller`, else the experiment's first
+    (a file of one law: all rows). InputError for a law the file does not have."""
+    laws = trials.controllers()
+    if controller is None:
+        return laws[0]
+    for name, mask in laws:
+        if name == controller:
+            return name, mask
+    raise vsresults.InputError(f"--controller {controller}: the file's controllers are "
+                               f"{', '.join(name for name, _ in laws)}")
+
+
+def draw_region(ax, trials, x, y, bins=None, logx=None, logy=None, cond=DEFAULT_CONDITIONS,
+                controller=None):
+    """Draw the convergence-rate map of one law's trials (law_rows) over columns x, y into
+    ax, with the region of each condition column in cond (a name or a sequence of names)
+    outlined and hatched; bins None: density_bins of the trials.
 
     Returns the QuadMesh (for a colourbar). Trials with a non-finite x or y are left out.
     """
     conds = as_conditions(cond)
+    law, rows = law_rows(trials, controller)
     xs = trials.column(x).astype(float)
     ys = trials.column(y).astype(float)
     converged = trials.flag("converged")
-    keep = np.isfinite(xs) & np.isfinite(ys)
+    keep = rows & np.isfinite(xs) & np.isfinite(ys)
     if not keep.any():
         raise vsresults.InputError(f"no trial has finite values of both {x} and {y}")
+    n = int(keep.sum())
+    bins = density_bins(n) if bins is None else bins
+    if logx is None:
+        logx = sampled_log(trials, x, xs)
+    if logy is None:
+        logy = sampled_log(trials, y, ys)
     try:
         x_axis = bin_axis(xs[keep], bins, logx)
         y_axis = bin_axis(ys[keep], bins, logy)
@@ -194,15 +242,24 @@ def draw_region(ax, trials, x, y, bins=20, logx=None, logy=None, cond=DEFAULT_CO
     ax.set_ylim(y_axis.edges[0], y_axis.edges[-1])
     ax.set_xlabel(trials.label(x))
     ax.set_ylabel(trials.label(y))
-    n = int(keep.sum())
-    ax.set_title(f"{n} trials, convergence rate {converged[keep].mean():.1%}")
+    ax.set_title(region_title(trials, law, n, converged[keep].mean(),
+                              x_axis.centres.size * y_axis.centres.size))
     return mesh
 
 
-def save_region_map(trials, x, y, filename, bins=20, logx=None, logy=None, cond=DEFAULT_CONDITIONS):
+def region_title(trials, law, n, rate, cells):
+    """'400 trials of the quaternion law (of 3 laws), convergence rate 91.2%, 36 cells'."""
+    laws = len(trials.controllers())
+    of = f" of the {law} law" + (f" (one of {laws} laws on the same trials)" if laws > 1 else "")
+    return f"{n} trials{of}, convergence rate {rate:.1%}, {cells} cells"
+
+
+def save_region_map(trials, x, y, filename, bins=None, logx=None, logy=None,
+                    cond=DEFAULT_CONDITIONS, controller=None):
     """Draw the region map of columns x, y into a new figure and save it as filename."""
     fig, ax = plt.subplots(figsize=(7.5, 6.6))
-    mesh = draw_region(ax, trials, x, y, bins=bins, logx=logx, logy=logy, cond=cond)
+    mesh = draw_region(ax, trials, x, y, bins=bins, logx=logx, logy=logy, cond=cond,
+                       controller=controller)
     fig.colorbar(mesh, ax=ax, label="empirical convergence rate")
     fig.tight_layout()
     fig.savefig(filename, dpi=120)
@@ -218,8 +275,11 @@ def main():
     parser.add_argument("--y", required=True, metavar="COLUMN", help="column on the y axis")
     parser.add_argument("-o", "--output", required=True, metavar="FILE.png",
                         help="image to write")
-    parser.add_argument("--bins", type=int, default=20, metavar="N",
-                        help="cells per continuous axis (default 20)")
+    parser.add_argument("--bins", type=int, default=None, metavar="N",
+                        help="cells per continuous axis (default: about "
+                             f"{CELL_TRIALS} trials per cell, {MIN_BINS} to {MAX_BINS})")
+    parser.add_argument("--controller", metavar="LAW",
+                        help="the control law whose trials are mapped (default: the first)")
     parser.add_argument("--logx", action="store_true", default=None,
                         help="logarithmic x axis (default: automatic)")
     parser.add_argument("--logy", action="store_true", default=None,
@@ -229,12 +289,13 @@ def main():
                         help="condition columns whose regions are outlined, overlaid "
                              "(default: cond_49 cond_49_sum)")
     args = parser.parse_args()
-    if args.bins < 1:
+    if args.bins is not None and args.bins < 1:
         raise vsresults.InputError(f"--bins {args.bins}: must be >= 1")
 
     with vsresults.committed_trials(args.results) as trials:
         vsresults.write_figure(args.output, lambda: save_region_map(
-            trials, args.x, args.y, args.output, bins=args.bins, logx=args.logx, logy=args.logy, cond=args.cond))
+            trials, args.x, args.y, args.output, bins=args.bins, logx=args.logx, logy=args.logy, cond=args.cond,
+            controller=args.controller))
     print(args.output)
     return 0
 

@@ -14,10 +14,9 @@ its `t_end`) or `decay_rate` (NaN taken as 0). With V the sample variance (ddof 
 f_A and f_B together:
     S_i  = mean(f_B (f_ABi - f_A)) / V       first order (Saltelli et al. 2010)
     ST_i = mean((f_A - f_ABi)^2) / (2 V)     total (Jansen 1999)
-(both 0 if V = 0), the same estimators as `vsrobust sensitivity`. The 95% intervals are
-bootstrap percentiles over groups resampled with replacement (default 500 resamples,
-numpy's default_rng seeded with the file's `seed`; the C++ tool uses its own generator, so
-its intervals differ slightly, its point estimates do not).
+(both 0 if V = 0). The indices and their 95% intervals (bootstrap percentiles over groups
+resampled with replacement, default 500 resamples) are the library's, from
+vsrobust.sensitivity: the numbers of `vsrobust sensitivity`.
 
 The figure has one row per parameter (sampler order, top down), a bar for S_i and one for
 ST_i, with the bootstrap intervals as error bars. S_i well below ST_i means the parameter
@@ -76,43 +75,17 @@ class Sobol:
 
 # ---------------------------------------------------------------------------- estimators
 
-def estimate(f):
-    """(S, ST, V, mean) from f of shape (N, d + 2) (columns A, B, AB_1 ... AB_d)."""
-    fa, fb, fab = f[:, 0], f[:, 1], f[:, 2:]
-    both = np.concatenate([fa, fb])
-    variance = float(np.var(both, ddof=1))
-    if not variance > 0:
-        zeros = np.zeros(fab.shape[1])
-        return zeros, zeros.copy(), variance, float(both.mean())
-    first = np.mean(fb[:, None] * (fab - fa[:, None]), axis=0) / variance
-    total = np.mean((fa[:, None] - fab) ** 2, axis=0) / (2 * variance)
-    return first, total, variance, float(both.mean())
+def from_module(result, names, mean, variance):
+    """A Sobol from vsrobust.sensitivity's dict (the library's estimators and bootstrap)."""
+    by_name = {x["parameter"]: x for x in result["indices"]}
+    rows = [by_name[n] for n in names]
 
+    def col(key, i=None):
+        return np.array([r[key] if i is None else r[key][i] for r in rows], dtype=float)
 
-def sobol_indices(f, names, output="f", bootstrap=BOOTSTRAP, seed=0):
-    """Sobol indices of f in Saltelli order (length a multiple of d + 2, d = len(names)).
-
-    The intervals are percentiles of `bootstrap` resamples of the groups (with
-    replacement, numpy default_rng(seed)); with bootstrap < 2 they are NaN.
-    """
-    d = len(names)
-    f = np.asarray(f, dtype=float)
-    if f.size % (d + 2):
-        raise ValueError(f"{f.size} values is not a whole number of groups of {d + 2}")
-    f = f.reshape(-1, d + 2)
-    n = f.shape[0]
-    first, total, variance, mean = estimate(f)
-    lo_hi = [np.full(d, np.nan) for _ in range(4)]
-    if bootstrap > 1:
-        rng = np.random.default_rng(seed)
-        boot_first, boot_total = np.empty((bootstrap, d)), np.empty((bootstrap, d))
-        for b in range(bootstrap):
-            boot_first[b], boot_total[b], _, _ = estimate(f[rng.integers(0, n, size=n)])
-        tail = (100 - CONFIDENCE) / 2
-        lo_hi = [np.percentile(boot, q, axis=0)
-                 for boot in (boot_first, boot_total) for q in (tail, 100 - tail)]
-    return Sobol(output, list(names), n, variance, mean, first, lo_hi[0], lo_hi[1],
-                 total, lo_hi[2], lo_hi[3])
+    return Sobol(result["output"], list(names), int(result["base_points"]), variance, mean,
+                 col("first"), col("first_95", 0), col("first_95", 1),
+                 col("total"), col("total_95", 0), col("total_95", 1))
 
 
 # ------------------------------------------------------------------------------ reading
@@ -126,18 +99,14 @@ def sampled_parameters(trials):
             f"{trials.path}: not a saltelli sweep (config \"sampler\" is "
             f"{json.dumps(sampler) if sampler is not None else 'not given'}); Sobol indices "
             "need \"sampler\": \"saltelli\"")
-    if "sampled_parameters" not in trials.attrs:
+    names = trials.sampled_parameters()
+    if names is None:
         raise vsresults.InputError(
             f"{trials.path}: no root attribute sampled_parameters (written by vsrobust run "
             "for a saltelli sweep); cannot tell d")
-    text = vsresults.attr_text(trials.attrs["sampled_parameters"])
-    try:
-        names = json.loads(text)
-    except ValueError:
-        names = None
     if not isinstance(names, list) or not names:
         raise vsresults.InputError(
-            f"{trials.path}: sampled_parameters is not a non-empty JSON list: {text!r}")
+            f"{trials.path}: sampled_parameters is not a non-empty JSON list: {names!r}")
     return [str(name) for name in names]
 
 
@@ -179,21 +148,13 @@ def output_values(trials, output, d):
     return values[: groups * (d + 2)]
 
 
-def file_seed(trials):
-    """The bootstrap seed: the root attribute `seed`, else the config's, else 0."""
-    if "seed" in trials.attrs:
-        return int(np.asarray(trials.attrs["seed"]).reshape(-1)[0])
-    config = trials.config()
-    if isinstance(config, dict) and isinstance(config.get("seed"), int):
-        return config["seed"]
-    return 0
-
-
 def sensitivity(trials, output="converged", bootstrap=BOOTSTRAP):
-    """Sobol indices of an output of a saltelli sweep; InputError if it is not one."""
+    """Sobol indices of an output of a saltelli sweep (vsrobust.sensitivity), with the mean
+    and variance of f_A and f_B; InputError if it is not one."""
     names = sampled_parameters(trials)
-    f = output_values(trials, output, len(names))
-    s = sobol_indices(f, names, output, bootstrap, file_seed(trials))
+    f = output_values(trials, output, len(names)).reshape(-1, len(names) + 2)[:, :2]
+    s = from_module(vsresults.vsrobust.sensitivity(trials.path, output, bootstrap), names,
+                    float(f.mean()), float(np.var(f, ddof=1)))
     controllers = trials.controllers()
     s.controller, s.controllers = controllers[0][0], len(controllers)
     return s

@@ -20,7 +20,7 @@ N = 9 and N = 35 with M = 4, which separate what the target points buy (e, throu
 the 12 directions buy (the rotation, through R_hat only).
 
 --run runs every (series, level) into DIR (default results/targets-noise) as KEY-sSIGMA.h5 with
-build/vsrobust ($VSROBUST to change), printing the wall time of each run. Without --run the files
+vsrobust.run (the overrides applied by vsrobust.with_overrides, as --set), printing the wall time of each run. Without --run the files
 are read from DIR. Then a Markdown table of the numbers plotted is printed (per series and level:
 trials, converged, the 95% Wilson interval, every status; over the trials that ran to t_max,
 converged or timeout: median and 90th percentile of ss_e_p95, median ss_angle_deg_p95; the
@@ -35,7 +35,6 @@ import argparse
 import collections
 import json
 import os
-import subprocess
 import sys
 import time
 
@@ -78,21 +77,20 @@ def result_path(directory, key, level):
 
 
 def run_all(series, levels, directory, threads, trials):
-    vsrobust = vsresults.vsrobust_program()
+    vsrobust = vsresults.vsrobust
     vsresults.make_output_dir(directory)
-    m4 = ["--set", "scene.vanishing=" + json.dumps(corners_vanishing(), separators=(",", ":")),
-          "--set", "simulation.vanishing_homography=minimal"]
+    m4 = ["scene.vanishing=" + json.dumps(corners_vanishing(), separators=(",", ":")),
+          "simulation.vanishing_homography=minimal"]
     total = time.monotonic()
     for key, label, name, _, _, use_m4 in series:
         for level in levels:
             out = result_path(directory, key, level)
-            cmd = [vsrobust, "run", experiment_path(name), "-o", out, "--threads", str(threads), "--quiet",
-                   "--force", "--set", f"simulation.pixel_noise_px={level:g}",
-                   "--set", "simulation.convergence=practical"] + (m4 if use_m4 else [])
-            if trials:
-                cmd += ["--trials", str(trials)]
+            config = vsrobust.with_overrides(
+                experiment_path(name), [f"simulation.pixel_noise_px={level:g}",
+                                        "simulation.convergence=practical"] + (m4 if use_m4 else []))
             start = time.monotonic()
-            subprocess.run(cmd, check=True, stdout=subprocess.DEVNULL)
+            vsrobust.run(config, out, threads=threads, progress=False, force=True,
+                         trials=trials or None)
             print(f"ran {label}, sigma = {level:g} px: {out} ({time.monotonic() - start:.1f} s)", flush=True)
     print(f"all runs: {time.monotonic() - total:.0f} s", flush=True)
 
@@ -101,16 +99,15 @@ def stats(path):
     with vsresults.Trials(path) as t:
         config = t.config()
         tol_e = float(config["simulation"]["tol_e"])
-        names = t.status_names()
-        status = t.column("status").astype(int)
+        status = t.column("status")
         conv = t.flag("converged")
         e = t.column("ss_e_p95").astype(float)
         ang = t.column("ss_angle_deg_p95").astype(float)
         trial = t.column("trial").astype(int)
         n, k = len(status), int(conv.sum())
-    counts = collections.Counter(names.get(int(s), str(s)) for s in status)
-    ran = np.isin(status, [c for c, nm in names.items() if nm in ("converged", "timeout")])
-    timeout = np.array([names.get(int(s)) == "timeout" for s in status], dtype=bool)
+    counts = collections.Counter(str(s) for s in status)
+    ran = np.isin(status, ["converged", "timeout"])
+    timeout = status == "timeout"
     lo, hi = vsresults.wilson_interval(k, n)
     ev, av = e[ran & np.isfinite(e)], ang[ran & np.isfinite(ang)]
     return {

@@ -2,44 +2,19 @@
 axes from what the sweep sampled.
 
 The root attribute `sampled_parameters` (a JSON list of column names, in sampler order) says
-which inputs the sweep drew; the `config` attribute holds each one's distribution, so an axis
-is logarithmic where the sampling was (`loguniform`, or a `values` grid spanning decades),
-not where a column merely happens to be positive. Used by report.py and plot_compare.py.
+which inputs the sweep drew; vsrobust.sampled_parameters gives each one's distribution in the
+experiment, so an axis is logarithmic where the sampling was (`loguniform`, or a `values` grid
+spanning decades) and linear for uniform and normal draws, not where a column merely happens
+to be positive. Used by report.py and plot_compare.py.
 """
-import json
-
 import numpy as np
 from matplotlib.ticker import FuncFormatter, LogLocator, NullFormatter
 
 import plot_region
 import vsresults
 
-# Where each sampled parameter's distribution sits in the experiment JSON (config attribute).
-CONFIG_PATHS = {
-    "alpha_scale": ("calibration", "alpha_scale"),
-    "beta_scale": ("calibration", "beta_scale"),
-    "phi_offset_deg": ("calibration", "phi_offset_deg"),
-    "u0_offset_px": ("calibration", "u0_offset_px"),
-    "v0_offset_px": ("calibration", "v0_offset_px"),
-    "at11": ("calibration", "A_tilde", "a11"),
-    "at12": ("calibration", "A_tilde", "a12"),
-    "at13": ("calibration", "A_tilde", "a13"),
-    "at22": ("calibration", "A_tilde", "a22"),
-    "at23": ("calibration", "A_tilde", "a23"),
-    "k_omega": ("gains", "k_omega"),
-    "k_v1": ("gains", "k_v1"),
-    "k_v2": ("gains", "k_v2"),
-    "frame_rate_hz": ("simulation", "frame_rate_hz"),
-    "latency_frames": ("simulation", "latency_frames"),
-    "v_max": ("simulation", "v_max"),
-    "omega_max": ("simulation", "omega_max"),
-    "extrinsic_rotation_deg": ("extrinsic", "rotation_deg"),
-    "extrinsic_lever_arm_m": ("extrinsic", "lever_arm_m"),
-    "init_angle_deg": ("initial_pose", "rotation_angle_deg"),
-    "init_translation_m": ("initial_pose", "translation_offset_m"),
-}
 CURVE_BINS = 16         # bins of a continuous parameter's curve
-MIN_BIN_TRIALS = 1      # bins with fewer trials are left out of the curve
+MIN_BIN_TRIALS = 10     # bins with fewer trials get no rate point (their count is still drawn)
 BAND_ALPHA = 0.25       # opacity of a Wilson band
 GRID_LOG_DECADES = 1.5  # a positive values-grid spanning more decades gets a log axis
 
@@ -49,11 +24,8 @@ def sampled_parameters(trials):
 
     None if the file has no `sampled_parameters` attribute (an older file).
     """
-    if "sampled_parameters" not in trials.attrs:
-        return None
-    try:
-        names = json.loads(vsresults.attr_text(trials.attrs["sampled_parameters"]))
-    except ValueError:
+    names = trials.sampled_parameters()
+    if names is None:
         return None
     out = []
     for name in names if isinstance(names, list) else []:
@@ -64,41 +36,29 @@ def sampled_parameters(trials):
     return out
 
 
-def distribution(config, name):
-    """The distribution of a sampled parameter in the config (dict or number), or None."""
-    node = config if isinstance(config, dict) else None
-    for key in CONFIG_PATHS.get(name, ()):
-        node = node.get(key) if isinstance(node, dict) else None
-    return node
+def distribution(trials, name):
+    """The distribution the experiment draws a sampled parameter from (vsrobust's
+    sampled_parameters: a dict), or None where it is not sampled."""
+    return trials.distributions().get(name)
 
 
-def log_axis(config, name, values):
-    """True if the parameter was sampled on a log scale: `loguniform`, or a positive
-    `values` grid spanning more than GRID_LOG_DECADES decades. Unknown: plot_region's rule."""
-    d = distribution(config, name)
-    values = values[np.isfinite(values)]
-    if isinstance(d, dict):
-        if d.get("dist") == "loguniform":
-            return True
-        if d.get("dist") in ("uniform", "normal"):
-            return False
-        if isinstance(d.get("values"), list):
-            return plot_region.spans_decades(values, GRID_LOG_DECADES)
-    return plot_region.spans_decades(values)
+def log_axis(trials, name, values):
+    """True if the parameter was sampled on a log scale (plot_region.sampled_log: `loguniform`,
+    or a positive `values` grid spanning more than GRID_LOG_DECADES decades); uniform and
+    normal draws get a linear axis."""
+    return plot_region.sampled_log(trials, name, values, GRID_LOG_DECADES)
 
 
-def distribution_text(config, name):
-    """'loguniform [0.1, 10]' for a caption; '' if unknown."""
-    d = distribution(config, name)
+def distribution_text(trials, name):
+    """'loguniform [0.1, 10]' for a caption; '' where the parameter is not sampled."""
+    d = distribution(trials, name)
     if not isinstance(d, dict):
         return ""
     if "values" in d:
         return f"{len(d['values'])} values"
     if d.get("dist") == "normal":
         return f"normal (mean {d.get('mean', 0):g}, sd {d.get('sd', 1):g})"
-    if "min" in d and "max" in d:
-        return f"{d.get('dist', '?')} [{d['min']:g}, {d['max']:g}]"
-    return str(d.get("dist", ""))
+    return f"{d['dist']} [{d['min']:g}, {d['max']:g}]"
 
 
 def edges_for(values, log, bins=CURVE_BINS):
@@ -110,9 +70,22 @@ def edges_for(values, log, bins=CURVE_BINS):
     return np.geomspace(lo, hi, bins + 1) if log else np.linspace(lo, hi, bins + 1)
 
 
-def curve(values, converged, edges):
+def min_bin_trials(counts):
+    """The fewest trials a bin needs for a rate point: MIN_BIN_TRIALS, or a quarter of the
+    median count of the non-empty bins when that is less (a grid of few trials per value keeps
+    its points; a bin of 2 trials among bins of 25 draws no dip)."""
+    counts = np.asarray(counts)
+    filled = counts[counts > 0]
+    if filled.size == 0:
+        return 1
+    return int(min(MIN_BIN_TRIALS, max(1, np.ceil(np.median(filled) / 4))))
+
+
+def curve(values, converged, edges, min_n=None):
     """Per bin (or per distinct value when edges is None): x (centre), trials, converged,
-    rate and the 95% Wilson interval, as arrays; empty bins are left out."""
+    rate and the 95% Wilson interval, as arrays, for the bins of at least min_n trials
+    (default: min_bin_trials of these counts; the dict's "min_n" says which); "counts" holds
+    n, left and right of every non-empty bin, for the trials-per-bin bars."""
     values = np.asarray(values, dtype=float)
     converged = np.asarray(converged, dtype=bool)
     keep = np.isfinite(values)
@@ -126,7 +99,8 @@ def curve(values, converged, edges):
         index = np.clip(np.searchsorted(edges, values, side="right") - 1, 0, len(xs) - 1)
     n = np.bincount(index, minlength=len(xs))
     k = np.bincount(index, weights=converged, minlength=len(xs)).astype(int)
-    used = n >= MIN_BIN_TRIALS
+    min_n = min_bin_trials(n) if min_n is None else int(min_n)
+    used = (n >= min_n) & (n > 0)
     bands = np.array([vsresults.wilson_interval(int(a), int(b)) for a, b in zip(k[used], n[used])])
     bands = bands.reshape(-1, 2)
     if edges is None:  # a grid: half-way to the neighbours (a tenth of the value if alone)
@@ -135,14 +109,32 @@ def curve(values, converged, edges):
         right = np.concatenate((mid, [xs[-1] + (xs[-1] - mid[-1]) if len(xs) > 1 else 1.1 * xs[0]]))
     else:
         left, right = edges[:-1], edges[1:]
+    filled = n > 0
     return {"x": xs[used], "n": n[used], "k": k[used], "rate": k[used] / n[used],
-            "lo": bands[:, 0], "hi": bands[:, 1], "left": left[used], "right": right[used]}
+            "lo": bands[:, 0], "hi": bands[:, 1], "left": left[used], "right": right[used],
+            "min_n": min_n,
+            "counts": {"n": n[filled], "left": left[filled], "right": right[filled],
+                       "short": n[filled] < min_n}}
 
 
 def draw_counts(ax, c, colour="0.7"):
-    """Trials per bin as bars spanning their bins."""
-    width = c["right"] - c["left"]
-    ax.bar(c["left"] + 0.05 * width, c["n"], width=0.9 * width, align="edge", color=colour)
+    """Trials per bin as bars spanning their bins; bins with too few trials for a rate point
+    hatched."""
+    counts = c["counts"]
+    width = counts["right"] - counts["left"]
+    bars = ax.bar(counts["left"] + 0.05 * width, counts["n"], width=0.9 * width, align="edge",
+                  color=colour)
+    for bar, short in zip(bars, counts["short"]):
+        if short:
+            bar.set_hatch("///")
+            bar.set_facecolor("white")
+            bar.set_edgecolor(colour)
+
+
+def min_count_note(c):
+    """The caption's words for the minimum count of a rate point."""
+    return f"rate points: bins of ≥ {c['min_n']} trials" + (
+        " (hatched bars: fewer)" if c["counts"]["short"].any() else "")
 
 
 def draw_curve(ax, c, label, colour, marker="o"):

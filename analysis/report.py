@@ -2,7 +2,8 @@
 
     /usr/bin/python3 analysis/report.py OUT.h5 -o DIR
 
-Everything is computed here from /trials (only the committed rows). DIR/index.html reads top
+The file is read through the vsrobust module (its committed rows, vsrobust.read_trials; the
+summary tables, vsrobust.summarize). DIR/index.html reads top
 to bottom: the file's attributes; "at a glance" (the rate with its 95% Wilson interval, how
 many trials the sufficient conditions cover and how many of those converged, for the
 paper's gain condition (49) and beside it the sum condition on K_v1 + K_v2, cond_49_sum);
@@ -10,7 +11,7 @@ paper's gain condition (49) and beside it the sum condition on K_v1 + K_v2, cond
 theorem's scope (converged / censored / failed); a loud warning listing every trial that
 contradicts Theorem 1 (an in-scope trial of the quaternion law where (47) holds that diverged,
 was lost, timed out without decaying or whose V_c grew: docs/theory.md). Both are taken from
-`vsrobust summarize --format json` (tables theorem47 and theorem1, and the overall counts), not
+vsrobust.summarize (tables theorem47 and theorem1, and the overall counts), not
 computed here: the rule and the censoring exist once, in the library. Then the convergence
 against the sampled parameters (root attribute `sampled_parameters`, log axes where the
 `config` attribute says the sampling was log): a rate curve with Wilson bands for a 1-D
@@ -19,14 +20,16 @@ sweep (rate_curve.png), small multiples (rate_by_parameter.png) and region maps
 region_cond_49_true.png: both with the true values) for more; the tables (overall rate,
 status breakdown, conditions x outcome for (49) and the sum condition side by side,
 margin quantiles for converged and failed trials; the Kaplan-Meier settling table, as
-`vsrobust summarize --format json` computes it: timeouts still decaying right-censored); more
+vsrobust.summarize computes it: timeouts still decaying right-censored); more
 figures (status_breakdown.png, margins.png, settling.png: P(settled by t) per controller as a
 step curve with its 95% band, t_conv.png); the first recorded trajectories in the image with its border
 (pixels_trial_K.png); and the `config` attribute.
 
 A sweep over several controllers (column `controller`) also gets a table of each
 controller's rate and controllers.png (plot_controllers.py against init_angle_deg if it
-varies, else against the first region-map column); the other tables pool all rows. A
+varies, else against the first region-map column); every count is of trials, per law (the
+overall and status tables, conditions x outcome, the region maps: one per law); the margin
+quantiles and the t_conv histogram pool the laws' rows. A
 boundary sweep ("sampler": "boundary", finite edge_empirical) also gets a table of the
 edges and boundary.png (plot_boundary.py). A Saltelli sweep ("sampler": "saltelli") also
 gets a "Global sensitivity" section: first-order and total Sobol indices with bootstrap 95%
@@ -129,29 +132,30 @@ def rate_cells(successes, n):
 # ------------------------------------------------------------------------------- tables
 
 def overall_counts(summary):
-    """(trials, converged, censored, failed) over every controller's overall table of the
-    summary (a censored trial timed out with V still decaying: slow, not failed)."""
-    n = k = c = f = 0
+    """[(law, trials, converged, censored, failed)] from each controller's overall table of
+    the summary (a censored trial timed out with V still decaying: slow, not failed). Every
+    law runs the same trials: the counts are per law, never pooled."""
+    out = []
     for name in summary.get("controller_names") or []:
         table = vsresults.summary_table(summary, "overall", name)
         if table and table["rows"]:
             row = table["rows"][0]
-            n += row["trials"]
-            k += row["converged"]
-            c += row.get("censored") or 0
-            f += row.get("failed", row["trials"] - row["converged"]) or 0
-    return n, k, c, f
+            out.append((name, row["trials"], row["converged"], row.get("censored") or 0,
+                        row.get("failed", row["trials"] - row["converged"]) or 0))
+    return out
 
 
 def overall_section(trials, summary):
-    n, k, c, f = overall_counts(summary)
-    rows = [[n, k, c, f] + rate_cells(k, n)]
-    several = len(trials.controllers()) > 1
+    counts = overall_counts(summary)
+    several = len(counts) > 1
+    rows = [([name] if several else []) + [n, k, c, f] + rate_cells(k, n)
+            for name, n, k, c, f in counts]
     return "<h2>Overall</h2>\n" + html_table(
-        ["rows (trials × controllers)" if several else "trials", "converged", "censored",
-         "failed", "rate", "95% Wilson interval"], rows) + (
+        (["controller"] if several else []) + ["trials", "converged", "censored", "failed",
+                                               "rate", "95% Wilson interval"], rows) + (
         "<p class='note'>Censored: timed out with V still decaying (slow, not failed; column "
-        "<code>censored</code>). The rate counts converged trials only.</p>")
+        "<code>censored</code>). The rate counts converged trials only."
+        + (" Each law runs the same trials." if several else "") + "</p>")
 
 
 def controllers_section(trials, controllers):
@@ -266,17 +270,27 @@ def sensitivity_section(trials, target):
 
 
 def status_counts(trials):
-    """[(code, name, count)] for every named status and any other code present."""
+    """(names, {law: [count of each name]}): every status the module names (in code order)
+    and any other the file's rows hold, counted per control law (each law runs every trial)."""
+    status = trials.column("status")
     names = trials.status_names()
-    codes = trials.column("status").astype(np.int64)
-    present = set(np.unique(codes).tolist())
-    return [(code, trials.status_name(code, names), int((codes == code).sum()))
-            for code in sorted(set(names) | present)]
+    return names, {law: [int((status[mask] == name).sum()) for name in names]
+                   for law, mask in trials.controllers()}
 
 
-def status_section(counts, n):
-    rows = [[code, name, count, pct(count / n)] for code, name, count in counts]
-    return "<h2>Status breakdown</h2>\n" + html_table(["code", "status", "trials", "share"], rows)
+def status_section(counts):
+    names, per_law = counts
+    laws = list(per_law)
+    rows = []
+    for i, name in enumerate(names):
+        row = [name]
+        for law in laws:
+            n = sum(per_law[law])
+            row += [per_law[law][i], pct(per_law[law][i] / n if n else np.nan)]
+        rows.append(row)
+    headers = ["status"] + [h for law in laws for h in (
+        (f"{law}: trials", "share") if len(laws) > 1 else ("trials", "share"))]
+    return "<h2>Status breakdown</h2>\n" + html_table(headers, rows)
 
 
 # The condition columns, each with its short name in labels: the paper's (49), the gain
@@ -298,13 +312,20 @@ def condition_rows(trials, cond):
 
 
 def conditions_section(trials, cond, title):
+    """Conditions x outcome, per control law (each law runs every trial)."""
     converged = trials.flag("converged")
+    laws = trials.controllers()
     rows = []
-    for label, mask in condition_rows(trials, cond):
-        n, k = int(mask.sum()), int((mask & converged).sum())
-        rows.append([label, k, n - k, n] + rate_cells(k, n))
+    for law, rows_of_law in laws:
+        for label, mask in condition_rows(trials, cond):
+            mask = mask & rows_of_law
+            n, k = int(mask.sum()), int((mask & converged).sum())
+            rows.append(([law] if len(laws) > 1 else []) + [label, k, n - k, n]
+                        + rate_cells(k, n))
     return f"<div><h3>{html.escape(title)}</h3>\n" + html_table(
-        ["conditions", "converged", "not converged", "trials", "rate", "95% Wilson"], rows) + "</div>"
+        (["controller"] if len(laws) > 1 else [])
+        + ["conditions", "converged", "not converged", "trials", "rate", "95% Wilson"],
+        rows) + "</div>"
 
 
 def conditions_pair(trials, paper, sharper, paper_title, sharper_title):
@@ -401,10 +422,9 @@ def contradiction_section(trials, summary, margin_values):
     conds = [c for c in ("cond_49", "cond_49_true", "cond_49_sum", "cond_49_sum_true")
              if trials.has(c)]
     extra = [c for c in CONTRADICTION_COLUMNS if trials.has(c)]
-    names = trials.status_names()
     rows = []
     for i in listed[:MAX_LISTED_CONTRADICTIONS]:
-        rows.append([int(trial_ids[i]), trials.status_name(trials.column("status")[i], names)]
+        rows.append([int(trial_ids[i]), str(trials.column("status")[i])]
                     + ["yes" if trials.flag(c)[i] else "no" for c in conds]
                     + [fmt(float(trials.column(c)[i])) for c in extra]
                     + [fmt(float(v[i])) for v in margin_values.values()])
@@ -479,15 +499,25 @@ def controller_x_column(trials, region_pair):
 
 
 def status_figure(counts, filename):
+    """Trials per status, one bar per control law (each law runs every trial)."""
+    names, per_law = counts
     fig, ax = plt.subplots(figsize=(7, 4))
-    labels = [name for _, name, _ in counts]
-    values = [count for _, _, count in counts]
-    colours = ["tab:green" if code == 0 else "tab:red" for code, _, _ in counts]
-    bars = ax.bar(labels, values, color=colours)
-    ax.bar_label(bars, labels=[str(v) for v in values], padding=2)
+    x = np.arange(len(names))
+    width = 0.8 / len(per_law)
+    for j, (law, values) in enumerate(per_law.items()):
+        colour = (CONTROLLER_COLOURS[j % len(CONTROLLER_COLOURS)] if len(per_law) > 1
+                  else ["tab:green" if name == "converged" else "tab:red" for name in names])
+        bars = ax.bar(x + (j - (len(per_law) - 1) / 2) * width, values, width=width,
+                      color=colour, label=law)
+        ax.bar_label(bars, labels=[str(v) for v in values], padding=2, fontsize="small")
+    ax.set_xticks(x, names)
     ax.tick_params(axis="x", labelrotation=20)
     ax.set_ylabel("trials")
-    ax.set_title(f"Status of {sum(values)} trials")
+    n = sum(next(iter(per_law.values())))
+    ax.set_title(f"Status of {n} trials" + (f", per law ({len(per_law)} laws)"
+                                            if len(per_law) > 1 else ""))
+    if len(per_law) > 1:
+        ax.legend(fontsize="small")
     ax.margins(y=0.12)
     fig.tight_layout()
     fig.savefig(filename, dpi=DPI)
@@ -622,9 +652,8 @@ def _controller_masks(trials):
 def rate_curve_figure(trials, x, filename):
     """The rate against one sampled parameter with 95% Wilson bands (one curve per
     controller), the share of trials where (47)-(49) hold (dashed), trials per bin below."""
-    config = trials.config()
     values = trials.column(x).astype(float)
-    log = rate_curves.log_axis(config, x, values)
+    log = rate_curves.log_axis(trials, x, values)
     edges = rate_curves.edges_for(values, log)
     converged = trials.flag("converged")
     fig, (ax, count_ax) = plt.subplots(2, 1, figsize=(9, 5.6), sharex=True,
@@ -648,9 +677,10 @@ def rate_curve_figure(trials, x, filename):
     rate_curves.style_rate_axis(ax, "", log)
     ax.set_xlabel("")
     ax.legend(fontsize="small", loc="best")
-    dist = rate_curves.distribution_text(config, x)
-    ax.set_title(f"Convergence against {x}" + (f" (sampled {dist})" if dist else ""))
-    count_ax.set_ylabel("trials")
+    dist = rate_curves.distribution_text(trials, x)
+    ax.set_title(f"Convergence against {x}" + (f" (sampled {dist})" if dist else "")
+                 + f"; {rate_curves.min_count_note(c)}", fontsize="medium")
+    count_ax.set_ylabel("trials per law" if len(trials.controllers()) > 1 else "trials")
     count_ax.set_xlabel(trials.label(x))
     count_ax.grid(True, alpha=0.3)
     fig.tight_layout()
@@ -661,7 +691,6 @@ def rate_curve_figure(trials, x, filename):
 def parameter_panels_figure(trials, params, filename):
     """Small multiples: the rate against each sampled parameter (marginal over the others),
     with 95% Wilson bands, log axes where the sampling was log."""
-    config = trials.config()
     params = params[:MAX_PARAMETER_PANELS]
     cols = min(PANEL_COLUMNS, len(params))
     rows = (len(params) + cols - 1) // cols
@@ -669,13 +698,13 @@ def parameter_panels_figure(trials, params, filename):
     converged = trials.flag("converged")
     for ax, x in zip(axes.flat, params):
         values = trials.column(x).astype(float)
-        log = rate_curves.log_axis(config, x, values)
+        log = rate_curves.log_axis(trials, x, values)
         edges = rate_curves.edges_for(values, log, bins=10)
         for name, mask, colour in _controller_masks(trials):
             rate_curves.draw_curve(ax, rate_curves.curve(values[mask], converged[mask], edges),
                                    name, colour)
         rate_curves.style_rate_axis(ax, trials.label(x), log)
-        dist = rate_curves.distribution_text(config, x)
+        dist = rate_curves.distribution_text(trials, x)
         if dist:
             ax.set_title(dist, fontsize="small")
     for ax in list(axes.flat)[len(params):]:
@@ -691,10 +720,9 @@ def parameter_panels_figure(trials, params, filename):
 def dependence(trials, x):
     """How strongly the rate depends on a parameter: the chi-square statistic of the rate's
     homogeneity over its bins, per degree of freedom (0 when every trial converged, or none)."""
-    config = trials.config()
     values = trials.column(x).astype(float)
     c = rate_curves.curve(values, trials.flag("converged"),
-                          rate_curves.edges_for(values, rate_curves.log_axis(config, x, values), bins=10))
+                          rate_curves.edges_for(values, rate_curves.log_axis(trials, x, values), bins=10))
     n, k = c["n"].sum(), c["k"].sum()
     p = k / n if n else 0.0
     if len(c["n"]) < 2 or p <= 0 or p >= 1:
@@ -721,7 +749,6 @@ def parameters_section(trials, target):
     """The figures over what the sweep sampled: a rate curve for one parameter, region maps
     (and small multiples) for two or more. Returns (html, region pair or None)."""
     params = rate_curves.sampled_parameters(trials)
-    config = trials.config()
     out = ["<h2>Convergence against the sampled parameters</h2>"]
     if params is None:  # an older file: guess the axes as before
         pair = region_columns(trials)
@@ -734,7 +761,7 @@ def parameters_section(trials, target):
         return "\n".join(out), None
     else:
         out.append("<p class='note'>Sampled: " + ", ".join(
-            f"<code>{html.escape(p)}</code> ({html.escape(rate_curves.distribution_text(config, p) or '?')})"
+            f"<code>{html.escape(p)}</code> ({html.escape(rate_curves.distribution_text(trials, p) or '?')})"
             for p in params) + ".</p>")
         if len(params) == 1:
             x = params[0]
@@ -747,47 +774,54 @@ def parameters_section(trials, target):
                            "z1*, ‖m1*‖). Below: trials per bin."))
             return "\n".join(out), None
         pair = sampled_pair(trials, params)
-        logs = tuple(rate_curves.log_axis(config, c, trials.column(c).astype(float))
+        logs = tuple(rate_curves.log_axis(trials, c, trials.column(c).astype(float))
                      for c in pair) if pair else (None, None)
         parameter_panels_figure(trials, params, target("rate_by_parameter.png"))
         out.append(img("rate_by_parameter.png", "convergence rate against each parameter",
                        "The rate against each sampled parameter, averaged over the others, "
                        "with 95% Wilson bands."))
     if pair:
-        for cond, what in (("cond_49", "with the bounds"), ("cond_49_true", "with the true values")):
-            name = f"region_{cond}.png"
-            sharper = cond.replace("cond_49", "cond_49_sum")
-            plot_region.save_region_map(trials, *pair, target(name), cond=(cond, sharper),
-                                        logx=logs[0], logy=logs[1])
-            out.append(f"<h3>Convergence region over {html.escape(pair[0])} and "
-                       f"{html.escape(pair[1])} ({cond} and {sharper}, {what})</h3>\n"
-                       + img(name, f"region map {cond}",
-                             f"Cell colour: the converged fraction; hatched red: where the "
-                             f"paper's gain condition (weight 2), (47)–(49), holds ({cond}); "
-                             f"hatched white: where the sum condition (weight 1) on "
-                             f"K_v1 + K_v2 holds ({sharper}); both fix the weight of the "
-                             "Lyapunov function, and Theorem 1 itself needs only (47) "
-                             "(docs/theory.md); blank: no trials."))
+        laws = [name for name, _ in trials.controllers()]
+        for law in laws:
+            for cond, what in (("cond_49", "with the bounds"),
+                               ("cond_49_true", "with the true values")):
+                suffix = "" if law == laws[0] else f"_{law}"
+                name = f"region_{cond}{suffix}.png"
+                sharper = cond.replace("cond_49", "cond_49_sum")
+                plot_region.save_region_map(trials, *pair, target(name), cond=(cond, sharper),
+                                            logx=logs[0], logy=logs[1], controller=law)
+                of = f", the {law} law" if len(laws) > 1 else ""
+                out.append(f"<h3>Convergence region over {html.escape(pair[0])} and "
+                           f"{html.escape(pair[1])}{html.escape(of)} ({cond} and {sharper}, "
+                           f"{what})</h3>\n"
+                           + img(name, f"region map {cond}{suffix}",
+                                 f"Cell colour: the converged fraction of the cell's trials "
+                                 f"(about {plot_region.CELL_TRIALS} per cell: cells follow the "
+                                 f"sample's density); hatched red: where the "
+                                 f"paper's gain condition (weight 2), (47)–(49), holds ({cond}); "
+                                 f"hatched white: where the sum condition (weight 1) on "
+                                 f"K_v1 + K_v2 holds ({sharper}); both fix the weight of the "
+                                 "Lyapunov function, and Theorem 1 itself needs only (47) "
+                                 "(docs/theory.md); blank: no trials."))
     else:
         out.append("<p>No region map: fewer than two sampled inputs vary independently.</p>")
     return "\n".join(out), pair
 
 
 def trajectories_section(trials, target):
-    """The recorded trajectories' pixel paths in the image, with its border."""
-    names = []
-    traj = trials.file.get("trajectories")
-    if traj is not None:
-        names = sorted((n for n in traj.keys() if n.isdigit()), key=int)[:MAX_TRAJECTORY_FIGURES]
-    if not names:
+    """The recorded trajectories' pixel paths in the image, with its border (the first
+    MAX_TRAJECTORY_FIGURES recorded trials of the experiment's first law)."""
+    first = trials.controllers()[0][0]
+    recorded = [k for k, law in trials.recorded() if law == first][:MAX_TRAJECTORY_FIGURES]
+    if not recorded:
         return ""
     out = ["<h2>Recorded trajectories in the image</h2>"]
-    for n in names:
-        data = plot_paper_figures.read_trajectory(trials.path, int(n))
-        name = f"pixels_trial_{n}.png"
+    for k in recorded:
+        data = plot_paper_figures.trajectory_data(trials.result(k))
+        name = f"pixels_trial_{k}.png"
         plot_paper_figures.pixel_2d_figure(data, target(name))
-        out.append(img(name, f"pixel trajectories of trial {n}",
-                       f"Trial {n}: the four target points from 'o' to '*' in the image "
+        out.append(img(name, f"pixel trajectories of trial {k}",
+                       f"Trial {k}: the target points from 'o' to '*' in the image "
                        "(dashed: the image border)."))
     return "\n".join(out)
 
@@ -823,17 +857,18 @@ details summary { cursor: pointer; font-weight: bold; }
 
 
 def header_section(trials):
-    attrs = trials.attrs
-    meta = [(key, vsresults.attr_text(attrs[key]))
-            for key in ("format", "version", "seed", "trials", "complete") if key in attrs]
-    meta.append(("rows used", f"{trials.n} of {trials.length}"))
+    info = trials.info
+    meta = [("format", f"vsrobust-trials/{info['format_version']}"), ("seed", info["seed"]),
+            ("trials", info["trials"]), ("controllers", info["controllers"]),
+            ("complete", "yes" if info["complete"] else "no"),
+            ("rows used", f"{trials.n} of {trials.length_declared()}")]
     out = [f"<h1>vsrobust report: {html.escape(os.path.basename(trials.path))}</h1>",
            html_table(["attribute", "value"], meta)]
     if trials.in_progress:
         out.append(f"<p class='partial'>In progress: {trials.n} of {trials.length_declared()} "
                    f"rows committed; a sweep (pid {trials.writer_pid}) is still writing this file, "
                    f"and these tables cover the rows committed so far.</p>")
-    elif "complete" in attrs and not int(np.asarray(attrs["complete"]).reshape(-1)[0]):
+    elif not info["complete"]:
         out.append(f"<p class='partial'>The sweep has not finished: these tables cover the "
                    f"{trials.n} rows committed so far.</p>")
     return "\n".join(out)
@@ -852,34 +887,40 @@ def config_section(trials):
 def glance_section(trials, summary):
     """What a reader wants first: how many trials, how many converged or were censored, what
     Theorem 1 (under (47) alone) covers, whether anything contradicts it."""
-    n, k, c, f = overall_counts(summary)
-    lo, hi = vsresults.wilson_interval(k, n)
-    items = [f"<b>{k} of {n}</b> {'rows' if len(trials.controllers()) > 1 else 'trials'} "
-             f"converged: <b>{pct(k / n if n else np.nan)}</b> (95% Wilson {pct(lo)} – {pct(hi)}); "
-             f"{c} censored (timed out with V still decaying), {f} failed."]
+    counts = overall_counts(summary)
+    several = len(counts) > 1
+    items = []
+    for name, n, k, c, f in counts:
+        lo, hi = vsresults.wilson_interval(k, n)
+        items.append((f"{html.escape(name)}: " if several else "")
+                     + f"<b>{k} of {n}</b> trials converged: <b>{pct(k / n if n else np.nan)}</b> "
+                     f"(95% Wilson {pct(lo)} – {pct(hi)}); {c} censored (timed out with V still "
+                     f"decaying), {f} failed.")
     t47 = vsresults.summary_table(summary, "theorem47", theorem_controller(summary))
     if t47 is not None:
         items += [html.escape(note) for note in t47.get("notes", [])]
+    # The conditions are of a trial's calibration and gains, the same for every law: counted
+    # over the trials of one law (the theorem's, else the first), beside its outcomes.
+    names = [name for name, _ in trials.controllers()]
+    law, rows = plot_region.law_rows(
+        trials, THEOREM_CONTROLLER if THEOREM_CONTROLLER in names else None)
+    n = int(rows.sum())
+    under = f" under the {html.escape(law)} law" if several else ""
     for cond, what in (("cond_49", "with the bounds z̄1*, m̄1*"),
                        ("cond_49_true", "with the true z1*, ‖m1*‖")):
         if trials.has(cond):
-            holds = trials.flag(cond)
-            conv = trials.flag("converged")
+            holds = trials.flag(cond)[rows]
+            conv = trials.flag("converged")[rows]
             text = (f"The paper's gain condition (weight 2), (47)–(49), holds {what} for "
-                    f"{int(holds.sum())} ({pct(holds.mean() if n else np.nan)}); of those, "
-                    f"{int((holds & conv).sum())} converged.")
+                    f"{int(holds.sum())} of {n} trials ({pct(holds.mean() if n else np.nan)}); "
+                    f"of those, {int((holds & conv).sum())} converged{under}.")
             sharper = cond.replace("cond_49", "cond_49_sum")
             if trials.has(sharper):
-                h = trials.flag(sharper)
+                h = trials.flag(sharper)[rows]
                 text += (f" The sum condition (weight 1) K_v1 + K_v2 > kv_sum_bound{'_true' if 'true' in cond else ''} "
                          f"({sharper}) holds for {int(h.sum())} ({pct(h.mean() if n else np.nan)}); "
-                         f"of those, {int((h & conv).sum())} converged.")
+                         f"of those, {int((h & conv).sum())} converged{under}.")
             items.append(text)
-    if len(trials.controllers()) > 1:
-        converged = trials.flag("converged")
-        items.append("Controllers: " + ", ".join(
-            f"{html.escape(name)} {pct(converged[mask].mean() if mask.any() else np.nan)}"
-            for name, mask in trials.controllers()) + ".")
     return "<ul class='glance'>" + "".join(f"<li>{i}</li>" for i in items) + "</ul>"
 
 
@@ -955,7 +996,7 @@ def write_report(trials, out_dir):
         path_section(trials, controllers),
         boundary_section(trials) if boundary else "",
         sensitivity,
-        status_section(counts, trials.n),
+        status_section(counts),
         settling_section(settling) if settling else "",
         "<h2>Fixed-weight conditions × outcome</h2>",
         "<p class='note'>Left, the paper's gain condition (weight 2), (49); right, the sum "

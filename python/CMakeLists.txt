@@ -16,6 +16,8 @@ set_target_properties(vsrobust_python PROPERTIES
   CXX_VISIBILITY_PRESET hidden
   VISIBILITY_INLINES_HIDDEN ON)
 target_link_libraries(vsrobust_python PRIVATE vsrobust_core vsrobust_warnings)
+# src/ for experiment_archive.hpp (the distributions as the experiment file writes them).
+target_include_directories(vsrobust_python PRIVATE ${PROJECT_SOURCE_DIR}/src)
 
 set(package_files __init__.py __init__.pyi _errors.py py.typed)
 foreach(f IN LISTS package_files)

@@ -195,6 +195,52 @@ std::optional<long long> trajectory_trial(const std::string& name) {
   if (end == name.c_str() || (*end != '\0' && *end != '_')) return std::nullopt;
   return k;
 }
+
+// Read every dataset of /trajectories/<name>, checking the group and each dataset's storage, type,
+// size and checksum (FileError naming the first that fails); each is handed to `take`. Returns
+// how many were read. `seen`: the datasets' addresses so far (each trajectory dataset its own).
+template <class Take>
+std::size_t read_trajectory_group(const detail::ReaderState& r, const std::string& name,
+                                  hsize_t file_size, std::set<haddr_t>& seen, Take take) {
+  const std::string group = std::string(schema::kTrajectories) + "/" + name;
+  if (!trajectory_trial(name))
+    throw FileError(r.path + ": " + group +
+                    ": not a trajectory (named <trial> or <trial>_<controller>)");
+  if (const std::string p = storage::group_problem(r.file.get(), group); !p.empty())
+    throw FileError(r.path + ": " + group + ": " + p);
+  const h5::Handle tg(H5Gopen2(r.file.get(), group.c_str(), H5P_DEFAULT));
+  if (!tg.valid()) throw FileError(r.path + ": " + group + ": not a group");
+  std::size_t count = 0;
+  for (const std::string& ds : h5::link_names(tg.get())) {
+    const std::string where = group + "/" + ds;
+    if (const std::string p =
+            storage::dataset_problem(r.file.get(), where, storage::Filters::checksum, seen);
+        !p.empty())
+      throw FileError(r.path + ": " + where + ": " + p);
+    const h5::Handle d(H5Dopen2(tg.get(), ds.c_str(), H5P_DEFAULT));
+    if (!d.valid()) throw FileError(r.path + ": " + where + ": not a dataset");
+    const h5::Handle type(H5Dget_type(d.get())), space(H5Dget_space(d.get()));
+    if (!storage::exact_type(type.get(), ColumnType::f64))
+      throw FileError(r.path + ": " + where + ": type " + schema::type_description(type.get()) +
+                      ", expected float64 of the standard layout");
+    // Stored uncompressed: more values than the file has bytes for is a damaged dataspace.
+    const hssize_t n = H5Sget_simple_extent_npoints(space.get());
+    if (n < 0 || static_cast<hsize_t>(n) > file_size / sizeof(double))
+      throw FileError(r.path + ": " + where + ": " + std::to_string(n) +
+                      " values, more than the file's " + std::to_string(file_size) +
+                      " bytes hold (the file is damaged)");
+    const int rank = H5Sget_simple_extent_ndims(space.get());
+    std::vector<hsize_t> dims(static_cast<std::size_t>(std::max(rank, 0)));
+    if (rank > 0) H5Sget_simple_extent_dims(space.get(), dims.data(), nullptr);
+    TrajectoryDataset t;
+    t.name = ds;
+    t.shape.assign(dims.begin(), dims.end());
+    results_hash::read_trajectory(d.get(), r.path, where, r.facts.version, t.values);
+    take(std::move(t));
+    ++count;
+  }
+  return count;
+}
 }  // namespace
 
 VerifyReport ResultsReader::verify() const {
@@ -239,40 +285,53 @@ VerifyReport ResultsReader::verify() const {
     hsize_t file_size = 0;
     H5Fget_filesize(r.file.get(), &file_size);
     for (const std::string& name : h5::link_names(g.get())) {
-      const std::string group = std::string(schema::kTrajectories) + "/" + name;
-      if (!trajectory_trial(name))
-        throw FileError(r.path + ": " + group +
-                        ": not a trajectory (named <trial> or <trial>_<controller>)");
-      if (const std::string p = storage::group_problem(r.file.get(), group); !p.empty())
-        throw FileError(r.path + ": " + group + ": " + p);
-      const h5::Handle tg(H5Gopen2(r.file.get(), group.c_str(), H5P_DEFAULT));
-      if (!tg.valid()) throw FileError(r.path + ": " + group + ": not a group");
       ++out.trajectories;
-      for (const std::string& ds : h5::link_names(tg.get())) {
-        const std::string where = group + "/" + ds;
-        if (const std::string p =
-                storage::dataset_problem(r.file.get(), where, storage::Filters::checksum, seen);
-            !p.empty())
-          throw FileError(r.path + ": " + where + ": " + p);
-        const h5::Handle d(H5Dopen2(tg.get(), ds.c_str(), H5P_DEFAULT));
-        if (!d.valid()) throw FileError(r.path + ": " + where + ": not a dataset");
-        const h5::Handle type(H5Dget_type(d.get())), space(H5Dget_space(d.get()));
-        if (!storage::exact_type(type.get(), ColumnType::f64))
-          throw FileError(r.path + ": " + where + ": type " + schema::type_description(type.get()) +
-                          ", expected float64 of the standard layout");
-        // Stored uncompressed: more values than the file has bytes for is a damaged dataspace.
-        const hssize_t n = H5Sget_simple_extent_npoints(space.get());
-        if (n < 0 || static_cast<hsize_t>(n) > file_size / sizeof(double))
-          throw FileError(r.path + ": " + where + ": " + std::to_string(n) +
-                          " values, more than the file's " + std::to_string(file_size) +
-                          " bytes hold (the file is damaged)");
-        results_hash::read_trajectory(d.get(), r.path, where, r.facts.version, buf);
-        ++out.trajectory_datasets;
-      }
+      out.trajectory_datasets += static_cast<std::int64_t>(
+          read_trajectory_group(r, name, file_size, seen, [](TrajectoryDataset&&) {}));
     }
     return 0;
   });
   return out;
+}
+
+std::optional<std::string> ResultsReader::text_attribute(const std::string& name) const {
+  const h5::QuietErrors quiet;
+  const detail::ReaderState& r = *impl_;
+  return r.retrying([&] { return h5::read_text(r.file.get(), name.c_str()); });
+}
+
+std::vector<std::string> ResultsReader::trajectory_names() const {
+  const h5::QuietErrors quiet;
+  const detail::ReaderState& r = *impl_;
+  return r.retrying([&] {
+    std::vector<std::string> names;
+    if (H5Lexists(r.file.get(), schema::kTrajectories, H5P_DEFAULT) <= 0) return names;
+    if (const std::string p = storage::group_problem(r.file.get(), schema::kTrajectories);
+        !p.empty())
+      throw FileError(r.path + ": " + schema::kTrajectories + ": " + p);
+    const h5::Handle g(H5Gopen2(r.file.get(), schema::kTrajectories, H5P_DEFAULT));
+    if (!g.valid()) throw FileError(r.path + ": " + schema::kTrajectories + ": not a group");
+    for (const std::string& name : h5::link_names(g.get()))
+      if (trajectory_trial(name)) names.push_back(name);
+    return names;
+  });
+}
+
+std::vector<TrajectoryDataset> ResultsReader::trajectory(const std::string& name) const {
+  const h5::QuietErrors quiet;
+  const detail::ReaderState& r = *impl_;
+  const std::vector<std::string> names = trajectory_names();
+  if (std::find(names.begin(), names.end(), name) == names.end())
+    throw FileError(r.path + ": no trajectory " + schema::kTrajectories + "/" + name);
+  return r.retrying([&] {
+    std::vector<TrajectoryDataset> out;
+    std::set<haddr_t> seen;
+    hsize_t file_size = 0;
+    H5Fget_filesize(r.file.get(), &file_size);
+    read_trajectory_group(r, name, file_size, seen,
+                          [&](TrajectoryDataset&& t) { out.push_back(std::move(t)); });
+    return out;
+  });
 }
 
 std::optional<std::string> resume_refusal(const ResultsReader& r) {

@@ -142,8 +142,15 @@ if(VSROBUST_PYTHON)
   # -p no:cacheprovider: nothing written into the source tree.
   add_test(NAME python_module
     COMMAND ${Python3_EXECUTABLE} -m pytest -q -p no:cacheprovider ${PROJECT_SOURCE_DIR}/python/tests)
-  set_tests_properties(python_module PROPERTIES TIMEOUT 600
-    ENVIRONMENT "PYTHONPATH=${VSROBUST_PYTHON_BUILD_DIR};VSROBUST=$<TARGET_FILE:vsrobust>;VSROBUST_SOURCE_DIR=${PROJECT_SOURCE_DIR}")
+  # A results file with a control law that the readers do not have (fixtures/registered_law.cpp).
+  add_executable(vsrobust_registered_law fixtures/registered_law.cpp)
+  target_link_libraries(vsrobust_registered_law PRIVATE vsrobust_core vsrobust_warnings)
+  set(_python_env "PYTHONPATH=${VSROBUST_PYTHON_BUILD_DIR};VSROBUST=$<TARGET_FILE:vsrobust>;VSROBUST_SOURCE_DIR=${PROJECT_SOURCE_DIR};VSROBUST_REGISTERED_LAW=$<TARGET_FILE:vsrobust_registered_law>")
+  set_tests_properties(python_module PROPERTIES TIMEOUT 600 ENVIRONMENT "${_python_env}")
+  # The analysis scripts: on the module only (no h5py, no subprocess), and each one run.
+  add_test(NAME analysis_scripts
+    COMMAND ${Python3_EXECUTABLE} -m pytest -q -p no:cacheprovider ${PROJECT_SOURCE_DIR}/tests/analysis)
+  set_tests_properties(analysis_scripts PROPERTIES TIMEOUT 300 ENVIRONMENT "${_python_env}")
   # The notebook-style example runs start to end (figures in build/python-example/).
   file(MAKE_DIRECTORY ${CMAKE_BINARY_DIR}/python-example)
   add_test(NAME python_example

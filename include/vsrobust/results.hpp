@@ -118,6 +118,14 @@ struct VerifyReport {
   std::int64_t uncommitted_rows = 0;  // in the longest column beyond rows_committed (not read)
 };
 
+/// One dataset of a recorded trajectory (/trajectories/<name>/<dataset>): its values in row-major
+/// order and its shape (t: n; q: n x 4; pixels: n x N x 2; p_star: N x 2; ...).
+struct TrajectoryDataset {
+  std::string name;
+  std::vector<std::int64_t> shape;
+  std::vector<double> values;
+};
+
 /// Read access to a results file, validated when opened.
 class ResultsReader {
  public:
@@ -159,6 +167,14 @@ class ResultsReader {
   /// Read every chunk of the committed rows of every column and every trajectory dataset
   /// (each read checks the Fletcher32 and gzip checksums): FileError naming the first that fails.
   VerifyReport verify() const;
+  /// A text root attribute (e.g. sampled_parameters), if the file has it.
+  std::optional<std::string> text_attribute(const std::string& name) const;
+  /// The recorded trajectories' group names ("<trial>" for the first controller,
+  /// "<trial>_<controller>" for the others), in the file's order; empty when none is recorded.
+  std::vector<std::string> trajectory_names() const;
+  /// Every dataset of /trajectories/<name>, each read with its checksum checked (FileError
+  /// naming the file and the dataset if it fails, or if there is no such trajectory).
+  std::vector<TrajectoryDataset> trajectory(const std::string& name) const;
 
  private:
   friend class ResultsWriter;  // its resume copies trajectories from the open file

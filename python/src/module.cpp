@@ -28,12 +28,15 @@
 #include "vsrobust/report.hpp"
 #include "vsrobust/results.hpp"
 #include "vsrobust/sampling.hpp"
+#include "vsrobust/sensitivity.hpp"
 #include "vsrobust/stats.hpp"
 #include "vsrobust/summary.hpp"
 #include "vsrobust/sweep.hpp"
 #include "vsrobust/trial.hpp"
 #include "vsrobust/version.hpp"
 #include "vsrobust/worst.hpp"
+
+#include "experiment_archive.hpp"  // src/: distribution_json, the experiment file's form
 
 namespace py = pybind11;
 using nlohmann::json;
@@ -409,28 +412,93 @@ py::object run(const std::string& kind, py::handle value, const std::string& out
   return std::move(d);
 }
 
+// The committed rows of /trials and the names of the code columns as the file gives them
+// (opening the file registers the control laws it names that this program lacks: a law the
+// writing program registered reads by its name).
 py::object read_trials(const std::string& path) {
   const ResultsReader r(path);
-  py::dict d;
+  py::dict columns, names;
   for (const Column& c : trial_columns()) {
     if (!r.has_column(c.name)) continue;
     py::object a = owned(r.column(c.name));
     if (c.type != ColumnType::f64)
       a = a.attr("astype")(c.type == ColumnType::u8 ? "bool" : column_dtype(c.type));
-    d[c.name] = a;
+    columns[c.name] = a;
+    if (const auto code_names = column_code_names(c.name); !code_names.empty())
+      names[c.name] = code_names;
   }
-  return d;
+  py::dict d;
+  d["columns"] = columns;
+  d["names"] = names;
+  return std::move(d);
 }
 
-py::object results_info(const std::string& path) {
-  const ResultsReader r(path);
+py::dict info_dict(const ResultsReader& r) {
   py::dict d;
   d["rows"] = r.rows();
   d["trials"] = r.trials();
+  d["controllers"] = r.controllers();
   d["complete"] = r.complete();
+  d["in_progress"] = r.in_progress();
+  d["writer_pid"] = r.writer_pid() ? py::object(py::int_(*r.writer_pid())) : py::object(py::none());
+  d["format_version"] = r.format_version();
   d["seed"] = r.seed();
   d["config"] = to_py(json::parse(r.config()));
+  const auto sampled = r.text_attribute("sampled_parameters");
+  d["sampled_parameters"] = sampled ? to_py(json::parse(*sampled)) : py::object(py::none());
+  d["trajectories"] = r.trajectory_names();
   return d;
+}
+
+py::object results_info(const std::string& path) { return info_dict(ResultsReader(path)); }
+
+// `vsrobust check`: the validation, then every chunk and trajectory dataset read (FileError
+// naming the first that fails).
+py::object check(const std::string& path) {
+  const ResultsReader r(path);
+  VerifyReport v;
+  {
+    py::gil_scoped_release nogil;
+    v = r.verify();
+  }
+  py::dict d = info_dict(r);
+  d["chunks"] = v.chunks;
+  d["trajectory_datasets"] = v.trajectory_datasets;
+  d["uncommitted_rows"] = v.uncommitted_rows;
+  return std::move(d);
+}
+
+// /trajectories/<name>: each dataset as a NumPy array of its shape.
+py::object read_trajectory(const std::string& path, const std::string& name) {
+  const ResultsReader r(path);
+  py::dict d;
+  for (TrajectoryDataset& t : r.trajectory(name)) {
+    std::vector<py::ssize_t> shape(t.shape.begin(), t.shape.end());
+    d[py::str(t.name)] = owned(std::move(t.values)).attr("reshape")(py::tuple(py::cast(shape)));
+  }
+  return std::move(d);
+}
+
+// The experiment with the CLI's --set overrides applied (as JSON: nothing is validated here).
+py::object with_overrides(const std::string& kind, py::handle value,
+                          const std::vector<std::string>& assignments) {
+  json j = experiment_source(kind, value);
+  for (const std::string& a : assignments) apply_override(j, a);
+  return to_py(j);
+}
+
+// The experiment's sampled quantities in sampler order: column name and distribution (as the
+// experiment file writes it).
+py::object sampled_parameters(const std::string& kind, py::handle value) {
+  const Experiment e = load_experiment(load(kind, value).config);
+  py::list l;
+  for (const Dimension& dim : sampled_dimensions(e)) {
+    py::dict d;
+    d["name"] = dim.name;
+    d["distribution"] = to_py(decl::distribution_json(*dim.distribution));
+    l.append(d);
+  }
+  return std::move(l);
 }
 
 py::object summarize_file(const std::string& path, const std::string& by, int bins,
@@ -509,6 +577,18 @@ PYBIND11_MODULE(_vsrobust, m) {
   m.def("run", &run);
   m.def("read_trials", &read_trials);
   m.def("results_info", &results_info);
+  m.def("check", &check);
+  m.def("read_trajectory", &read_trajectory);
+  m.def("sampled_parameters", &sampled_parameters);
+  m.def("with_overrides", &with_overrides);
+  m.def("sensitivity", [](const std::string& path, const std::string& output, int bootstrap) {
+    v::SensitivityStudy s;
+    {
+      py::gil_scoped_release nogil;
+      s = v::sensitivity_of(path, output, bootstrap);
+    }
+    return to_py(v::sensitivity_json(s.indices, output, s.groups));
+  });
   m.def("summarize", &summarize_file);
   m.def("columns", [] { return to_py(v::columns_json()); });
   m.def("schema", [] { return to_py(v::experiment_schema()); });

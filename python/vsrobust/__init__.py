@@ -11,6 +11,10 @@ The same names as the command line and the experiment file:
     run(config, output, threads=None, ...)    -> dict       vsrobust run
     summarize(path, by=None, ...)             -> dict       vsrobust summarize --format json
     read_trials(path)                         -> dict       /trials of a results file
+    check(path)                               -> dict       vsrobust check --format json
+    recorded(path), read_result(path, trial)  -> Result     /trajectories of a results file
+    sampled_parameters(config)                -> list       what a sweep draws, and how
+    with_overrides(config, ["a.b=1", ...])    -> dict       vsrobust run --set a.b=1
     columns(), schema(), preset(name)                       vsrobust columns / schema
 
 `config` is an experiment: a dict, a JSON string, a path to a JSON file (or to a results
@@ -31,7 +35,9 @@ from . import _vsrobust
 from ._errors import ConfigError, FileError, InputError, Interrupted, WriteError
 
 __all__ = [
-    "validate", "simulate", "conditions", "conditions_box", "worst", "run", "summarize", "read_trials", "results_info",
+    "validate", "simulate", "conditions", "conditions_box", "worst", "run", "summarize", "read_trials",
+    "results_info", "check", "recorded", "read_result", "sampled_parameters", "with_overrides",
+    "sensitivity",
     "columns", "schema", "preset", "wilson_interval", "clopper_pearson_interval", "Result",
     "ConfigError", "FileError", "InputError", "Interrupted", "WriteError",
     "PRESETS", "STATUS_NAMES", "CONTROLLER_NAMES", "mpi_available", "__version__",
@@ -312,15 +318,16 @@ def read_trials(path, as_frame=False):
     """The committed rows of /trials: {column name: NumPy array} (columns(): units, types).
 
     Float columns are float64 (NaN where a value does not apply), counts int32/int64, flags
-    bool; status and controller are named categories: NumPy arrays of their names
-    (STATUS_NAMES, CONTROLLER_NAMES give every name, index = code). With as_frame=True a
-    pandas DataFrame (pandas must be installed), status and controller as pandas Categoricals
-    with every name as a category. The file is validated as `vsrobust summarize` validates it
-    (FileError on a missing, foreign or damaged file).
+    bool; status and controller are named categories: NumPy arrays of their names, the names
+    the file gives its codes (a control law that the program which wrote the file registered
+    reads by its name). With as_frame=True a pandas DataFrame (pandas must be installed),
+    status and controller as pandas Categoricals whose categories are the file's names. The
+    file is validated as `vsrobust summarize` validates it (FileError on a missing, foreign or
+    damaged file).
     """
-    cols = _vsrobust.read_trials(_path(path, "path"))
+    d = _vsrobust.read_trials(_path(path, "path"))
+    cols, names = d["columns"], d["names"]
     import numpy as np
-    names = {"status": STATUS_NAMES, "controller": CONTROLLER_NAMES}
     if as_frame:
         import pandas as pd
         out = {}
@@ -331,14 +338,93 @@ def read_trials(path, as_frame=False):
                 out[k] = a
         return pd.DataFrame(out)
     for k, n in names.items():
-        if k in cols:
-            cols[k] = np.asarray(n)[cols[k]]
+        cols[k] = np.asarray(n)[cols[k]]
     return cols
 
 
 def results_info(path):
-    """The root attributes of a results file: rows (committed), trials, complete, seed, config."""
+    """The root attributes of a results file, validated as read_trials validates it: rows
+    (committed), trials, controllers (of the experiment: rows = trials x controllers),
+    complete, in_progress (a live sweep is still writing it) and writer_pid, format_version,
+    seed, config (the experiment, dict), sampled_parameters (the columns the sweep drew, in
+    sampler order; None in a file without the attribute) and trajectories (the names of the
+    recorded trajectories: "<trial>", "<trial>_<controller>" for the experiment's other laws)."""
     return _vsrobust.results_info(_path(path, "path"))
+
+
+def check(path):
+    """Validate a results file and read every chunk of its committed rows and every recorded
+    trajectory, each against its checksum (`vsrobust check`): results_info's fields and chunks,
+    trajectory_datasets, uncommitted_rows. Raises FileError with vsrobust check's message for a
+    missing, foreign, damaged or tampered file."""
+    return _vsrobust.check(_path(path, "path"))
+
+
+def recorded(path):
+    """The recorded trajectories of a results file as [(trial, controller)], in the file's
+    order (its experiment's `record.trajectories`: the first trials, every controller)."""
+    info = results_info(path)
+    laws = info["config"]["controllers"]  # the filled-in experiment lists them
+    out = []
+    for name in info["trajectories"]:
+        trial, _, law = name.partition("_")
+        out.append((int(trial), law or laws[0]))
+    return out
+
+
+def read_result(path, trial, controller=None):
+    """A recorded trial of a results file as a Result (the one simulate() returns for it): its
+    /trials row, the file's experiment and the trajectory of /trajectories/<trial> (or
+    <trial>_<controller> for a law other than the experiment's first), each dataset checked
+    against its checksum. FileError if the file did not record it (recorded() lists what it
+    did)."""
+    path = _path(path, "path")
+    trial = _integer(trial, "trial")
+    info = results_info(path)
+    laws = info["config"]["controllers"]  # the filled-in experiment lists them
+    law = laws[0] if controller is None else str(controller)
+    name = str(trial) if law == laws[0] else f"{trial}_{law}"
+    if name not in info["trajectories"]:
+        shown = ", ".join(f"{k} ({c})" for k, c in recorded(path)) or "none"
+        raise FileError(f"{path}: no trajectory of trial {trial} ({law}); recorded: {shown}")
+    tr = _vsrobust.read_trajectory(path, name)
+    cols = read_trials(path)
+    rows = [i for i in range(len(cols["trial"]))
+            if cols["trial"][i] == trial and ("controller" not in cols or cols["controller"][i] == law)]
+    row = {k: _scalar(v[rows[0]]) for k, v in cols.items()} if rows else None
+    return Result({"row": row, "config": info["config"], "p_star": tr.pop("p_star", None),
+                   "trajectory": tr}, trial)
+
+
+def _scalar(x):
+    """A NumPy element as the Python scalar simulate()'s row has."""
+    return x.item() if hasattr(x, "item") else x
+
+
+def with_overrides(config, assignments):
+    """The experiment (a dict) with the command line's overrides applied, as `--set` applies
+    them: each "a.b.c=VALUE" sets that key, VALUE parsed as JSON, else taken as a string
+    (docs/cli.md). Nothing is validated until the dict is used; a malformed assignment raises
+    ConfigError with the CLI's message."""
+    return _vsrobust.with_overrides(*_source(config), _strings(assignments, "assignments"))
+
+
+def sensitivity(path, output="converged", bootstrap=500):
+    """First-order and total Sobol indices of a saltelli sweep (`vsrobust sensitivity --format
+    json`): output "converged", "t_conv" (censored at t_end where it never converged) or
+    "decay_rate" (non-finite counts 0), over the first controller's rows in whole Saltelli
+    groups, with bootstrap 95% intervals of `bootstrap` resamples. Returns output, base_points
+    and indices: [{parameter, first, first_95, total, total_95}] in sampler order."""
+    return _vsrobust.sensitivity(_path(path, "path"), str(output), _integer(bootstrap, "bootstrap"))
+
+
+def sampled_parameters(config):
+    """The quantities an experiment samples, in sampler order (the dimensions of its lhs /
+    sobol / grid / saltelli design; the root attribute sampled_parameters of its results):
+    [{"name": column name, "distribution": as the experiment file writes it, e.g.
+    {"dist": "loguniform", "min": 0.1, "max": 10} or {"values": [...]}}]. config: as for
+    validate(), or a results file (the experiment it stores)."""
+    return _vsrobust.sampled_parameters(*_source(config))
 
 
 def columns():
