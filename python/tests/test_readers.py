@@ -1,7 +1,10 @@
 """The module as the one reader of results files: names from the file (a law the writing program
 registered), check, the recorded trajectories as Results, the sampled distributions, --set."""
+import json
 import os
 import subprocess
+import sys
+import textwrap
 
 import numpy as np
 import pytest
@@ -23,36 +26,64 @@ def registered_law_file(tmp_path_factory):
     return out
 
 
+def in_a_fresh_interpreter(code, path):
+    """What `code` prints as JSON, run with PATH bound to the file in another interpreter:
+    reading a file of a law this program lacks registers the law by name for the rest of the
+    process (docs/python.md), which the other tests (columns() against the CLI's) must not see."""
+    p = subprocess.run([sys.executable, "-c", "import json, vsrobust\nPATH = " + repr(str(path))
+                        + "\n" + textwrap.dedent(code)], capture_output=True, text=True)
+    assert p.returncode == 0, p.stderr
+    return json.loads(p.stdout)
+
+
 def test_read_trials_takes_a_registered_laws_name_from_the_file(registered_law_file, cli):
     # Issue 29 item 6: IndexError before (codes indexed into the module's built-in names).
-    cols = vsrobust.read_trials(registered_law_file)
-    assert "renamed_quaternion" not in vsrobust.CONTROLLER_NAMES  # the module lacks the law
-    assert list(dict.fromkeys(cols["controller"].tolist())) == ["quaternion", "renamed_quaternion"]
-    assert (cols["controller"] == "renamed_quaternion").sum() == 6  # one row per trial and law
+    got = in_a_fresh_interpreter("""
+        cols = vsrobust.read_trials(PATH)
+        law = cols["controller"].tolist()
+        print(json.dumps({"known": "renamed_quaternion" in vsrobust.CONTROLLER_NAMES,
+                          "laws": list(dict.fromkeys(law)),
+                          "rows": law.count("renamed_quaternion")}))
+    """, registered_law_file)
+    assert got == {"known": False, "laws": ["quaternion", "renamed_quaternion"], "rows": 6}
     # The CLI reads the same file with the same names.
-    _, csv, _ = run_cli(cli, "export", registered_law_file, "--columns", "trial,controller")
+    _, csv, _ = run_cli(cli, "export", registered_law_file)
     assert csv.count("renamed_quaternion") == 6
 
 
 def test_read_trials_as_frame_has_the_files_categories(registered_law_file):
-    pd = pytest.importorskip("pandas")
-    frame = vsrobust.read_trials(registered_law_file, as_frame=True)
-    assert isinstance(frame["controller"].dtype, pd.CategoricalDtype)
-    assert "renamed_quaternion" in list(frame["controller"].cat.categories)
-    assert (frame["controller"] == "renamed_quaternion").sum() == 6
+    pytest.importorskip("pandas")
+    got = in_a_fresh_interpreter("""
+        frame = vsrobust.read_trials(PATH, as_frame=True)
+        print(json.dumps({"dtype": str(frame["controller"].dtype),
+                          "categories": list(frame["controller"].cat.categories),
+                          "rows": int((frame["controller"] == "renamed_quaternion").sum())}))
+    """, registered_law_file)
+    assert got["dtype"] == "category" and got["rows"] == 6
+    assert got["categories"][-1] == "renamed_quaternion"
 
 
 def test_recorded_trajectories_read_as_results(registered_law_file):
-    assert sorted(vsrobust.recorded(registered_law_file)) == [
-        (0, "quaternion"), (0, "renamed_quaternion"), (1, "quaternion"), (1, "renamed_quaternion")]
-    r = vsrobust.read_result(registered_law_file, 1, "renamed_quaternion")
-    assert r.row["trial"] == 1 and r.row["controller"] == "renamed_quaternion"
-    n = len(r.t)
-    assert r.q.shape == (n, 4) and r.e.shape == (n, 3) and r.pixels.shape == (n, 4, 2)
-    assert r.p_star.shape == (4, 2)
-    assert r.t[-1] == pytest.approx(r.row["t_end"])  # the final state is recorded
-    with pytest.raises(vsrobust.FileError, match="no trajectory of trial 5 .*recorded: 0"):
-        vsrobust.read_result(registered_law_file, 5)
+    got = in_a_fresh_interpreter("""
+        r = vsrobust.read_result(PATH, 1, "renamed_quaternion")
+        try:
+            vsrobust.read_result(PATH, 5)
+            missing = ""
+        except vsrobust.FileError as e:
+            missing = str(e)
+        print(json.dumps({"recorded": sorted(vsrobust.recorded(PATH)),
+                          "row": [r.row["trial"], r.row["controller"], r.row["t_end"]],
+                          "t_last": float(r.t[-1]), "n": len(r.t),
+                          "shapes": [r.q.shape, r.e.shape, r.pixels.shape, r.p_star.shape],
+                          "missing": missing}))
+    """, registered_law_file)
+    assert got["recorded"] == [[0, "quaternion"], [0, "renamed_quaternion"], [1, "quaternion"],
+                               [1, "renamed_quaternion"]]
+    assert got["row"][:2] == [1, "renamed_quaternion"]
+    assert got["t_last"] == pytest.approx(got["row"][2])  # the final state is recorded
+    n = got["n"]
+    assert got["shapes"] == [[n, 4], [n, 3], [n, 4, 2], [4, 2]]
+    assert "no trajectory of trial 5 (quaternion); recorded: 0 (quaternion)" in got["missing"]
 
 
 def test_a_recorded_trajectory_equals_the_simulated_one(tmp_path):
@@ -63,7 +94,9 @@ def test_a_recorded_trajectory_equals_the_simulated_one(tmp_path):
     stored = vsrobust.read_result(out, 2)
     fresh = vsrobust.simulate(cfg, trial=2)
     assert np.array_equal(stored.q, fresh.q) and np.array_equal(stored.e, fresh.e)
-    assert stored.row == fresh.row
+    assert stored.row.keys() == fresh.row.keys()
+    for k, v in fresh.row.items():  # bit for bit, NaN where it does not apply
+        assert stored.row[k] == v or (v != v and stored.row[k] != stored.row[k]), k
 
 
 def test_check_raises_on_a_damaged_file(tmp_path):

@@ -132,16 +132,12 @@ def test_wilson_interval_is_the_summarys(smoke_cli):
     assert list(vsrobust.clopper_pearson_interval(row["converged"], row["trials"])) == row["clopper_pearson_95"]
 
 
-def test_analysis_wilson_is_the_modules():
+def test_analysis_uses_the_module():
     import importlib.util
     import os
     from conftest import SRC
     spec = importlib.util.spec_from_file_location("vsresults", os.path.join(SRC, "analysis", "vsresults.py"))
     vsresults = importlib.util.module_from_spec(spec)
     spec.loader.exec_module(vsresults)
-    assert vsresults._vsrobust is vsrobust  # analysis/ uses the module when it is importable
-    for n in (1, 2, 7, 100, 12345):
-        for k in sorted({0, 1, n // 3, n - 1, n}):
-            lo, hi = vsrobust.wilson_interval(k, n)
-            flo, fhi = vsresults._wilson_formula(k, n, 1.959963984540054)  # its fallback agrees
-            assert abs(lo - flo) < 1e-12 and abs(hi - fhi) < 1e-12, (k, n)
+    assert vsresults.vsrobust is vsrobust  # analysis/ reads through this module
+    assert vsresults.wilson_interval is vsrobust.wilson_interval  # no copy of the formula
