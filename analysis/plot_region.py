@@ -248,10 +248,11 @@ def draw_region(ax, trials, x, y, bins=None, logx=None, logy=None, cond=DEFAULT_
 
 
 def region_title(trials, law, n, rate, cells):
-    """'400 trials of the quaternion law (of 3 laws), convergence rate 91.2%, 36 cells'."""
+    """'400 trials of the quaternion law (one of 3 laws on the same trials)' over
+    'convergence rate 91.2%, 36 cells'."""
     laws = len(trials.controllers())
     of = f" of the {law} law" + (f" (one of {laws} laws on the same trials)" if laws > 1 else "")
-    return f"{n} trials{of}, convergence rate {rate:.1%}, {cells} cells"
+    return f"{n} trials{of}\nconvergence rate {rate:.1%}, {cells} cells"
 
 
 def save_region_map(trials, x, y, filename, bins=None, logx=None, logy=None,
