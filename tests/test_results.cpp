@@ -635,8 +635,10 @@ TEST_CASE(
   }
 }
 
-TEST_CASE("results: a trajectory chunk overwritten with zeros is refused by its hash",
-          "[results][errors]") {
+TEST_CASE(
+    "results: a trajectory reads back as written, q of (19) in its shape; a chunk overwritten "
+    "with zeros is refused by its hash",
+    "[results][errors]") {
   const TempFile path("zeroed.h5");
   {
     ResultsWriter w = ResultsWriter::create(path, config(10), 7, 10, true, 4);
@@ -652,14 +654,32 @@ TEST_CASE("results: a trajectory chunk overwritten with zeros is refused by its 
       tr.V.push_back(1.0 / (1 + i));
     }
     w.write_trajectory("0", tr, desired_pixels(paper_scene()));
+    w.set_text_attribute("sampled_parameters", "[\"alpha_scale\"]");
     w.append({row(0), row(1), row(2), row(3)});
   }
   CHECK(ResultsReader(path).verify().trajectory_datasets == 9);
+  {
+    const ResultsReader r(path);
+    CHECK(r.text_attribute("sampled_parameters") ==
+          std::optional<std::string>("[\"alpha_scale\"]"));
+    CHECK_FALSE(r.text_attribute("no_such_attribute"));
+    CHECK(r.trajectory_names() == std::vector<std::string>{"0"});
+    const std::vector<TrajectoryDataset> read = r.trajectory("0");
+    CHECK(read.size() == 9);
+    const auto q_ds = std::find_if(read.begin(), read.end(),
+                                   [](const TrajectoryDataset& d) { return d.name == "q"; });
+    REQUIRE(q_ds != read.end());
+    CHECK(q_ds->shape == std::vector<std::int64_t>{5, 4});
+    for (int i = 0; i < 5; ++i)  // [q0, q_v] of (19), row by row
+      CHECK(q_ds->values[static_cast<std::size_t>(4 * i + 1)] == 0.1 * i);
+    CHECK_THROWS_WITH(r.trajectory("1"), path.path() + ": no trajectory /trajectories/1");
+  }
   const std::vector<double> q = column_of(path, "/trajectories/0/q");
   zero_first_chunk(path, "/trajectories/0/q");
-  CHECK_THROWS_WITH(ResultsReader(path).verify(),
-                    path.path() +
-                        ": /trajectories/0/q: the values do not match their attribute hash (the "
-                        "file is damaged)");
+  const std::string damaged =
+      path.path() +
+      ": /trajectories/0/q: the values do not match their attribute hash (the file is damaged)";
+  CHECK_THROWS_WITH(ResultsReader(path).verify(), damaged);
+  CHECK_THROWS_WITH(ResultsReader(path).trajectory("0"), damaged);
   CHECK(column_of(path, "/trajectories/0/q") != q);  // HDF5 itself reads the zeros
 }
