@@ -84,7 +84,8 @@ def save_compare_figure(files, labels, x, filename, bins=rate_curves.CURVE_BINS,
     rate_curves.style_rate_axis(ax, "", log)
     ax.set_xlabel("")
     ax.legend(fontsize="small", loc="best")
-    ax.set_title(f"Convergence rate against {x}, {width} runs (95% Wilson bands)")
+    ax.set_title(f"Convergence rate against {x}, {width} runs (95% Wilson bands)\n"
+                 f"{rate_curves.min_count_note(c)}", fontsize="medium")
     several = any(len(t.controllers()) > 1 for t in files)
     count_ax.set_ylabel("trials per law" if several else "trials")
     count_ax.set_xlabel(files[0].label(x))
