@@ -205,7 +205,8 @@ def test_paper_figures_pick_the_recorded_trial(tmp_path):
     cli = os.environ.get("VSROBUST") or pytest.fail("VSROBUST is not set: run through ctest")
     out = tmp_path / "t41.h5"
     subprocess.run([cli, "simulate", os.path.join(SRC, "experiments", "smoke.json"), "--trial",
-                    "41", "-o", out], check=True, capture_output=True)
+                    "41", "--set", "simulation.t_max=2", "-o", out], check=True,
+                   capture_output=True)
     code, stdout, err = script("plot_paper_figures.py", out, "-o", tmp_path / "fig")
     assert code == 0, err
     assert (tmp_path / "fig" / "quaternion_error.png").stat().st_size > 0
