@@ -123,12 +123,12 @@ CompareResult compare_results(const ResultsReader& base, const ResultsReader& ne
     std::size_t differ = 0, first = 0;
     for (std::size_t p = 0; p < pairs.size(); ++p)
       if (!same(x[pairs[p].first], y[pairs[p].second]) && differ++ == 0) first = p;
-    if (differ > 0)
-      refused += std::string(refused.empty() ? "" : "; ") + col + " (" + std::to_string(differ) +
-                 " of " + std::to_string(pairs.size()) + " pairs, first trial " +
-                 std::to_string(static_cast<std::int64_t>(a.col.at("trial")[pairs[first].first])) +
-                 ": " + format_number(x[pairs[first].first], 6) + " vs " +
-                 format_number(y[pairs[first].second], 6) + ")";
+    if (differ == 0) continue;
+    const auto [xs, ys] = format_apart(x[pairs[first].first], y[pairs[first].second]);
+    refused += std::string(refused.empty() ? "" : "; ") + col + " (" + std::to_string(differ) +
+               " of " + std::to_string(pairs.size()) + " pairs, first trial " +
+               std::to_string(static_cast<std::int64_t>(a.col.at("trial")[pairs[first].first])) +
+               ": " + xs + " vs " + ys + ")";
   }
   if (!refused.empty())
     throw InputError(base_name + " and " + new_name + " are not the same sampled trials (seeds " +

@@ -7,6 +7,7 @@
 #include <set>
 #include <sstream>
 
+#include "did_you_mean.hpp"
 #include "vsrobust/error.hpp"
 #include "vsrobust/names.hpp"
 #include "vsrobust/trial.hpp"
@@ -14,33 +15,6 @@
 namespace vsrobust {
 
 namespace {
-
-// The loader's "did you mean" lives in experiment.cpp, private to it; this is the same rule
-// (the fewest single-character edits) for the gate's own names.
-std::size_t edit_distance(const std::string& a, const std::string& b) {
-  std::vector<std::size_t> row(b.size() + 1);
-  for (std::size_t j = 0; j <= b.size(); ++j) row[j] = j;
-  for (std::size_t i = 1; i <= a.size(); ++i) {
-    std::size_t diag = row[0];
-    row[0] = i;
-    for (std::size_t j = 1; j <= b.size(); ++j) {
-      const std::size_t up = row[j];
-      row[j] = std::min({row[j] + 1, row[j - 1] + 1, diag + (a[i - 1] == b[j - 1] ? 0 : 1)});
-      diag = up;
-    }
-  }
-  return row[b.size()];
-}
-std::string nearest(const std::string& word, const std::vector<std::string>& options) {
-  std::string best;
-  std::size_t d = std::string::npos;
-  for (const std::string& o : options)
-    if (edit_distance(word, o) < d) {
-      d = edit_distance(word, o);
-      best = o;
-    }
-  return best;
-}
 
 std::string trim(const std::string& s) {
   const auto b = s.find_first_not_of(" \t");
@@ -132,8 +106,8 @@ Expectation parse_expectation(const std::string& text, const std::string& where)
     lhs = trim(lhs.substr(colon + 1));
     if (!enum_from_name<ControllerKind>(e.controller))
       return fail("unknown controller \"" + e.controller + "\"; controllers are " +
-                  join(enum_names<ControllerKind>()) + "; did you mean \"" +
-                  nearest(e.controller, enum_names<ControllerKind>()) + "\"?");
+                  join(enum_names<ControllerKind>()) +
+                  did_you_mean(e.controller, enum_names<ControllerKind>()));
   }
   // COLUMN_pQ: the last "_p" followed by digits with at most one '.' between digits.
   std::string percentile_column, percentile_q;
@@ -169,21 +143,20 @@ Expectation parse_expectation(const std::string& text, const std::string& where)
     const auto conds = boolean_columns();
     if (std::find(conds.begin(), conds.end(), e.column) == conds.end())
       return fail("\"" + e.column + "\" is not a 0/1 column; rate_where_COND takes one of " +
-                  join(conds) + "; did you mean \"" + nearest(e.column, conds) + "\"?");
+                  join(conds) + did_you_mean(e.column, conds));
   } else if (!percentile_column.empty()) {
     e.metric = ExpectMetric::percentile;
     e.column = percentile_column;
     e.q = std::strtod(percentile_q.c_str(), nullptr);
     if (column_index(e.column) < 0)
-      return fail("no column \"" + e.column + "\" for COLUMN_pQ; did you mean \"" +
-                  nearest(e.column, column_names()) + "\"? (columns: " + join(column_names()) +
+      return fail("no column \"" + e.column + "\" for COLUMN_pQ" +
+                  did_you_mean(e.column, column_names()) + " (columns: " + join(column_names()) +
                   ")");
     if (e.q > 100) return fail("percentile " + percentile_q + ": must be in [0, 100]");
   } else {
     const std::vector<std::string> metrics = {"rate",           "rate_lower", "rate_upper",
                                               "contradictions", "km_median",  "km_p90"};
-    return fail("unknown metric \"" + lhs + "\"; " + kGrammar + "; did you mean \"" +
-                nearest(lhs, metrics) + "\"?");
+    return fail("unknown metric \"" + lhs + "\"; " + kGrammar + did_you_mean(lhs, metrics));
   }
   if (is_rate(e.metric) && (e.threshold < 0 || e.threshold > 1))
     return fail("a rate is a fraction in [0, 1], not " + number +
@@ -261,8 +234,15 @@ ExpectationResult evaluate_one(const Expectation& e, const TrialTable& all, int 
       break;
     }
     case ExpectMetric::contradictions: {
-      r.n = static_cast<std::int64_t>(t.rows());
-      r.value = static_cast<double>(theorem1_flags(t).contradiction_count());
+      const TheoremFlags f = theorem1_flags(t);
+      r.n = f.testable;
+      if (f.testable == 0) {
+        r.vacuous = true;
+        r.reason = "vacuous: no trial in Theorem 1's scope where (47) holds (of " +
+                   std::to_string(t.rows()) + " trials), so there is nothing it could contradict";
+        return r;
+      }
+      r.value = static_cast<double>(f.contradiction_count());
       break;
     }
     case ExpectMetric::km_median:
@@ -342,7 +322,10 @@ std::string measured_text(const ExpectationResult& r) {
     s += ", 95% Wilson [" + format_number(r.wilson->lo, 6) + ", " + format_number(r.wilson->hi, 6) +
          "]";
   s += " over " + std::to_string(r.n) +
-       (r.expectation.metric == ExpectMetric::percentile ? " converged trials" : " trials");
+       (r.expectation.metric == ExpectMetric::percentile ? " converged trials"
+        : r.expectation.metric == ExpectMetric::contradictions
+            ? " trials in Theorem 1's scope where (47) holds"
+            : " trials");
   if (is_rate(r.expectation.metric) && r.censored > 0)
     s += " (" + std::to_string(r.censored) + " censored: timed out with V still decaying)";
   return s;
@@ -366,8 +349,9 @@ std::string theorem_text(const TheoremCheck& c) {
 
 }  // namespace
 
-GateResult evaluate_gate(const std::vector<Expectation>& es, const TrialTable& t) {
+GateResult evaluate_gate(const std::vector<Expectation>& es, const TrialTable& all) {
   GateResult g;
+  const TrialTable t = started_rows(all);  // a trial that never ran is in no rate
   const std::vector<int> cs = controllers_in(t);
   for (const Expectation& e : es) g.results.push_back(evaluate_one(e, t, cs.front()));
   const int q = static_cast<int>(ControllerKind::quaternion);
@@ -394,11 +378,14 @@ Table expectations_table(const GateResult& g) {
                  {"result", "result", ""},           {"measured", "measured", ""},
                  {"wilson_95", "95% Wilson", ""},    {"n", "n", ""},
                  {"censored", "censored", ""},       {"reason", "note", ""}};
-  std::int64_t unmet = 0;
+  std::int64_t unmet = 0, vacuous = 0;
   for (const ExpectationResult& r : g.results) {
     unmet += !r.passed;
+    vacuous += r.vacuous;
     tab.add_row({Cell::text(r.expectation.text), Cell::text(r.controller),
-                 Cell::text(r.passed ? "pass" : "FAIL"),
+                 Cell::text(r.vacuous  ? "vacuous"
+                            : r.passed ? "pass"
+                                       : "FAIL"),
                  !r.reason.empty()               ? Cell::none()
                  : is_rate(r.expectation.metric) ? Cell::rate(r.value)
                                                  : Cell::number(r.value),
@@ -414,9 +401,12 @@ Table expectations_table(const GateResult& g) {
                c.checked ? Cell::number(static_cast<double>(c.contradictions)) : Cell::none(),
                Cell::none(), Cell::none(), Cell::none(), Cell::text(theorem_text(c))});
   unmet += !c.passed;
-  tab.notes.push_back({unmet == 0
-                           ? "All expectations met."
-                           : std::to_string(unmet) + " expectation(s) not met (exit status 3).",
+  tab.notes.push_back({unmet == 0 ? "All expectations met."
+                                  : std::to_string(unmet) + " expectation(s) not met" +
+                                        (vacuous > 0 ? " (" + std::to_string(vacuous) +
+                                                           " vacuous: nothing measured)"
+                                                     : "") +
+                                        " (exit status 3).",
                        unmet > 0});
   return tab;
 }
@@ -440,9 +430,9 @@ std::string junit_xml(const GateResult& g, const std::string& suite) {
     if (r.passed)
       o << "      <system-out>" << xml_escape(what) << "</system-out>\n";
     else
-      o << "      <failure type=\"unmet expectation\" message=\""
-        << xml_escape(what + "; expected " + r.expectation.text) << "\">" << xml_escape(what)
-        << "</failure>\n";
+      o << "      <failure type=\"" << (r.vacuous ? "vacuous expectation" : "unmet expectation")
+        << "\" message=\"" << xml_escape(what + "; expected " + r.expectation.text) << "\">"
+        << xml_escape(what) << "</failure>\n";
     o << "    </testcase>\n";
   }
   o << "    <testcase classname=\"" << cls << "\" name=\"" << xml_escape(kTheoremName) << "\">\n";

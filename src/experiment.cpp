@@ -6,6 +6,7 @@
 #include <set>
 #include <sstream>
 
+#include "did_you_mean.hpp"
 #include "elementary.hpp"
 #include "experiment_fields.hpp"
 #include "vsrobust/homography.hpp"
@@ -72,19 +73,56 @@ std::size_t edit_distance(const std::string& a, const std::string& b) {
   }
   return prev[b.size()];
 }
+}  // namespace decl
 
-std::string nearest(const std::string& word, const std::vector<std::string>& options) {
-  std::string best;
-  std::size_t best_d = ~std::size_t{0};
+std::string did_you_mean(const std::string& word, const std::vector<std::string>& options) {
+  auto quoted = [](const std::vector<std::string>& v) {
+    std::string s;
+    for (std::size_t i = 0; i < v.size(); ++i) s += (i ? ", \"" : "\"") + v[i] + "\"";
+    return s;
+  };
+  auto mean = [&](const std::vector<std::string>& v) {
+    return std::string("; did you mean ") + (v.size() > 1 ? "one of " : "") + quoted(v) + "?";
+  };
+  std::vector<std::string> nearest;
+  std::size_t best = ~std::size_t{0};
   for (const auto& o : options) {
-    const auto d = edit_distance(word, o);
-    if (d < best_d) {
-      best_d = d;
-      best = o;
+    if (o.empty()) continue;
+    const std::size_t d = decl::edit_distance(word, o);
+    if (d < best) nearest.clear();
+    if (d <= best) {
+      best = d;
+      nearest.push_back(o);
     }
   }
-  return best;
+  if (!nearest.empty() && best <= std::max<std::size_t>(2, word.size() / 3)) return mean(nearest);
+  // The '_'-separated words of at least 3 letters.
+  auto words = [](const std::string& s) {
+    std::vector<std::string> out;
+    std::size_t from = 0;
+    for (std::size_t to = 0; to <= s.size(); ++to)
+      if (to == s.size() || s[to] == '_') {
+        if (to - from >= 3) out.push_back(s.substr(from, to - from));
+        from = to + 1;
+      }
+    return out;
+  };
+  const std::vector<std::string> mine = words(word);
+  std::vector<std::string> sharing, named;
+  for (const auto& o : options) {
+    if (o.empty()) continue;
+    named.push_back(o);
+    for (const std::string& w : words(o))
+      if (std::find(mine.begin(), mine.end(), w) != mine.end()) {
+        sharing.push_back(o);
+        break;
+      }
+  }
+  if (!sharing.empty()) return mean(sharing);
+  return "; the names are " + quoted(named);
 }
+
+namespace decl {
 
 std::string show(const json& v) {
   std::string s = v.dump();
@@ -174,8 +212,7 @@ Distribution read_distribution(const json& v, const std::string& path, const Rul
   static const std::vector<std::string> keys = {"dist", "min", "max", "mean", "sd", "values"};
   for (const auto& kv : v.items())
     if (std::find(keys.begin(), keys.end(), kv.key()) == keys.end())
-      throw ConfigError(path + "/" + kv.key() + ": unknown key; did you mean \"" +
-                        nearest(kv.key(), keys) + "\"?");
+      throw ConfigError(path + "/" + kv.key() + ": unknown key" + did_you_mean(kv.key(), keys));
   auto num = [&](const char* k) {
     if (!v.contains(k)) throw ConfigError(path + ": missing \"" + k + "\"");
     return as_number(v.at(k), path + "/" + k);
@@ -225,7 +262,7 @@ Distribution read_distribution(const json& v, const std::string& path, const Rul
   }
   fail(path + "/dist", kind,
        "must be one of \"uniform\", \"loguniform\", \"normal\"" +
-           (ks.empty() ? std::string() : "; did you mean \"" + nearest(ks, kinds) + "\"?"));
+           (ks.empty() ? std::string() : did_you_mean(ks, kinds)));
 }
 
 json distribution_json(const Distribution& d) {
@@ -467,8 +504,7 @@ void DesiredPoseCodec::read(const json& v, const std::string& path, Pose& out) c
   const std::vector<std::string> keys = this->keys();
   for (const auto& kv : v.items())
     if (std::find(keys.begin(), keys.end(), kv.key()) == keys.end())
-      throw ConfigError(path + "/" + kv.key() + ": unknown key; did you mean \"" +
-                        nearest(kv.key(), keys) + "\"?");
+      throw ConfigError(path + "/" + kv.key() + ": unknown key" + did_you_mean(kv.key(), keys));
   if (v.contains("rotation") == v.contains("rotation_sequence_deg"))
     throw ConfigError(path + ": give exactly one of \"rotation\" or \"rotation_sequence_deg\"");
   if (v.contains("rotation")) {
@@ -618,8 +654,7 @@ void ControllersCodec::read(const json& v, const std::string& path,
       if (const auto c = enum_from_name<ControllerKind>(x.get<std::string>())) return *c;
     fail(p, x,
          "must be one of " + quote_list(valid) +
-             (x.is_string() ? "; did you mean \"" + nearest(x.get<std::string>(), valid) + "\"?"
-                            : std::string()));
+             (x.is_string() ? did_you_mean(x.get<std::string>(), valid) : std::string()));
   };
   if (!list) {
     out = {one(v, path)};
@@ -658,8 +693,8 @@ void BoundaryParameterCodec::read(const json& v, const std::string& path, std::s
     fail(path, out,
          "must be one of \"alpha_scale\", \"at11\", \"at12\", \"at13\", \"at22\", \"at23\" (or "
          "absent: random "
-         "directions); did you mean \"" +
-             nearest(out, kBoundaryParameters) + "\"?");
+         "directions)" +
+             did_you_mean(out, kBoundaryParameters));
 }
 json BoundaryParameterCodec::schema() const { return {{"enum", kBoundaryParameters}}; }
 
@@ -693,8 +728,7 @@ void check_keys(const json& j) {
   decl::fields(keys, defaults);
   for (const auto& kv : j.items())
     if (std::find(keys.names().begin(), keys.names().end(), kv.key()) == keys.names().end())
-      throw ConfigError("/" + kv.key() + ": unknown key; did you mean \"" +
-                        decl::nearest(kv.key(), keys.names()) + "\"?");
+      throw ConfigError("/" + kv.key() + ": unknown key" + did_you_mean(kv.key(), keys.names()));
 }
 }  // namespace
 

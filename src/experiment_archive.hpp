@@ -15,6 +15,7 @@
 #include <string>
 #include <vector>
 
+#include "did_you_mean.hpp"
 #include "vsrobust/experiment.hpp"
 
 namespace vsrobust::decl {
@@ -50,7 +51,6 @@ struct Key {
 };
 
 [[noreturn]] void fail(const std::string& path, const json& value, const std::string& rule);
-std::string nearest(const std::string& word, const std::vector<std::string>& options);
 std::string fmt(double x);
 double as_number(const json& v, const std::string& path);
 Distribution read_distribution(const json& v, const std::string& path, const Rule& r);
@@ -307,8 +307,7 @@ void JsonIn::choice(const Key& k, E& v) {
     return;
   }
   fail(child(k.name), x,
-       "must be one of " + quote_list(valid) + "; did you mean \"" +
-           nearest(x.get<std::string>(), valid) + "\"?");
+       "must be one of " + quote_list(valid) + did_you_mean(x.get<std::string>(), valid));
 }
 
 template <class T>
@@ -319,8 +318,8 @@ void JsonIn::object(const Key& k, T& v) {
   fields(keys, v);
   for (const auto& kv : sub.j_.items())
     if (std::find(keys.names().begin(), keys.names().end(), kv.key()) == keys.names().end())
-      throw ConfigError(sub.path_ + "/" + kv.key() + ": unknown key; did you mean \"" +
-                        nearest(kv.key(), keys.names()) + "\"?");
+      throw ConfigError(sub.path_ + "/" + kv.key() + ": unknown key" +
+                        did_you_mean(kv.key(), keys.names()));
   fields(sub, v);
 }
 

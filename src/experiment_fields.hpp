@@ -354,7 +354,8 @@ void fields(A& a, InitialPoseSpec& p) {
        "since other axes lose the features. \"orbit\": the camera on a spherical cap around the "
        "target centre, looking at it. \"explicit\": the listed poses. Random draws are redrawn "
        "(at most max_redraws times, counted) until every feature is in front of the camera and "
-       "inside the image"},
+       "inside the image; with simulation.fov = \"ignore\" the last draw starts if none is "
+       "(every target point in front of the camera)"},
       p.model);
   a.keys_for(p.model, PoseModel::about_centre,
              {"rotation_angle_deg", "axis", "translation_offset_m"}, false, "model");
@@ -412,9 +413,10 @@ void fields(A& a, InitialPoseSpec& p) {
   a.only_if(about || orbit)
       .integer(
           {"max_redraws", "1",
-           "the most redraws of the random parts of a pose until every feature is visible; a trial "
-           "with no "
-           "visible draw is not simulated and gets status fov (accepted and unused with \"paper\")",
+           "the most redraws of the random parts of a pose until every feature is visible; then "
+           "with simulation.fov = \"ignore\" the last draw starts if every feature is in front of "
+           "the camera, and a trial that cannot start is not simulated: status not_started, in no "
+           "rate (accepted and unused with \"paper\")",
            between(1, 1e8)},
           p.max_redraws);
 }
@@ -528,9 +530,9 @@ void fields(A& a, SimulationKeys& s) {
             kPositive},
            o.steady_window_s);
   a.choice({"fov", "",
-            "field of view: \"ignore\" (points may leave the image) or \"fail\" (a target point "
-            "leaving the image "
-            "ends the trial with status fov)"},
+            "field of view: \"ignore\" (points may leave the image, and a start need not see "
+            "them) or \"fail\" (a target point leaving the image ends the trial with status fov; "
+            "a start must see every feature, else the trial is not_started)"},
            o.fov);
   a.number({"depth_min_m", "m",
             "smallest admissible depth of a target point (the paper's delta_1 of (2)), > 0; below "

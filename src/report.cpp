@@ -4,18 +4,21 @@
 #include <cstdio>
 #include <sstream>
 
+#include "vsrobust/table.hpp"
+
 namespace vsrobust {
 
 namespace {
 nlohmann::json value(double x) {
   return std::isfinite(x) ? nlohmann::json(x) : nlohmann::json(nullptr);
 }
-std::string num(double x) {
-  if (std::isnan(x)) return "nan";
-  if (std::isinf(x)) return x > 0 ? "inf" : "-inf";
-  char b[64];
-  std::snprintf(b, sizeof b, "%.6g", x);
-  return b;
+std::string num(double x) { return format_number(x, 6); }
+// An entry of A~ as printed: within kPrintedInteger of an integer it is that integer (a zero
+// of A_hat^-1 A computed as 6.9e-17 prints as 0); the value itself is not changed.
+constexpr double kPrintedInteger = 1e-12;
+std::string entry(double x) {
+  const double n = std::round(x) + 0.0;  // (+ 0.0: no "-0")
+  return num(std::abs(x - n) <= kPrintedInteger ? n : x);
 }
 bool is_condition_column(const std::string& n) {
   static const char* names[] = {"k_omega",   "k_v1",        "k_v2",           "at11",
@@ -75,8 +78,9 @@ std::string conditions_markdown(const TrialRow& r, const std::string& title) {
     << "| quantity | value |\n|:---|---:|\n"
     << "| K_omega, K_v1, K_v2 | " << num(r.in.gains.k_omega) << ", " << num(r.in.gains.k_v1) << ", "
     << num(r.in.gains.k_v2) << " |\n"
-    << "| A~ (10) | [[" << num(r.cond.at11) << ", " << num(r.cond.at12) << ", " << num(r.cond.at13)
-    << "], [0, " << num(r.cond.at22) << ", " << num(r.cond.at23) << "], [0, 0, 1]] |\n"
+    << "| A~ (10) | [[" << entry(r.cond.at11) << ", " << entry(r.cond.at12) << ", "
+    << entry(r.cond.at13) << "], [0, " << entry(r.cond.at22) << ", " << entry(r.cond.at23)
+    << "], [0, 0, 1]] |\n"
     << "| lambda0 (47) | " << num(r.cond.report.lambda0) << " |\n| lambda1 (48) | "
     << num(r.cond.report.lambda1) << " |\n"
     << "| lambda_min, lambda_max of A~'A~ | " << num(r.cond.report.eig_min_AtA) << ", "

@@ -2,6 +2,7 @@
 
 #include <boost/random/sobol.hpp>
 #include <cmath>
+#include <cstdio>
 
 #include "elementary.hpp"
 #include "vsrobust/random.hpp"
@@ -16,6 +17,12 @@ std::uint64_t mix64(std::uint64_t z) {  // SplitMix64 finaliser
   return z ^ (z >> 31);
 }
 
+std::string number(double x) {  // 4 significant digits, for a message
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.4g", x);
+  return buf;
+}
+
 Vector3d unit_vector(double u1, double u2) {  // uniform on the sphere
   const double z = 2.0 * u1 - 1.0, r = std::sqrt(std::max(0.0, 1.0 - z * z));
   const double phi = 2.0 * kPi * u2;
@@ -24,22 +31,39 @@ Vector3d unit_vector(double u1, double u2) {  // uniform on the sphere
 }
 }  // namespace
 
+std::optional<std::string> start_problem(const Scene& scene, const RelativePose& pose,
+                                         double depth_min, const Lens& lens, bool in_image) {
+  const Points xs = points_in_desired(scene);
+  // The first feature outside the image, as a sentence (nullopt: inside, or not asked).
+  auto outside = [&](const std::string& feature,
+                     const Vector3d& pinhole) -> std::optional<std::string> {
+    if (!in_image) return std::nullopt;
+    const Vector3d p = distort_pixel(scene.A, lens, pinhole);
+    if (p.x() >= 0 && p.x() <= scene.image_width && p.y() >= 0 && p.y() <= scene.image_height)
+      return std::nullopt;
+    return feature + " at pixel (" + number(p.x()) + ", " + number(p.y()) + "), outside the " +
+           number(scene.image_width) + " x " + number(scene.image_height) + " image";
+  };
+  for (int i = 0; i < xs.size(); ++i) {
+    const std::string feature = "target point " + std::to_string(i);
+    const Vector3d x = pose.R * xs[i] + pose.x_f;
+    if (!(x.z() > depth_min))
+      return feature + " at depth " + number(x.z()) +
+             " m, not beyond simulation.depth_min_m = " + number(depth_min) + " m";
+    if (auto why = outside(feature, project(scene.A, x))) return why;
+  }
+  for (int i = 0; i < scene.m_v_star.size(); ++i) {
+    const std::string feature = "vanishing point " + std::to_string(i);
+    const Vector3d x = pose.R * scene.m_v_star[i];
+    if (!(x.z() > 0)) return feature + " behind the camera";
+    if (auto why = outside(feature, project(scene.A, x))) return why;
+  }
+  return std::nullopt;
+}
+
 bool all_features_visible(const Scene& scene, const RelativePose& pose, double depth_min,
                           const Lens& lens) {
-  const Points xs = points_in_desired(scene);
-  auto inside = [&](const Vector3d& pinhole) {
-    const Vector3d p = distort_pixel(scene.A, lens, pinhole);
-    return p.x() >= 0 && p.x() <= scene.image_width && p.y() >= 0 && p.y() <= scene.image_height;
-  };
-  for (const auto& x_star : xs) {
-    const Vector3d x = pose.R * x_star + pose.x_f;
-    if (!(x.z() > depth_min) || !inside(project(scene.A, x))) return false;
-  }
-  for (const auto& d : scene.m_v_star) {
-    const Vector3d x = pose.R * d;
-    if (!(x.z() > 0) || !inside(project(scene.A, x))) return false;
-  }
-  return true;
+  return !start_problem(scene, pose, depth_min, lens, true);
 }
 
 std::uint64_t permute_index(std::uint64_t k, std::uint64_t n, std::uint64_t seed,
@@ -231,6 +255,16 @@ TrialInputs TrialSampler::sample_at(std::int64_t trial, const std::vector<double
   }
   if (!with_pose) return p;
   const InitialPoseSpec& ip = e_.initial_pose;
+  // A random draw is redrawn until it is visible. When max_redraws are spent without one, the
+  // last draw still starts under fov = "ignore" if every feature is in front of the camera
+  // (a start need not see them); under "fail" it cannot (status not_started).
+  auto visible = [this](const TrialInputs& t) {
+    return all_features_visible(e_.scene, t.pose, e_.simulation.depth_min_m, t.effects.lens);
+  };
+  auto can_start = [this](const TrialInputs& t) {
+    return !start_problem(e_.scene, t.pose, e_.simulation.depth_min_m, t.effects.lens,
+                          e_.simulation.fov == FovPolicy::fail);
+  };
   // What the initial pose is, whatever the model: its angle and axis u (q_v = u sin(theta/2),
   // (25)-(26)), its offset ||x_f||.
   auto describe = [&p] {
@@ -249,8 +283,7 @@ TrialInputs TrialSampler::sample_at(std::int64_t trial, const std::vector<double
     p.pose =
         relative_pose(ip.poses[static_cast<std::size_t>(k) % ip.poses.size()], e_.scene.desired);
     describe();
-    p.pose_visible =
-        all_features_visible(e_.scene, p.pose, e_.simulation.depth_min_m, p.effects.lens);
+    p.pose_visible = can_start(p);
     return p;
   }
   CounterRng rng(e_.seed, static_cast<std::uint64_t>(k), Stream::kInitialPose);
@@ -264,7 +297,7 @@ TrialInputs TrialSampler::sample_at(std::int64_t trial, const std::vector<double
     const int redraws = p.orbit.tilt_deg > 0 ? ip.max_redraws : 0;
     for (p.init_redraws = 0; p.init_redraws <= redraws; ++p.init_redraws) {
       p.pose = orbit_pose(e_.scene, p.orbit, rng.uniform());
-      if (all_features_visible(e_.scene, p.pose, e_.simulation.depth_min_m, p.effects.lens)) {
+      if (visible(p)) {
         describe();
         p.pose_visible = true;
         return p;
@@ -272,7 +305,7 @@ TrialInputs TrialSampler::sample_at(std::int64_t trial, const std::vector<double
     }
     p.init_redraws = redraws;
     describe();
-    p.pose_visible = false;
+    p.pose_visible = can_start(p);
     return p;
   }
   p.init_angle_deg = draw(ip.rotation_angle_deg);
@@ -282,24 +315,21 @@ TrialInputs TrialSampler::sample_at(std::int64_t trial, const std::vector<double
   // direction; redraw the axis and direction (bounded, counted) until every feature is visible.
   const double theta = deg2rad(p.init_angle_deg);
   const bool fixed_axis = ip.axis.squaredNorm() > 0;
-  for (p.init_redraws = 0; p.init_redraws <= ip.max_redraws; ++p.init_redraws) {
+  bool seen = false;
+  for (p.init_redraws = 0; !seen && p.init_redraws <= ip.max_redraws; ++p.init_redraws) {
     const double a1 = rng.uniform(), a2 = rng.uniform(), b1 = rng.uniform(), b2 = rng.uniform();
     const Vector3d dir = unit_vector(b1, b2);
     // R = exp(-theta [u]x) has the axis u of (21); a random axis is drawn as exp(+theta [a]x).
     p.pose.R =
         fixed_axis ? so3_exp(-theta * ip.axis.normalized()) : so3_exp(theta * unit_vector(a1, a2));
     p.pose.x_f = p.init_translation_m * dir;
-    if (all_features_visible(e_.scene, p.pose, e_.simulation.depth_min_m, p.effects.lens)) {
-      p.pose_visible = true;
-      const Vector4d q = quaternion_from_rotation(p.pose.R);
-      p.init_axis =
-          q.tail<3>().norm() > 0 ? Vector3d(q.tail<3>().normalized()) : Vector3d::Constant(kNaN);
-      return p;
-    }
+    seen = visible(p);
   }
-  p.init_redraws = ip.max_redraws;
-  p.pose_visible = false;
-  p.init_axis = Vector3d::Constant(kNaN);
+  p.init_redraws = seen ? p.init_redraws - 1 : ip.max_redraws;
+  p.pose_visible = seen || can_start(p);
+  const Vector4d q = quaternion_from_rotation(p.pose.R);
+  p.init_axis = p.pose_visible && q.tail<3>().norm() > 0 ? Vector3d(q.tail<3>().normalized())
+                                                         : Vector3d::Constant(kNaN);
   return p;
 }
 
@@ -348,16 +378,37 @@ void check_initial_poses(const Experiment& e, const TrialSampler& sampler) {
           "\"fail\")");
     return;
   }
+  const bool fail = e.simulation.fov == FovPolicy::fail;
+  if (e.initial_pose.model == PoseModel::explicit_) {
+    // Pose i is first run by trial i (with that trial's lens).
+    const auto n = std::min<std::int64_t>(sampler.trials(),
+                                          static_cast<std::int64_t>(e.initial_pose.poses.size()));
+    for (std::int64_t i = 0; i < n; ++i) {
+      const TrialInputs p = sampler.sample(i);
+      const auto why =
+          start_problem(e.scene, p.pose, e.simulation.depth_min_m, p.effects.lens, fail);
+      if (!why) continue;
+      const bool depth = why->find(" at pixel ") == std::string::npos;
+      throw ConfigError(
+          "/initial_pose/poses/" + std::to_string(i) + " (rotation " + number(p.init_angle_deg) +
+          " deg, offset " + number(p.init_translation_m) + " m): " + *why + "; " +
+          (depth ? "a trial cannot start with a feature behind the camera"
+                 : "with simulation.fov = \"fail\" a trial must start with every feature in the "
+                   "image (move the pose, or set simulation.fov = \"ignore\")"));
+    }
+    return;
+  }
   const std::int64_t n = std::min<std::int64_t>(sampler.trials(), 8);
   for (std::int64_t k = 0; k < n; ++k) {
     const TrialInputs p = sampler.sample(k);
-    if (!p.pose_visible && e.initial_pose.model != PoseModel::explicit_)
-      throw ConfigError("/initial_pose: trial " + std::to_string(k) + " (rotation " +
-                        std::to_string(p.init_angle_deg) + " deg, offset " +
-                        std::to_string(p.init_translation_m) +
-                        " m): no pose with every feature visible in " +
-                        std::to_string(e.initial_pose.max_redraws) +
-                        " draws (max_redraws); reduce the angle or offset, or enlarge the image");
+    if (!p.pose_visible)
+      throw ConfigError(
+          "/initial_pose: trial " + std::to_string(k) + " (rotation " +
+          std::to_string(p.init_angle_deg) + " deg, offset " +
+          std::to_string(p.init_translation_m) + " m): no pose with every feature " +
+          (fail ? "visible" : "in front of the camera") + " in " +
+          std::to_string(p.init_redraws + 1) +
+          " draw(s) (initial_pose.max_redraws); reduce the angle or offset, or enlarge the image");
   }
 }
 

@@ -29,6 +29,8 @@ TrialTable TrialTable::where(const std::function<bool(std::size_t)>& keep) const
   out.total_trials = total_trials;
   out.complete = complete;
   out.writer_pid = writer_pid;
+  out.not_started = not_started;
+  out.not_started_draws = not_started_draws;
   const std::size_t n = rows();
   std::vector<std::size_t> kept;
   for (std::size_t i = 0; i < n; ++i)
@@ -38,6 +40,21 @@ TrialTable TrialTable::where(const std::function<bool(std::size_t)>& keep) const
     to.reserve(kept.size());
     for (std::size_t i : kept) to.push_back(values[i]);
   }
+  return out;
+}
+
+TrialTable started_rows(const TrialTable& t) {
+  if (!t.has("status")) return t;
+  const auto& status = t["status"];
+  const bool redraws = t.has("init_redraws");
+  const double code = static_cast<double>(static_cast<int>(Status::not_started));
+  TrialTable out = t.where([&](std::size_t i) { return status[i] != code; });
+  for (std::size_t i = 0; i < t.rows(); ++i)
+    if (status[i] == code) {
+      ++out.not_started;
+      out.not_started_draws +=
+          1 + (redraws && std::isfinite(t["init_redraws"][i]) ? t["init_redraws"][i] : 0.0);
+    }
   return out;
 }
 
@@ -135,6 +152,7 @@ TheoremFlags theorem1_flags(const TrialTable& t) {
   for (std::size_t i = 0; i < t.rows(); ++i) {
     (scope[i] ? f.in_scope : f.out_of_scope) += 1;
     if (!truthy(c47[i])) continue;  // Theorem 1 says nothing where (47) fails
+    f.testable += scope[i];
     const auto k = static_cast<std::int64_t>(trial[i]);
     const double code = t.has("status") ? t["status"][i] : kNaN;
     const auto st =
@@ -212,6 +230,7 @@ Binning bins_of(const TrialTable& t, const SummaryOptions& o) {
   std::vector<double> finite;
   for (double x : by)
     if (std::isfinite(x)) finite.push_back(x);
+  b.dropped = static_cast<std::int64_t>(by.size() - finite.size());
   if (finite.empty()) return b;
   const std::set<double> distinct(finite.begin(), finite.end());
   if (distinct.size() <= static_cast<std::size_t>(std::max(o.bins, kValueBins))) {
@@ -459,6 +478,15 @@ Table overall_table(const TrialTable& t, const SummaryOptions&) {
                Cell::count(c.failed()), Cell::rate(c.rate()),
                Cell::interval(wilson_interval(c.converged, c.n)),
                Cell::interval(clopper_pearson_interval(c.converged, c.n))});
+  if (t.not_started > 0)
+    tab.notes.push_back(
+        {std::to_string(t.not_started) + " trial(s) not started (status not_started): their " +
+             "initial pose could not be drawn or posed as the experiment asks (every feature in " +
+             "front of the camera and, with simulation.fov = \"fail\", in the image, within " +
+             "initial_pose.max_redraws redraws; or an explicit pose that cannot start). They " +
+             "were not simulated and are in no rate: the rate is over the " + std::to_string(c.n) +
+             " trials that ran.",
+         true});
   if (c.censored > 0)
     tab.notes.push_back(
         {"converged / censored / failed: " + std::to_string(c.converged) + " / " +
@@ -495,11 +523,15 @@ Table status_table(const TrialTable& t, const SummaryOptions&) {
       ++other;
   }
   const auto n = static_cast<std::int64_t>(t.rows());
-  for (int i = 0; i < enum_count<Status>(); ++i)
+  for (int i = 0; i < enum_count<Status>(); ++i) {
+    if (static_cast<Status>(i) == Status::not_started) continue;
     tab.add_row({Cell::text(name_of(static_cast<Status>(i))),
                  Cell::count(counts[static_cast<std::size_t>(i)]),
                  Cell::rate(counts[static_cast<std::size_t>(i)], n)});
+  }
   if (other > 0) tab.add_row({Cell::text("?"), Cell::count(other), Cell::rate(other, n)});
+  // Not a share: the shares are of the trials that ran (started_rows).
+  tab.add_row({Cell::text(name_of(Status::not_started)), Cell::count(t.not_started), Cell::none()});
   return tab;
 }
 
@@ -511,36 +543,39 @@ Table timeouts_table(const TrialTable& t, const SummaryOptions&) {
   tab.markdown_notes_only = true;
   tab.columns = {{"timeouts", "timeouts", ""},
                  {"still_decaying", "V still decaying", ""},
-                 {"decay_rate_median", "median decay_rate", "1/s"}};
-  std::vector<double> decay;
-  std::int64_t decaying = 0;
+                 {"decay_rate_median", "median decay_rate of those still decaying", "1/s"}};
+  std::int64_t timeouts = 0;
+  std::vector<double> decaying;  // the decay rates of the timeouts still decaying
   const auto &status = t["status"], &rate = t["decay_rate"];
   const bool has_window = t.has("frac_inside");
   for (std::size_t i = 0; i < t.rows(); ++i)  // asymptotic runs only: in a practical run V is noise
     if (static_cast<int>(status[i]) == static_cast<int>(Status::timeout) &&
         !(has_window && std::isfinite(t["frac_inside"][i]))) {
-      decay.push_back(rate[i]);
-      decaying += is_censored(Status::timeout, rate[i]);
+      ++timeouts;
+      if (is_censored(Status::timeout, rate[i])) decaying.push_back(rate[i]);
     }
-  const Quantiles q = quantiles_of(decay);
-  const auto timeouts = static_cast<std::int64_t>(decay.size());
-  tab.add_row({Cell::count(timeouts), Cell::count(decaying), Cell::number(q.q[2])});
+  const double median = quantiles_of(decaying).q[2];
+  const auto still = static_cast<std::int64_t>(decaying.size());
+  tab.add_row({Cell::count(timeouts), Cell::count(still), Cell::number(median)});
   if (timeouts > 0)
-    tab.notes.push_back({"Of the " + std::to_string(timeouts) + " timeouts, " +
-                         std::to_string(decaying) +
-                         " still had V decaying at t_max (decay_rate > " +
-                         format_number(kStillDecaying) + "/s; median " + format_number(q.q[2]) +
-                         "/s): slow rather than stuck; a longer simulation.t_max would tell."});
+    tab.notes.push_back(
+        {"Of the " + std::to_string(timeouts) + " timeouts, " + std::to_string(still) +
+         " still had V decaying at t_max (decay_rate > " + format_number(kStillDecaying) + "/s" +
+         (still > 0 ? "; their median " + format_number(median) +
+                          "/s): slow rather than stuck; a longer simulation.t_max would tell."
+                    : "): stuck, not slow.")});
   return tab;
 }
 
 Table by_table(const TrialTable& t, const SummaryOptions& o) {
   const Binning b = bins_of(t, o);
   Table tab;
-  if (b.bins.empty()) return tab;
+  if (b.bins.empty() && b.dropped == 0) return tab;
   tab.id = "by";
   tab.title = "Rate by " + b.column +
-              (b.kind == "values" ? std::string(" (one row per value)") : " (" + b.kind + " bins)");
+              (b.kind.empty()       ? std::string()
+               : b.kind == "values" ? std::string(" (one row per value)")
+                                    : " (" + b.kind + " bins)");
   tab.key_columns = 1;
   tab.columns = {{b.column, b.column, ""},
                  {"trials", "trials", ""},
@@ -553,6 +588,13 @@ Table by_table(const TrialTable& t, const SummaryOptions& o) {
                  Cell::rate(bin.converged, bin.n),
                  Cell::interval(wilson_interval(bin.converged, bin.n))});
   }
+  if (b.dropped > 0)
+    tab.notes.push_back({std::to_string(b.dropped) + " of " + std::to_string(t.rows()) +
+                             " trials have no finite " + b.column +
+                             " (NaN: not defined for them, e.g. t_conv of a trial that did not "
+                             "converge) and are in no bin: the rates are over the other " +
+                             std::to_string(static_cast<std::int64_t>(t.rows()) - b.dropped) + ".",
+                         true});
   return tab;
 }
 
@@ -691,7 +733,7 @@ Table initial_poses_table(const TrialTable& t, const SummaryOptions&) {
   const auto &redraws = t["init_redraws"], &axis_z = t["init_axis_z"], &angle = t["init_angle_deg"];
   if (std::all_of(angle.begin(), angle.end(), [&](double a) { return a == angle.front(); }))
     return {};  // one pose
-  double draws = 0;
+  double draws = t.not_started_draws;
   for (double r : redraws) draws += 1 + r;
   std::vector<double> abs_z;
   for (double z : axis_z) abs_z.push_back(std::abs(z));
@@ -706,8 +748,13 @@ Table initial_poses_table(const TrialTable& t, const SummaryOptions&) {
   for (double z : abs_z) near_roll += z > 0.9;
   tab.notes.push_back(
       {"Acceptance of random draws: " + format_number(100.0 * n / draws) + "% (" +
-       std::to_string(t.rows()) + " visible poses in " + format_number(draws) +
-       " draws). |init_axis_z| is the optical-axis component of the initial rotation axis: " +
+       std::to_string(t.rows()) + " poses that can start in " + format_number(draws) + " draws" +
+       (t.not_started > 0 ? "; " + std::to_string(t.not_started) +
+                                " trial(s) found none within initial_pose.max_redraws and "
+                                "were not started (status not_started), " +
+                                format_number(t.not_started_draws) + " of the draws"
+                          : "") +
+       "). |init_axis_z| is the optical-axis component of the initial rotation axis: " +
        std::to_string(near_roll) + " of " + std::to_string(t.rows()) +
        " trials have |init_axis_z| > 0.9, nearly a roll about the optical axis (a uniformly random "
        "axis has 10% of them)."});
@@ -1179,9 +1226,11 @@ TableDocument summarize(const TrialTable& t, const SummaryOptions& o) {
               {"complete", t.complete},
               {"in_progress", t.writer_pid.has_value()}};
   const std::vector<int> cs = controllers_in(t);
+  const TrialTable ran = started_rows(t);
+  doc.meta["not_started"] = ran.not_started;
   nlohmann::json names = nlohmann::json::array();
   for (int c : cs) {
-    const TrialTable rows = cs.size() == 1 ? t : rows_of_controller(t, c);
+    const TrialTable rows = started_rows(cs.size() == 1 ? t : rows_of_controller(t, c));
     TableSection s;
     s.name = controller_name(c);
     if (cs.size() > 1) s.heading = "Controller: " + s.name;
@@ -1193,8 +1242,8 @@ TableDocument summarize(const TrialTable& t, const SummaryOptions& o) {
     names.push_back(controller_name(c));
   }
   doc.meta["controller_names"] = names;
-  if (cs.size() > 1) doc.tables.push_back(comparisons_table(t));
-  Table paths = paths_by_controller_table(t);
+  if (cs.size() > 1) doc.tables.push_back(comparisons_table(ran));
+  Table paths = paths_by_controller_table(ran);
   if (!paths.id.empty()) doc.tables.push_back(std::move(paths));
   return doc;
 }

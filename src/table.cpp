@@ -79,6 +79,12 @@ std::string format_number(double x, int precision) {
   return buf;
 }
 
+std::pair<std::string, std::string> format_apart(double a, double b, int precision) {
+  int p = precision;
+  while (p < 17 && a != b && format_number(a, p) == format_number(b, p)) ++p;
+  return {format_number(a, p), format_number(b, p)};
+}
+
 std::string format_percent(double fraction) {
   if (!std::isfinite(fraction)) return format_number(fraction);
   char buf[32];
@@ -415,23 +421,35 @@ std::string to_csv_long(const TableDocument& d) {
   return o.str();
 }
 
-std::string to_csv_wide(const TableDocument& d, const std::string& id) {
-  std::vector<std::pair<std::string, const Table*>> found;
+TableDocument only_table(const TableDocument& d, const std::string& id) {
+  TableDocument out = d;
   std::set<std::string> ids;
-  for (const TableSection& s : d.sections)
-    for (const Table& t : s.tables) {
+  bool any = false;
+  auto keep = [&](std::vector<Table>& tables) {
+    std::vector<Table> kept;
+    for (Table& t : tables) {
       if (!t.rows.empty()) ids.insert(t.id);
-      if (t.id == id && !t.rows.empty()) found.emplace_back(s.name, &t);
+      if (t.id == id && !t.rows.empty()) kept.push_back(std::move(t));
     }
-  for (const Table& t : d.tables) {
-    if (!t.rows.empty()) ids.insert(t.id);
-    if (t.id == id && !t.rows.empty()) found.emplace_back("", &t);
-  }
-  if (found.empty()) {
+    any = any || !kept.empty();
+    tables = std::move(kept);
+  };
+  for (TableSection& s : out.sections) keep(s.tables);
+  keep(out.tables);
+  if (!any) {
     std::string list;
     for (const auto& i : ids) list += (list.empty() ? "" : ", ") + i;
     throw InputError("--table " + id + ": no such table with rows here; tables are " + list);
   }
+  return out;
+}
+
+std::string to_csv_wide(const TableDocument& d, const std::string& id) {
+  const TableDocument only = only_table(d, id);
+  std::vector<std::pair<std::string, const Table*>> found;
+  for (const TableSection& s : only.sections)
+    for (const Table& t : s.tables) found.emplace_back(s.name, &t);
+  for (const Table& t : only.tables) found.emplace_back("", &t);
   const Table& first = *found.front().second;
   std::ostringstream o;
   o << d.section_column;

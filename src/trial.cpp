@@ -373,14 +373,14 @@ bool in_theorem_scope(const Experiment& e, const TrialRow& row) {
 
 namespace {
 // The row of a trial before its run: the inputs, the conditions, the controller; for a trial
-// without a visible initial pose within max_redraws, its status (fov: a status, not a run).
-// Returns whether the trial is to be run.
+// whose initial pose cannot start (TrialInputs::pose_visible), its status not_started: not
+// run. Returns whether the trial is to be run.
 bool start_row(const Experiment& e, const TrialInputs& in, ControllerKind controller,
                TrialRow& row) {
   row = condition_row(e, in);
   row.controller = controller;
   if (in.pose_visible) return true;
-  row.run.status = Status::fov;
+  row.run.status = Status::not_started;
   row.run.converged = false;
   row.run.t_conv = row.run.final_qv_norm = row.run.final_e_norm = row.run.max_qv_after_conv = kNaN;
   row.run.decay_rate = row.run.max_pixel_error = kNaN;

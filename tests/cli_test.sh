@@ -564,6 +564,58 @@ expect 0 "more than half of the" -- "$V" run "$SRC/experiments/smoke.json" -o "$
 "$V" run "$SRC/experiments/smoke.json" -o "$T/ctrlchar.h5" --trials 4 --quiet --set "name=a$(printf '\x01')b" --expect 'rate >= 0' --junit "$T/ctrlchar.xml" >/dev/null 2>&1
 "$PY" -c "import sys, xml.dom.minidom as m; m.parse(sys.argv[1])" "$T/ctrlchar.xml" && grep -qF 'a\x01b' "$T/ctrlchar.xml" && ok || bad "JUnit XML with a control character in the name is not XML"
 
+# Issue 29: no wrong headline. The new user's study (a 640 x 480 camera), 400 trials (~2 s).
+cat > "$T/study.json" <<'JSON'
+{"name":"new-user-study","seed":3,"trials":400,"sampler":"lhs","scene":{"A":[[600,0,320],[0,600,240],[0,0,1]],"points":[[0.075,0.075,0],[0.075,-0.075,0],[-0.075,-0.075,0],[-0.075,0.075,0]],"vanishing":[[0.25,0.15,1],[0.22,-0.2,1],[-0.27,-0.12,1],[-0.2,0.18,1]],"desired_pose":{"rotation_sequence_deg":[],"translation_m":[0,0,0.5]},"image_size":[640,480]},"calibration":{"alpha_scale":{"dist":"uniform","min":0.7,"max":1.3},"beta_scale":{"dist":"uniform","min":0.7,"max":1.3},"u0_offset_px":{"dist":"uniform","min":-25,"max":25},"v0_offset_px":{"dist":"uniform","min":-25,"max":25}},"gains":{"k_omega":5,"k_v1":2,"k_v2":3},"initial_pose":{"preset":"random","model":"about_centre","rotation_angle_deg":{"dist":"uniform","min":0,"max":60},"translation_offset_m":{"dist":"uniform","min":0,"max":0.2}},"simulation":{"dt":0.001,"t_max":20,"fov":"fail","tol_angle_deg":0.5,"tol_pixel_px":1,"dwell_s":0.5},"bounds":{"z1_star_max":0.55,"m1_star_norm_max":1.05}}
+JSON
+ORBIT='initial_pose={"preset":"random","model":"orbit","polar_deg":{"dist":"uniform","min":0,"max":10},"roll_deg":{"dist":"uniform","min":-60,"max":60}}'
+# 1. Orbit starts that cannot be seen did not start: status not_started, in no rate, said.
+"$V" run "$T/study.json" -o "$T/ns.h5" --quiet --set "$ORBIT" && ok || bad "run of the orbit study"
+expect 0 "trial(s) not started (status not_started)" -- "$V" summarize "$T/ns.h5"
+expect 0 "trial(s) found none within initial_pose.max_redraws and were not started" -- "$V" summarize "$T/ns.h5"
+"$V" summarize "$T/ns.h5" --format json | "$PY" -c "
+import json, sys, h5py, numpy as np
+d = json.load(sys.stdin)
+with h5py.File(sys.argv[1], 'r') as f:
+    names = [n.decode() if isinstance(n, bytes) else n for n in f['trials/status'].attrs['names']]
+    st = f['trials/status'][:]
+    t_end = f['trials/t_end'][:]
+ns = st == names.index('not_started')
+o = d['controllers']['quaternion']['overall']['rows'][0]
+assert 0 < ns.sum() < len(st), ns.sum()
+assert d['not_started'] == ns.sum() and o['trials'] == len(st) - ns.sum(), (d['not_started'], o)
+assert (t_end[ns] == 0).all()
+assert o['converged'] == (st == 0).sum()
+" "$T/ns.h5" && ok || bad "not_started rows out of the rates"
+# With fov = ignore the same starts are posed and run; a 40 deg rotation is posed at once.
+"$V" run "$T/study.json" -o "$T/ns_ignore.h5" --quiet --set "$ORBIT" --set simulation.fov=ignore && ok || bad "orbit study, fov ignore"
+"$PY" -c "
+import sys, h5py
+with h5py.File(sys.argv[1], 'r') as f:
+    names = [n.decode() if isinstance(n, bytes) else n for n in f['trials/status'].attrs['names']]
+    assert (f['trials/status'][:] != names.index('not_started')).all()
+" "$T/ns_ignore.h5" && ok || bad "fov ignore: every orbit start posed"
+expect 0 '"fov": "ignore"' -- "$V" validate "$T/study.json" --set simulation.fov=ignore --set initial_pose.rotation_angle_deg=40 --set 'initial_pose.axis=[1,0,0]'
+expect 2 'no pose with every feature visible in 10001 draw(s)' -- "$V" validate "$T/study.json" --set initial_pose.rotation_angle_deg=40 --set 'initial_pose.axis=[1,0,0]'
+# An explicit pose that cannot start under fov = fail is refused by validate, pose and feature named.
+expect 2 '/initial_pose/poses/1 (rotation 0 deg, offset 0.3 m): target point 0 at pixel (770, 330), outside the 640 x 480 image; with simulation.fov = "fail"' -- "$V" validate "$T/study.json" --set 'initial_pose={"model":"explicit","poses":[{"rotation_sequence_deg":[],"translation_m":[0,0,0.5]},{"rotation_sequence_deg":[],"translation_m":[0.3,0,0.5]}]}'
+# 5. contradictions == 0 with no trial in Theorem 1's scope (pixel noise takes every trial out):
+# vacuous and unmet, in the table and in JUnit.
+"$V" run "$T/study.json" -o "$T/noisy.h5" --quiet --trials 8 --set simulation.pixel_noise_px=0.3 --set simulation.t_max=2 && ok || bad "noisy study"
+expect 3 "| contradictions == 0 | quaternion | vacuous |" -- "$V" summarize "$T/noisy.h5" --expect 'contradictions == 0' --junit "$T/vacuous.xml"
+grep -qF '<failure type="vacuous expectation"' "$T/vacuous.xml" && ok || bad "JUnit: no vacuous failure"
+expect 0 "| contradictions == 0 | quaternion | pass |" -- "$V" summarize "$T/ns.h5" --expect 'contradictions == 0'
+# 8. --format latex honours --table; --bins needs --by; --by t_conv says what it left out; the
+# "did you mean" of focal_scale; A~'s zeros; validate's integers.
+"$V" summarize "$T/ns.h5" --format latex --table overall > "$T/one.tex" && [ "$(grep -c 'begin{tabular}' "$T/one.tex")" -eq 1 ] && ok || bad "latex --table: not one table"
+expect 2 "--table nothing: no such table" -- "$V" summarize "$T/ns.h5" --format latex --table nothing
+expect 2 "--bins 5: bins are of the --by column's rates; give --by COLUMN with it" -- "$V" summarize "$T/ns.h5" --bins 5
+expect 2 "--equal-width: bins are of the --by column's rates" -- "$V" summarize "$T/ns.h5" --equal-width
+expect 0 "trials have no finite t_conv" -- "$V" summarize "$T/noisy.h5" --by t_conv
+expect 2 '/calibration/focal_scale: unknown key; did you mean one of "alpha_scale", "beta_scale"?' -- "$V" validate "$T/study.json" --set calibration.focal_scale=1.1
+expect 0 "| A~ (10) | [[1.19083, 0, -0.028095], [0, " -- "$V" conditions "$T/study.json"
+"$V" validate "$T/study.json" | grep -qE '^ *"latency_frames": 0,?$' && ok || bad "validate echoes latency_frames as a float"
+
 # Three bit flips of this file that crash HDF5 1.10 itself (SIGSEGV, SIGSEGV, SIGFPE) in a
 # reader's own process: the reading subcommands read in a child and report it (exit 2). (Another
 # layout may move the flips elsewhere: then they must still be refused or read, never a signal.)

@@ -2,6 +2,8 @@
 // on the discordant pairs, the inputs that differ; export: the per-trial CSV.
 #include <catch2/catch.hpp>
 
+#include <cmath>
+#include <cstdlib>
 #include <sstream>
 
 #include "test_util.hpp"
@@ -147,4 +149,31 @@ TEST_CASE("export: one CSV line per row, statuses and controllers by name, reals
   CHECK_THAT(first, Catch::StartsWith("3,quaternion,converged,1,1.5,"));
   CHECK_THAT(second, Catch::StartsWith("0,axis_angle,timeout,0,,"));  // t_conv NaN: empty
   CHECK_THAT(second, Contains(",0.10000000000000001,"));  // 17 digits: reads back exactly
+}
+
+TEST_CASE(
+    "compare's refusal prints two values that differ with the digits that show it (format_apart)",
+    "[compare]") {
+  for (double a : {-0.028095, 1.0, 123456.789, 1e-300}) {
+    const double b = std::nextafter(a, 1e308);
+    const auto [sa, sb] = format_apart(a, b);
+    CHECK(sa != sb);
+    CHECK(std::strtod(sa.c_str(), nullptr) < std::strtod(sb.c_str(), nullptr));
+    CHECK(format_apart(a, a).first == format_number(a, 6));
+  }
+  CHECK(format_apart(-0.028095, -0.0280951).first == "-0.028095");
+  CHECK(format_apart(-0.028095, -0.0280951).second == "-0.0280951");
+  const TempFile base("base4.h5"), next("next4.h5");
+  std::vector<TrialRow> a, b;
+  for (int k = 0; k < 4; ++k) {
+    a.push_back(row(k, true));
+    b.push_back(row(k, true));
+  }
+  a[2].cond.at13 = -0.028095;
+  b[2].cond.at13 = std::nextafter(-0.028095, 0.0);  // one ulp apart: equal to 6 digits
+  write(base, "{}", a, 1);
+  write(next, "{}", b, 2);
+  CHECK_THROWS_WITH(
+      compare_results(ResultsReader(base), ResultsReader(next), kDefaultAlpha, "A", "B"),
+      Contains("at13 (1 of 4 pairs, first trial 2: -0.028095 vs -0.02809499999999999)"));
 }

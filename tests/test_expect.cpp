@@ -263,3 +263,44 @@ TEST_CASE(
   CHECK_THROWS_WITH(parse_expectation("t_conv_p101 <= 20", "x"),
                     Contains("percentile 101: must be in [0, 100]"));
 }
+
+TEST_CASE(
+    "contradictions == 0 with no trial in Theorem 1's scope where (47) holds is vacuous: unmet, "
+    "said in the table and in JUnit (Theorem 1's scope, docs/theory.md)",
+    "[expect]") {
+  TrialTable t = table(10, 4);  // (47) holds everywhere, 6 failed
+  const std::vector<Expectation> es = {parse_expectation("contradictions == 0", "x")};
+  SECTION("in scope: measured over the trials that could contradict it") {
+    const GateResult g = evaluate_gate(es, t);
+    CHECK_FALSE(g.results[0].vacuous);
+    CHECK(g.results[0].n == 10);
+  }
+  SECTION("no row in scope (dt_gain > 1: the sampled loop, not the theorem's)") {
+    t.columns["dt_gain"] = std::vector<double>(10, 2.0);
+    const GateResult g = evaluate_gate(es, t);
+    CHECK(g.results[0].vacuous);
+    CHECK_FALSE(g.results[0].passed);
+    CHECK(g.results[0].n == 0);
+    CHECK_FALSE(g.passed());
+    const Table tab = expectations_table(g);
+    CHECK(tab.at(0, "result").s == "vacuous");
+    CHECK_THAT(tab.at(0, "reason").s,
+               Contains("vacuous: no trial in Theorem 1's scope where (47) holds (of 10 trials)"));
+    CHECK_THAT(tab.notes.back().text, Contains("1 expectation(s) not met (1 vacuous"));
+    CHECK_THAT(junit_xml(g, "s"), Contains("<failure type=\"vacuous expectation\""));
+  }
+  SECTION("in scope where (47) fails everywhere: vacuous too") {
+    t.columns["cond_47"] = std::vector<double>(10, 0.0);
+    CHECK(evaluate_gate(es, t).results[0].vacuous);
+  }
+}
+
+TEST_CASE("the gate leaves out trials that did not start (status not_started): in no rate",
+          "[expect]") {
+  TrialTable t = table(10, 8);  // 8 of 10 converged
+  t.columns["status"][9] = static_cast<double>(Status::not_started);
+  const GateResult g = evaluate_gate({parse_expectation("rate >= 0.85", "x")}, t);
+  CHECK(g.results[0].n == 9);
+  CHECK(g.results[0].value == Approx(8.0 / 9.0).margin(kCountRate));
+  CHECK(g.results[0].passed);
+}

@@ -11,6 +11,7 @@
 
 using namespace vsrobust;
 using Catch::Contains;
+using Catch::StartsWith;
 using nlohmann::json;
 using vsrobust::test::error_of;
 
@@ -44,6 +45,15 @@ TEST_CASE("malformed JSON is reported with line and column", "[experiment][error
 }
 
 TEST_CASE("unknown keys and enum values name the nearest valid one", "[experiment][errors]") {
+  // A typo (at most max(2, |word| / 3) edits) names the nearest; a farther word the keys that
+  // share a word with it (focal_scale is neither alpha_scale nor beta_scale but both), else all.
+  CHECK(error_of(R"({"calibration": {"focal_scale": 1}})") ==
+        "/calibration/focal_scale: unknown key; did you mean one of \"alpha_scale\", "
+        "\"beta_scale\"?");
+  CHECK_THAT(error_of(R"({"gains": {"xyzzy": 1}})"),
+             StartsWith("/gains/xyzzy: unknown key; the names are \"k_omega\", "));
+  CHECK(error_of(R"({"calibration": {"alpha_scal": 1}})") ==
+        "/calibration/alpha_scal: unknown key; did you mean \"alpha_scale\"?");
   CHECK(error_of(R"({"trails": 10})") == "/trails: unknown key; did you mean \"trials\"?");
   CHECK(error_of(R"({"simulation": {"tmax": 3}})") ==
         "/simulation/tmax: unknown key; did you mean \"t_max\"?");
@@ -132,7 +142,7 @@ TEST_CASE("grid needs a values axis, initial poses that can never be visible giv
   CHECK_THAT(error_of(R"({"sampler": "grid"})"),
              Contains("needs at least one {\"values\": [...]} axis"));
   const Experiment e = load_experiment_text(
-      R"({"trials": 4, "initial_pose": {"rotation_angle_deg": 179, "translation_offset_m": 50, "max_redraws": 100}})",
+      R"({"trials": 4, "simulation": {"fov": "fail"}, "initial_pose": {"rotation_angle_deg": 179, "translation_offset_m": 50, "max_redraws": 100}})",
       "t");
   const TrialSampler s(e);
   CHECK_FALSE(s.sample(0).pose_visible);

@@ -1,6 +1,7 @@
 // Samplers and distributions: LHS strata, Sobol against the reference sequence, grid product,
 // counter-based reproducibility, initial poses.
 #include <catch2/catch.hpp>
+#include <cmath>
 #include <set>
 
 #include "tolerances.hpp"
@@ -177,4 +178,108 @@ TEST_CASE("init_translation_m is the initial offset ||x_f|| of the relative pose
   const TrialInputs r = TrialSampler(random).sample(3);
   CHECK(r.init_translation_m == 0.2);
   CHECK(r.pose.x_f.norm() == Approx(r.init_translation_m).epsilon(kMachine));
+}
+
+namespace {
+// The study of issue 29: a 640 x 480 camera, the square target 0.5 m ahead, four vanishing
+// points; `pose` is the initial_pose object, `fov` simulation.fov.
+Experiment new_user_study(const std::string& pose, const std::string& fov, int trials = 40) {
+  return experiment(R"({"seed": 3, "trials": )" + std::to_string(trials) + R"(, "sampler": "lhs",
+    "scene": {"A": [[600, 0, 320], [0, 600, 240], [0, 0, 1]],
+      "points": [[0.075, 0.075, 0], [0.075, -0.075, 0], [-0.075, -0.075, 0], [-0.075, 0.075, 0]],
+      "vanishing": [[0.25, 0.15, 1], [0.22, -0.2, 1], [-0.27, -0.12, 1], [-0.2, 0.18, 1]],
+      "desired_pose": {"rotation_sequence_deg": [], "translation_m": [0, 0, 0.5]},
+      "image_size": [640, 480]},
+    "initial_pose": )" +
+                    pose + R"(, "simulation": {"fov": ")" + fov + R"("}})");
+}
+const char* kOrbitSweep =
+    R"({"preset": "random", "model": "orbit", "polar_deg": {"dist": "uniform", "min": 0, "max": 10},
+        "roll_deg": {"dist": "uniform", "min": -60, "max": 60}})";
+}  // namespace
+
+TEST_CASE(
+    "start_problem names the first feature that keeps a loop from starting: behind the camera "
+    "(delta_1 of Section 6), or outside the image under fov = fail",
+    "[sampling][not_started]") {
+  const Experiment e = new_user_study(kOrbitSweep, "fail");
+  CHECK_FALSE(start_problem(e.scene, RelativePose{}, e.simulation.depth_min_m, {}, true));
+  RelativePose aside;
+  aside.x_f = Vector3d(0.3, 0, 0);  // the target 0.3 m to the side at 0.5 m: out of view
+  CHECK(start_problem(e.scene, aside, e.simulation.depth_min_m, {}, true) ==
+        std::string("target point 0 at pixel (770, 330), outside the 640 x 480 image"));
+  CHECK_FALSE(start_problem(e.scene, aside, e.simulation.depth_min_m, {}, false));
+  RelativePose behind;
+  behind.x_f = Vector3d(0, 0, -1.0);  // the target 0.5 m behind the camera
+  CHECK(start_problem(e.scene, behind, e.simulation.depth_min_m, {}, false) ==
+        std::string("target point 0 at depth -0.5 m, not beyond simulation.depth_min_m = 0.001 m"));
+}
+
+TEST_CASE(
+    "fov = fail: an orbit start that cannot be seen is not redrawn (no tilt) and does not start; "
+    "fov = ignore: the same starts are posed",
+    "[sampling][not_started]") {
+  const Experiment fail = new_user_study(kOrbitSweep, "fail");
+  const Experiment ignore = new_user_study(kOrbitSweep, "ignore");
+  const TrialSampler sf(fail), si(ignore);
+  int hidden = 0;
+  for (int k = 0; k < 40; ++k) {
+    const TrialInputs f = sf.sample(k), i = si.sample(k);
+    CHECK(f.init_redraws == 0);
+    CHECK(f.pose_visible == all_features_visible(fail.scene, f.pose, fail.simulation.depth_min_m));
+    CHECK(i.pose_visible);
+    CHECK((i.pose.R - f.pose.R).norm() == 0);  // the same draw, whether it can start or not
+    hidden += !f.pose_visible;
+  }
+  CHECK(hidden > 0);
+}
+
+TEST_CASE(
+    "fov = ignore: a random start need not be visible, so rotations beyond the field of view are "
+    "posed once max_redraws are spent; fov = fail: they do not start",
+    "[sampling][not_started]") {
+  // A tilt of 40 deg about the camera's x axis: the image is 2 x 22 deg high.
+  const char* tilted = R"({"preset": "random", "rotation_angle_deg": 40, "axis": [1, 0, 0],
+      "translation_offset_m": 0, "max_redraws": 10})";
+  const Experiment ignore = new_user_study(tilted, "ignore"), fail = new_user_study(tilted, "fail");
+  const TrialSampler si(ignore), sf(fail);
+  for (int k = 0; k < 20; ++k) {
+    const TrialInputs i = si.sample(k), f = sf.sample(k);
+    CHECK(i.pose_visible);
+    CHECK(i.init_redraws == 10);  // no visible draw
+    CHECK(rad2deg(rotation_angle(i.pose.R)) == Approx(40).margin(kRotation));
+    CHECK_FALSE(all_features_visible(fail.scene, i.pose, fail.simulation.depth_min_m));
+    CHECK(std::isfinite(i.init_axis.x()));
+    CHECK_FALSE(f.pose_visible);
+    CHECK((f.pose.R - i.pose.R).norm() == 0);  // the same last draw
+  }
+  CHECK_THROWS_WITH(check_initial_poses(fail, sf),
+                    "/initial_pose: trial 0 (rotation 40.000000 deg, offset 0.000000 m): no pose "
+                    "with every feature visible in 11 draw(s) (initial_pose.max_redraws); reduce "
+                    "the angle or offset, or enlarge the image");
+  // A visible draw is the same pose under either policy.
+  const char* small = R"({"preset": "random", "rotation_angle_deg": 5, "translation_offset_m": 0})";
+  const TrialInputs a = TrialSampler(new_user_study(small, "ignore")).sample(3),
+                    b = TrialSampler(new_user_study(small, "fail")).sample(3);
+  CHECK((a.pose.R - b.pose.R).norm() == 0);
+  CHECK(a.init_redraws == b.init_redraws);
+}
+
+TEST_CASE(
+    "an explicit initial pose that cannot start is refused before any work, naming the pose and "
+    "the feature",
+    "[sampling][not_started]") {
+  const char* poses = R"({"model": "explicit", "poses": [
+      {"rotation_sequence_deg": [], "translation_m": [0, 0, 0.5]},
+      {"rotation_sequence_deg": [], "translation_m": [0.3, 0, 0.5]}]})";
+  const Experiment fail = new_user_study(poses, "fail", 2);
+  CHECK_FALSE(TrialSampler(fail).sample(1).pose_visible);
+  CHECK_THROWS_WITH(check_initial_poses(fail, TrialSampler(fail)),
+                    "/initial_pose/poses/1 (rotation 0 deg, offset 0.3 m): target point 0 at pixel "
+                    "(770, 330), outside the 640 x 480 image; with simulation.fov = \"fail\" a "
+                    "trial must start with every feature in the image (move the pose, or set "
+                    "simulation.fov = \"ignore\")");
+  const Experiment ignore = new_user_study(poses, "ignore", 2);
+  CHECK_NOTHROW(check_initial_poses(ignore, TrialSampler(ignore)));
+  CHECK(TrialSampler(ignore).sample(1).pose_visible);
 }

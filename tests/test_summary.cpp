@@ -478,3 +478,95 @@ TEST_CASE(
   CHECK_THAT(md, Contains("1 trial(s) diverged from a small start"));
   CHECK_THAT(to_json(summarize(t, SummaryOptions{})).dump(), Contains("\"local_stability\""));
 }
+
+TEST_CASE(
+    "a trial that did not start (status not_started) is counted and explained, in no rate's "
+    "denominator, and in the acceptance of random draws",
+    "[summary][not_started]") {
+  TrialTable t;
+  for (int k = 0; k < 10; ++k) {
+    HandRow r;
+    r.converged = k < 6;
+    r.status = r.converged ? 0 : (k < 8 ? 4 : static_cast<int>(Status::not_started));
+    add(t, r);
+    t.columns["init_angle_deg"].push_back(k);
+    t.columns["init_axis_z"].push_back(0.5);
+    t.columns["init_translation_m"].push_back(0.1);
+    t.columns["init_redraws"].push_back(k < 8 ? 1 : 3);  // 2 draws each ran; 4 each not started
+  }
+  const TrialTable ran = started_rows(t);
+  CHECK(ran.rows() == 8);
+  CHECK(ran.not_started == 2);
+  CHECK(ran.not_started_draws == 8);
+  const TableDocument d = summarize(t, SummaryOptions{});
+  CHECK(d.meta["not_started"] == 2);
+  const Table& overall = find(d, "overall");
+  CHECK(overall.at(0, "trials").n == 8);
+  CHECK(overall.at(0, "rate").x == Approx(6.0 / 8.0).margin(kCountRate));
+  CHECK_THAT(overall.notes.at(0).text, Contains("2 trial(s) not started (status not_started)") &&
+                                           Contains("the rate is over the 8 trials that ran"));
+  const Table& status = find(d, "status");
+  const std::vector<Cell>& last = status.rows.back();
+  CHECK(last.at(0).s == "not_started");
+  CHECK(last.at(1).n == 2);
+  CHECK(last.at(2).kind == CellKind::none);  // not a share of the trials that ran
+  CHECK(status.at(4, "share").x == Approx(2.0 / 8.0).margin(kCountRate));  // diverged
+  const Table& poses = find(d, "initial_poses");
+  // 8 poses that started in 8 x 2 + 2 x 4 = 24 draws
+  CHECK_THAT(poses.notes.at(0).text,
+             Contains("33.33% (8 poses that can start in 24 draws; 2 trial(s) found none within "
+                      "initial_pose.max_redraws and were not started (status not_started), 8 of "
+                      "the draws)"));
+}
+
+TEST_CASE("the timeouts' median decay rate is over the timeouts still decaying it counts",
+          "[summary]") {
+  TrialTable t;
+  for (double rate : {0.5, 0.3, 0.01, 0.02, 0.03}) {  // 2 still decaying (> kStillDecaying)
+    HandRow r;
+    r.decay_rate = rate;
+    add(t, r);
+  }
+  const Table tab = summary_table("timeouts", t, SummaryOptions{});
+  CHECK(tab.at(0, "timeouts").n == 5);
+  CHECK(tab.at(0, "still_decaying").n == 2);
+  CHECK(tab.at(0, "decay_rate_median").x == Approx(0.4).margin(kCountRate));
+  CHECK(tab.at(0, "decay_rate_median").x > kStillDecaying);
+  CHECK_THAT(tab.notes.at(0).text, Contains("Of the 5 timeouts, 2 still had V decaying"));
+}
+
+TEST_CASE("--by a column with NaN rows says how many it left out of the bins", "[summary]") {
+  TrialTable t;
+  for (int k = 0; k < 10; ++k) {
+    HandRow r;
+    r.converged = k < 3;
+    r.status = r.converged ? 0 : 1;
+    r.by = r.converged ? 1.0 + k : std::nan("");  // t_conv-like: NaN where not converged
+    add(t, r);
+  }
+  const Binning b = bins_of(t, SummaryOptions{"x", 10, false});
+  CHECK(b.dropped == 7);
+  const Table tab = summary_table("by", t, SummaryOptions{"x", 10, false});
+  REQUIRE_FALSE(tab.notes.empty());
+  CHECK_THAT(tab.notes.back().text, Contains("7 of 10 trials have no finite x") &&
+                                        Contains("the rates are over the other 3"));
+}
+
+TEST_CASE("only_table keeps one table in every section; an unknown id names the ids present",
+          "[table]") {
+  const TableDocument d = summarize(known_counts(), SummaryOptions{});
+  const TableDocument one = only_table(d, "overall");
+  REQUIRE(one.sections.size() == 1);
+  REQUIRE(one.sections[0].tables.size() == 1);
+  CHECK(one.sections[0].tables[0].id == "overall");
+  CHECK(one.tables.empty());
+  std::size_t tabulars = 0;
+  const std::string latex = to_latex(one);
+  for (auto at = latex.find("\\begin{tabular}"); at != std::string::npos;
+       at = latex.find("\\begin{tabular}", at + 1))
+    ++tabulars;
+  CHECK(tabulars == 1);
+  CHECK_THROWS_WITH(only_table(d, "nope"), Contains("--table nope: no such table with rows here; "
+                                                    "tables are ") &&
+                                               Contains("overall"));
+}

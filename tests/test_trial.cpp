@@ -2,6 +2,7 @@
 #include <catch2/catch.hpp>
 
 #include "tolerances.hpp"
+#include "vsrobust/report.hpp"
 #include "vsrobust/summary.hpp"
 #include "vsrobust/trial.hpp"
 
@@ -128,4 +129,21 @@ TEST_CASE(
   CHECK(f.in_scope == 0);
   CHECK(static_cast<std::int64_t>(f.out_of_scope_failures.size() +
                                   f.assumption_violations.size()) == failed);
+}
+
+TEST_CASE(
+    "conditions print A~ (10) with a zero computed as 1e-17 as 0 (printing only, within 1e-12 of "
+    "an integer)",
+    "[trial][report]") {
+  TrialRow r;
+  r.cond.at11 = 1.19083;
+  r.cond.at12 = 6.93686e-17;  // A_hat^-1 A of a zero-skew pair, in double precision
+  r.cond.at13 = -0.028095;
+  r.cond.at22 = 1.0 - 1e-15;
+  r.cond.at23 = -1e-17;
+  const std::string md = conditions_markdown(r, "t");
+  CHECK_THAT(md, Contains("| A~ (10) | [[1.19083, 0, -0.028095], [0, 1, 0], [0, 0, 1]] |"));
+  CHECK(r.cond.at12 != 0);  // the value itself is kept
+  r.cond.at12 = 1e-9;       // not a rounding: printed as it is
+  CHECK_THAT(conditions_markdown(r, "t"), Contains("[[1.19083, 1e-09, -0.028095]"));
 }

@@ -62,6 +62,9 @@ struct ExpectationResult {
   std::int64_t censored = 0;       // rate metrics: trials of n censored (is_censored), not failed
   std::string controller;          // the controller it was evaluated on
   std::string reason;              // why it failed when it could not be measured
+  // Nothing to measure, so nothing said: `contradictions` with no trial in Theorem 1's scope
+  // where (47) holds. Unmet (not passed), reported as "vacuous".
+  bool vacuous = false;
 };
 
 /// The implicit Theorem 1 check of a gate: the quaternion law's contradictions must be 0 unless

@@ -5,6 +5,7 @@
 // k, never from a sequence), so any trial can be reproduced on its own.
 #include <cstdint>
 #include <limits>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -16,7 +17,8 @@ namespace vsrobust {
 /// seed. Raise it with any change that gives some (seed, k, experiment) other values; it
 /// enters config_hash (sweep_provenance()), so --resume refuses to continue a file whose
 /// rows were drawn by another scheme.
-inline constexpr int kSamplingScheme = 1;
+// 2: under fov = "ignore" a draw with no visible redraw starts (it was not run before).
+inline constexpr int kSamplingScheme = 2;
 
 /// The sampled values of an orbit pose (experiment keys initial_pose.distance_m, ...).
 struct OrbitDraw {
@@ -43,8 +45,11 @@ struct TrialInputs {
   double init_angle_deg = 0, init_translation_m = 0;
   Vector3d init_axis = Vector3d::Constant(kNaN);     // u of (21), in F*
   OrbitDraw orbit = {kNaN, kNaN, kNaN, kNaN, kNaN};  // the orbit model's draws (NaN otherwise)
-  int init_redraws = 0;                              // rejected initial poses before a visible one
-  bool pose_visible = true;                          // false when max_redraws were exhausted
+  int init_redraws = 0;  // rejected draws before a visible one (max_redraws: none was)
+  // false when the pose cannot start (start_problem: no visible draw within max_redraws under
+  // fov = "fail", a feature behind the camera, an explicit pose that cannot start): the trial
+  // is not simulated (status not_started)
+  bool pose_visible = true;
   // The intrinsic scale factors used (NaN when calibration is not given by intrinsics).
   double alpha_scale = 0, beta_scale = 0, phi_offset_deg = 0, u0_offset_px = 0, v0_offset_px = 0;
   // Real-loop effects of this trial, and the sampled magnitudes of the extrinsic error.
@@ -59,6 +64,14 @@ struct TrialInputs {
 /// scene's A); a zero lens is the pinhole test, as before the lens existed.
 bool all_features_visible(const Scene& scene, const RelativePose& pose, double depth_min,
                           const Lens& lens = {});
+
+/// Why a closed loop cannot start at this pose, naming the first feature that stops it (e.g.
+/// "target point 2 at pixel (652.3, 240.1), outside the 640 x 480 image"); nullopt when it can.
+/// Every target point must be in front of the camera (z > depth_min) and every vanishing point
+/// in front (z > 0); with in_image (fov = "fail") every feature inside the image too, the image
+/// the lens delivers (all_features_visible is !start_problem(..., true)).
+std::optional<std::string> start_problem(const Scene& scene, const RelativePose& pose,
+                                         double depth_min, const Lens& lens, bool in_image);
 
 /// A bijection of [0, n) keyed by (seed, dim): a 4-round Feistel network with cycle walking.
 std::uint64_t permute_index(std::uint64_t k, std::uint64_t n, std::uint64_t seed,
@@ -105,7 +118,9 @@ class TrialSampler {
   std::int64_t trials_ = 0;
 };
 
-/// Fails with a ConfigError when the first trials' initial poses cannot be made visible.
+/// Fails with a ConfigError when the first trials' initial poses cannot be drawn so that they
+/// start (start_problem), or when an explicit pose cannot start, naming the pose and the
+/// feature.
 void check_initial_poses(const Experiment& e, const TrialSampler& sampler);
 
 }  // namespace vsrobust

@@ -65,8 +65,12 @@ VSROBUST_ENUM(AxisAngleGain, VSROBUST_AXIS_ANGLE_GAINS)
 ///   degenerate  a rejected frame with bad_frame = fail (e.g. an ill-conditioned homography)
 ///   numerical   NaN or Inf in the state or the commands
 ///   lost        more than max_rejected_frames consecutive frames were rejected
+///   not_started the start could not be drawn or posed as the experiment asks (no draw that can
+///               start within initial_pose.max_redraws; a pose with a feature outside the image
+///               under fov = fail, or behind the camera): not simulated, in no rate's denominator
 #define VSROBUST_STATUSES(X) \
-  X(converged) X(timeout) X(depth) X(fov) X(diverged) X(degenerate) X(numerical) X(lost)
+  X(converged)               \
+  X(timeout) X(depth) X(fov) X(diverged) X(degenerate) X(numerical) X(lost) X(not_started)
 VSROBUST_ENUM(Status, VSROBUST_STATUSES)
 
 /// The fixed options of the loop (experiment key "simulation"): the same for every trial.

@@ -28,6 +28,9 @@ struct TrialTable {
   std::int64_t total_trials = 0;  // as declared in the file
   bool complete = true;
   std::optional<long> writer_pid;  // a sweep still writing the file (in progress)
+  // Rows left out by started_rows (status not_started) and the initial-pose draws they took.
+  std::int64_t not_started = 0;
+  double not_started_draws = 0;
 
   std::size_t rows() const;
   bool has(const std::string& name) const { return columns.count(name) > 0; }
@@ -61,6 +64,11 @@ std::vector<std::string> summary_columns(const SummaryOptions& o,
 TrialTable read_trial_table(const ResultsReader& r, const std::vector<std::string>& columns);
 /// What `summarize` needs (summary_columns(o)).
 TrialTable read_trial_table(const ResultsReader& r, const SummaryOptions& o);
+
+/// The rows of trials that ran: without the status not_started rows (counted, with their
+/// draws, in not_started and not_started_draws). Every rate, count and statistic of the
+/// summary and of the gate is over these; a not_started trial is in no denominator.
+TrialTable started_rows(const TrialTable& t);
 
 /// The whole summary: one section per controller (one table per summary_tables() entry
 /// that applies), and with several controllers the pairwise comparisons.
@@ -119,7 +127,8 @@ struct TheoremFlags {
   // per condition column: "cond_47" lists every contradiction, each other condition column
   // (condition_columns()) those of them where it holds too
   std::map<std::string, std::vector<std::int64_t>> contradictions;
-  std::int64_t in_scope = 0, out_of_scope = 0;      // trials
+  std::int64_t in_scope = 0, out_of_scope = 0;  // trials
+  std::int64_t testable = 0;  // in scope with (47) holding: the trials that could contradict it
   std::vector<std::int64_t> finite_horizon;         // in scope, (47) holds, censored
   std::vector<std::int64_t> assumption_violations;  // (47) holds, ended depth / fov / degenerate
   std::vector<std::int64_t> out_of_scope_failures;  // (47) holds, failed outside the scope
@@ -157,6 +166,7 @@ struct Bin {
 struct Binning {
   std::string column, kind;  // kind: "quantile", "equal-width" or "values"
   std::vector<Bin> bins;
+  std::int64_t dropped = 0;  // rows without a finite value of the column: in no bin
 };
 /// The rates binned by o.by (quantile or equal-width bins; by value for <= kValueBins
 /// distinct values).

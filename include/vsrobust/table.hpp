@@ -8,6 +8,7 @@
 #include <limits>
 #include <nlohmann/json.hpp>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "vsrobust/stats.hpp"
@@ -110,6 +111,9 @@ std::string to_markdown(const TableDocument& d);
 /// NAME_lo, NAME_hi; trials as a space-separated list; the row is its key cells joined by
 /// ":", or "all").
 std::string to_csv_long(const TableDocument& d);
+/// The document with one table (by id) in each section that has it with rows, and the
+/// whole-file table of that id. Throws InputError naming the ids present if there is none.
+TableDocument only_table(const TableDocument& d, const std::string& table_id);
 /// Wide CSV of one table (by id): SECTION, then the table's columns, one line per row of
 /// every section that has it (and of the whole-file table of that id). Throws InputError
 /// naming the ids present if there is none.
@@ -123,6 +127,10 @@ nlohmann::json to_json(const TableDocument& d);
 
 /// A number as Markdown prints it (%.4g, "nan", "inf").
 std::string format_number(double x, int precision = 4);
+/// Two numbers with as many significant digits as it takes to show that they differ (at least
+/// `precision`, at most 17: enough for any two doubles); equal ones with `precision`.
+/// -0.028095 and -0.028095 + 1e-17 are "-0.028095" and "-0.02809500000000001".
+std::pair<std::string, std::string> format_apart(double a, double b, int precision = 6);
 /// A fraction as a percentage with two decimals ("60.00%").
 std::string format_percent(double fraction);
 

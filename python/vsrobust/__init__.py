@@ -174,8 +174,9 @@ def simulate(config, trial=0, controller=None, record_every=1, *, record=True):
     .qhat, .e, .v, .omega, .pixels, .V (see Result). The loop: pixels -> homographies (11)-(13)
     -> R_hat = A~ R A~^-1 (14) -> q_hat (28)-(36) -> commands (38), (41) -> exact SE(3) pose
     update; a failed trial is a status ("timeout", "depth", "fov", "diverged", "degenerate",
-    "numerical", "lost"), never an exception. Raises ConfigError on a bad experiment, trial
-    or controller. The GIL is released while the loop runs.
+    "numerical", "lost"; "not_started" when the start cannot be posed), never an exception.
+    Raises ConfigError on a bad experiment, trial or controller. The GIL is released while the
+    loop runs.
     """
     kind, value = _source(config)
     trial = _integer(trial, "trial")

@@ -1,4 +1,6 @@
 // vsrobust sensitivity / paper / validate.
+#include <cmath>
+#include <cstdint>
 #include <iostream>
 #include <memory>
 
@@ -32,13 +34,30 @@ struct ValidateArgs {
   std::vector<std::string> sets;
 };
 
+// The experiment as validate prints it: a whole number as an integer ("latency_frames": 0, not
+// 0.0), as the file would give it; the values are the same (and load to the same bits).
+nlohmann::json integers_as_integers(const nlohmann::json& j) {
+  if (j.is_structured()) {
+    nlohmann::json out = j;
+    for (auto& v : out) v = integers_as_integers(v);
+    return out;
+  }
+  constexpr double kExactInteger = 9007199254740992.0;  // 2^53: every integer below is exact
+  if (j.is_number_float()) {
+    const double x = j.get<double>();
+    if (std::isfinite(x) && x == std::round(x) && std::abs(x) < kExactInteger)
+      return static_cast<std::int64_t>(x);
+  }
+  return j;
+}
+
 int validate_cmd(const ValidateArgs& a) {
   const Experiment e = load_experiment(experiment_json(a.file, "", a.sets));
   const TrialSampler sampler(e);
   check_initial_poses(e, sampler);
   for (const std::string& w : experiment_warnings(e))
     std::cerr << "vsrobust: warning: " << w << "\n";
-  std::cout << to_json(e).dump(2) << "\n";
+  std::cout << integers_as_integers(to_json(e)).dump(2) << "\n";
   return kExitOk;
 }
 }  // namespace

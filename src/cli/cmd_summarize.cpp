@@ -12,6 +12,7 @@ namespace {
 struct SummarizeArgs {
   std::string file, format = "md", table;
   SummaryOptions options;
+  bool bins_given = false;  // --bins on the command line
   GateArgs gate;
 };
 
@@ -37,6 +38,10 @@ std::string suite_name(const ResultsReader& r, const std::string& file) {
 
 int run(const SummarizeArgs& a) {
   check_format(a.format, {"md", "csv", "csv-wide", "latex", "json"});
+  if (a.options.by.empty() && (a.bins_given || a.options.equal_width))
+    throw ConfigError(
+        std::string(a.bins_given ? "--bins " + std::to_string(a.options.bins) : "--equal-width") +
+        ": bins are of the --by column's rates; give --by COLUMN with it");
   const ResultsReader r(a.file);
   if (!a.options.by.empty() && !r.has_column(a.options.by) && column_index(a.options.by) >= 0)
     throw ConfigError(
@@ -56,6 +61,8 @@ int run(const SummarizeArgs& a) {
       gate_expectations(a.gate, file_expectations(r), {{"the results file", a.file}});
   const TrialTable t = read_trial_table(r, summary_columns(a.options, expectation_columns(expect)));
   TableDocument doc = summarize(t, a.options);
+  // --table: that table alone (csv-wide prints one table in any case: below)
+  if (!a.table.empty() && a.format != "csv-wide") doc = only_table(doc, a.table);
   bool passed = true;
   if (gate_active(a.gate, expect)) {
     const GateResult g = judge(t, expect, a.gate, suite_name(r, a.file));
@@ -82,15 +89,21 @@ Subcommand add_summarize(CLI::App& app) {
   CLI::App* c = app.add_subcommand("summarize", "summary tables of a results file");
   c->add_option("results", a->file, "results file (HDF5)")->required();
   c->add_option("--by", a->options.by, "bin the rates by this column");
-  c->add_option("--bins", a->options.bins, "number of bins")->check(CLI::Range(1, 10000));
-  c->add_flag("--equal-width", a->options.equal_width, "equal-width bins (default: quantile bins)");
+  CLI::Option* bins = c->add_option("--bins", a->options.bins, "number of bins of --by")
+                          ->check(CLI::Range(1, 10000));
+  c->add_flag("--equal-width", a->options.equal_width,
+              "equal-width bins of --by (default: quantile bins)");
   c->add_option("--format", a->format,
                 "md, csv (long: one line per cell), csv-wide (one line per row of one table), "
                 "latex (booktabs) or json");
   c->add_option("--table", a->table,
-                "the table csv-wide prints (default: by with --by, else overall)");
+                "print this table alone, in every format (csv-wide's default: by with --by, "
+                "else overall)");
   add_gate_options(c, a->gate);
-  return {c, [a] { return run(*a); }};
+  return {c, [a, bins] {
+            a->bins_given = bins->count() > 0;
+            return run(*a);
+          }};
 }
 
 }  // namespace vsrobust::cli
