@@ -535,7 +535,7 @@ TEST_CASE("the timeouts' median decay rate is over the timeouts still decaying i
   CHECK_THAT(tab.notes.at(0).text, Contains("Of the 5 timeouts, 2 still had V decaying"));
 }
 
-TEST_CASE("--by a column with NaN rows says how many it left out of the bins", "[summary]") {
+TEST_CASE("binning by a column with NaN rows says how many rows it left out", "[summary]") {
   TrialTable t;
   for (int k = 0; k < 10; ++k) {
     HandRow r;
