@@ -587,7 +587,8 @@ assert d['not_started'] == ns.sum() and o['trials'] == len(st) - ns.sum(), (d['n
 assert (t_end[ns] == 0).all()
 assert o['converged'] == (st == 0).sum()
 " "$T/ns.h5" && ok || bad "not_started rows out of the rates"
-# With fov = ignore the same starts are posed and run; a 40 deg rotation is posed at once.
+expect 0 "Not started (not simulated, status not_started): vanishing point 3 at pixel (269.3, 484.2), outside the 640 x 480 image" -- "$V" simulate "$T/study.json" --trial 24 --set "$ORBIT"
+# With fov = ignore the same starts are posed and run; so is a 40 deg tilt.
 "$V" run "$T/study.json" -o "$T/ns_ignore.h5" --quiet --set "$ORBIT" --set simulation.fov=ignore && ok || bad "orbit study, fov ignore"
 "$PY" -c "
 import sys, h5py

@@ -83,7 +83,25 @@ int simulate_cmd(const TrialArgs& a) {
   const TrialRow row =
       run_trial(c.e, *sampler, a.trial, a.output.empty() ? nullptr : &tr, controller);
   if (!a.output.empty()) write_single(a.output, a.force, c.e, row, tr);
-  std::cout << (a.format == "json" ? row_json(row).dump(2) + "\n" : row_markdown(row, c.title));
+  // A trial that did not start says why: the first feature that stops it.
+  std::string why;
+  if (row.run.status == Status::not_started) {
+    const TrialInputs in = sampler->sample(a.trial);
+    why = start_problem(c.e.scene, in.pose, c.e.simulation.depth_min_m, in.effects.lens,
+                        c.e.simulation.fov == FovPolicy::fail)
+              .value_or("no draw within initial_pose.max_redraws could start");
+  }
+  if (a.format == "json") {
+    nlohmann::json j = row_json(row);
+    if (!why.empty()) j["not_started_because"] = why;
+    std::cout << j.dump(2) << "\n";
+  } else {
+    std::cout << row_markdown(row, c.title);
+    if (!why.empty())
+      std::cout << "\nNot started (not simulated, status not_started): " << why
+                << (c.e.simulation.fov == FovPolicy::fail ? " (simulation.fov = \"fail\")" : "")
+                << ".\n";
+  }
   return kExitOk;
 }
 
