@@ -71,17 +71,56 @@ inline void put3(double (&a)[3], const Vector3d& v) {
   for (int k = 0; k < 3; ++k) a[k] = v(k);
 }
 
-/// Whether step_lanes is observe() + advance() for this setup: the fast path of its header.
-inline bool step_lanes_eligible(const vsrobust::LoopSetup& L) {
+/// Whether the loop's fast path implements a setup: whether step_lanes (lanes_step.hpp) is
+/// observe() + advance() for it. Default-deny: every field of the setup is named below (the
+/// structured bindings fail to compile when a field is added to LoopSetup, SimulationOptions,
+/// LoopEffects, DesiredView, Gains or Lens), each either one the lanes take whatever its value
+/// (per lane, in StepLanes, or shared, in StepLanesSetup, or read only by the per-lane
+/// RunRecorder) or the values they implement. A new field runs scalar until it is listed here.
+inline bool fast_path(const vsrobust::LoopSetup& L) {
   using namespace vsrobust;
-  const SimulationOptions& o = L.options;
-  const LoopEffects& fx = L.effects;
-  return o.measurement == MeasurementMode::image && L.x_star.size() == 4 &&
-         L.m_v_star.size() == 4 && L.view.targets_method == HomographyMethod::minimal &&
-         L.view.vanishing_method == HomographyMethod::minimal && fx.lens.zero() &&
-         fx.lens_hat.zero() && fx.pixel_noise_px == 0.0 && !o.pixel_quantization &&
-         fx.latency_frames == 0 && L.frame_period_steps == 1 && L.extrinsic_exact &&
-         L.law != nullptr && !L.law->omega && !L.law->v;
+  // (every field named, so that the list is complete; most are only listed)
+  [[maybe_unused]] const auto& [A, A_hat, A_tilde, A_tilde_inv, x_star, reg, m_v_star, p_star, view,
+                                m1_star, z1_star, width, height, gains, law_gains, vp_allowance,
+                                lyap_weight, options, effects, extrinsic_exact, controller, law,
+                                noise, frame_period_steps, diverge_e2, depth_ratio_min] = L;
+  [[maybe_unused]] const auto& [dt, t_max, measurement, sign, initial_branch, tol_qv, tol_e,
+                                tol_angle_deg, tol_pixel_px, dwell_s, stop_on_convergence,
+                                convergence, steady_window_s, fov, depth_min_m, diverge_e,
+                                degenerate_tol, pixel_quantization, bad_frame, max_rejected_frames,
+                                depth_ratio_max, similarity_tol, axis_angle_k_omega, homography,
+                                vanishing_homography, desired_image] = options;
+  [[maybe_unused]] const auto& [pixel_noise_px, frame_rate_hz, latency_frames, v_max, omega_max,
+                                extrinsic_R, extrinsic_t, lens, lens_hat] = effects;
+  [[maybe_unused]] const auto& [A_hat_inv, m_hat_star, m_hat_v_star, m_hat_1_star, A_hat_inv_affine,
+                                targets, vanishing, dlt_targets, dlt_vanishing, targets_method,
+                                vanishing_method, regulated] = view;
+  [[maybe_unused]] const auto& [k_omega, k_v1, k_v2] = law_gains;  // (38), (41): all three
+  const auto no_lens = [](const Lens& l) {
+    const auto& [k1, k2, p1, p2] = l;
+    return k1 == 0.0 && k2 == 0.0 && p1 == 0.0 && p2 == 0.0;
+  };
+  // Taken whatever their value: in StepLanesSetup (A, x_star, reg, m_v_star, m1_star, z1_star,
+  // width, height, diverge_e2, depth_ratio_min, dt, sign, initial_branch, fov, depth_min_m,
+  // degenerate_tol, bad_frame, max_rejected_frames, depth_ratio_max, similarity_tol,
+  // regulated); per lane in StepLanes (A_hat_inv, A_hat_inv_affine, targets, vanishing,
+  // m_hat_1_star, k_omega, k_v1, k_v2, v_max, omega_max); read by each lane's RunRecorder only
+  // (A_tilde, A_tilde_inv, p_star, vp_allowance, lyap_weight, controller, t_max, the
+  // tolerances, dwell_s, stop_on_convergence, convergence, steady_window_s, diverge_e); read
+  // before the loop only (A_hat, gains, m_hat_star, m_hat_v_star, dlt_targets, dlt_vanishing,
+  // axis_angle_k_omega, homography, vanishing_homography, desired_image: in view and
+  // law_gains); unread without pixel noise (noise); through another field (frame_rate_hz:
+  // frame_period_steps; extrinsic_R, extrinsic_t: extrinsic_exact).
+  // The others, with the values the lanes implement:
+  return measurement == MeasurementMode::image && x_star.size() == 4 &&
+         m_v_star.size() == 4 &&  // the paper's 4 + 4 points
+         targets_method == HomographyMethod::minimal &&
+         vanishing_method == HomographyMethod::minimal &&   // the four-point homographies
+         no_lens(lens) && no_lens(lens_hat) &&              // the pinhole camera
+         pixel_noise_px == 0.0 && !pixel_quantization &&    // exact pixels
+         latency_frames == 0 && frame_period_steps == 1 &&  // a fresh frame every period
+         extrinsic_exact &&                                 // no extrinsic error
+         law != nullptr && !law->omega && !law->v;          // the paper's (38) and (41)
 }
 
 inline StepLanesSetup step_lanes_setup(const vsrobust::LoopSetup& L) {

@@ -1,6 +1,6 @@
 // The whole image-mode step in SIMD lanes (docs/performance.md, "The whole step in lanes"):
 // observe() + advance() (src/simulator.cpp) for K trials at once, one trial a lane, on the
-// loop's fast path (step_lanes_eligible, lanes_pack.hpp: the paper's four target and four
+// loop's fast path (fast_path, lanes_pack.hpp: the paper's four target and four
 // vanishing points with the minimal homographies, image mode, no lens, noise, quantization,
 // latency or extrinsic error, a frame every control period, the paper's law). Every lane does
 // the scalar step's IEEE operations in its order, Eigen's where the scalar code is an Eigen

@@ -57,7 +57,7 @@ void run_in_lanes(LaneSource& source, Observe observe_fn, Advance advance_fn) {
   // The next trial for the lanes, running the others as they come.
   auto draw = [&](const LoopSetup*& L, RelativePose& pose, std::size_t& id) {
     while (source.next(L, pose, id)) {
-      if (lanes_pack::step_lanes_eligible(*L)) {
+      if (lanes_pack::fast_path(*L)) {
         const StepLanesSetup Si = lanes_pack::step_lanes_setup(*L);
         if (!S) {
           S.emplace();

@@ -33,7 +33,7 @@ class LaneSource {
 /// Runs every trial of the source: the ones on the fast path of lanes_step.hpp (the paper's
 /// four target and four vanishing points with the minimal homographies, image mode, no lens,
 /// noise, quantization, latency or extrinsic error, a frame every period, a law without its own
-/// command functions: lanes_pack.hpp's step_lanes_eligible) that share the first eligible one's
+/// command functions: lanes_pack.hpp's fast_path) that share the first eligible one's
 /// scene and options are stepped in loop_lanes() lanes (a lane whose run ends takes the source's
 /// next trial), the others one by one through simulate(). The same bits as simulate() either way
 /// (tested: tests/test_lanes_step.cpp, and the regression digests on every path).

@@ -216,7 +216,7 @@ TEST_CASE("step_lanes: every lane is observe() + advance() to the bit, step by s
   for (const OptionSet& set : option_sets()) {
     std::vector<TrialSpec> trials;
     for (int i = 0; i < 24; ++i) trials.push_back(draw_trial(g, set.o, set.fx));
-    for (const TrialSpec& t : trials) REQUIRE(lanes_pack::step_lanes_eligible(t.L));
+    for (const TrialSpec& t : trials) REQUIRE(lanes_pack::fast_path(t.L));
     INFO("option set: " << set.name);
     Counts c1, c2, c4, c4a;
     check_runs<1>(
@@ -253,26 +253,68 @@ TEST_CASE("step_lanes: every lane is observe() + advance() to the bit, step by s
     CHECK(rejections[static_cast<int>(r)] > 0);
 }
 
-TEST_CASE("step_lanes_eligible: the fast path only", "[lanes]") {
+TEST_CASE("fast_path: default-deny, every loop option the lanes do not implement runs scalar",
+          "[lanes]") {
+  // (fast_path names every field of the setup: a new one does not compile until listed. Here
+  // each option off the fast path, alone, takes a trial off it, and the options the lanes
+  // implement keep it on.)
   const Scene scene = paper_scene();
-  auto setup = [&](SimulationOptions o, LoopEffects fx) {
+  auto setup = [&](SimulationOptions o, LoopEffects fx,
+                   ControllerKind law = ControllerKind::quaternion) {
     o.measurement = MeasurementMode::image;
     const Vector3d gn = paper_gains(1);
-    return make_loop_setup(scene, paper_A_hat(1), Gains{gn(0), gn(1), gn(2)}, o, fx,
-                           ControllerKind::quaternion, NoiseKey{1, 0});
+    return make_loop_setup(scene, paper_A_hat(1), Gains{gn(0), gn(1), gn(2)}, o, fx, law,
+                           NoiseKey{1, 0});
   };
-  CHECK(lanes_pack::step_lanes_eligible(setup({}, {})));
-  LoopEffects noise;
-  noise.pixel_noise_px = 0.1;
-  CHECK_FALSE(lanes_pack::step_lanes_eligible(setup({}, noise)));
-  LoopEffects late;
-  late.latency_frames = 1;
-  CHECK_FALSE(lanes_pack::step_lanes_eligible(setup({}, late)));
-  SimulationOptions oracle;
-  oracle.measurement = MeasurementMode::oracle;
+  CHECK(lanes_pack::fast_path(setup({}, {})));
+  {  // implemented: saturation, the sign policies, fov, bad frames, the calibrated law
+    LoopEffects fx;
+    fx.v_max = 0.1;
+    fx.omega_max = 0.2;
+    SimulationOptions o;
+    o.sign = SignPolicy::continuity;
+    o.initial_branch = Branch::minus;
+    o.fov = FovPolicy::fail;
+    o.bad_frame = BadFramePolicy::zero;
+    CHECK(lanes_pack::fast_path(setup(o, fx)));
+    CHECK(lanes_pack::fast_path(setup({}, {}, ControllerKind::calibrated_quaternion)));
+    fx = {};
+    fx.frame_rate_hz = 1000;  // dt = 1 ms: a frame every period
+    CHECK(lanes_pack::fast_path(setup({}, fx)));
+  }
+  auto off_with = [&](auto change) {
+    LoopEffects fx;
+    SimulationOptions o;
+    change(o, fx);
+    return !lanes_pack::fast_path(setup(o, fx));
+  };
+  CHECK(off_with([](SimulationOptions&, LoopEffects& fx) { fx.pixel_noise_px = 0.1; }));
+  CHECK(off_with([](SimulationOptions& o, LoopEffects&) { o.pixel_quantization = true; }));
+  CHECK(off_with([](SimulationOptions&, LoopEffects& fx) { fx.latency_frames = 1; }));
+  CHECK(off_with([](SimulationOptions&, LoopEffects& fx) { fx.frame_rate_hz = 30; }));
+  CHECK(
+      off_with([](SimulationOptions&, LoopEffects& fx) { fx.extrinsic_t = Vector3d(0, 0, 1e-3); }));
+  CHECK(off_with([](SimulationOptions&, LoopEffects& fx) {
+    fx.extrinsic_R = Eigen::AngleAxisd(1e-3, Vector3d::UnitX()).toRotationMatrix();
+  }));
+  CHECK(off_with([](SimulationOptions&, LoopEffects& fx) { fx.lens.k1 = -0.1; }));
+  CHECK(off_with([](SimulationOptions&, LoopEffects& fx) { fx.lens.p2 = 1e-4; }));
+  CHECK(off_with([](SimulationOptions&, LoopEffects& fx) { fx.lens_hat.k2 = 0.01; }));
+  CHECK(off_with([](SimulationOptions& o, LoopEffects&) { o.homography = HomographyMethod::dlt; }));
+  CHECK(off_with(
+      [](SimulationOptions& o, LoopEffects&) { o.vanishing_homography = HomographyMethod::dlt; }));
+  for (const ControllerKind law : {ControllerKind::axis_angle, ControllerKind::axis_angle_thetau,
+                                   ControllerKind::thetau_orthonormal})
+    CHECK_FALSE(lanes_pack::fast_path(setup({}, {}, law)));
   LoopSetup L = setup({}, {});
   L.options.measurement = MeasurementMode::oracle;
-  CHECK_FALSE(lanes_pack::step_lanes_eligible(L));
+  CHECK_FALSE(lanes_pack::fast_path(L));
+  L = setup({}, {});
+  L.x_star.push_back(L.x_star[0] + Vector3d(0.01, 0, 0));  // five target points
+  CHECK_FALSE(lanes_pack::fast_path(L));
+  L = setup({}, {});
+  L.m_v_star.push_back(L.m_v_star[0]);  // five vanishing directions
+  CHECK_FALSE(lanes_pack::fast_path(L));
 }
 
 namespace {
