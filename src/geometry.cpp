@@ -4,6 +4,7 @@
 #include <algorithm>
 
 #include "elementary.hpp"
+#include "step_kernel.hpp"
 
 namespace vsrobust {
 
@@ -57,41 +58,20 @@ Matrix3d so3_exp(const Vector3d& w) {
 }
 
 namespace {
-// The SE(3) exponential on scalars. The operations are those of the Eigen expressions
-// I + A W + B W^2, I + B W + C W^2, J v and the products of pose_update_zoh, in Eigen 3.4's
-// order of summation for fixed 3x3 products (rows 0 and 1: (a + b) + c; row 2: a + (b + c)),
-// so the result is the same to the bit (tested); the saving is W^2 = W W, which has zeros
-// in every sum: W^2 = w w' with diagonal -(w_j^2 + w_k^2), exactly.
+// The SE(3) exponential on scalars: step_kernel.hpp's se3_exp_from, the lanes' code (the
+// operations of the Eigen expressions I + A W + B W^2, I + B W + C W^2, J v in Eigen 3.4's
+// order of summation for fixed 3x3 products, the saving W^2 = W W, which has zeros in every
+// sum: W^2 = w w' with diagonal -(w_j^2 + w_k^2), exactly).
 struct Se3 {
   double R[3][3];
   double t[3];
 };
 
 Se3 se3_exp_scalar(const Vector3d& v, const Vector3d& w) {
-  const double w0 = w.x(), w1 = w.y(), w2 = w.z();
-  const ExpCoefficients k = exp_coefficients((w0 * w0 + w1 * w1) + w2 * w2);
-  // W = [w]x is antisymmetric with a zero diagonal, W^2 symmetric: (I + a W + b W^2)_ij is
-  // 1 + b W^2_ii on the diagonal and a W_ij + b W^2_ij off it (the terms with W's zeros are
-  // exact), which is what the Eigen expression gives.
-  const double q00 = -(w2 * w2 + w1 * w1), q11 = -(w2 * w2 + w0 * w0),
-               q22 = -(w1 * w1 + w0 * w0);                   // W^2_ii
-  const double q01 = w1 * w0, q02 = w2 * w0, q12 = w2 * w1;  // W^2_ij = W^2_ji
+  const double wa[3] = {w.x(), w.y(), w.z()}, va[3] = {v.x(), v.y(), v.z()};
+  const ExpCoefficients k = exp_coefficients((wa[0] * wa[0] + wa[1] * wa[1]) + wa[2] * wa[2]);
   Se3 e;
-  double J[3][3];
-  auto expand = [&](double a, double b, double(&X)[3][3]) {
-    const double s01 = b * q01, s02 = b * q02, s12 = b * q12;
-    const double a0 = a * w0, a1 = a * w1, a2 = a * w2;
-    X[0][0] = 1.0 + b * q00, X[1][1] = 1.0 + b * q11, X[2][2] = 1.0 + b * q22;
-    X[0][1] = s01 - a2, X[1][0] = a2 + s01;  // W_01 = -w2, W_10 = w2
-    X[0][2] = a1 + s02, X[2][0] = s02 - a1;  // W_02 = w1, W_20 = -w1
-    X[1][2] = s12 - a0, X[2][1] = a0 + s12;  // W_12 = -w0, W_21 = w0
-  };
-  expand(k.A, k.B, e.R);
-  expand(k.B, k.C, J);
-  const double v0 = v.x(), v1 = v.y(), v2 = v.z();
-  e.t[0] = (J[0][0] * v0 + J[0][1] * v1) + J[0][2] * v2;
-  e.t[1] = (J[1][0] * v0 + J[1][1] * v1) + J[1][2] * v2;
-  e.t[2] = J[2][0] * v0 + (J[2][1] * v1 + J[2][2] * v2);
+  se3_exp_from(k.A, k.B, k.C, wa, va, e.R, e.t);
   return e;
 }
 }  // namespace
@@ -109,23 +89,12 @@ Pose se3_exp(const Vector3d& v, const Vector3d& w) {
 void pose_update_zoh(Matrix3d& R, Vector3d& x_f, const Vector3d& v_c, const Vector3d& w_c,
                      double dt) {
   const Se3 e = se3_exp_scalar(-dt * v_c, -dt * w_c);
-  // exp R and exp x_f + t; rows 0 and 1 of each product on two lanes (as Eigen does).
-  using Lanes = Eigen::Array2d;
-  const auto& S = e.R;
-  const Lanes s0(S[0][0], S[1][0]), s1(S[0][1], S[1][1]), s2(S[0][2], S[1][2]);
-  double Rn[3][3];
-  for (int j = 0; j < 3; ++j) {
-    const double r0 = R(0, j), r1 = R(1, j), r2 = R(2, j);
-    const Lanes top = (s0 * r0 + s1 * r1) + s2 * r2;
-    Rn[0][j] = top[0];
-    Rn[1][j] = top[1];
-    Rn[2][j] = S[2][0] * r0 + (S[2][1] * r1 + S[2][2] * r2);
-  }
-  const double x0 = x_f.x(), x1 = x_f.y(), x2 = x_f.z();
-  const Lanes xt = ((s0 * x0 + s1 * x1) + s2 * x2) + Lanes(e.t[0], e.t[1]);
-  x_f << xt[0], xt[1], (S[2][0] * x0 + (S[2][1] * x1 + S[2][2] * x2)) + e.t[2];
-  for (int i = 0; i < 3; ++i)
-    for (int j = 0; j < 3; ++j) R(i, j) = Rn[i][j];
+  // exp R and exp x_f + t (the lanes' pose_compose)
+  double Ra[9], xa[3] = {x_f.x(), x_f.y(), x_f.z()};
+  for (int k = 0; k < 9; ++k) Ra[k] = R(k / 3, k % 3);
+  pose_compose(e.R, e.t, Ra, xa);
+  for (int k = 0; k < 9; ++k) R(k / 3, k % 3) = Ra[k];
+  x_f << xa[0], xa[1], xa[2];
 }
 
 Vector4d quaternion_from_rotation(const Matrix3d& R) {

@@ -1,14 +1,13 @@
-// A measurement of SIMD across trials on three stages of the step (docs/performance.md, "SIMD
-// across trials, sized and tried on three stages"): pose_update_zoh, quaternion_from_rotation
-// (src/geometry.cpp) and homography_4pt_pair (include/vsrobust/homography.hpp) for K trials at
-// once, one trial a lane (two for the homographies) of GCC's vector extensions, every lane the
-// same IEEE operations in the same order as the scalar function (Eigen's order where the scalar
-// one is an Eigen expression, as its SSE2 code sums: a build with other packets, or
-// EIGEN_DONT_VECTORIZE, sums otherwise, which the test would find), so each lane's result has
-// the scalar one's bits wherever it is not NaN (a NaN's sign and payload depend on which
-// operand the compiler puts first, in either code). lanes_step.hpp builds the whole step on
-// them (the sweep's rows come through it); bench_lanes.cpp times them against the scalar
-// stages, and tests/test_lanes.cpp checks them against them lane by lane.
+// Three stages of the step in SIMD lanes (docs/performance.md, "SIMD across trials, sized and
+// tried on three stages"), K trials at once, one trial a lane (two for the homographies) of
+// GCC's vector extensions: pose_update_zoh (its expansion and product are step_kernel.hpp's,
+// the scalar code's too; the coefficients' selection per lane is here),
+// quaternion_from_rotation (src/geometry.cpp; written again here, Eigen's order where the
+// scalar one is an Eigen expression) and homography_4pt_pair (step_kernel.hpp's, on 2 K lanes).
+// Each lane's result has the scalar one's bits wherever it is not NaN (a NaN's sign and
+// payload depend on which operand the compiler puts first, in either code). lanes_step.hpp
+// builds the whole step on them (the sweep's rows come through it); bench_lanes.cpp times them
+// against the scalar stages, and tests/test_lanes.cpp checks them against them lane by lane.
 //
 // Everything is in an unnamed namespace: the header is compiled twice, for the build's
 // baseline (SSE2: a K = 4 vector is two instructions) and with -mavx2 (no FMA: the same
@@ -24,38 +23,9 @@
 #include <cstdint>
 
 #include "elementary.hpp"
+#include "step_kernel.hpp"
 
 namespace {
-
-template <int K>
-struct LaneType {
-  typedef double type __attribute__((vector_size(8 * K)));
-};
-template <int K>
-using Lane = typename LaneType<K>::type;
-
-constexpr double kInf = __builtin_inf();
-
-/// r = the square root of x, lane by lane (an out-parameter: a vector returned by value from a
-/// function that is not inlined would change the ABI between the two instruction sets).
-template <class L>
-inline void lane_sqrt(const L& x, L& r) {
-  for (int l = 0; l < static_cast<int>(sizeof(L) / sizeof(double)); ++l)
-    r[l] = __builtin_sqrt(x[l]);
-}
-
-/// Whether a mask (a comparison of lane vectors: all ones where it holds) holds in some lane,
-/// in every lane.
-template <class M>
-inline bool any_lane(const M& m) {
-  for (int l = 0; l < static_cast<int>(sizeof(M) / sizeof(m[0])); ++l)
-    if (m[l]) return true;
-  return false;
-}
-template <class M>
-inline bool all_lanes(const M& m) {
-  return !any_lane(~m);
-}
 
 /// K poses and twists, one trial a lane: R row-major, R[3 * i + j] = R(i, j).
 template <int K>
@@ -93,34 +63,10 @@ inline void pose_update_zoh_lanes(PoseLanes<K>& p, double dt) {
     B = series ? B : Bc;
     C = series ? C : Cc;
   }
-  const L q00 = -(w2 * w2 + w1 * w1), q11 = -(w2 * w2 + w0 * w0), q22 = -(w1 * w1 + w0 * w0);
-  const L q01 = w1 * w0, q02 = w2 * w0, q12 = w2 * w1;
-  L S[3][3], J[3][3];
-  auto expand = [&](const L& a, const L& b, L(&X)[3][3]) {
-    const L s01 = b * q01, s02 = b * q02, s12 = b * q12;
-    const L a0 = a * w0, a1 = a * w1, a2 = a * w2;
-    X[0][0] = 1.0 + b * q00, X[1][1] = 1.0 + b * q11, X[2][2] = 1.0 + b * q22;
-    X[0][1] = s01 - a2, X[1][0] = a2 + s01;
-    X[0][2] = a1 + s02, X[2][0] = s02 - a1;
-    X[1][2] = s12 - a0, X[2][1] = a0 + s12;
-  };
-  expand(A, B, S);
-  expand(B, C, J);
-  const L t0 = (J[0][0] * v0 + J[0][1] * v1) + J[0][2] * v2;
-  const L t1 = (J[1][0] * v0 + J[1][1] * v1) + J[1][2] * v2;
-  const L t2 = J[2][0] * v0 + (J[2][1] * v1 + J[2][2] * v2);
-  L Rn[9];
-  for (int j = 0; j < 3; ++j) {
-    const L r0 = p.R[j], r1 = p.R[3 + j], r2 = p.R[6 + j];
-    Rn[j] = (S[0][0] * r0 + S[0][1] * r1) + S[0][2] * r2;
-    Rn[3 + j] = (S[1][0] * r0 + S[1][1] * r1) + S[1][2] * r2;
-    Rn[6 + j] = S[2][0] * r0 + (S[2][1] * r1 + S[2][2] * r2);
-  }
-  const L x0 = p.x[0], x1 = p.x[1], x2 = p.x[2];
-  p.x[0] = ((S[0][0] * x0 + S[0][1] * x1) + S[0][2] * x2) + t0;
-  p.x[1] = ((S[1][0] * x0 + S[1][1] * x1) + S[1][2] * x2) + t1;
-  p.x[2] = (S[2][0] * x0 + (S[2][1] * x1 + S[2][2] * x2)) + t2;
-  for (int k = 0; k < 9; ++k) p.R[k] = Rn[k];
+  const L w[3] = {w0, w1, w2}, v[3] = {v0, v1, v2};
+  L S[3][3], t[3];
+  se3_exp_from(A, B, C, w, v, S, t);
+  pose_compose(S, t, p.R, p.x);
 }
 
 /// quaternion_from_rotation (src/geometry.cpp) for every lane: Shepperd's four cases chosen per
@@ -160,111 +106,6 @@ inline void quaternion_from_rotation_lanes(const Lane<K> (&R)[9], Lane<K> (&q)[4
   L n;
   lane_sqrt(n2, n);
   for (int i = 0; i < 4; ++i) q[i] = q[i] / n;
-}
-
-/// The two four-point homographies of a step (homography_4pt_pair with a bound tol,
-/// include/vsrobust/homography.hpp) for K trials in 2 K lanes: lane 2 t + h is homography h of
-/// trial t (h = 0 the vanishing points, 1 the target points), as the library's pair has them
-/// in its two lanes. In: the moving points u, v, the prepared sides' to_basis (row-major),
-/// det_to_basis and conditioning. Out: G (row-major), det G, the conditioning (+inf where the
-/// proof without roots holds for both of a trial's homographies, as in the library).
-template <int K>
-struct HomographyLanes {
-  Lane<2 * K> u[4], v[4], X[9], det_to_basis, conditioning_src;  // in
-  Lane<2 * K> G[9], det, conditioning;                           // out
-};
-/// Where each member starts, in entries of 2 K doubles (homography_4pt_pair_soa's arrays).
-enum HomographyEntry {
-  kHu = 0,
-  kHv = 4,
-  kHX = 8,
-  kHDetToBasis = 17,
-  kHConditioningSrc = 18,
-  kHG = 19,
-  kHDet = 28,
-  kHConditioning = 29,
-  kHEntries = 30
-};
-
-template <int K>
-inline void homography_4pt_pair_lanes(HomographyLanes<K>& h, double tol) {
-  using L = Lane<2 * K>;
-  constexpr int W = 2 * K;
-  // centred_planar_basis
-  const L cx = (((h.u[0] + h.u[1]) + h.u[2]) + h.u[3]) * 0.25;
-  const L cy = (((h.v[0] + h.v[1]) + h.v[2]) + h.v[3]) * 0.25;
-  L x[4], yy[4], r2[4];
-  for (int i = 0; i < 4; ++i) {
-    x[i] = h.u[i] - cx;
-    yy[i] = h.v[i] - cy;
-    r2[i] = x[i] * x[i] + yy[i] * yy[i];
-  }
-  const L c23x = yy[1] - yy[2], c23y = x[2] - x[1], c23z = x[1] * yy[2] - yy[1] * x[2];
-  const L c31x = yy[2] - yy[0], c31y = x[0] - x[2], c31z = x[2] * yy[0] - yy[2] * x[0];
-  const L c12x = yy[0] - yy[1], c12y = x[1] - x[0], c12z = x[0] * yy[1] - yy[0] * x[1];
-  const L D0 = x[0] * c23x + yy[0] * c23y + c23z;
-  const L D1 = x[3] * c23x + yy[3] * c23y + c23z;
-  const L D2 = x[3] * c31x + yy[3] * c31y + c31z;
-  const L D3 = x[3] * c12x + yy[3] * c12y + c12z;
-  const L d0 = D0 * D0, d1 = D1 * D1, d2 = D2 * D2, d3 = D3 * D3;
-  const L finite = 0.0 * ((d0 + d1) + (d2 + d3));  // +-0, or NaN for a point not finite
-  // conditioning_at_least, and proven for a trial where both of its lanes pass
-  bool proven[K];
-  for (int t = 0; t < K; ++t) proven[t] = false;
-  if (tol >= 1e-100 && tol <= 1.0) {
-    const L S = ((r2[0] + r2[1]) + r2[2]) + r2[3];
-    const double T = tol * tol * (1.0 + 1e-10);
-    L worst = L{} + kInf;
-    const double cs[2] = {8.0, 32.0};
-    for (const double c : cs) {
-      L q[4];
-      for (int i = 0; i < 4; ++i) q[i] = c * r2[i] + S;
-      const L q12 = q[1] * q[2], q03 = q[0] * q[3];
-      const L cS = (c * c) * S;
-      const L a0 = cS * d0 - T * (q[0] * q12), a1 = cS * d1 - T * (q[3] * q12);
-      const L a2 = cS * d2 - T * (q03 * q[2]), a3 = cS * d3 - T * (q03 * q[1]);
-      // worst.min(a0.min(a1)).min(a2.min(a3)); Eigen's a.min(b) is b < a ? b : a
-      const L m01 = a1 < a0 ? a1 : a0, m23 = a3 < a2 ? a3 : a2;
-      const L w = m01 < worst ? m01 : worst;
-      worst = m23 < w ? m23 : w;
-    }
-    const auto ok =
-        (S >= 1e-30) & (S <= 1e30) & (worst >= 0.0) & (finite == 0.0) & (h.conditioning_src >= tol);
-    for (int t = 0; t < K; ++t) proven[t] = ok[2 * t] && ok[2 * t + 1];
-  }
-  bool all_proven = true;
-  for (int t = 0; t < K; ++t) all_proven = all_proven && proven[t];
-  if (all_proven) {
-    h.conditioning = L{} + kInf;
-  } else {  // planar_conditioning
-    L dist[4] = {};
-    for (int i = 0; i < 4; ++i) lane_sqrt(r2[i], dist[i]);
-    const L m = (((dist[0] + dist[1]) + dist[2]) + dist[3]) * 0.25;
-    const L inv_m2 = 1.0 / (m * m), s4 = 4.0 * inv_m2 * inv_m2;
-    L Q[4];
-    for (int i = 0; i < 4; ++i) Q[i] = 2.0 * r2[i] * inv_m2 + 1.0;
-    const L Q12 = Q[1] * Q[2], Q03 = Q[0] * Q[3];
-    const L P0 = Q[0] * Q12, P1 = Q[3] * Q12, P2 = Q03 * Q[2], P3 = Q03 * Q[1];
-    const L P01 = P0 * P1, P23 = P2 * P3;
-    const L N0 = d0 * P1 * P23, N1 = d1 * P0 * P23, N2 = d2 * P3 * P01, N3 = d3 * P2 * P01;
-    const L N01 = N1 < N0 ? N1 : N0, N23 = N3 < N2 ? N3 : N2;  // N0.min(N1).min(N2.min(N3))
-    const L ratio = s4 * (N23 < N01 ? N23 : N01) / (P01 * P23);
-    L root;
-    lane_sqrt(ratio, root);
-    const L cond = (m > 0.0 ? root : L{}) + finite;
-    for (int l = 0; l < W; ++l) {  // min_or_nan(the prepared side's, this side's)
-      const double a = h.conditioning_src[l], b = cond[l];
-      h.conditioning[l] = proven[l / 2] ? kInf : (__builtin_isnan(b) || b < a ? b : a);
-    }
-  }
-  // planar_homographies
-  h.det = ((D0 * D1) * (D2 * D3)) * h.det_to_basis;
-  for (int j = 0; j < 3; ++j) {
-    const L e0 = D1 * h.X[j], e1 = D2 * h.X[3 + j], e2 = D3 * h.X[6 + j];
-    h.G[j] = h.u[0] * e0 + h.u[1] * e1 + h.u[2] * e2;
-    h.G[3 + j] = h.v[0] * e0 + h.v[1] * e1 + h.v[2] * e2;
-    h.G[6 + j] = e0 + e1 + e2;
-  }
 }
 
 /// The lane functions on plain doubles, for callers in translation units compiled for another

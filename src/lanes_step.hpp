@@ -26,11 +26,6 @@
 #include "vsrobust/estimator.hpp"
 #include "vsrobust/simulator.hpp"
 
-// Lane vectors wider than the baseline's registers are passed between these functions by value
-// (all internal and inlined: no call between two instruction sets sees them), which GCC warns
-// changes the ABI.
-#pragma GCC diagnostic ignored "-Wpsabi"
-
 namespace {
 
 /// The constants of a LoopSetup the fast path reads that a sweep's trials share (the scene
@@ -76,14 +71,6 @@ struct alignas(8 * K) StepLanes {
   bool targets_outside[K], vanishing_outside[K];
 };
 
-/// The masks of K lanes (what a comparison of Lane<K> gives: all ones where it holds).
-template <int K>
-struct MaskType {
-  typedef long type __attribute__((vector_size(8 * K)));
-};
-template <int K>
-using MaskLane = typename MaskType<K>::type;
-
 // (a, b) -> (a0, b0, a1, b1, ...) and back: the pair's lanes 2 t and 2 t + 1 from trial t's.
 template <int K, std::size_t... I>
 inline void zip_lanes_(const Lane<K>& a, const Lane<K>& b, Lane<2 * K>& r,
@@ -102,13 +89,6 @@ inline void unzip_lanes_(const Lane<2 * K>& r, Lane<K>& a, Lane<K>& b, std::inde
 template <int K>
 inline void unzip_lanes(const Lane<2 * K>& r, Lane<K>& a, Lane<K>& b) {
   unzip_lanes_<K>(r, a, b, std::make_index_sequence<K>{});
-}
-
-/// |x| lane by lane (std::abs: the sign bit cleared, NaN's too).
-template <class L>
-inline L lane_abs(const L& x) {
-  using Bits = MaskLane<static_cast<int>(sizeof(L) / sizeof(double))>;
-  return (L)((Bits)x & (Bits{} + 0x7fffffffffffffffl));  // (a vector cast keeps the bits)
 }
 
 // r = M x for a constant M (row-major) and lanes x: Eigen's order for a fixed 3x3 product.

@@ -6,6 +6,7 @@
 
 #include "reference_homography.hpp"
 #include "tolerances.hpp"
+#include "step_kernel.hpp"
 #include "vsrobust/homography.hpp"
 
 using namespace vsrobust;
@@ -135,6 +136,15 @@ TEST_CASE("the paired homography_4pt (two SIMD lanes) equals two single ones, to
   }
 }
 
+namespace {
+// Two point sets of the kernel's pair (src/step_kernel.hpp): lane k of u[i], v[i] for set k.
+using L2 = Lane<2>;
+struct Pair {
+  L2 u[4], v[4];
+};
+PlanarBases<L2> basis(const Pair& y) { return centred_planar_basis(y.u, y.v); }
+}  // namespace
+
 TEST_CASE(
     "conditioning_at_least: a proof of conditioning >= tol without roots or divisions is never "
     "wrong, and holds for well-spread points",
@@ -150,18 +160,18 @@ TEST_CASE(
   for (int trial = 0; trial < 20000; ++trial) {
     const double squash = trial % 3 == 0 ? std::pow(10.0, logc(g)) : 1.0;  // towards a line
     const double scale = trial % 5 == 0 ? std::pow(10.0, logs(g)) : 1.0;
-    PlanarPointsPair y;
+    Pair y;
     for (int i = 0; i < 4; ++i) {
-      y.u[i] = scale * detail::Lanes(u(g), u(g));
-      y.v[i] = scale * detail::Lanes(squash * u(g), u(g));
+      y.u[i] = scale * L2{u(g), u(g)};
+      y.v[i] = scale * L2{squash * u(g), u(g)};
     }
-    const detail::PlanarBases b = detail::centred_planar_basis(y);
-    const detail::Lanes cond = detail::planar_conditioning(b);
+    const PlanarBases<L2> b = basis(y);
+    const L2 cond = planar_conditioning(b);
     for (int lane = 0; lane < 2; ++lane) {
       for (const double f : factors) {
         const double tol = cond[lane] * f;
         if (!(tol > 0)) continue;
-        const bool proven = detail::conditioning_at_least(b, tol)[lane];
+        const bool proven = conditioning_at_least(b, tol)[lane];
         proofs += proven;
         if (proven) {
           INFO("trial " << trial << " lane " << lane << " cond " << cond[lane] << " tol " << tol);
@@ -170,7 +180,7 @@ TEST_CASE(
       }
       if (scale == 1.0 && squash == 1.0 && cond[lane] > 1e-3) {
         ++spread;
-        proofs_at_1e9 += detail::conditioning_at_least(b, 1e-9)[lane];
+        proofs_at_1e9 += conditioning_at_least(b, 1e-9)[lane] != 0;
       }
     }
   }
@@ -179,15 +189,14 @@ TEST_CASE(
   for (int trial = 0; trial < 2000; ++trial) {
     const double a = std::ldexp(std::floor(u(g) * 64), -6),
                  c = std::ldexp(std::floor(u(g) * 64), -6);
-    PlanarPointsPair z;
-    z.u = {detail::Lanes(a, -a), detail::Lanes(-a, a), detail::Lanes(0.0, 0.0),
-           detail::Lanes(c, 0.5)};
-    z.v = {detail::Lanes(a, a), detail::Lanes(-a, -a), detail::Lanes(0.0, 0.0),
-           detail::Lanes(0.25, c)};
-    const detail::PlanarBases bz = detail::centred_planar_basis(z);
-    const detail::Lanes cz = detail::planar_conditioning(bz);
+    Pair z;
+    const L2 zu[4] = {L2{a, -a}, L2{-a, a}, L2{0.0, 0.0}, L2{c, 0.5}};
+    const L2 zv[4] = {L2{a, a}, L2{-a, -a}, L2{0.0, 0.0}, L2{0.25, c}};
+    for (int i = 0; i < 4; ++i) z.u[i] = zu[i], z.v[i] = zv[i];
+    const PlanarBases<L2> bz = basis(z);
+    const L2 cz = planar_conditioning(bz);
     for (const double tol : {1e-100, 1e-30, 1e-9, 1e-3}) {
-      const auto proven = detail::conditioning_at_least(bz, tol);
+      const auto proven = conditioning_at_least(bz, tol);
       for (int lane = 0; lane < 2; ++lane)
         if (proven[lane]) CHECK(cz[lane] >= tol);
     }
@@ -196,31 +205,31 @@ TEST_CASE(
   // The loop's default bound (degenerate_tol = 1e-9) is proven for every well-spread set.
   CHECK(proofs_at_1e9 == spread);
   // No proof for a zero bound, coincident or collinear points, or points that are not finite.
-  PlanarPointsPair y;
-  for (int i = 0; i < 4; ++i) y.u[i] = y.v[i] = detail::Lanes(0.3 * i, 0.5);
-  const detail::PlanarBases collinear = detail::centred_planar_basis(y);
+  Pair y;
+  for (int i = 0; i < 4; ++i) y.u[i] = y.v[i] = L2{0.3 * i, 0.5};
+  const PlanarBases<L2> collinear = basis(y);
   // (lane 0 collinear: D_k are roundings, of order 1e-17; lane 1 coincident: exact zeros)
-  CHECK_FALSE(detail::conditioning_at_least(collinear, 1e-9).any());
-  CHECK_FALSE(detail::conditioning_at_least(collinear, 1e-100)[1]);
-  CHECK_FALSE(detail::conditioning_at_least(collinear, 1e-300).any());  // (below the range)
-  if (detail::conditioning_at_least(collinear, 1e-100)[0])
-    CHECK(detail::planar_conditioning(collinear)[0] >= 1e-100);
+  CHECK_FALSE(any_lane(conditioning_at_least(collinear, 1e-9)));
+  CHECK_FALSE(conditioning_at_least(collinear, 1e-100)[1]);
+  CHECK_FALSE(any_lane(conditioning_at_least(collinear, 1e-300)));  // (below the range)
+  if (conditioning_at_least(collinear, 1e-100)[0])
+    CHECK(planar_conditioning(collinear)[0] >= 1e-100);
   for (int i = 0; i < 4; ++i)
-    y.u[i] = detail::Lanes(i % 2, std::nan("")), y.v[i] = detail::Lanes(i / 2, 1);
-  const detail::PlanarBases nan = detail::centred_planar_basis(y);
-  CHECK(detail::conditioning_at_least(nan, 1e-9)[0]);
-  CHECK_FALSE(detail::conditioning_at_least(nan, 1e-9)[1]);
-  CHECK_FALSE(detail::conditioning_at_least(nan, 0.0).any());
-  CHECK_FALSE(detail::conditioning_at_least(nan, -1.0).any());
-  CHECK_FALSE(detail::conditioning_at_least(nan, std::nan("")).any());
+    y.u[i] = L2{double(i % 2), std::nan("")}, y.v[i] = L2{double(i / 2), 1.0};
+  const PlanarBases<L2> nan = basis(y);
+  CHECK(conditioning_at_least(nan, 1e-9)[0]);
+  CHECK_FALSE(conditioning_at_least(nan, 1e-9)[1]);
+  CHECK_FALSE(any_lane(conditioning_at_least(nan, 0.0)));
+  CHECK_FALSE(any_lane(conditioning_at_least(nan, -1.0)));
+  CHECK_FALSE(any_lane(conditioning_at_least(nan, std::nan(""))));
   // Hand-made bases with finite |c_i|^2 and a determinant that is not finite (no points give
   // these): no proof either.
-  detail::PlanarBases made = detail::centred_planar_basis(y);
-  for (auto& r : made.r2) r = detail::Lanes(0.5, 0.5);
-  made.D0 = made.D1 = made.D2 = made.D3 = detail::Lanes(0.3, 0.3);
-  CHECK(detail::conditioning_at_least(made, 1e-9).all());
-  made.D2 = detail::Lanes(std::nan(""), std::numeric_limits<double>::infinity());
-  CHECK_FALSE(detail::conditioning_at_least(made, 1e-9).any());
+  PlanarBases<L2> made = basis(y);
+  for (auto& r : made.r2) r = L2{0.5, 0.5};
+  made.D0 = made.D1 = made.D2 = made.D3 = L2{0.3, 0.3};
+  CHECK(all_lanes(conditioning_at_least(made, 1e-9)));
+  made.D2 = L2{std::nan(""), std::numeric_limits<double>::infinity()};
+  CHECK_FALSE(any_lane(conditioning_at_least(made, 1e-9)));
 }
 
 TEST_CASE(

@@ -158,164 +158,21 @@ struct PlanarPointsPair {
 };
 
 namespace detail {
-/// The projective basis of four points y_i ~ (u_i, v_i, 1) about their centroid: the
-/// determinants D0 = det[c1 c2 c3], D1 = det[c4 c2 c3], D2 = det[c1 c4 c3], D3 = det[c1 c2 c4] of
-/// the centred points c_i = (u_i - u_c, v_i - v_c, 1), and the conditioning of
-/// from_projective_basis on the Hartley-normalised points n_i = T y_i.
-///
-/// The Hartley-normalised points are n_i = diag(s, s, 1) c_i (s = sqrt(2) / mean |c_i|), so
-/// D_k(n) = s^2 D_k(c): for G, which is up to scale, the determinants of the centred points do
-/// as well, and they need neither the square roots of the mean distance nor the division for
-/// s, which thereby leave the path from the points to G. Centring is what gives the
-/// determinants their accuracy (a common scale does not change relative errors).
-/// The conditioning min_k |D_k(n)| / (||n_a|| ||n_b|| ||n_c||) follows with m the mean
-/// distance from ||n_i||^2 = 2 |c_i|^2 / m^2 + 1 and D_k(n)^2 = 4 D_k(c)^2 / m^4.
-struct PlanarBases {
-  Lanes D0, D1, D2, D3;
-  Lanes r2[4];  // |c_i|^2 in the plane
-};
-
-/// The determinants and |c_i|^2 of four points (above).
-inline PlanarBases centred_planar_basis(const PlanarPointsPair& y) {
-  const auto& u = y.u;
-  const auto& v = y.v;
-  // The centroid (x * 0.25 is x / 4 exactly) and the centred points.
-  const Lanes cx = (((u[0] + u[1]) + u[2]) + u[3]) * 0.25;
-  const Lanes cy = (((v[0] + v[1]) + v[2]) + v[3]) * 0.25;
-  PlanarBases b;
-  Lanes x[4], yy[4];  // centred points (x, y, 1)
-  Lanes* r2 = b.r2;   // and their |c_i|^2 in the plane
-  for (int i = 0; i < 4; ++i) {
-    x[i] = u[i] - cx;
-    yy[i] = v[i] - cy;
-    r2[i] = x[i] * x[i] + yy[i] * yy[i];
-  }
-  // Cross products c_b x c_c with unit third coordinates, and D = c_a . (c_b x c_c).
-  const Lanes c23x = yy[1] - yy[2], c23y = x[2] - x[1], c23z = x[1] * yy[2] - yy[1] * x[2];
-  const Lanes c31x = yy[2] - yy[0], c31y = x[0] - x[2], c31z = x[2] * yy[0] - yy[2] * x[0];
-  const Lanes c12x = yy[0] - yy[1], c12y = x[1] - x[0], c12z = x[0] * yy[1] - yy[0] * x[1];
-  b.D0 = x[0] * c23x + yy[0] * c23y + c23z;
-  b.D1 = x[3] * c23x + yy[3] * c23y + c23z;
-  b.D2 = x[3] * c31x + yy[3] * c31y + c31z;
-  b.D3 = x[3] * c12x + yy[3] * c12y + c12z;
-  return b;
-}
-
-/// The conditioning (above) from the determinants and |c_i|^2.
-inline Lanes planar_conditioning(const PlanarBases& b) {
-  const Lanes* r2 = b.r2;
-  // The conditioning (above), off the path to G: with the squared norms of the normalised
-  // points Q_i = 2 |c_i|^2 / m^2 + 1 (in [1, ~20], as in hartley_normalisation's frame: no
-  // overflow whatever the scale of the points) and P_k the product of the three Q of
-  // triple k, the smallest D_k(n)^2 / P_k is the smallest N_k / prod P with
-  // N_k = D_k(n)^2 prod_{j != k} P_j: the minimum is SIMD (min), and only it costs a division
-  // and a square root, instead of four of each. Where all four points coincide (m = 0: s = 1
-  // in hartley_normalisation) every D_k is 0, and so is the conditioning.
-  Lanes dist[4];
-  for (int i = 0; i < 4; ++i) dist[i] = r2[i].sqrt();
-  const Lanes m = (((dist[0] + dist[1]) + dist[2]) + dist[3]) * 0.25;
-  const Lanes inv_m2 = 1.0 / (m * m), s4 = 4.0 * inv_m2 * inv_m2;  // s^2 = 2 / m^2
-  Lanes Q[4];
-  for (int i = 0; i < 4; ++i) Q[i] = 2.0 * r2[i] * inv_m2 + 1.0;
-  const Lanes Q12 = Q[1] * Q[2], Q03 = Q[0] * Q[3];
-  const Lanes P0 = Q[0] * Q12, P1 = Q[3] * Q12, P2 = Q03 * Q[2], P3 = Q03 * Q[1];
-  const Lanes P01 = P0 * P1, P23 = P2 * P3;
-  const Lanes d0 = b.D0 * b.D0, d1 = b.D1 * b.D1, d2 = b.D2 * b.D2, d3 = b.D3 * b.D3;  // D_k(c)^2
-  const Lanes N0 = d0 * P1 * P23, N1 = d1 * P0 * P23, N2 = d2 * P3 * P01, N3 = d3 * P2 * P01;
-  const Lanes ratio = s4 * N0.min(N1).min(N2.min(N3)) / (P01 * P23);
-  const Lanes root = ratio.sqrt();  // (its own Lanes: inside select() it would go lane by lane)
-  const Lanes cond = (m > 0.0).select(root, Lanes::Zero());
-  // A point that is not finite leaves the homography undefined: NaN (min() and the select
-  // would have dropped it); 0 * (d0 + d1 + d2 + d3) is +-0 for finite points, NaN otherwise.
-  return cond + 0.0 * ((d0 + d1) + (d2 + d3));
-}
-
-/// True where planar_conditioning(b) is certainly >= tol > 0, by a test without square roots or
-/// divisions (a sufficient condition: false says nothing). The conditioning is sqrt(min_k f_k(s^2))
-/// with f_k(w) = w^2 D_k^2 / prod_{i in k} (w r2_i + 1) and s^2 = 2 / m^2, m the mean of
-/// sqrt(r2_i); with S = sum r2_i, sqrt(S) / 4 <= m <= sqrt(S) / 2 (Jensen, and the root of a sum
-/// is at most the sum of the roots), so s^2 lies in [8 / S, 32 / S]. ln f_k is concave in ln w
-/// (its derivative 2 - sum w r2_i / (w r2_i + 1) decreases), so on that interval f_k is smallest
-/// at an end, where, with w = c / S, f_k >= tol^2 reads c^2 D_k^2 S >= tol^2 prod (c r2_i + S):
-/// products only. The factor 1 + 1e-10 on tol^2 covers the roundings of both sides and of
-/// planar_conditioning (a few hundred units in the last place at most: 1e-13). tol in
-/// [1e-100, 1] and S in [1e-30, 1e30] keep every product of both computations away from
-/// overflow and underflow: the right-hand sides are at least 1e-290, so a zero or subnormal
-/// left-hand side (a zero determinant) never passes (normalised image coordinates are of
-/// order 1; outside those ranges, false: the caller computes the value).
-inline Eigen::Array<bool, 2, 1> conditioning_at_least(const PlanarBases& b, double tol) {
-  if (!(tol >= 1e-100 && tol <= 1.0)) return Eigen::Array<bool, 2, 1>::Constant(false);
-  const Lanes* r2 = b.r2;
-  const Lanes S = ((r2[0] + r2[1]) + r2[2]) + r2[3];
-  const double T = tol * tol * (1.0 + 1e-10);
-  const Lanes d0 = b.D0 * b.D0, d1 = b.D1 * b.D1, d2 = b.D2 * b.D2, d3 = b.D3 * b.D3;
-  // Each inequality a >= b as a - b >= 0 (for finite a, b the same decision: the rounded
-  // difference has the sign of the exact one, and is zero only where a = b), and the smallest
-  // of the eight differences tested once: a SIMD minimum instead of sixteen comparisons.
-  Lanes worst = Lanes::Constant(std::numeric_limits<double>::infinity());
-  for (const double c : {8.0, 32.0}) {
-    Lanes q[4];
-    for (int i = 0; i < 4; ++i) q[i] = c * r2[i] + S;
-    const Lanes q12 = q[1] * q[2], q03 = q[0] * q[3];
-    const Lanes cS = (c * c) * S;
-    // The triples of D0..D3: (1 2 3), (4 2 3), (1 4 3), (1 2 4) in the points' order.
-    worst = worst.min((cS * d0 - T * (q[0] * q12)).min(cS * d1 - T * (q[3] * q12)))
-                .min((cS * d2 - T * (q03 * q[2])).min(cS * d3 - T * (q03 * q[1])));
-  }
-  // (A NaN difference would be dropped by the minimum: for the bases of points it cannot
-  // occur, and for any other it is excluded by the finiteness of the determinants.)
-  const Lanes finite = 0.0 * ((d0 + d1) + (d2 + d3));  // +-0, or NaN for an infinite or NaN D
-  return (S >= 1e-30) && (S <= 1e30) && (worst >= 0.0) && (finite == 0.0);
-}
-
 /// min(a, b), NaN if either is NaN (std::min drops a NaN second argument): a conditioning of
 /// NaN must reach the degenerate test.
 inline double min_or_nan(double a, double b) { return std::isnan(b) || b < a ? b : a; }
-
-/// G and det G of both homographies of homography_4pt_pair from the bases (its doc).
-inline void planar_homographies(const HomographySource& x0, const HomographySource& x1,
-                                const PlanarPointsPair& y, const PlanarBases& b,
-                                std::array<HomographyEstimate, 2>& h) {
-  const Matrix3d &X0 = x0.to_basis, &X1 = x1.to_basis;
-  const Lanes det = ((b.D0 * b.D1) * (b.D2 * b.D3)) * Lanes(x0.det_to_basis, x1.det_to_basis);
-  h[0].det = det[0];
-  h[1].det = det[1];
-  for (int j = 0; j < 3; ++j) {
-    const Lanes e0 = b.D1 * Lanes(X0(0, j), X1(0, j)), e1 = b.D2 * Lanes(X0(1, j), X1(1, j)),
-                e2 = b.D3 * Lanes(X0(2, j), X1(2, j));
-    const Lanes g0 = y.u[0] * e0 + y.u[1] * e1 + y.u[2] * e2,
-                g1 = y.v[0] * e0 + y.v[1] * e1 + y.v[2] * e2, g2 = e0 + e1 + e2;
-    h[0].G(0, j) = g0[0], h[0].G(1, j) = g1[0], h[0].G(2, j) = g2[0];
-    h[1].G(0, j) = g0[1], h[1].G(1, j) = g1[1], h[1].G(2, j) = g2[1];
-  }
-}
 }  // namespace detail
 
 /// homography_4pt_pair() (below) for a caller that compares the conditioning only with a bound
-/// tol (the loop's degenerate-frame test, conditioning >= tol): where
-/// detail::conditioning_at_least proves both conditionings >= tol, and both prepared sides'
-/// are, they are not computed and are +infinity; otherwise (and always for a tol outside
-/// [1e-100, 1] or NaN) they are computed. G and det are the same to the bit
-/// either way, and so is every decision conditioning >= tol (tested).
-inline std::array<HomographyEstimate, 2> homography_4pt_pair(const HomographySource& x0,
-                                                             const HomographySource& x1,
-                                                             const PlanarPointsPair& y,
-                                                             double tol) {
-  using detail::Lanes;
-  const detail::PlanarBases b = detail::centred_planar_basis(y);
-  const bool proven = x0.conditioning >= tol && x1.conditioning >= tol &&
-                      detail::conditioning_at_least(b, tol).all();
-  std::array<HomographyEstimate, 2> h;
-  if (proven) {
-    h[0].conditioning = h[1].conditioning = std::numeric_limits<double>::infinity();
-  } else {
-    const Lanes cond = detail::planar_conditioning(b);
-    h[0].conditioning = detail::min_or_nan(x0.conditioning, cond[0]);
-    h[1].conditioning = detail::min_or_nan(x1.conditioning, cond[1]);
-  }
-  detail::planar_homographies(x0, x1, y, b, h);
-  return h;
-}
+/// tol (the loop's degenerate-frame test, conditioning >= tol): where a test without roots or
+/// divisions proves both conditionings >= tol, and both prepared sides' are, they are not
+/// computed and are +infinity; otherwise (and always for a tol outside [1e-100, 1] or NaN) they
+/// are computed. G and det are the same to the bit either way, and so is every decision
+/// conditioning >= tol (tested). Out of line (src/homography.cpp): the one implementation of
+/// the pair, which the sweep's lanes run for several trials at once (docs/performance.md).
+std::array<HomographyEstimate, 2> homography_4pt_pair(const HomographySource& x0,
+                                                      const HomographySource& x1,
+                                                      const PlanarPointsPair& y, double tol);
 
 /// Two homographies y_i ~ G x_i through exactly four pairs each (the DLT solution for N = 4),
 /// with their x sides prepared once, in closed form and on two lanes (detail::Lanes): no 3x3
@@ -326,7 +183,7 @@ inline std::array<HomographyEstimate, 2> homography_4pt_pair(const HomographySou
 /// normalised points is B(n) = [D1 n1, D2 n2, D3 n3], and T^-1 B(n) = [D1 y1, D2 y2, D3 y3]:
 /// the de-normalisation is exact in the points themselves, so G = [D1 y1, D2 y2, D3 y3]
 /// to_basis, with the determinants D_k taken on the well-conditioned normalised points, or,
-/// G being up to scale, on the centred ones (detail::centred_planar_basis). (For homogeneous
+/// G being up to scale, on the centred ones (src/step_kernel.hpp). (For homogeneous
 /// y_i = z_i (u_i, v_i, 1) the common factor z1 z2 z3 z4 drops out as well.) Of the rows of G,
 /// the third is D1 t1 + D2 t2 + D3 t3 (t_k the rows of to_basis), the first two the same sums
 /// weighted by u_k and v_k. det G = det[y1 y2 y3] D1 D2 D3 det to_basis, and
