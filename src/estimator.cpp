@@ -7,6 +7,8 @@
 #include <limits>
 #include <stdexcept>
 
+#include "step_kernel.hpp"
+
 namespace vsrobust {
 
 namespace {
@@ -335,7 +337,6 @@ QuaternionEstimate estimate_quaternion(const Matrix3d& R_hat) {
   // (29): 3 - tr = c2(R_hat - I), the sum of its principal 2x2 minors, while R_hat is similar to
   // a rotation to rounding; 3 - tr otherwise (see the header: no clamp-made resting point).
   const double c2N = n00 * n11 - n01 * n10 + n00 * n22 - n02 * n20 + n11 * n22 - n12 * n21;
-  constexpr double kSimilarRounding = 1e-9;  // a defect above this is not rounding: a noisy R_hat
   const double chord2 = similarity_defect_of(c2N, tr) <= kSimilarRounding ? c2N : 3.0 - tr;
   // Both square roots in one two-lane instruction (each lane exactly std::sqrt).
   const detail::Lanes roots =

@@ -37,7 +37,7 @@ ExpCoefficients exp_coefficients(double theta_sq) {
   // The divisions are independent: two per two-lane instruction (Eigen::Array2d: each lane is
   // exactly the scalar quotient, so the coefficients are those of the scalar formulas).
   using Lanes = Eigen::Array2d;
-  if (theta_sq < 1e-6) {
+  if (theta_sq < kExpSeriesBelow) {
     const Lanes d1 = Lanes::Constant(theta_sq) / Lanes(6.0, 24.0);
     const Lanes d2 = Lanes::Constant(theta_sq) / Lanes(20.0, 30.0);
     const Lanes d3 = Lanes::Constant(theta_sq) / Lanes(120.0, 42.0);
@@ -89,39 +89,14 @@ Pose se3_exp(const Vector3d& v, const Vector3d& w) {
 void pose_update_zoh(Matrix3d& R, Vector3d& x_f, const Vector3d& v_c, const Vector3d& w_c,
                      double dt) {
   const Se3 e = se3_exp_scalar(-dt * v_c, -dt * w_c);
-  // exp R and exp x_f + t (the lanes' pose_compose)
-  double Ra[9], xa[3] = {x_f.x(), x_f.y(), x_f.z()};
-  for (int k = 0; k < 9; ++k) Ra[k] = R(k / 3, k % 3);
-  pose_compose(e.R, e.t, Ra, xa);
-  for (int k = 0; k < 9; ++k) R(k / 3, k % 3) = Ra[k];
-  x_f << xa[0], xa[1], xa[2];
+  pose_compose<1, 3>(e.R, e.t, R.data(), x_f.data());  // exp R and exp x_f + t (column-major)
 }
 
 Vector4d quaternion_from_rotation(const Matrix3d& R) {
-  // From (21): R_ii = q0^2 - |q_v|^2 + 2 q_vi^2, R - R' = -4 q0 [q_v]x (27),
-  // R_ij + R_ji = 4 q_vi q_vj.
-  const double tr = R.trace();
-  Vector4d q;
-  const double d0 = R(0, 0), d1 = R(1, 1), d2 = R(2, 2);
-  if (tr >= d0 && tr >= d1 && tr >= d2) {
-    const double q0 = 0.5 * std::sqrt(std::max(0.0, 1.0 + tr));
-    const double f = 0.25 / q0;
-    q << q0, f * (R(1, 2) - R(2, 1)), f * (R(2, 0) - R(0, 2)), f * (R(0, 1) - R(1, 0));
-  } else if (d0 >= d1 && d0 >= d2) {
-    const double qx = 0.5 * std::sqrt(std::max(0.0, 1.0 + d0 - d1 - d2));
-    const double f = 0.25 / qx;
-    q << f * (R(1, 2) - R(2, 1)), qx, f * (R(0, 1) + R(1, 0)), f * (R(0, 2) + R(2, 0));
-  } else if (d1 >= d2) {
-    const double qy = 0.5 * std::sqrt(std::max(0.0, 1.0 - d0 + d1 - d2));
-    const double f = 0.25 / qy;
-    q << f * (R(2, 0) - R(0, 2)), f * (R(0, 1) + R(1, 0)), qy, f * (R(1, 2) + R(2, 1));
-  } else {
-    const double qz = 0.5 * std::sqrt(std::max(0.0, 1.0 - d0 - d1 + d2));
-    const double f = 0.25 / qz;
-    q << f * (R(0, 1) - R(1, 0)), f * (R(0, 2) + R(2, 0)), f * (R(1, 2) + R(2, 1)), qz;
-  }
-  if (q(0) < 0.0) q = -q;  // (25)
-  return q / q.norm();
+  // step_kernel.hpp's, the lanes' code
+  double q[4];
+  quaternion_from_rotation_of<1, 3>(R.data(), q);  // (column-major)
+  return Vector4d(q[0], q[1], q[2], q[3]);
 }
 
 Matrix3d rotation_from_quaternion(const Vector4d& q) {

@@ -2,8 +2,8 @@
 // tried on three stages"), K trials at once, one trial a lane (two for the homographies) of
 // GCC's vector extensions: pose_update_zoh (its expansion and product are step_kernel.hpp's,
 // the scalar code's too; the coefficients' selection per lane is here),
-// quaternion_from_rotation (src/geometry.cpp; written again here, Eigen's order where the
-// scalar one is an Eigen expression) and homography_4pt_pair (step_kernel.hpp's, on 2 K lanes).
+// quaternion_from_rotation (step_kernel.hpp's, the scalar code's too) and homography_4pt_pair
+// (step_kernel.hpp's, on 2 K lanes).
 // Each lane's result has the scalar one's bits wherever it is not NaN (a NaN's sign and
 // payload depend on which operand the compiler puts first, in either code). lanes_step.hpp
 // builds the whole step on them (the sweep's rows come through it); bench_lanes.cpp times them
@@ -48,7 +48,7 @@ inline void pose_update_zoh_lanes(PoseLanes<K>& p, double dt) {
   const L d2a = theta_sq / 20.0, d2b = theta_sq / 30.0;
   const L d3a = theta_sq / 120.0, d3b = theta_sq / 42.0;
   L A = 1.0 - d1a * (1.0 - d2a), B = 0.5 - d1b * (1.0 - d2b), C = 1.0 / 6.0 - d3a * (1.0 - d3b);
-  const auto series = theta_sq < 1e-6;
+  const auto series = theta_sq < kExpSeriesBelow;
   if (!all_lanes(series)) {
     L theta{}, s{}, c{};
     lane_sqrt(theta_sq, theta);
@@ -66,46 +66,14 @@ inline void pose_update_zoh_lanes(PoseLanes<K>& p, double dt) {
   const L w[3] = {w0, w1, w2}, v[3] = {v0, v1, v2};
   L S[3][3], t[3];
   se3_exp_from(A, B, C, w, v, S, t);
-  pose_compose(S, t, p.R, p.x);
+  pose_compose<3, 1>(S, t, p.R, p.x);
 }
 
-/// quaternion_from_rotation (src/geometry.cpp) for every lane: Shepperd's four cases chosen per
-/// lane, and, as every case is one square root, one division and three products, the case's
-/// operands selected first, so the lanes share one square root and one division (not four).
-/// R as in PoseLanes; q = (q0, q_v).
+/// quaternion_from_rotation (src/geometry.cpp) for every lane: step_kernel.hpp's. R as in
+/// PoseLanes; q = (q0, q_v).
 template <int K>
 inline void quaternion_from_rotation_lanes(const Lane<K> (&R)[9], Lane<K> (&q)[4]) {
-  using L = Lane<K>;
-  const L d0 = R[0], d1 = R[4], d2 = R[8];
-  const L tr = d0 + (d1 + d2);  // Eigen's trace (its order of summation)
-  const auto c0 = (tr >= d0) & (tr >= d1) & (tr >= d2);
-  const auto c1 = ~c0 & (d0 >= d1) & (d0 >= d2);
-  const auto c2 = ~c0 & ~c1 & (d1 >= d2);
-  // The argument of the root: 1 + tr, 1 + d0 - d1 - d2, 1 - d0 + d1 - d2, 1 - d0 - d1 + d2.
-  // (m ? a : b: lane by lane, a where the mask m is set, else b)
-  const L arg =
-      c0 ? 1.0 + tr
-         : (c1 ? ((1.0 + d0) - d1) - d2 : (c2 ? ((1.0 - d0) + d1) - d2 : ((1.0 - d0) - d1) + d2));
-  const L a = 0.0 < arg ? arg : L{};  // std::max(0.0, arg)
-  L root;
-  lane_sqrt(a, root);
-  const L big = 0.5 * root;
-  const L f = 0.25 / big;
-  const L m12 = R[5] - R[7], m20 = R[6] - R[2], m01 = R[1] - R[3];  // differences
-  const L p01 = R[1] + R[3], p02 = R[2] + R[6], p12 = R[5] + R[7];  // sums
-  // The three products of each case at the places they go; big at the case's own.
-  q[0] = c0 ? big : f * (c1 ? m12 : (c2 ? m20 : m01));
-  q[1] = c0 ? f * m12 : (c1 ? big : f * (c2 ? p01 : p02));
-  q[2] = (c0 | c1) ? f * (c0 ? m20 : p01) : (c2 ? big : f * p12);
-  q[3] = (c0 | c1 | c2) ? f * (c0 ? m01 : (c1 ? p02 : p12)) : big;
-  const auto flip = q[0] < 0.0;  // (25)
-  for (int i = 0; i < 4; ++i) q[i] = flip ? -q[i] : q[i];
-  // q / q.norm(): Eigen's squared norm of a Vector4d on two-lane packets sums
-  // (q0^2 + q2^2) + (q1^2 + q3^2).
-  const L n2 = (q[0] * q[0] + q[2] * q[2]) + (q[1] * q[1] + q[3] * q[3]);
-  L n;
-  lane_sqrt(n2, n);
-  for (int i = 0; i < 4; ++i) q[i] = q[i] / n;
+  quaternion_from_rotation_of<3, 1>(&R[0], q);
 }
 
 /// The lane functions on plain doubles, for callers in translation units compiled for another

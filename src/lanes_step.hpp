@@ -124,19 +124,6 @@ inline auto not_finite(const L (&x)[N]) {
   return z != z;
 }
 
-// detail::at_infinity_of (src/simulator.cpp) per lane.
-template <class L>
-inline auto at_infinity_lanes(const L& wx, const L& wy, const L& wz) {
-  constexpr double kAtInfinity = 1e-12;
-  const L az = lane_abs(wz), l1 = (lane_abs(wx) + lane_abs(wy)) + az;
-  const auto certain = (l1 < 1e150) & (az > (2.0 * kAtInfinity) * l1);
-  // (the square root only where a lane needs it, as the scalar test)
-  if (all_lanes(certain)) return certain & 0;
-  L n;
-  lane_sqrt((wx * wx + wy * wy) + wz * wz, n);
-  return ~certain & ~(az > kAtInfinity * n);
-}
-
 // x^(-1/3): detail::inverse_cbrt (src/estimator.cpp, inverse_cube_root) per lane, its
 // operations on the lanes' bits; a lane with a zero, subnormal, infinite or NaN x calls it.
 template <int K>
@@ -270,7 +257,7 @@ inline void observe_lanes(const StepLanesSetup& S, StepLanes<K>& s, int (&stop)[
     // count the rest, as it does)
     const Mask out = ~((pu[i] >= 0.0) & (pu[i] <= S.width) & (pv[i] >= 0.0) & (pv[i] <= S.height));
     outside = outside | (in_front & out);
-    at_infinity = at_infinity | (in_front & at_infinity_lanes(wx[i], wy[i], wz[i]));
+    at_infinity = at_infinity | (in_front & at_infinity_of(wx[i], wy[i], wz[i]));
     s.pixels[2 * i] = in_front ? pu[i] : s.pixels[2 * i];
     s.pixels[2 * i + 1] = in_front ? pv[i] : s.pixels[2 * i + 1];
   }
@@ -393,7 +380,6 @@ inline void observe_lanes(const StepLanesSetup& S, StepLanes<K>& s, int (&stop)[
   reject(~(defect <= S.similarity_tol), Rejection::not_similar);
 
   // estimate_quaternion
-  constexpr double kSimilarRounding = 1e-9;
   const L chord2 = defect <= kSimilarRounding ? c2N : 3.0 - tr;
   const L arg0 = 1.0 + tr;
   const L c4 = chord2 < 0.0 ? L{} : (4.0 < chord2 ? L{} + 4.0 : chord2);  // std::clamp
@@ -463,7 +449,7 @@ inline void observe_lanes(const StepLanesSetup& S, StepLanes<K>& s, int (&stop)[
       } else if ((u[0][l] * p0 + u[1][l] * p1) + u[2][l] * p2 < 0.0) {
         for (int i = 0; i < 3; ++i) u[i][l] = -u[i][l];
       }
-      if (first || strength[l] > 1e-6)
+      if (first || strength[l] > kSignResolvable)
         for (int i = 0; i < 3; ++i) s.u_prev[i][l] = u[i][l];
     }
   } else {

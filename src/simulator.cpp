@@ -7,6 +7,7 @@
 #include <type_traits>
 
 #include "elementary.hpp"
+#include "step_kernel.hpp"
 #include "vsrobust/conditions.hpp"
 #include "vsrobust/error.hpp"
 #include "vsrobust/random.hpp"
@@ -18,12 +19,6 @@ bool in_image(const Vector3d& p, const LoopSetup& L) {
   // (& rather than &&: four comparisons without a branch between them, the same value)
   return (p.x() >= 0) & (p.x() <= L.width) & (p.y() >= 0) & (p.y() <= L.height);
 }
-// Below this |det[u, x, (R_hat - I) x]| the branch of u_hat is not resolvable (theta near 0
-// or pi) and is not counted as a flip.
-constexpr double kSignResolvable = 1e-6;
-// A vanishing point whose image has |w| below this (relative) lies at infinity in the image.
-constexpr double kAtInfinity = 1e-12;
-
 std::optional<Rejection> check_frame_with(const Measurement& m, const SimulationOptions& o,
                                           double depth_ratio_min) {
   if (!(m.conditioning >= o.degenerate_tol)) return Rejection::degenerate;
@@ -36,16 +31,8 @@ std::optional<Rejection> check_frame_with(const Measurement& m, const Simulation
 }  // namespace
 
 namespace detail {
-// Where |w_z| > 2 kAtInfinity (|w_x| + |w_y| + |w_z|) the point is not at infinity, whatever the
-// rounding (||w|| is at most the 1-norm, and the factor 2 covers the few roundings of both
-// sides) as long as ||w||^2 does not overflow (the 1-norm below 1e150): the square root of
-// ||w|| is taken only near infinity (or for a zero, huge, infinite or NaN w, where the
-// certificate fails as well), the same decision as the test itself (tested).
-bool at_infinity_of(const Vector3d& w) {
-  const double az = std::abs(w.z()), l1 = (std::abs(w.x()) + std::abs(w.y())) + az;
-  if (l1 < 1e150 && az > (2.0 * kAtInfinity) * l1) return false;
-  return !(az > kAtInfinity * w.norm());
-}
+// (step_kernel.hpp's, the lanes' code; tested)
+bool at_infinity_of(const Vector3d& w) { return ::at_infinity_of(w.x(), w.y(), w.z()) != 0; }
 }  // namespace detail
 
 double sqrt_at_most(double b) {

@@ -81,6 +81,57 @@ inline L lane_min(const L& a, const L& b) {
   return b < a ? b : a;
 }
 
+// The scalar instances (T = double: a comparison gives a bool, and & and | of two give 0 or 1).
+inline void lane_sqrt(double x, double& r) { r = __builtin_sqrt(x); }
+inline bool any_lane(bool m) { return m; }
+inline bool all_lanes(bool m) { return m; }
+inline bool any_lane(int m) { return m != 0; }
+inline bool all_lanes(int m) { return m != 0; }
+inline double lane_abs(double x) { return __builtin_fabs(x); }
+
+/// a and not b, for masks: a & ~b (lane masks are all ones or zeros, scalar ones 0 or 1).
+template <class M>
+inline M and_not(const M& a, const M& b) {
+  return a & ~b;
+}
+inline int and_not(int a, int b) { return a & ~b; }
+/// Neither a nor b, for masks.
+template <class M>
+inline M neither(const M& a, const M& b) {
+  return ~(a | b);
+}
+inline int neither(int a, int b) { return !(a | b); }
+
+// ---------------------------------------------------------------------------------------------
+// The step's constants, written once for both codes.
+
+/// Below this |det[u, x, (R_hat - I) x]| the branch of u_hat is not resolvable (theta near 0 or
+/// pi): it is not counted as a flip, and the sign policy's continuity does not follow it.
+constexpr double kSignResolvable = 1e-6;
+/// A vanishing point whose image has |w| below this (relative) lies at infinity in the image.
+constexpr double kAtInfinity = 1e-12;
+/// A similarity defect of R_hat above this is not rounding: a noisy R_hat (estimate_quaternion).
+constexpr double kSimilarRounding = 1e-9;
+/// The SE(3) exponential's coefficients by their Taylor series below theta^2 < this, where the
+/// closed forms lose digits to cancellation.
+constexpr double kExpSeriesBelow = 1e-6;
+
+/// |w_z| <= kAtInfinity ||w||: the vanishing point whose image is w lies at infinity (a mask, or
+/// for doubles 0 or 1). Where |w_z| > 2 kAtInfinity (|w_x| + |w_y| + |w_z|) it is not, whatever
+/// the rounding (||w|| is at most the 1-norm, and the factor 2 covers the few roundings of both
+/// sides) as long as ||w||^2 does not overflow (the 1-norm below 1e150): the square root of
+/// ||w|| is taken only where some lane is near infinity (or for a zero, huge, infinite or NaN
+/// w, where the certificate fails as well), the same decision as the test itself.
+template <class T>
+inline auto at_infinity_of(const T& wx, const T& wy, const T& wz) {
+  const T az = lane_abs(wz), l1 = (lane_abs(wx) + lane_abs(wy)) + az;
+  const auto certain = (l1 < 1e150) & (az > (2.0 * kAtInfinity) * l1);
+  if (all_lanes(certain)) return and_not(certain, certain);  // (none at infinity)
+  T n;
+  lane_sqrt((wx * wx + wy * wy) + wz * wz, n);
+  return neither(certain, az > kAtInfinity * n);
+}
+
 // ---------------------------------------------------------------------------------------------
 // The four-point homography pair (include/vsrobust/homography.hpp, homography_4pt_pair).
 
@@ -292,22 +343,65 @@ inline void se3_exp_from(const T& A, const T& B, const T& C, const T (&w)[3], co
   t[2] = J[2][0] * v[0] + (J[2][1] * v[1] + J[2][2] * v[2]);
 }
 
-/// (R, x) <- (S R, S x + t): R row-major (R[3 i + j] = R(i, j)), Eigen 3.4's order of a fixed
-/// 3x3 product (se3_exp_from).
-template <class T>
-inline void pose_compose(const T (&S)[3][3], const T (&t)[3], T (&R)[9], T (&x)[3]) {
-  T Rn[9];
+/// (R, x) <- (S R, S x + t), R(i, j) at R[RS i + CS j] (row-major: RS = 3, CS = 1; Eigen's
+/// column-major: 1, 3), in Eigen 3.4's order of a fixed 3x3 product (se3_exp_from).
+template <int RS, int CS, class T>
+inline void pose_compose(const T (&S)[3][3], const T (&t)[3], T* R, T* x) {
+  T Rn[3][3];
   for (int j = 0; j < 3; ++j) {
-    const T r0 = R[j], r1 = R[3 + j], r2 = R[6 + j];
-    Rn[j] = (S[0][0] * r0 + S[0][1] * r1) + S[0][2] * r2;
-    Rn[3 + j] = (S[1][0] * r0 + S[1][1] * r1) + S[1][2] * r2;
-    Rn[6 + j] = S[2][0] * r0 + (S[2][1] * r1 + S[2][2] * r2);
+    const T r0 = R[CS * j], r1 = R[RS + CS * j], r2 = R[2 * RS + CS * j];
+    Rn[0][j] = (S[0][0] * r0 + S[0][1] * r1) + S[0][2] * r2;
+    Rn[1][j] = (S[1][0] * r0 + S[1][1] * r1) + S[1][2] * r2;
+    Rn[2][j] = S[2][0] * r0 + (S[2][1] * r1 + S[2][2] * r2);
   }
   const T x0 = x[0], x1 = x[1], x2 = x[2];
   x[0] = ((S[0][0] * x0 + S[0][1] * x1) + S[0][2] * x2) + t[0];
   x[1] = ((S[1][0] * x0 + S[1][1] * x1) + S[1][2] * x2) + t[1];
   x[2] = (S[2][0] * x0 + (S[2][1] * x1 + S[2][2] * x2)) + t[2];
-  for (int k = 0; k < 9; ++k) R[k] = Rn[k];
+  for (int i = 0; i < 3; ++i)
+    for (int j = 0; j < 3; ++j) R[RS * i + CS * j] = Rn[i][j];
+}
+
+// ---------------------------------------------------------------------------------------------
+// The true quaternion (src/geometry.cpp, quaternion_from_rotation; quaternion_from_rotation_lanes,
+// lanes.hpp).
+
+/// q = (q0, q_v) of the rotation R (R(i, j) at M[RS i + CS j], as pose_compose), q0 >= 0 (25):
+/// Shepperd's four cases chosen per lane, and, as every case is one square root, one division and
+/// three products, the case's operands selected first, so the lanes share one square root and one
+/// division (not four). From (21): R_ii = q0^2 - |q_v|^2 + 2 q_vi^2, R - R' = -4 q0 [q_v]x (27),
+/// R_ij + R_ji = 4 q_vi q_vj. The trace is d0 + (d1 + d2) and |q|^2 (q0^2 + q2^2) +
+/// (q1^2 + q3^2): Eigen 3.4's orders on SSE2 packets, the order the scalar loop has always had.
+template <int RS, int CS, class T>
+inline void quaternion_from_rotation_of(const T* M, T (&q)[4]) {
+  const auto R = [M](int i, int j) -> const T& { return M[RS * i + CS * j]; };
+  const T d0 = R(0, 0), d1 = R(1, 1), d2 = R(2, 2);
+  const T tr = d0 + (d1 + d2);
+  const auto c0 = (tr >= d0) & (tr >= d1) & (tr >= d2);
+  const auto c1 = and_not((d0 >= d1) & (d0 >= d2), c0);
+  const auto c2 = and_not(and_not(d1 >= d2, c0), c1);
+  // The argument of the root: 1 + tr, 1 + d0 - d1 - d2, 1 - d0 + d1 - d2, 1 - d0 - d1 + d2.
+  const T arg =
+      c0 ? 1.0 + tr
+         : (c1 ? ((1.0 + d0) - d1) - d2 : (c2 ? ((1.0 - d0) + d1) - d2 : ((1.0 - d0) - d1) + d2));
+  const T a = 0.0 < arg ? arg : T{};  // std::max(0.0, arg)
+  T root;
+  lane_sqrt(a, root);
+  const T big = 0.5 * root;
+  const T f = 0.25 / big;
+  const T m12 = R(1, 2) - R(2, 1), m20 = R(2, 0) - R(0, 2), m01 = R(0, 1) - R(1, 0);
+  const T p01 = R(0, 1) + R(1, 0), p02 = R(0, 2) + R(2, 0), p12 = R(1, 2) + R(2, 1);
+  // The three products of each case at the places they go; big at the case's own.
+  q[0] = c0 ? big : f * (c1 ? m12 : (c2 ? m20 : m01));
+  q[1] = c0 ? f * m12 : (c1 ? big : f * (c2 ? p01 : p02));
+  q[2] = (c0 | c1) ? f * (c0 ? m20 : p01) : (c2 ? big : f * p12);
+  q[3] = (c0 | c1 | c2) ? f * (c0 ? m01 : (c1 ? p02 : p12)) : big;
+  const auto flip = q[0] < 0.0;  // (25)
+  for (int i = 0; i < 4; ++i) q[i] = flip ? -q[i] : q[i];
+  const T n2 = (q[0] * q[0] + q[2] * q[2]) + (q[1] * q[1] + q[3] * q[3]);
+  T n;
+  lane_sqrt(n2, n);
+  for (int i = 0; i < 4; ++i) q[i] = q[i] / n;
 }
 
 }  // namespace
