@@ -162,11 +162,8 @@ double inverse_cube_root(double x) {
   std::memcpy(&a, &abits, sizeof a);
   // The polynomial in Estrin's form (a shorter chain of dependent operations than Horner's).
   const double t = m - 1.5, t2 = t * t;
-  const double p = (0.8735853022243518 + t * -0.19413388848724228) +
-                   t2 * ((0.08593456726489894 + t * -0.0444972432053736) +
-                         t2 * (0.028417109432053726 + t * -0.016615782503933904));
-  static constexpr double kInvCbrtOf2ToR[3] = {1.0, 0.79370052598409973738,
-                                               0.62996052494743658238};  // 2^(-r/3)
+  const double* c = kInvCbrtPoly;  // (step_kernel.hpp)
+  const double p = (c[0] + t * c[1]) + t2 * ((c[2] + t * c[3]) + t2 * (c[4] + t * c[5]));
   double t0 = p * kInvCbrtOf2ToR[r];
   std::uint64_t tbits;
   std::memcpy(&tbits, &t0, sizeof tbits);

@@ -137,12 +137,11 @@ inline Lane<K> inverse_cbrt_lanes(const Lane<K>& x) {
   const U mant = bits & 0x000fffffffffffffl;
   const Lane<K> m = (Lane<K>)(mant | (1023l << 52)), a = (Lane<K>)(mant | ((1023 + r) << 52));
   const Lane<K> t = m - 1.5, t2 = t * t;
-  const Lane<K> p = (0.8735853022243518 + t * -0.19413388848724228) +
-                    t2 * ((0.08593456726489894 + t * -0.0444972432053736) +
-                          t2 * (0.028417109432053726 + t * -0.016615782503933904));
-  const Lane<K> c = r == 0 ? Lane<K>{} + 1.0
-                           : (r == 1 ? Lane<K>{} + 0.79370052598409973738
-                                     : Lane<K>{} + 0.62996052494743658238);  // 2^(-r/3)
+  const double* k = kInvCbrtPoly;
+  const Lane<K> p = (k[0] + t * k[1]) + t2 * ((k[2] + t * k[3]) + t2 * (k[4] + t * k[5]));
+  const Lane<K> c = r == 0 ? Lane<K>{} + kInvCbrtOf2ToR[0]
+                           : (r == 1 ? Lane<K>{} + kInvCbrtOf2ToR[1]
+                                     : Lane<K>{} + kInvCbrtOf2ToR[2]);  // 2^(-r/3)
   Lane<K> t0 = p * c;
   t0 = (Lane<K>)((((U)t0) + (1l << 35)) & ~((1l << 36) - 1));  // 17 significant bits
   const Lane<K> e = 1.0 - a * (t0 * t0 * t0);

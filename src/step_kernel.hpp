@@ -116,6 +116,15 @@ constexpr double kSimilarRounding = 1e-9;
 /// closed forms lose digits to cancellation.
 constexpr double kExpSeriesBelow = 1e-6;
 
+/// x^(-1/3) (detail::inverse_cbrt, src/estimator.cpp; inverse_cbrt_lanes, lanes_step.hpp):
+/// the polynomial in t = m - 1.5 of the mantissa m in [1, 2), in Estrin's form,
+/// (c0 + c1 t) + t^2 ((c2 + c3 t) + t^2 (c4 + c5 t)), and 2^(-r/3) for the exponent's
+/// remainder r = 0, 1, 2.
+constexpr double kInvCbrtPoly[6] = {0.8735853022243518,   -0.19413388848724228,
+                                    0.08593456726489894,  -0.0444972432053736,
+                                    0.028417109432053726, -0.016615782503933904};
+constexpr double kInvCbrtOf2ToR[3] = {1.0, 0.79370052598409973738, 0.62996052494743658238};
+
 /// |w_z| <= kAtInfinity ||w||: the vanishing point whose image is w lies at infinity (a mask, or
 /// for doubles 0 or 1). Where |w_z| > 2 kAtInfinity (|w_x| + |w_y| + |w_z|) it is not, whatever
 /// the rounding (||w|| is at most the 1-norm, and the factor 2 covers the few roundings of both
