@@ -766,60 +766,6 @@ std::vector<std::string> accepted_keys() {
   return paths;
 }
 
-std::vector<Dimension> sampled_dimensions(const Experiment& e) {
-  std::vector<Dimension> dims;
-  auto add = [&](const Distribution& d, const char* name) {
-    if (d.sampled()) dims.push_back({&d, name});
-  };
-  const CalibrationSpec& c = e.calibration;
-  if (c.mode == CalibrationMode::intrinsics) {
-    add(c.alpha_scale, "alpha_scale");
-    if (!c.beta_same) add(c.beta_scale, "beta_scale");
-    add(c.phi_offset_deg, "phi_offset_deg");
-    add(c.u0_offset_px, "u0_offset_px");
-    add(c.v0_offset_px, "v0_offset_px");
-  } else if (c.mode == CalibrationMode::A_tilde) {
-    add(c.a11, "at11");
-    add(c.a12, "at12");
-    add(c.a13, "at13");
-    add(c.a22, "at22");
-    add(c.a23, "at23");
-  }
-  add(e.gains.k_omega, "k_omega");
-  add(e.gains.k_v1, "k_v1");
-  add(e.gains.k_v2, "k_v2");
-  add(e.effects.pixel_noise_px, "pixel_noise_px");
-  add(e.effects.frame_rate_hz, "frame_rate_hz");
-  add(e.effects.latency_frames, "latency_frames");
-  add(e.effects.v_max, "v_max");
-  add(e.effects.omega_max, "omega_max");
-  add(e.extrinsic.rotation_deg, "extrinsic_rotation_deg");
-  add(e.extrinsic.lever_arm_m, "extrinsic_lever_arm_m");
-  add(e.distortion.k1, "distortion_k1");
-  add(e.distortion.k2, "distortion_k2");
-  const InitialPoseSpec& p = e.initial_pose;
-  if (p.preset == PosePreset::random && p.model == PoseModel::about_centre) {
-    add(p.rotation_angle_deg, "init_angle_deg");
-    add(p.translation_offset_m, "init_translation_m");
-  }
-  if (p.preset == PosePreset::random && p.model == PoseModel::orbit) {
-    add(p.distance_m, "init_distance_m");
-    add(p.polar_deg, "init_polar_deg");
-    add(p.azimuth_deg, "init_azimuth_deg");
-    add(p.roll_deg, "init_roll_deg");
-    add(p.tilt_deg, "init_tilt_deg");
-  }
-  // Last (sampling.cpp reads them from the tail): the true lens's tangential terms and the
-  // controller's lens estimate.
-  add(e.distortion.p1, "distortion_p1");
-  add(e.distortion.p2, "distortion_p2");
-  add(e.calibration.distortion.k1, "distortion_hat_k1");
-  add(e.calibration.distortion.k2, "distortion_hat_k2");
-  add(e.calibration.distortion.p1, "distortion_hat_p1");
-  add(e.calibration.distortion.p2, "distortion_hat_p2");
-  return dims;
-}
-
 namespace {
 // The extreme values a distribution takes (an untruncated normal: mean +- 4 sd).
 std::vector<double> extremes(const Distribution& d) {

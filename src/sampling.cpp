@@ -1,10 +1,12 @@
 #include "vsrobust/sampling.hpp"
 
+#include <algorithm>
 #include <boost/random/sobol.hpp>
 #include <cmath>
 #include <cstdio>
 
 #include "elementary.hpp"
+#include "sampled_parameters.hpp"
 #include "vsrobust/random.hpp"
 
 namespace vsrobust {
@@ -113,6 +115,50 @@ std::vector<double> saltelli_point(std::uint64_t k, std::size_t d,
   return u;
 }
 
+std::string check_parameter_table(const std::vector<SampledParameter>& parameters) {
+  for (std::size_t i = 0; i < parameters.size(); ++i) {
+    for (std::size_t j = 0; j < i; ++j)
+      if (std::string(parameters[i].name) == parameters[j].name)
+        return std::string("sampled parameter ") + parameters[i].name + " declared twice";
+    if (parameters[i].slot != static_cast<int>(i))
+      return std::string("sampled parameter ") + parameters[i].name + " has slot " +
+             std::to_string(parameters[i].slot) + " where slot " + std::to_string(i) +
+             " is due (slots are unique and dense from 0, the table in slot order)";
+  }
+  return {};
+}
+
+std::vector<Dimension> sampled_dimensions(const Experiment& e,
+                                          const std::vector<SampledParameter>& parameters) {
+  std::vector<Dimension> dims;
+  for (const SampledParameter& q : parameters)
+    if (q.applies(e) && q.distribution(e).sampled()) dims.push_back({&q.distribution(e), q.name});
+  return dims;
+}
+
+std::vector<Dimension> sampled_dimensions(const Experiment& e) {
+  return sampled_dimensions(e, sampled_parameters());
+}
+
+void draw_parameters(const std::vector<SampledParameter>& parameters, const Experiment& e,
+                     const std::vector<double>& u, SampledParameter::Stage stage, TrialInputs& in) {
+  std::size_t next = 0;  // the coordinate of the next sampled parameter (sampled_dimensions)
+  for (const SampledParameter& q : parameters) {
+    if (!q.applies(e)) continue;
+    const Distribution& d = q.distribution(e);
+    const bool sampled = d.sampled();
+    const std::size_t j = sampled ? next++ : 0;
+    if (q.stage == stage) q.store(in, sampled ? d.at(u[j]) : d.value);
+  }
+}
+
+bool parameters_in_scope(const Experiment& e, const TrialInputs& in,
+                         const std::vector<SampledParameter>& parameters) {
+  for (const SampledParameter& q : parameters)
+    if (!q.in_scope(e, q.load(in))) return false;
+  return true;
+}
+
 TrialSampler::TrialSampler(const Experiment& e) : e_(e) {
   for (const Dimension& d : sampled_dimensions(e)) {
     dims_.push_back(d.distribution);
@@ -185,18 +231,14 @@ TrialInputs TrialSampler::sample_at(std::int64_t trial, const std::vector<double
   p.trial = trial;
   p.stream = k;
   p.pixel_quantization = e_.simulation.pixel_quantization;
-  std::size_t next = 0;
-  auto draw = [&](const Distribution& d) { return d.sampled() ? d.at(u[next++]) : d.value; };
+  const std::vector<SampledParameter>& table = sampled_parameters();
   const CalibrationSpec& c = e_.calibration;
   const Matrix3d& A = e_.scene.A;
   p.alpha_scale = p.beta_scale = p.phi_offset_deg = p.u0_offset_px = p.v0_offset_px = kNaN;
+  draw_parameters(table, e_, u, SampledParameter::Stage::inputs, p);
   switch (c.mode) {
     case CalibrationMode::intrinsics: {
-      p.alpha_scale = draw(c.alpha_scale);
-      p.beta_scale = c.beta_same ? p.alpha_scale : draw(c.beta_scale);
-      p.phi_offset_deg = draw(c.phi_offset_deg);
-      p.u0_offset_px = draw(c.u0_offset_px);
-      p.v0_offset_px = draw(c.v0_offset_px);
+      if (c.beta_same) p.beta_scale = p.alpha_scale;
       Intrinsics k = intrinsics_of(A);
       k.alpha *= p.alpha_scale;
       k.beta *= p.beta_scale;
@@ -209,43 +251,9 @@ TrialInputs TrialSampler::sample_at(std::int64_t trial, const std::vector<double
     case CalibrationMode::A_hat:
       p.A_hat = c.A_hat;
       break;
-    case CalibrationMode::A_tilde: {
-      Matrix3d At;
-      At << draw(c.a11), draw(c.a12), draw(c.a13), 0, draw(c.a22), draw(c.a23), 0, 0, 1;
-      p.A_hat = A * At.inverse();  // A_tilde = A_hat^-1 A (10)
+    case CalibrationMode::A_tilde:
+      p.A_hat = A * p.A_tilde_drawn.inverse();  // A_tilde = A_hat^-1 A (10)
       break;
-    }
-  }
-  p.gains.k_omega = draw(e_.gains.k_omega);
-  p.gains.k_v1 = draw(e_.gains.k_v1);
-  p.gains.k_v2 = draw(e_.gains.k_v2);
-
-  // Real-loop effects (drawn in the constructor's order of dimensions).
-  p.effects.pixel_noise_px = draw(e_.effects.pixel_noise_px);
-  p.effects.frame_rate_hz = draw(e_.effects.frame_rate_hz);
-  p.effects.latency_frames = static_cast<int>(draw(e_.effects.latency_frames));
-  p.effects.v_max = draw(e_.effects.v_max);
-  p.effects.omega_max = draw(e_.effects.omega_max);
-  p.extrinsic_rotation_deg = draw(e_.extrinsic.rotation_deg);
-  p.extrinsic_lever_arm_m = draw(e_.extrinsic.lever_arm_m);
-  p.effects.lens.k1 = draw(e_.distortion.k1);
-  p.effects.lens.k2 = draw(e_.distortion.k2);
-  {
-    // The true lens's tangential terms and the controller's lens estimate came later: they are
-    // the last sampled dimensions (sampled_dimensions), read from the tail of the unit point, so
-    // that an experiment without them draws exactly what it drew before, and one with them
-    // draws every other quantity as it would without them.
-    const DistortionSpec &dt = e_.distortion, &dh = e_.calibration.distortion;
-    std::size_t tail = u.size();
-    for (const Distribution* d : {&dt.p1, &dt.p2, &dh.k1, &dh.k2, &dh.p1, &dh.p2})
-      tail -= d->sampled() ? 1 : 0;
-    auto draw_tail = [&](const Distribution& d) { return d.sampled() ? d.at(u[tail++]) : d.value; };
-    p.effects.lens.p1 = draw_tail(dt.p1);
-    p.effects.lens.p2 = draw_tail(dt.p2);
-    p.effects.lens_hat.k1 = draw_tail(dh.k1);
-    p.effects.lens_hat.k2 = draw_tail(dh.k2);
-    p.effects.lens_hat.p1 = draw_tail(dh.p1);
-    p.effects.lens_hat.p2 = draw_tail(dh.p2);
   }
   if (p.extrinsic_rotation_deg > 0 || p.extrinsic_lever_arm_m > 0) {
     CounterRng rng(e_.seed, static_cast<std::uint64_t>(k), Stream::kExtrinsic);
@@ -254,6 +262,7 @@ TrialInputs TrialSampler::sample_at(std::int64_t trial, const std::vector<double
     p.effects.extrinsic_t = p.extrinsic_lever_arm_m * unit_vector(b1, b2);
   }
   if (!with_pose) return p;
+  draw_parameters(table, e_, u, SampledParameter::Stage::pose, p);
   const InitialPoseSpec& ip = e_.initial_pose;
   // A random draw is redrawn until it is visible. When max_redraws are spent without one, the
   // last draw still starts under fov = "ignore" if every feature is in front of the camera
@@ -288,11 +297,6 @@ TrialInputs TrialSampler::sample_at(std::int64_t trial, const std::vector<double
   }
   CounterRng rng(e_.seed, static_cast<std::uint64_t>(k), Stream::kInitialPose);
   if (ip.model == PoseModel::orbit) {
-    p.orbit.distance_m = draw(ip.distance_m);
-    p.orbit.polar_deg = draw(ip.polar_deg);
-    p.orbit.azimuth_deg = draw(ip.azimuth_deg);
-    p.orbit.roll_deg = draw(ip.roll_deg);
-    p.orbit.tilt_deg = draw(ip.tilt_deg);
     // Only the direction of the tilt is random: without a tilt there is nothing to redraw.
     const int redraws = p.orbit.tilt_deg > 0 ? ip.max_redraws : 0;
     for (p.init_redraws = 0; p.init_redraws <= redraws; ++p.init_redraws) {
@@ -308,8 +312,6 @@ TrialInputs TrialSampler::sample_at(std::int64_t trial, const std::vector<double
     p.pose_visible = can_start(p);
     return p;
   }
-  p.init_angle_deg = draw(ip.rotation_angle_deg);
-  p.init_translation_m = draw(ip.translation_offset_m);
   // Rotate the desired camera about its centre by the sampled angle about a uniformly random
   // axis (or the given one) and shift it by the sampled distance in a uniformly random
   // direction; redraw the axis and direction (bounded, counted) until every feature is visible.

@@ -1,11 +1,14 @@
 // Samplers and distributions: LHS strata, Sobol against the reference sequence, grid product,
 // counter-based reproducibility, initial poses.
+#include <algorithm>
 #include <catch2/catch.hpp>
 #include <cmath>
 #include <set>
 
+#include "sampled_parameters.hpp"
 #include "tolerances.hpp"
 #include "vsrobust/sampling.hpp"
+#include "vsrobust/trial.hpp"
 
 using namespace vsrobust;
 using namespace vsrobust::test;
@@ -282,4 +285,153 @@ TEST_CASE(
   const Experiment ignore = new_user_study(poses, "ignore", 2);
   CHECK_NOTHROW(check_initial_poses(ignore, TrialSampler(ignore)));
   CHECK(TrialSampler(ignore).sample(1).pose_visible);
+}
+
+// The sampled parameters' declaration (src/sampled_parameters.hpp, the table in trial.cpp).
+namespace {
+// Two experiments between them drawing every parameter: intrinsics with an own beta_scale and
+// about_centre poses; A_tilde entries (10) and orbit poses.
+const char* const kParameterContexts[] = {
+    R"({"calibration": {"beta_scale": 1}, "initial_pose": {"model": "about_centre"}})",
+    R"({"calibration": {"A_tilde": {}}, "initial_pose": {"model": "orbit"}})"};
+
+// The context in which the experiment draws q.
+json context_of(const SampledParameter& q) {
+  for (const char* text : kParameterContexts)
+    if (q.applies(experiment(text))) return json::parse(text);
+  FAIL("no context draws " << q.name);
+  return {};
+}
+
+std::vector<std::string> names_of(const std::vector<Dimension>& dims) {
+  std::vector<std::string> names;
+  for (const Dimension& d : dims) names.push_back(d.name);
+  return names;
+}
+
+bool same_value(double a, double b) { return std::isnan(a) ? std::isnan(b) : a == b; }
+
+// A parameter that no experiment file has: what a test adds to the table.
+Distribution g_extra = InitialPoseSpec::uniform(-2, 3);
+double g_extra_value = kNaN;
+SampledParameter extra_parameter(int slot) {
+  return {"test_extra",
+          slot,
+          "",
+          [](const Experiment&) -> const Distribution& { return g_extra; },
+          [](const Experiment&) { return true; },
+          SampledParameter::Stage::inputs,
+          [](TrialInputs&, double v) { g_extra_value = v; },
+          [](const TrialInputs&) { return g_extra_value; },
+          [](const Experiment&, double) { return true; }};
+}
+}  // namespace
+
+TEST_CASE("every sampled parameter is a column of /trials and a key of the experiment file",
+          "[sampling]") {
+  const std::vector<SampledParameter>& table = sampled_parameters();
+  CHECK(check_parameter_table(table).empty());
+  const std::vector<std::string> keys = accepted_keys();
+  for (const SampledParameter& q : table) {
+    INFO(q.name);
+    CHECK(column_index(q.name) >= 0);
+    CHECK(std::find(keys.begin(), keys.end(), q.key) != keys.end());
+  }
+}
+
+TEST_CASE("a sampled parameter's key makes it a dimension, in slot order", "[sampling]") {
+  for (const SampledParameter& q : sampled_parameters()) {
+    INFO(q.name << " (" << q.key << ")");
+    json j = context_of(q);
+    const double v = q.distribution(load_experiment(j)).value;
+    j[json::json_pointer(q.key)] = {{"values", {v, v}}};  // sampled, at a legal value
+    const std::vector<std::string> names = names_of(sampled_dimensions(load_experiment(j)));
+    CHECK(std::find(names.begin(), names.end(), q.name) != names.end());
+    int last = -1;
+    for (const std::string& n : names) {
+      const auto it = std::find_if(sampled_parameters().begin(), sampled_parameters().end(),
+                                   [&](const SampledParameter& p) { return n == p.name; });
+      REQUIRE(it != sampled_parameters().end());
+      CHECK(it->slot > last);
+      last = it->slot;
+    }
+  }
+}
+
+TEST_CASE("a sampled parameter's draw lands in its column of the row (10)", "[sampling]") {
+  for (const char* text : kParameterContexts) {
+    Experiment e = experiment(text);
+    // Every parameter the context draws at a value of its own (a whole number: latency too).
+    for (const SampledParameter& q : sampled_parameters())
+      if (q.applies(e)) {
+        auto& d = const_cast<Distribution&>(q.distribution(e));  // e's own
+        d.kind = Distribution::Kind::values;
+        d.values = {static_cast<double>(q.slot + 2)};
+      }
+    const TrialInputs in = TrialSampler(e).sample(0);
+    const TrialRow row = condition_row(e, in);
+    for (const SampledParameter& q : sampled_parameters()) {
+      if (!q.applies(e)) continue;
+      INFO(text << ": " << q.name);
+      const double x = q.slot + 2;
+      CHECK(q.load(in) == x);
+      // at11 ... at23 are A_tilde of A_hat = A A_tilde^-1 (10): equal up to rounding.
+      CHECK(column_value(row, static_cast<std::size_t>(column_index(q.name))) ==
+            Approx(x).epsilon(kMachine));
+    }
+  }
+}
+
+TEST_CASE("a parameter added at the next slot moves no other draw", "[sampling]") {
+  std::vector<SampledParameter> table = sampled_parameters();
+  table.push_back(extra_parameter(static_cast<int>(table.size())));
+  REQUIRE(check_parameter_table(table).empty());
+  const Experiment e = experiment(R"({"trials": 16, "sampler": "lhs",
+      "calibration": {"alpha_scale": {"dist": "loguniform", "min": 0.5, "max": 2},
+                      "phi_offset_deg": {"dist": "uniform", "min": -2, "max": 2}},
+      "gains": {"k_v1": {"dist": "uniform", "min": 1, "max": 4}},
+      "simulation": {"pixel_noise_px": {"dist": "uniform", "min": 0, "max": 0.5}},
+      "scene": {"distortion": {"p1": {"dist": "uniform", "min": -0.001, "max": 0.001}}},
+      "initial_pose": {"rotation_angle_deg": {"dist": "uniform", "min": 0, "max": 30}}})");
+  std::vector<std::string> names = names_of(sampled_dimensions(e));
+  names.push_back("test_extra");
+  CHECK(names_of(sampled_dimensions(e, table)) == names);
+  const TrialSampler sampler(e);
+  for (std::int64_t k = 0; k < 16; ++k) {
+    const std::vector<double> u = sampler.unit_point(k);
+    std::vector<double> u_extra = u;
+    u_extra.push_back((static_cast<double>(k) + 0.5) / 16);
+    TrialInputs before, after;
+    for (const auto stage : {SampledParameter::Stage::inputs, SampledParameter::Stage::pose}) {
+      draw_parameters(sampled_parameters(), e, u, stage, before);
+      draw_parameters(table, e, u_extra, stage, after);
+    }
+    for (const SampledParameter& q : sampled_parameters()) {
+      INFO("trial " << k << ": " << q.name);
+      CHECK(same_value(q.load(before), q.load(after)));
+    }
+    CHECK(g_extra_value == g_extra.at(u_extra.back()));
+  }
+}
+
+TEST_CASE("a sampled-parameter table with a slot out of place or a name twice is refused",
+          "[sampling]") {
+  const std::vector<SampledParameter>& table = sampled_parameters();
+  const std::string n = std::to_string(table.size());
+  std::vector<SampledParameter> gap = table;
+  gap.push_back(extra_parameter(static_cast<int>(table.size()) + 1));
+  CHECK(check_parameter_table(gap) ==
+        "sampled parameter test_extra has slot " + std::to_string(table.size() + 1) +
+            " where slot " + n + " is due (slots are unique and dense from 0, the table in slot " +
+            "order)");
+  std::vector<SampledParameter> taken = table;
+  taken.push_back(extra_parameter(0));
+  CHECK(check_parameter_table(taken) ==
+        "sampled parameter test_extra has slot 0 where slot " + n +
+            " is due (slots are unique and dense from 0, the table in slot order)");
+  std::vector<SampledParameter> twice = table;
+  twice.push_back(table.front());
+  twice.back().slot = static_cast<int>(table.size());
+  CHECK(check_parameter_table(twice) ==
+        std::string("sampled parameter ") + table.front().name + " declared twice");
 }

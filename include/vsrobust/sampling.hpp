@@ -40,6 +40,9 @@ struct TrialInputs {
   // the points sampler, whose every trial takes those of points.stream_trial.
   std::int64_t stream = 0;
   Matrix3d A_hat = Matrix3d::Identity();
+  // calibration.A_tilde's entries (10) as drawn, from which A_hat is computed; I in the other
+  // calibration modes (TrialConditions has every mode's A_tilde, from A_hat).
+  Matrix3d A_tilde_drawn = Matrix3d::Identity();
   Gains gains;
   RelativePose pose;
   double init_angle_deg = 0, init_translation_m = 0;
