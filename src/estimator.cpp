@@ -7,6 +7,7 @@
 #include <limits>
 #include <stdexcept>
 
+#include "loop_internal.hpp"
 #include "step_kernel.hpp"
 
 namespace vsrobust {

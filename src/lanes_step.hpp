@@ -23,6 +23,7 @@
 #include <utility>
 
 #include "lanes.hpp"
+#include "loop_internal.hpp"
 #include "vsrobust/estimator.hpp"
 #include "vsrobust/simulator.hpp"
 

@@ -7,6 +7,7 @@
 #include <type_traits>
 
 #include "elementary.hpp"
+#include "loop_internal.hpp"
 #include "step_kernel.hpp"
 #include "vsrobust/conditions.hpp"
 #include "vsrobust/error.hpp"

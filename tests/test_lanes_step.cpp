@@ -16,6 +16,7 @@
 
 #include "lanes_avx2.hpp"  // (defined where VSROBUST_LANES_AVX2 is)
 #include "lanes_pack.hpp"
+#include "loop_internal.hpp"
 #include "simulate_lanes.hpp"
 #include "test_util.hpp"
 #include "vsrobust/camera.hpp"

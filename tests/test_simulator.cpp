@@ -4,6 +4,7 @@
 #include <random>
 #include <vector>
 
+#include "loop_internal.hpp"
 #include "tolerances.hpp"
 #include "vsrobust/conditions.hpp"
 #include "vsrobust/random.hpp"

@@ -80,12 +80,6 @@ Measurement measure_image(const DesiredView& view, const PixelSet& p, const Pixe
 /// traceless shift of M, accurate also when H_hat -> R_hat).
 double rank_one_scale(const Matrix3d& R_hat, const Matrix3d& G);
 
-namespace detail {
-/// x^(-1/3) within one ulp, without a division and several times faster than 1 / std::cbrt
-/// (the scale of R_hat in measure_image; exposed for its test).
-double inverse_cbrt(double x);
-}  // namespace detail
-
 /// Oracle mode: R_hat = A_tilde R A_tilde^-1, z1/z1* from the true state, m_hat = A_tilde m.
 Measurement measure_oracle(const Matrix3d& A_tilde, const Matrix3d& A_tilde_inv, const Matrix3d& R,
                            const Vector3d& x1, const Vector3d& x1_star);

@@ -185,12 +185,6 @@ double sqrt_threshold(double b);
 /// std::sqrt(s) <= b exactly when s <= sqrt_at_most(b).
 double sqrt_at_most(double b);
 
-namespace detail {
-/// |w_z| <= 1e-12 ||w||: the vanishing point whose image is w lies at infinity in the image
-/// (observe(); exposed for its test).
-bool at_infinity_of(const Vector3d& w);
-}  // namespace detail
-
 /// What one camera frame gave the controller (image mode: pixels; oracle: the state).
 struct Snapshot {
   PixelSet p, p_v;
