@@ -448,4 +448,16 @@ std::string junit_xml(const GateResult& g, const std::string& suite) {
   return o.str();
 }
 
+SummaryVerdict summarize_and_gate(const ResultsReader& r, const SummaryOptions& o,
+                                  const std::vector<Expectation>& e, bool gate) {
+  const TrialTable t = read_trial_table(r, summary_columns(o, expectation_columns(e)));
+  SummaryVerdict v;
+  v.doc = summarize(t, o);
+  if (gate) {
+    v.gate = evaluate_gate(e, t);
+    v.doc.tables.push_back(expectations_table(*v.gate));
+  }
+  return v;
+}
+
 }  // namespace vsrobust

@@ -12,9 +12,8 @@ MpiSession::~MpiSession() = default;
 
 void MpiSession::abort(int code) const { std::exit(code); }
 
-RunOutcome run_sweep_mpi(const Experiment& e, const std::string& config_json,
-                         const RunOptions& options, const MpiSession&) {
-  return run_sweep(e, config_json, options);
+RunOutcome run_sweep_mpi(const Experiment& e, const RunOptions& options, const MpiSession&) {
+  return run_sweep(e, options);
 }
 
 }  // namespace vsrobust

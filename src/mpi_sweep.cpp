@@ -90,9 +90,8 @@ void MpiSession::abort(int code) const {
   std::exit(code);
 }
 
-RunOutcome run_sweep_mpi(const Experiment& e, const std::string& config_json, const RunOptions& opt,
-                         const MpiSession& mpi) {
-  if (mpi.size() == 1) return run_sweep(e, config_json, opt);
+RunOutcome run_sweep_mpi(const Experiment& e, const RunOptions& opt, const MpiSession& mpi) {
+  if (mpi.size() == 1) return run_sweep(e, opt);
   const int workers = mpi.size() - 1;
 
   // Rank 0 opens the file; the others wait to hear whether that worked.
@@ -100,7 +99,7 @@ RunOutcome run_sweep_mpi(const Experiment& e, const std::string& config_json, co
   std::optional<SweepCore> core;
   if (mpi.rank() == 0) {
     try {
-      core.emplace(e, config_json, opt);
+      core.emplace(e, opt);
       ready = 1;
     } catch (...) {
       MPI_Bcast(&ready, 1, MPI_INT, 0, MPI_COMM_WORLD);

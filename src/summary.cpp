@@ -5,6 +5,7 @@
 #include <set>
 #include <stdexcept>
 
+#include "vsrobust/error.hpp"
 #include "vsrobust/names.hpp"
 
 namespace vsrobust {
@@ -66,6 +67,8 @@ TrialTable read_trial_table(const ResultsReader& r, const std::vector<std::strin
   const auto n = static_cast<std::size_t>(r.rows());
   for (const std::string& c : columns) {
     if (t.has(c)) continue;
+    if (column_index(c) < 0)  // a mistyped name would otherwise read as a column of NaN
+      throw ConfigError("trial table: \"" + c + "\" is not a column of /trials (docs/columns.md)");
     if (r.has_column(c)) {
       t.columns[c] = r.column(c);
     } else {

@@ -27,7 +27,8 @@ double now_s() {
 }
 
 ResultsWriter open_results(const Experiment& e, const TrialSampler& sampler,
-                           const std::string& config_json, const RunOptions& opt) {
+                           const RunOptions& opt) {
+  const std::string config_json = to_json(e).dump();
   const auto nc = static_cast<std::int64_t>(e.controllers.size());
   const std::string provenance = sweep_provenance(e);
   const ResultsExtent extent = sweep_extent(e, sampler);
@@ -240,11 +241,11 @@ void AdaptiveStop::add_committed(const ResultsReader& r) {
   }
 }
 
-SweepCore::SweepCore(const Experiment& e, const std::string& config_json, const RunOptions& options)
+SweepCore::SweepCore(const Experiment& e, const RunOptions& options)
     : e_((check_run_options(options), check_footprint(e, options), e)),
       sampler_(e),
       options_(options),
-      writer_((check_initial_poses(e, sampler_), open_results(e, sampler_, config_json, options))),
+      writer_((check_initial_poses(e, sampler_), open_results(e, sampler_, options))),
       rule_(e),
       total_(sampler_.trials()),
       t0_(now_s()) {
@@ -290,9 +291,8 @@ RunOutcome SweepCore::finish() {
   return out;
 }
 
-RunOutcome run_sweep(const Experiment& e, const std::string& config_json,
-                     const RunOptions& options) {
-  SweepCore core(e, config_json, options);
+RunOutcome run_sweep(const Experiment& e, const RunOptions& options) {
+  SweepCore core(e, options);
   std::vector<TrialRow> rows;
   std::vector<Trajectory> trajectories;
   for (const auto& [first, n] : core.remaining_blocks()) {

@@ -5,6 +5,7 @@
 
 #include "test_util.hpp"
 #include "tolerances.hpp"
+#include "vsrobust/expect.hpp"
 #include "vsrobust/summary.hpp"
 #include "vsrobust/sweep.hpp"
 
@@ -31,7 +32,7 @@ RunOptions options(const std::string& path, std::int64_t block = 1024, int threa
 
 std::vector<TrialRow> run(const Experiment& e, int threads, std::int64_t block) {
   const TempFile path("t" + std::to_string(threads) + "_" + std::to_string(block) + ".h5");
-  run_sweep(e, to_json(e).dump(), options(path, block, threads));
+  run_sweep(e, options(path, block, threads));
   const ResultsReader r(path);
   return r.read_rows(0, r.rows());
 }
@@ -88,7 +89,7 @@ TEST_CASE(
     "simulation": {"t_max": 20, "tol_qv": 1e-5, "tol_e": 1e-5, "dwell_s": 0.5}})";
   const Experiment e = load_experiment_text(text, "t");
   const TempFile path("roll180.h5");
-  run_sweep(e, to_json(e).dump(), options(path));
+  run_sweep(e, options(path));
   const ResultsReader r(path);
   const TableDocument d = summarize(read_trial_table(r, SummaryOptions{}), SummaryOptions{});
   const nlohmann::json j = to_json(d)["tables"]["paths_by_controller"];
@@ -116,14 +117,13 @@ TEST_CASE("run refuses an existing file without force and creates nothing for a 
   const TempFile path("exists.h5");
   Experiment small = load_experiment_text(kSweep, "test.json");
   small.trials = 3;
-  run_sweep(small, to_json(small).dump(), options(path));
-  CHECK_THROWS_AS(run_sweep(small, to_json(small).dump(), options(path)), FileExistsError);
+  run_sweep(small, options(path));
+  CHECK_THROWS_AS(run_sweep(small, options(path)), FileExistsError);
   std::filesystem::remove(path.path());
   const Experiment never = load_experiment_text(
       R"({"trials": 5, "initial_pose": {"rotation_angle_deg": 170, "translation_offset_m": 80, "max_redraws": 50}})",
       "t");
-  CHECK_THROWS_WITH(run_sweep(never, to_json(never).dump(), options(path)),
-                    Contains("max_redraws"));
+  CHECK_THROWS_WITH(run_sweep(never, options(path)), Contains("max_redraws"));
   CHECK_FALSE(std::filesystem::exists(path.path()));
 }
 
@@ -138,7 +138,7 @@ TEST_CASE("several controllers on the same trials: one row each, trial-major, co
     "record": {"trajectories": 1, "every": 100}})";
   const Experiment e = load_experiment_text(text, "t");
   const TempFile path("controllers.h5");
-  const RunOutcome out = run_sweep(e, to_json(e).dump(), options(path, 5));
+  const RunOutcome out = run_sweep(e, options(path, 5));
   CHECK(out.trials == 12);
   const ResultsReader r(path);
   REQUIRE(r.rows() == 36);
@@ -199,7 +199,7 @@ TEST_CASE("a sweep with stop.ci_half_width ends early, complete, with fewer rows
     "simulation": {"t_max": 3, "dt": 0.005, "tol_qv": 1e-2, "tol_e": 1e-2, "dwell_s": 0.05}})",
                            "t");
   const TempFile path("stop.h5");
-  const RunOutcome out = run_sweep(e, to_json(e).dump(), options(path, 50));
+  const RunOutcome out = run_sweep(e, options(path, 50));
   CHECK(out.stopped_early);
   CHECK(out.trials < 2000);
   CHECK(out.trials % 50 == 0);
@@ -220,14 +220,14 @@ TEST_CASE("a stop request ends the sweep at a block boundary, consistent and res
     ++reports;
     if (done >= 20) stop = true;  // asked after the second block
   };
-  const RunOutcome out = run_sweep(e, to_json(e).dump(), o);
+  const RunOutcome out = run_sweep(e, o);
   CHECK(out.interrupted);
   CHECK(out.trials == 20);
   CHECK(reports == 3);  // the start, then two blocks
   CHECK_FALSE(ResultsReader(path).complete());
   o.stop = nullptr;
   o.resume = true;
-  const RunOutcome rest = run_sweep(e, to_json(e).dump(), o);
+  const RunOutcome rest = run_sweep(e, o);
   CHECK_FALSE(rest.interrupted);
   CHECK(rest.trials == 60);
   const ResultsReader r(path);
@@ -238,7 +238,7 @@ TEST_CASE("the smoke sweep runs and its summary is sane", "[sweep][smoke]") {
   const Experiment e =
       load_experiment_file(std::string(VSROBUST_SOURCE_DIR) + "/experiments/smoke.json");
   const TempFile path("smoke.h5");
-  const RunOutcome out = run_sweep(e, to_json(e).dump(), options(path));
+  const RunOutcome out = run_sweep(e, options(path));
   CHECK(out.trials == e.trials);
   const ResultsReader r(path);
   CHECK(r.complete());
@@ -257,9 +257,9 @@ TEST_CASE("a sweep's options are checked before any work, the Python module's in
   const TempFile path("options.h5");
   const Experiment e = load_experiment(nlohmann::json{{"trials", 2}});
   // block = 0 divided by zero (SIGFPE) in the Python module before (issue 28).
-  CHECK_THROWS_WITH(run_sweep(e, to_json(e).dump(), options(path, 0)),
+  CHECK_THROWS_WITH(run_sweep(e, options(path, 0)),
                     "block = 0: must be >= 1 and <= " + std::to_string(kMaxBlock));
-  CHECK_THROWS_WITH(run_sweep(e, to_json(e).dump(), options(path, 1024, 1000000)),
+  CHECK_THROWS_WITH(run_sweep(e, options(path, 1024, 1000000)),
                     "threads = 1000000: must be >= 0 and <= " + std::to_string(kMaxThreads));
   CHECK_FALSE(std::filesystem::exists(path.path()));
 }
@@ -283,7 +283,7 @@ TEST_CASE(
   const TempFile path("big.h5");
   RunOptions o = options(path);
   o.max_memory = 3'000'000'000;
-  CHECK_THROWS_WITH(run_sweep(big, to_json(big).dump(), o),
+  CHECK_THROWS_WITH(run_sweep(big, o),
                     "/record: the sweep's trajectories take about " + byte_text(f.memory) +
                         " of memory (1 recorded trajectory of 1000000003 rows held at once), "
                         "more than the 3.0 GB allowed (max_memory)");
@@ -308,4 +308,35 @@ TEST_CASE(
   CHECK_THAT(w[1], Contains("(the rows, and 3000 recorded trajectories of 1003 rows)"));
   o.max_disk = static_cast<std::int64_t>(0.9 * m.disk);
   CHECK_THROWS_WITH(check_footprint(many, o), Contains("of disk") && Contains("(max_disk)"));
+}
+
+TEST_CASE(
+    "summarize_and_gate: summarize's tables, the gate's verdict last; an unknown column refused",
+    "[sweep][summary]") {
+  Experiment e = load_experiment_text(kSweep, "test.json");
+  e.trials = 8;
+  e.record.trajectories = 0;
+  const TempFile path("gate.h5");
+  run_sweep(e, options(path));
+  const ResultsReader r(path);
+  const SummaryVerdict plain = summarize_and_gate(r, SummaryOptions{}, {}, false);
+  CHECK(!plain.gate);
+  CHECK(plain.passed());
+  CHECK(to_json(plain.doc) ==
+        to_json(summarize(read_trial_table(r, SummaryOptions{}), SummaryOptions{})));
+  // A rate above 1 is never met: the verdict fails, its table after summarize's.
+  const SummaryVerdict judged =
+      summarize_and_gate(r, SummaryOptions{}, {parse_expectation("rate > 1", "test")}, true);
+  REQUIRE(judged.gate);
+  CHECK(!judged.passed());
+  CHECK(judged.doc.tables.size() == plain.doc.tables.size() + 1);
+  CHECK(judged.doc.tables.back().id == "expectations");
+  // Every summary table reads columns of /trials; a mistyped name is an error, not NaN.
+  for (const SummaryTableDef& def : summary_tables())
+    for (const std::string& c : def.columns) {
+      INFO(def.id << " reads " << c);
+      CHECK(column_index(c) >= 0);
+    }
+  CHECK_THROWS_WITH(read_trial_table(r, std::vector<std::string>{"status", "convreged"}),
+                    "trial table: \"convreged\" is not a column of /trials (docs/columns.md)");
 }

@@ -70,23 +70,14 @@ int main(int argc, char** argv) {
     vsrobust::RunOptions options;
     options.output = output;
     options.force = true;
-    const vsrobust::RunOutcome out = vsrobust::run_sweep(e, vsrobust::to_json(e).dump(), options);
+    const vsrobust::RunOutcome out = vsrobust::run_sweep(e, options);
     std::cout << "# " << e.name << " (vsrobust " << vsrobust::version() << ")\n\n"
               << out.trials << " trials in " << out.seconds << " s -> " << output << "\n\n";
 
-    const vsrobust::ResultsReader results(output);
-    const vsrobust::SummaryOptions so;
-    const vsrobust::TrialTable t = vsrobust::read_trial_table(
-        results, vsrobust::summary_columns(so, vsrobust::expectation_columns(expect)));
-    vsrobust::TableDocument doc = vsrobust::summarize(t, so);
-    bool passed = true;
-    if (!expect.empty()) {
-      const vsrobust::GateResult g = vsrobust::evaluate_gate(expect, t);
-      passed = g.passed();
-      doc.tables.push_back(vsrobust::expectations_table(g));
-    }
-    std::cout << vsrobust::to_markdown(doc);
-    return passed ? 0 : 3;
+    const vsrobust::SummaryVerdict v = vsrobust::summarize_and_gate(
+        vsrobust::ResultsReader(output), vsrobust::SummaryOptions{}, expect, !expect.empty());
+    std::cout << vsrobust::to_markdown(v.doc);
+    return v.passed() ? 0 : 3;
   } catch (const vsrobust::InputError& x) {
     std::cerr << "custom_controller: error: " << x.what() << "\n";
     return 2;

@@ -93,4 +93,16 @@ Table expectations_table(const GateResult& g);
 /// one for Theorem 1; `suite` names the suite (the experiment or the file).
 std::string junit_xml(const GateResult& g, const std::string& suite);
 
+/// A results file's summary and, when `gate`, its verdict: what `vsrobust run`, `vsrobust
+/// summarize` and the Python module's summarize share. Reads the columns the summary and the
+/// expectations need, makes summarize()'s tables and, with a gate, judges the expectations
+/// on every row (evaluate_gate) and appends their table (expectations_table) last.
+struct SummaryVerdict {
+  TableDocument doc;
+  std::optional<GateResult> gate;  // judged when a gate was asked for
+  bool passed() const { return !gate || gate->passed(); }
+};
+SummaryVerdict summarize_and_gate(const ResultsReader& r, const SummaryOptions& o,
+                                  const std::vector<Expectation>& e, bool gate);
+
 }  // namespace vsrobust

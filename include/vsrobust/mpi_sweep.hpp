@@ -37,7 +37,6 @@ class MpiSession {
 
 /// Run the sweep on all ranks; every rank calls it. Rank 0's outcome is the job's. With one
 /// rank this is run_sweep.
-RunOutcome run_sweep_mpi(const Experiment& e, const std::string& config_json,
-                         const RunOptions& options, const MpiSession& mpi);
+RunOutcome run_sweep_mpi(const Experiment& e, const RunOptions& options, const MpiSession& mpi);
 
 }  // namespace vsrobust

@@ -60,7 +60,9 @@ const std::vector<SummaryTableDef>& summary_tables();
 std::vector<std::string> summary_columns(const SummaryOptions& o,
                                          const std::vector<std::string>& extra = {});
 
-/// The columns of a results file that `columns` names (missing ones as NaN).
+/// The columns of a results file that `columns` names: one the file lacks (an older format) as
+/// NaN, listed in `missing`; a name that is not a column of /trials (trial_columns()) is a
+/// ConfigError naming it.
 TrialTable read_trial_table(const ResultsReader& r, const std::vector<std::string>& columns);
 /// What `summarize` needs (summary_columns(o)).
 TrialTable read_trial_table(const ResultsReader& r, const SummaryOptions& o);

@@ -118,8 +118,9 @@ class AdaptiveStop {
 /// The part of a sweep that does not depend on who computes the blocks.
 class SweepCore {
  public:
-  /// Opens the results file (created, or continued with options.resume) for the experiment.
-  SweepCore(const Experiment& e, const std::string& config_json, const RunOptions& options);
+  /// Opens the results file (created, or continued with options.resume) for the experiment,
+  /// its config the experiment's canonical text (to_json(e).dump(), what config_hash hashes).
+  SweepCore(const Experiment& e, const RunOptions& options);
   const Experiment& experiment() const { return e_; }
   const TrialSampler& sampler() const { return sampler_; }
   std::int64_t total() const { return total_; }
@@ -147,7 +148,6 @@ class SweepCore {
 };
 
 /// Run the sweep into options.output in this process.
-RunOutcome run_sweep(const Experiment& e, const std::string& config_json,
-                     const RunOptions& options);
+RunOutcome run_sweep(const Experiment& e, const RunOptions& options);
 
 }  // namespace vsrobust

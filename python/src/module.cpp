@@ -386,7 +386,7 @@ py::object run(const std::string& kind, py::handle value, const std::string& out
   RunOutcome out;
   {
     py::gil_scoped_release nogil;
-    out = run_sweep(e, to_json(e).dump(), o);
+    out = run_sweep(e, o);
   }
   o.progress = nullptr;
   py::dict d;
@@ -517,14 +517,12 @@ py::object summarize_file(const std::string& path, const std::string& by, int bi
   std::vector<Expectation> ex;
   for (std::size_t i = 0; i < expect.size(); ++i)
     ex.push_back(parse_expectation(expect[i], "expect[" + std::to_string(i) + "]"));
-  const TrialTable t = read_trial_table(r, summary_columns(so, expectation_columns(ex)));
-  TableDocument doc;
+  SummaryVerdict v;
   {
     py::gil_scoped_release nogil;
-    doc = summarize(t, so);
-    if (!ex.empty()) doc.tables.push_back(expectations_table(evaluate_gate(ex, t)));
+    v = summarize_and_gate(r, so, ex, !ex.empty());
   }
-  return to_py(to_json(doc));
+  return to_py(to_json(v.doc));
 }
 
 // ------------------------------------------------------------------- exceptions

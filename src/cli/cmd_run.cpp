@@ -49,7 +49,7 @@ int run(const RunArgs& a, const MpiSession& mpi) {
   install_stop_handlers(a.output);
   RunOutcome out;
   try {
-    out = run_sweep_mpi(e, to_json(e).dump(), o, mpi);
+    out = run_sweep_mpi(e, o, mpi);
   } catch (const FileExistsError& x) {
     throw FileExistsError(std::string(x.what()) +
                           "; use --force to overwrite or --resume to continue it");
@@ -74,15 +74,9 @@ int run(const RunArgs& a, const MpiSession& mpi) {
   const bool gate = gate_active(a.gate, expect);
   if (a.quiet && !gate) return kExitOk;
   const ResultsReader r(a.output);
-  const SummaryOptions so;
-  const TrialTable t = read_trial_table(r, summary_columns(so, expectation_columns(expect)));
-  TableDocument doc = summarize(t, so);
-  bool passed = true;
-  if (gate) {
-    const GateResult g = judge(t, expect, a.gate, e.name);
-    passed = g.passed();
-    doc.tables.push_back(expectations_table(g));
-  }
+  const SummaryVerdict v = summarize_and_gate(r, SummaryOptions{}, expect, gate);
+  if (v.gate) write_junit(a.gate, *v.gate, e.name);
+  const TableDocument& doc = v.doc;
   if (a.quiet) {  // the gate's verdict only
     std::cout << to_markdown(doc.tables.back());
     std::cout << "\n";
@@ -98,7 +92,7 @@ int run(const RunArgs& a, const MpiSession& mpi) {
           << " trials.\n\n";
     std::cout << to_markdown(doc);
   }
-  return passed ? kExitOk : kExitUnmet;
+  return v.passed() ? kExitOk : kExitUnmet;
 }
 }  // namespace
 

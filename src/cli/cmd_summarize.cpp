@@ -16,16 +16,6 @@ struct SummarizeArgs {
   GateArgs gate;
 };
 
-// An "expect" list in the file's config (once the experiment loader keeps the key), else none.
-std::vector<Expectation> file_expectations(const ResultsReader& r) {
-  try {
-    nlohmann::json config = nlohmann::json::parse(r.config());
-    return take_expectations(config);
-  } catch (const nlohmann::json::exception&) {
-    return {};
-  }
-}
-
 std::string suite_name(const ResultsReader& r, const std::string& file) {
   try {
     const nlohmann::json config = nlohmann::json::parse(r.config());
@@ -58,16 +48,16 @@ int run(const SummarizeArgs& a) {
                       list);
   }
   const std::vector<Expectation> expect =
-      gate_expectations(a.gate, file_expectations(r), {{"the results file", a.file}});
-  const TrialTable t = read_trial_table(r, summary_columns(a.options, expectation_columns(expect)));
-  TableDocument doc = summarize(t, a.options);
-  // --table: that table alone (csv-wide prints one table in any case: below)
-  if (!a.table.empty() && a.format != "csv-wide") doc = only_table(doc, a.table);
-  bool passed = true;
-  if (gate_active(a.gate, expect)) {
-    const GateResult g = judge(t, expect, a.gate, suite_name(r, a.file));
-    passed = g.passed();
-    doc.tables.push_back(expectations_table(g));
+      gate_expectations(a.gate, {}, {{"the results file", a.file}});
+  SummaryVerdict v = summarize_and_gate(r, a.options, expect, gate_active(a.gate, expect));
+  if (v.gate) write_junit(a.gate, *v.gate, suite_name(r, a.file));
+  TableDocument doc = std::move(v.doc);
+  // --table: that table alone and the gate's verdict (csv-wide prints one table in any case: below)
+  if (!a.table.empty() && a.format != "csv-wide") {
+    std::vector<Table> verdict;
+    if (v.gate) verdict.push_back(doc.tables.back()), doc.tables.pop_back();
+    doc = only_table(doc, a.table);
+    for (Table& t : verdict) doc.tables.push_back(std::move(t));
   }
   if (a.format == "json")
     std::cout << to_json(doc).dump(2) << "\n";
@@ -80,7 +70,7 @@ int run(const SummarizeArgs& a) {
     std::cout << to_latex(doc);
   else
     std::cout << to_markdown(doc);
-  return passed ? kExitOk : kExitUnmet;
+  return v.passed() ? kExitOk : kExitUnmet;
 }
 }  // namespace
 

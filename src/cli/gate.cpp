@@ -31,16 +31,12 @@ std::vector<Expectation> gate_expectations(
   return from_file;
 }
 
-GateResult judge(const TrialTable& t, const std::vector<Expectation>& e, const GateArgs& a,
-                 const std::string& suite) {
-  GateResult g = evaluate_gate(e, t);
-  if (!a.junit.empty()) {
-    std::ofstream f(a.junit);
-    f << junit_xml(g, suite);
-    f.close();
-    if (!f) throw WriteError(a.junit + ": cannot write the JUnit file");
-  }
-  return g;
+void write_junit(const GateArgs& a, const GateResult& g, const std::string& suite) {
+  if (a.junit.empty()) return;
+  std::ofstream f(a.junit);
+  f << junit_xml(g, suite);
+  f.close();
+  if (!f) throw WriteError(a.junit + ": cannot write the JUnit file");
 }
 
 }  // namespace vsrobust::cli

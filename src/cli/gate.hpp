@@ -38,8 +38,7 @@ inline bool gate_active(const GateArgs& a, const std::vector<Expectation>& e) {
   return !e.empty() || !a.junit.empty();
 }
 
-/// Judge a results table: write --junit if asked, return the verdict table.
-GateResult judge(const TrialTable& t, const std::vector<Expectation>& e, const GateArgs& a,
-                 const std::string& suite);
+/// Write the verdict as JUnit XML to --junit, if asked.
+void write_junit(const GateArgs& a, const GateResult& g, const std::string& suite);
 
 }  // namespace vsrobust::cli
