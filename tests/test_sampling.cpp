@@ -323,7 +323,7 @@ SampledParameter extra_parameter(int slot) {
           SampledParameter::Stage::inputs,
           [](TrialInputs&, double v) { g_extra_value = v; },
           [](const TrialInputs&) { return g_extra_value; },
-          [](const Experiment&, double) { return true; }};
+          [](const Experiment&, double v) { return v == 0; }};  // a real-loop effect's rule
 }
 }  // namespace
 
@@ -412,6 +412,15 @@ TEST_CASE("a parameter added at the next slot moves no other draw", "[sampling]"
     }
     CHECK(g_extra_value == g_extra.at(u_extra.back()));
   }
+  // Its Theorem 1 rule joins the others': a trial of the default experiment is in scope by
+  // every parameter's rule, and out of it by the new one's when its value is not zero.
+  const Experiment plain;
+  const TrialInputs in = TrialSampler(plain).sample(0);
+  CHECK(parameters_in_scope(plain, in, sampled_parameters()));
+  g_extra_value = 0;
+  CHECK(parameters_in_scope(plain, in, table));
+  g_extra_value = 0.5;
+  CHECK_FALSE(parameters_in_scope(plain, in, table));
 }
 
 TEST_CASE("a sampled-parameter table with a slot out of place or a name twice is refused",
