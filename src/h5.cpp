@@ -1,5 +1,6 @@
 #include "h5.hpp"
 
+#include <algorithm>
 #include <cerrno>
 #include <cstring>
 
@@ -59,11 +60,30 @@ herr_t innermost(unsigned /*n*/, const H5E_error2_t* e, void* out) {
   return 0;
 }
 
-Handle string_type() {
+// A fixed-length, null-terminated UTF-8 string type of `length` characters: its characters are
+// stored in the attribute itself (a variable-length string's are in HDF5's global heap).
+Handle string_type(std::size_t length) {
   Handle t(H5Tcopy(H5T_C_S1));
-  H5Tset_size(t.get(), H5T_VARIABLE);
+  H5Tset_size(t.get(), length + 1);
+  H5Tset_strpad(t.get(), H5T_STR_NULLTERM);
   H5Tset_cset(t.get(), H5T_CSET_UTF8);
   return t;
+}
+
+void check_length(const char* name, std::size_t bytes) {
+  if (bytes > kMaxTextBytes)
+    throw WriteError(std::string("attribute ") + name + " would be " + std::to_string(bytes) +
+                     " bytes; an attribute holds at most " + std::to_string(kMaxTextBytes));
+}
+
+// Whether a string type is one this reader accepts: fixed-length always; variable-length (the
+// characters in the global heap) only when the file's format had them. The type alone is
+// looked at: nothing of the attribute's data has been read.
+bool accepted_string(hid_t type, Strings strings) {
+  if (H5Tget_class(type) != H5T_STRING) return false;
+  const htri_t variable = H5Tis_variable_str(type);
+  if (variable < 0 || H5Tdetect_class(type, H5T_VLEN) != 0) return false;
+  return variable == 0 || strings == Strings::fixed_or_variable;
 }
 
 Handle open_attribute(hid_t obj, const char* name) {
@@ -97,19 +117,22 @@ void check(herr_t s, const std::string& what) {
 }
 
 void write_text(hid_t obj, const char* name, const std::string& value) {
-  const Handle type = string_type();
+  check_length(name, value.size() + 1);
+  const Handle type = string_type(value.size());
   const Handle space(H5Screate(H5S_SCALAR));
   if (H5Aexists(obj, name) > 0)
     check(H5Adelete(obj, name), std::string("replacing attribute ") + name);
   errno = 0;
   const Handle a(H5Acreate2(obj, name, type.get(), space.get(), H5P_DEFAULT, H5P_DEFAULT));
   check(a.valid() ? 0 : -1, std::string("creating attribute ") + name);
-  const char* s = value.c_str();
-  check(H5Awrite(a.get(), type.get(), &s), std::string("writing attribute ") + name);
+  check(H5Awrite(a.get(), type.get(), value.c_str()), std::string("writing attribute ") + name);
 }
 
 void write_text_list(hid_t obj, const char* name, const std::vector<std::string>& values) {
-  const Handle type = string_type();
+  std::size_t longest = 0;
+  for (const auto& v : values) longest = std::max(longest, v.size());
+  check_length(name, values.size() * (longest + 1));
+  const Handle type = string_type(longest);
   const hsize_t n = values.size();
   const Handle space(H5Screate_simple(1, &n, nullptr));
   if (H5Aexists(obj, name) > 0)
@@ -117,9 +140,10 @@ void write_text_list(hid_t obj, const char* name, const std::vector<std::string>
   errno = 0;
   const Handle a(H5Acreate2(obj, name, type.get(), space.get(), H5P_DEFAULT, H5P_DEFAULT));
   check(a.valid() ? 0 : -1, std::string("creating attribute ") + name);
-  std::vector<const char*> p;
-  for (const auto& v : values) p.push_back(v.c_str());
-  check(H5Awrite(a.get(), type.get(), p.data()), std::string("writing attribute ") + name);
+  std::vector<char> buf(values.size() * (longest + 1), '\0');
+  for (std::size_t i = 0; i < values.size(); ++i)
+    std::memcpy(buf.data() + i * (longest + 1), values[i].data(), values[i].size());
+  check(H5Awrite(a.get(), type.get(), buf.data()), std::string("writing attribute ") + name);
 }
 
 template <class T>
@@ -141,12 +165,12 @@ template void write_scalar<std::int32_t>(hid_t, const char*, std::int32_t);
 
 bool has_attribute(hid_t obj, const char* name) { return H5Aexists(obj, name) > 0; }
 
-std::optional<std::string> read_text(hid_t obj, const char* name) {
+std::optional<std::string> read_text(hid_t obj, const char* name, Strings strings) {
   const Handle a = open_attribute(obj, name);
   if (!a.valid()) return std::nullopt;
   const Handle ftype(H5Aget_type(a.get()));
   const Handle space(H5Aget_space(a.get()));
-  if (H5Tget_class(ftype.get()) != H5T_STRING ||
+  if (!accepted_string(ftype.get(), strings) ||
       H5Sget_simple_extent_type(space.get()) != H5S_SCALAR ||
       !bounded(obj, a.get(), ftype.get(), space.get()))
     return std::nullopt;
@@ -160,20 +184,35 @@ std::optional<std::string> read_text(hid_t obj, const char* name) {
   }
   std::string buf(H5Tget_size(ftype.get()), '\0');
   if (H5Aread(a.get(), ftype.get(), buf.data()) < 0) return std::nullopt;
-  return buf.substr(0, std::strlen(buf.c_str()));
+  return buf.substr(0, ::strnlen(buf.data(), buf.size()));
 }
 
-std::optional<std::vector<std::string>> read_text_list(hid_t obj, const char* name) {
+std::optional<std::vector<std::string>> read_text_list(hid_t obj, const char* name,
+                                                       Strings strings) {
   const Handle a = open_attribute(obj, name);
   if (!a.valid()) return std::nullopt;
   const Handle ftype(H5Aget_type(a.get()));
   const Handle space(H5Aget_space(a.get()));
-  if (H5Tget_class(ftype.get()) != H5T_STRING || H5Tis_variable_str(ftype.get()) <= 0 ||
-      H5Sget_simple_extent_ndims(space.get()) != 1 ||
+  if (!accepted_string(ftype.get(), strings) || H5Sget_simple_extent_ndims(space.get()) != 1 ||
       !bounded(obj, a.get(), ftype.get(), space.get()))
     return std::nullopt;
   hsize_t n = 0;
   H5Sget_simple_extent_dims(space.get(), &n, nullptr);
+  if (H5Tis_variable_str(ftype.get()) == 0) {
+    // n strings of `size` bytes each, null-terminated or null-padded (or neither when full).
+    const std::size_t size = H5Tget_size(ftype.get());
+    const Handle file(H5Iget_file_id(obj));
+    hsize_t file_size = 0;
+    if (H5Fget_filesize(file.get(), &file_size) < 0 || n * size > file_size) return std::nullopt;
+    std::vector<char> buf(n * size, '\0');
+    if (n > 0 && H5Aread(a.get(), ftype.get(), buf.data()) < 0) return std::nullopt;
+    std::vector<std::string> out;
+    for (hsize_t i = 0; i < n; ++i) {
+      const char* s = buf.data() + i * size;
+      out.emplace_back(s, ::strnlen(s, size));
+    }
+    return out;
+  }
   const Handle type(H5Tcopy(ftype.get()));
   std::vector<char*> p(n, nullptr);
   if (n > 0 && H5Aread(a.get(), type.get(), p.data()) < 0) return std::nullopt;

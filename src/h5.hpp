@@ -6,7 +6,7 @@
 //  - QuietErrors turns HDF5's printing of its error stack off for a scope and restores what
 //    was there: we report errors ourselves, with error_text() naming HDF5's innermost cause.
 //  - Attribute helpers: write (or throw WriteError), read (an empty optional if absent or of
-//    another type).
+//    another type). Text is written as fixed-length strings (see Strings).
 #include <hdf5.h>
 
 #include <cstdint>
@@ -99,12 +99,25 @@ void write_scalar(hid_t obj, const char* name, T value);
 /// one, or one whose element is larger than the file, is refused before anything is allocated.
 constexpr hsize_t kMaxAttributeEntries = 1 << 16;
 
+/// The most bytes a text attribute written here may have (its null and, for a list, every
+/// element padded to the longest): an HDF5 object header message holds at most 64 KiB.
+constexpr std::size_t kMaxTextBytes = 60000;
+
+/// Which string datatypes a reader accepts, decided on the type before any data is read.
+/// Text attributes are fixed-length from results format 6 on: a variable-length string's
+/// characters live in HDF5's global heap, which HDF5 1.10 reads without checking what a damaged
+/// file says there (a heap overflow in H5HG_read; docs/results.md, "Damage that crashes HDF5").
+/// Formats 1 to 5 stored variable-length strings, and their files stay readable.
+enum class Strings { fixed, fixed_or_variable };
+
 /// Whether the object has the attribute.
 bool has_attribute(hid_t obj, const char* name);
-/// A scalar string attribute (fixed or variable length).
-std::optional<std::string> read_text(hid_t obj, const char* name);
-/// A 1-D attribute of strings.
-std::optional<std::vector<std::string>> read_text_list(hid_t obj, const char* name);
+/// A scalar string attribute; an empty optional if absent, of another type or of a string type
+/// that `strings` refuses.
+std::optional<std::string> read_text(hid_t obj, const char* name, Strings strings);
+/// A 1-D attribute of strings (likewise).
+std::optional<std::vector<std::string>> read_text_list(hid_t obj, const char* name,
+                                                       Strings strings);
 /// A scalar integer attribute of any integer type, as int64 (uint64 above 2^63 - 1 is refused).
 std::optional<std::int64_t> read_integer(hid_t obj, const char* name);
 /// A scalar unsigned integer attribute (e.g. the seed).

@@ -48,12 +48,12 @@ struct Table {
   std::int64_t rows = 0, entries = 0;
   int index = -1;
 };
-Table open_table(hid_t file, const std::string& path, const std::string& column) {
+Table open_table(hid_t file, const std::string& path, const std::string& column, int version) {
   Table t;
   t.d = h5::Handle(H5Dopen2(file, kDataset, H5P_DEFAULT));
   if (!t.d.valid()) throw FileError(path + ": " + kDataset + ": missing or cannot be opened");
   const auto rows = h5::read_integer(t.d.get(), "rows");
-  const auto names = h5::read_text_list(t.d.get(), "columns");
+  const auto names = h5::read_text_list(t.d.get(), "columns", schema::strings_of(version));
   if (!rows || *rows < 1 || !names)
     throw FileError(path + ": " + kDataset + ": attributes rows and columns damaged");
   t.rows = *rows;
@@ -175,7 +175,7 @@ std::vector<std::string> validate(hid_t file, int version, const std::vector<Col
   const h5::Handle type(H5Dget_type(d.get())), space(H5Dget_space(d.get()));
   if (H5Tequal(type.get(), H5T_STD_U64LE) <= 0 && H5Tequal(type.get(), H5T_STD_U64BE) <= 0)
     return {where + ": type " + schema::type_description(type.get()) + ", expected uint64"};
-  const auto names = h5::read_text_list(d.get(), "columns");
+  const auto names = h5::read_text_list(d.get(), "columns", schema::strings_of(version));
   if (!names || *names != version_columns(table, version))
     return {where + ": attribute columns missing or not the columns of format version " +
             std::to_string(version)};
@@ -201,7 +201,7 @@ void read_column(hid_t dataset, const std::string& path, const std::string& name
   }
   const h5::Handle file(H5Iget_file_id(dataset));
   const std::string column = name.substr(name.rfind('/') + 1);
-  const Table t = open_table(file.get(), path, column);
+  const Table t = open_table(file.get(), path, column, version);
   if (t.index < 0) throw FileError(path + ": " + kDataset + ": no hashes of " + name);
   // The whole blocks the rows lie in, up to the committed rows.
   const std::int64_t end = first + count;

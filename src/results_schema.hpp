@@ -23,6 +23,13 @@ struct Schema {
 };
 Schema build_schema();
 
+/// The first format version whose text attributes are fixed-length strings only (h5::Strings).
+constexpr int kFixedStringsSince = 6;
+/// The string types a file of format `version` may hold.
+inline h5::Strings strings_of(int version) {
+  return version >= kFixedStringsSince ? h5::Strings::fixed : h5::Strings::fixed_or_variable;
+}
+
 /// The version of a `format` attribute ("vsrobust-trials/3" -> 3), 0 if it is not ours.
 int parse_format(const std::string& format);
 

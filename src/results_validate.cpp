@@ -44,7 +44,9 @@ std::vector<std::string> validate(hid_t f, const std::string& path, const Schema
   const std::vector<Column>& table = *schema.table;
 
   // The format first: a file that is not ours, or is of a later version, is not read further.
-  const std::optional<std::string> format = h5::read_text(f, "format");
+  // (Either string type: files of format 5 and before have a variable-length one.)
+  const std::optional<std::string> format =
+      h5::read_text(f, "format", h5::Strings::fixed_or_variable);
   facts.version = format ? parse_format(*format) : 0;
   if (facts.version == 0) {
     bad.push_back(path + ": not a vsrobust results file (format " +
@@ -58,6 +60,13 @@ std::vector<std::string> validate(hid_t f, const std::string& path, const Schema
                   format_string(schema.version));
     return bad;
   }
+  const h5::Strings strings = strings_of(facts.version);
+  if (facts.version >= kFixedStringsSince && h5::read_text(f, "format", strings) != format) {
+    report("attribute format", "a variable-length string (format " +
+                                   std::to_string(kFixedStringsSince) +
+                                   " on stores fixed-length strings only)");
+    return bad;
+  }
 
   // Root attributes.
   auto text = [&](const char* name) -> std::optional<std::string> {
@@ -65,7 +74,7 @@ std::vector<std::string> validate(hid_t f, const std::string& path, const Schema
       report(std::string("attribute ") + name, "missing");
       return std::nullopt;
     }
-    auto v = h5::read_text(f, name);
+    auto v = h5::read_text(f, name, strings);
     if (!v) report(std::string("attribute ") + name, "not a text");
     return v;
   };
@@ -83,7 +92,7 @@ std::vector<std::string> validate(hid_t f, const std::string& path, const Schema
   facts.config_hash = text("config_hash");
   // Optional: what besides the config a trial's rows depend on (written by sweeps).
   if (h5::has_attribute(f, "provenance")) {
-    const auto p = h5::read_text(f, "provenance");
+    const auto p = h5::read_text(f, "provenance", strings);
     if (!p) report("attribute provenance", "not a text");
     facts.provenance = p.value_or("");
   }
@@ -195,7 +204,7 @@ std::vector<std::string> validate(hid_t f, const std::string& path, const Schema
   // names, after the codes both know, so that the config loads and the rows read by name.
   for (std::size_t i = 0; i < table.size(); ++i) {
     if (!facts.present[i] || std::string(table[i].name) != "controller") continue;
-    const auto names = h5::read_text_list(datasets[i].get(), "names");
+    const auto names = h5::read_text_list(datasets[i].get(), "names", strings);
     const std::vector<std::string> known = enum_names<ControllerKind>();
     if (!names || names->size() <= known.size() ||
         !std::equal(known.begin(), known.end(), names->begin()))
@@ -280,7 +289,7 @@ std::vector<std::string> validate(hid_t f, const std::string& path, const Schema
     const Column& c = table[i];
     const std::string name = c.name;
     if (const auto build_names = code_names(c)) {
-      const auto names = h5::read_text_list(datasets[i].get(), "names");
+      const auto names = h5::read_text_list(datasets[i].get(), "names", strings);
       if (!names) {
         report(column_path(c), "attribute names missing or not a list of texts");
         continue;

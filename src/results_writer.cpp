@@ -1,4 +1,5 @@
 // ResultsWriter: creates, resumes and appends to a results file (layout in results_schema.cpp).
+#include <fcntl.h>
 #include <sys/stat.h>
 #include <unistd.h>
 
@@ -7,6 +8,7 @@
 #include <cmath>
 #include <cstdio>
 #include <cstring>
+#include <utility>
 
 #include "path_lock.hpp"
 #include "results_hash.hpp"
@@ -36,7 +38,11 @@ struct detail::WriterState {
     // reader could open. The id is given up and nothing writes through it again (no HDF5
     // clean-up at exit either: h5.cpp).
     if (failed) file.abandon();
-    if (file.valid()) H5Fflush(file.get(), H5F_SCOPE_GLOBAL);
+    if (file.valid() && H5Fflush(file.get(), H5F_SCOPE_GLOBAL) >= 0) {
+      void* handle = nullptr;  // the last marker on the disk too (an interrupted sweep's)
+      if (H5Fget_vfd_handle(file.get(), H5P_DEFAULT, &handle) >= 0)
+        ::fsync(*static_cast<const int*>(handle));
+    }
     file.close();
     if (!tmp.empty()) std::remove(tmp.c_str());  // nothing committed: `path` is as it was
   }
@@ -54,14 +60,41 @@ struct detail::WriterState {
       throw WriteError("renaming " + tmp + " to " + path + " failed (" + std::strerror(errno) +
                        ")");
     tmp.clear();
+    sync_directory();
+  }
+  /// The rename on the disk: the directory holding `path` synced.
+  void sync_directory() const {
+    const std::size_t slash = path.rfind('/');
+    const std::string dir = slash == std::string::npos ? "." : path.substr(0, slash + 1);
+    errno = 0;
+    const int fd = ::open(dir.c_str(), O_RDONLY | O_DIRECTORY | O_CLOEXEC);
+    const bool ok = fd >= 0 && (::fsync(fd) == 0 || errno == EINVAL);
+    const int err = errno;
+    if (fd >= 0) ::close(fd);
+    if (!ok)
+      throw WriteError("fsync of the directory " + dir + " failed (" + std::strerror(err) + ")");
   }
   void flush() const {
     errno = 0;
     h5::check(H5Fflush(file.get(), H5F_SCOPE_GLOBAL), "flushing the file");
   }
-  /// Flush the rows, then record them as committed, then flush that.
+  /// Everything written so far on the disk itself (fsync), not only in the kernel's cache.
+  void sync() const {
+    void* handle = nullptr;
+    errno = 0;
+    h5::check(H5Fget_vfd_handle(file.get(), H5P_DEFAULT, &handle), "getting the file's descriptor");
+    errno = 0;
+    // (EINVAL: a file system that has no synchronization to do)
+    if (::fsync(*static_cast<const int*>(handle)) != 0 && errno != EINVAL)
+      throw WriteError(std::string("fsync failed (") + std::strerror(errno) + ")");
+  }
+  /// Flush the rows and sync them to the disk, then record them as committed and flush that:
+  /// the marker never reaches the disk ahead of the rows it counts, a power loss included. The
+  /// marker itself is synced with the next commit's rows (or by set_complete): a power loss
+  /// loses at most the last block (docs/results.md, "Durability").
   void commit(std::int64_t rows) {
     flush();
+    sync();
     h5::write_scalar<std::int64_t>(file.get(), "rows_committed", rows);
     flush();
     committed = rows;
@@ -121,6 +154,13 @@ std::unique_ptr<detail::WriterState> new_file(std::unique_ptr<PathLock> lock,
                     " (its crash-safe chunk index, docs/results.md): use blocks of at least " +
                     std::to_string((rows + kMaxBlocksPerColumn - 1) / kMaxBlocksPerColumn) +
                     " rows (--block)");
+  // Text attributes are fixed-length strings (h5::Strings), at most h5::kMaxTextBytes each.
+  for (const auto& [what, text] :
+       {std::pair{"configuration", &config_json}, std::pair{"provenance", &provenance}})
+    if (text->size() + 1 > h5::kMaxTextBytes)
+      throw FileError(path + ": the experiment's " + what + " is " + std::to_string(text->size()) +
+                      " bytes as stored; a results file holds at most " +
+                      std::to_string(h5::kMaxTextBytes - 1) + " (an HDF5 attribute)");
   const std::string tmp = temporary_path(path);
   // A temporary file left by a killed writer, or a symbolic link planted there, is removed
   // (unlinking a link leaves its target alone), and the file is created exclusively: nothing
@@ -353,6 +393,7 @@ void ResultsWriter::set_complete() {
   writing(*impl_, [&] {
     h5::write_scalar<std::int32_t>(impl_->file.get(), "complete", 1);
     impl_->flush();
+    impl_->sync();
   });
 }
 

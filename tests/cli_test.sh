@@ -80,7 +80,8 @@ assert g["q"].shape == (n, 4) and g["qhat"].shape == (n, 4) and g["e"].shape == 
 assert g["v"].shape == (n, 3) and g["omega"].shape == (n, 3) and g["pixels"].shape == (n, 4, 2) and g["V"].shape == (n,)
 assert abs(g["pixels"][0, 0, 0] - 126.50) < 0.01 and abs(g["pixels"][0, 0, 1] - 123.64) < 0.01  # p1(0) of section 8
 assert np.linalg.norm(g["q"][-1, 1:]) < 1e-5 and np.linalg.norm(g["e"][-1]) < 1e-5
-assert f.attrs["format"] == "vsrobust-trials/5" and f.attrs["complete"] == 1
+# (text attributes are fixed-length strings: h5py reads them as bytes)
+assert f.attrs["format"] == b"vsrobust-trials/6" and f.attrs["complete"] == 1
 PYEOF
 
 # The smoke sweep: summary, results readable with h5py, formats.

@@ -73,7 +73,7 @@ void rehash(hid_t file, const char* dataset) {
   REQUIRE(H5Dread(d.get(), H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, v.data()) >= 0);
   const h5::Handle t(H5Dopen2(file, results_hash::kDataset, H5P_DEFAULT));
   const auto rows = static_cast<std::size_t>(*h5::read_integer(t.get(), "rows"));
-  const auto names = *h5::read_text_list(t.get(), "columns");
+  const auto names = *h5::read_text_list(t.get(), "columns", h5::Strings::fixed);
   const std::string column = std::string(dataset).substr(std::string(dataset).rfind('/') + 1);
   const auto at =
       static_cast<hsize_t>(1 + (std::find(names.begin(), names.end(), column) - names.begin()));
@@ -110,6 +110,52 @@ void replace_dataset(hid_t file, const char* name, hid_t type, hsize_t n) {
   const h5::Handle d(
       H5Dcreate2(file, name, type, space.get(), H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT));
   REQUIRE(d.valid());
+}
+
+// The string attributes of an object, by name.
+std::vector<std::string> string_attributes(hid_t obj) {
+  std::vector<std::string> names;
+  hsize_t at = 0;
+  H5Aiterate2(
+      obj, H5_INDEX_NAME, H5_ITER_INC, &at,
+      [](hid_t o, const char* name, const H5A_info_t*, void* out) -> herr_t {
+        const h5::Handle a(H5Aopen(o, name, H5P_DEFAULT));
+        const h5::Handle type(H5Aget_type(a.get()));
+        if (H5Tget_class(type.get()) == H5T_STRING)
+          static_cast<std::vector<std::string>*>(out)->emplace_back(name);
+        return 0;
+      },
+      &names);
+  return names;
+}
+
+// Rewrite a fixed-length string attribute (scalar or 1-D) as variable-length strings, as
+// formats 1 to 5 stored them.
+void make_variable(hid_t obj, const char* name) {
+  const h5::Handle a(H5Aopen(obj, name, H5P_DEFAULT));
+  const h5::Handle space(H5Aget_space(a.get()));
+  const bool scalar = H5Sget_simple_extent_type(space.get()) == H5S_SCALAR;
+  std::vector<std::string> values;
+  if (scalar)
+    values = {*h5::read_text(obj, name, h5::Strings::fixed)};
+  else
+    values = *h5::read_text_list(obj, name, h5::Strings::fixed);
+  const h5::Handle copy(H5Scopy(space.get()));
+  REQUIRE(H5Adelete(obj, name) >= 0);
+  const h5::Handle type(H5Tcopy(H5T_C_S1));
+  H5Tset_size(type.get(), H5T_VARIABLE);
+  H5Tset_cset(type.get(), H5T_CSET_UTF8);
+  const h5::Handle b(H5Acreate2(obj, name, type.get(), copy.get(), H5P_DEFAULT, H5P_DEFAULT));
+  std::vector<const char*> p;
+  for (const auto& v : values) p.push_back(v.c_str());
+  REQUIRE(H5Awrite(b.get(), type.get(), p.data()) >= 0);
+}
+
+// The objects of a results file that carry text attributes.
+std::vector<std::string> objects_with_text() {
+  std::vector<std::string> objects = {"/", results_hash::kDataset};
+  for (const Column& c : trial_columns()) objects.push_back(schema::column_path(c));
+  return objects;
 }
 
 std::string bytes_of(const std::string& path) {
@@ -408,6 +454,82 @@ TEST_CASE("results: a file of an earlier format version reads, the columns it pr
   write_file(other, 4);
   tamper(other, [](hid_t f) { h5::write_text(f, "format", format_string(0)); });
   CHECK_THROWS_WITH(ResultsReader(other), Contains("not a vsrobust results file"));
+}
+
+TEST_CASE(
+    "results: text attributes are fixed-length strings; variable-length ones are refused "
+    "from format 6 on and read in files of format 5 and before (docs/results.md)",
+    "[results][errors]") {
+  const TempFile path("strings.h5");
+  write_file(path, 8, true);
+  std::vector<TrialRow> rows_before;
+  std::string config_before;
+  {
+    const ResultsReader original(path);
+    rows_before = original.read_rows(0, 8);
+    config_before = original.config();
+  }
+  std::size_t texts = 0;
+  tamper(path, [&](hid_t f) {
+    for (const std::string& o : objects_with_text()) {
+      const h5::Handle obj(H5Oopen(f, o.c_str(), H5P_DEFAULT));
+      for (const std::string& name : string_attributes(obj.get())) {
+        const h5::Handle a(H5Aopen(obj.get(), name.c_str(), H5P_DEFAULT));
+        const h5::Handle type(H5Aget_type(a.get()));
+        CHECK(H5Tis_variable_str(type.get()) == 0);
+        ++texts;
+      }
+    }
+  });
+  CHECK(texts >= 4 + 2 * trial_columns().size());  // the root's four, units and description
+
+  // One variable-length attribute in a file of this format: refused, without reading it.
+  SECTION("a variable-length attribute in format 6 is refused") {
+    struct Case {
+      const char* object;
+      const char* name;
+      std::string message;
+    };
+    const std::vector<Case> cases = {
+        {"/", "format",
+         "attribute format: a variable-length string (format 6 on stores "
+         "fixed-length strings only)"},
+        {"/", "config", "attribute config: not a text"},
+        {"/trials/status", "names",
+         "/trials/status: attribute names missing or not a list of texts"},
+    };
+    for (const Case& c : cases) {
+      const TempFile damaged("strings-damaged.h5");
+      fs::copy_file(path.path(), damaged.path(), fs::copy_options::overwrite_existing);
+      tamper(damaged, [&](hid_t f) {
+        const h5::Handle obj(H5Oopen(f, c.object, H5P_DEFAULT));
+        make_variable(obj.get(), c.name);
+      });
+      CHECK_THROWS_WITH(ResultsReader(damaged), Contains(c.message));
+    }
+  }
+  // Every text attribute variable-length, the format 5: read, the same rows.
+  SECTION("a file of format 5 with variable-length strings reads") {
+    tamper(path, [&](hid_t f) {
+      h5::write_text(f, "format", format_string(schema::kFixedStringsSince - 1));
+      for (const std::string& o : objects_with_text()) {
+        const h5::Handle obj(H5Oopen(f, o.c_str(), H5P_DEFAULT));
+        for (const std::string& name : string_attributes(obj.get()))
+          make_variable(obj.get(), name.c_str());
+      }
+    });
+    const ResultsReader r(path);
+    CHECK(r.format_version() == schema::kFixedStringsSince - 1);
+    CHECK(r.rows() == 8);
+    CHECK_NOTHROW(r.verify());
+    const std::vector<TrialRow> a = r.read_rows(0, 8), &b = rows_before;
+    for (std::size_t k = 0; k < a.size(); ++k) {
+      CHECK(a[k].trial == b[k].trial);
+      CHECK(a[k].run.status == b[k].run.status);
+      CHECK(a[k].in.gains.k_v1 == b[k].in.gains.k_v1);
+    }
+    CHECK(r.config() == config_before);
+  }
 }
 
 TEST_CASE("results: one writer per path; a second is refused and changes nothing",
