@@ -182,37 +182,47 @@ std::int64_t block_length(std::int64_t first, std::int64_t block, std::int64_t t
   return std::min(block - first % block, total - first);
 }
 
-void compute_block(const Experiment& e, const TrialSampler& sampler, std::int64_t first,
-                   std::int64_t n, std::vector<TrialRow>& rows,
-                   std::vector<Trajectory>& trajectories) {
+std::int64_t compute_block(const Experiment& e, const TrialSampler& sampler, std::int64_t first,
+                           std::int64_t n, std::vector<TrialRow>& rows,
+                           std::vector<Trajectory>& trajectories,
+                           const std::atomic<bool>* stop_now) {
   const std::int64_t n_traj = std::min<std::int64_t>(e.record.trajectories, sampler.trials());
   const auto nc = static_cast<std::int64_t>(e.controllers.size());
   rows.assign(static_cast<std::size_t>(n * nc), TrialRow{});
   const std::int64_t n_tr = std::max<std::int64_t>(0, std::min(n, n_traj - first));
   trajectories.assign(static_cast<std::size_t>(n_tr * nc), Trajectory{});
-  if (e.sampler == SamplerKind::boundary) {
-#pragma omp parallel for schedule(dynamic, 1)
-    for (std::int64_t j = 0; j < n * nc; ++j) {  // row j: trial first + j / nc, controller j % nc
-      const std::int64_t i = j / nc;
-      Trajectory* tr = i < n_tr ? &trajectories[static_cast<std::size_t>(j)] : nullptr;
-      rows[static_cast<std::size_t>(j)] =
-          run_trial(e, sampler, first + i, tr, e.controllers[static_cast<std::size_t>(j % nc)]);
-    }
-    return;
-  }
-  // The rows with a trajectory one by one, then every thread draws the others from a shared
-  // counter through the loop's lanes (simulate_rows): the same rows, whoever runs them.
-  const std::int64_t traj_rows = n_tr * nc;
-  std::atomic<std::int64_t> next_row{traj_rows};
+  auto stopping = [stop_now] { return stop_now && stop_now->load(); };
+  // The rows run one by one (all of a boundary sweep's, else those with a trajectory), and
+  // whether each was run: dynamic scheduling hands them out in order, so the rows run are a
+  // prefix once the threads are done.
+  const std::int64_t single = e.sampler == SamplerKind::boundary ? n * nc : n_tr * nc;
+  std::vector<char> ran(static_cast<std::size_t>(single), 0);
+  auto run_row = [&](std::int64_t j) {  // row j: trial first + j / nc, controller j % nc
+    if (stopping()) return;
+    const std::int64_t i = j / nc;
+    Trajectory* tr = i < n_tr ? &trajectories[static_cast<std::size_t>(j)] : nullptr;
+    rows[static_cast<std::size_t>(j)] =
+        run_trial(e, sampler, first + i, tr, e.controllers[static_cast<std::size_t>(j % nc)]);
+    ran[static_cast<std::size_t>(j)] = 1;
+  };
+  // Then every thread draws the other rows from a shared counter through the loop's lanes
+  // (simulate_rows): the same rows, whoever runs them; every row drawn is run.
+  std::atomic<std::int64_t> next_row{single};
 #pragma omp parallel
   {
 #pragma omp for schedule(dynamic, 1) nowait
-    for (std::int64_t j = 0; j < traj_rows; ++j)
-      rows[static_cast<std::size_t>(j)] =
-          run_trial(e, sampler, first + j / nc, &trajectories[static_cast<std::size_t>(j)],
-                    e.controllers[static_cast<std::size_t>(j % nc)]);
-    simulate_rows(e, sampler, first, next_row, n * nc, rows.data());
+    for (std::int64_t j = 0; j < single; ++j) run_row(j);
+    if (single < n * nc) simulate_rows(e, sampler, first, next_row, n * nc, rows.data(), stop_now);
   }
+  std::int64_t done = 0;
+  while (done < single && ran[static_cast<std::size_t>(done)]) ++done;
+  if (done == single) done = std::min(next_row.load(), n * nc);
+  const std::int64_t trials = done / nc;  // whole trials: every controller's row
+  if (trials < n) {
+    rows.resize(static_cast<std::size_t>(trials * nc));
+    trajectories.resize(static_cast<std::size_t>(std::min(trials, n_tr) * nc));
+  }
+  return trials;
 }
 
 std::string trajectory_name(std::int64_t trial, ControllerKind c, bool first_controller) {
@@ -297,8 +307,11 @@ RunOutcome run_sweep(const Experiment& e, const RunOptions& options) {
   std::vector<Trajectory> trajectories;
   for (const auto& [first, n] : core.remaining_blocks()) {
     if (core.stop_requested()) break;
-    compute_block(e, core.sampler(), first, n, rows, trajectories);
-    if (core.commit(first, rows, trajectories)) break;
+    // A second request stops inside the block: the trials finished are committed.
+    const std::int64_t done =
+        compute_block(e, core.sampler(), first, n, rows, trajectories, options.stop_now);
+    if (done > 0 && core.commit(first, rows, trajectories)) break;
+    if (done < n) break;
   }
   return core.finish();
 }

@@ -556,16 +556,19 @@ namespace {
 class RowSource : public detail::LaneSource {
  public:
   RowSource(const Experiment& e, const TrialSampler& sampler, std::int64_t first,
-            std::atomic<std::int64_t>& next_row, std::int64_t end, TrialRow* rows)
+            std::atomic<std::int64_t>& next_row, std::int64_t end, TrialRow* rows,
+            const std::atomic<bool>* stop)
       : e_(e),
         sampler_(sampler),
         first_(first),
         next_(next_row),
         end_(end),
         rows_(rows),
-        nc_(static_cast<std::int64_t>(e.controllers.size())) {}
+        nc_(static_cast<std::int64_t>(e.controllers.size())),
+        stop_(stop) {}
   bool next(const LoopSetup*& setup, RelativePose& pose, std::size_t& id) override {
     for (;;) {
+      if (stop_ && stop_->load()) return false;  // before the draw: every row drawn is run
       const std::int64_t j = next_.fetch_add(1, std::memory_order_relaxed);
       if (j >= end_) return false;
       const TrialInputs in = sampler_.sample(first_ + j / nc_);
@@ -595,13 +598,15 @@ class RowSource : public detail::LaneSource {
   std::int64_t end_;
   TrialRow* rows_;
   std::int64_t nc_;
+  const std::atomic<bool>* stop_;
   std::map<std::int64_t, std::unique_ptr<LoopSetup>> live_;
 };
 }  // namespace
 
 void simulate_rows(const Experiment& e, const TrialSampler& sampler, std::int64_t first,
-                   std::atomic<std::int64_t>& next_row, std::int64_t end, TrialRow* rows) {
-  RowSource source(e, sampler, first, next_row, end, rows);
+                   std::atomic<std::int64_t>& next_row, std::int64_t end, TrialRow* rows,
+                   const std::atomic<bool>* stop) {
+  RowSource source(e, sampler, first, next_row, end, rows, stop);
   detail::simulate_lanes(source);
 }
 

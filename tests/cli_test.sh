@@ -410,19 +410,48 @@ rc=$?
 grep -q -- "--resume" "$T/int.out" && ok || bad "no resume command after SIGINT: $(cat "$T/int.out")"
 "$PY" -c "import h5py,sys; f=h5py.File('$T/int.h5','r'); assert f.attrs['complete']==0 and 0 < f.attrs['rows_committed'] < 20000" && ok || bad "interrupted file state"
 
-# A second SIGINT stops at once (exit 130) without finishing the block, here the first block
-# (several seconds long): nothing was committed, and nothing is at OUT.h5. (A stop at any
-# later moment leaves the committed rows intact: tests/crash_test.sh.)
-"$V" run "$SWEEP" -o "$T/int2.h5" --trials 40000 --block 20000 --set simulation.t_max=2 --quiet >"$T/int2.out" 2>&1 &
+# A second SIGINT stops after the trials in flight, inside the block (here the only one, of 6000
+# trials, ~2 s of one thread): the trials done are committed (a partial block), exit 130,
+# `check` finds the file sound, and --resume completes it identical to an uninterrupted run.
+# The signals are sent once the sweep has created OUT.h5.tmp (its handlers are installed).
+INT_ARGS=(--trials 6000 --set simulation.t_max=2 --quiet --threads 1)
+"$V" run "$SWEEP" -o "$T/int2ref.h5" "${INT_ARGS[@]}" --block 64 >/dev/null || bad "uninterrupted run (second SIGINT)"
+"$V" run "$SWEEP" -o "$T/int2.h5" "${INT_ARGS[@]}" --block 6000 >"$T/int2.out" 2>&1 &
 pid=$!
-sleep 1
-kill -INT "$pid"
+for _ in $(seq 200); do [ -e "$T/int2.h5.tmp" ] && break; sleep 0.05; done
 sleep 0.3
+kill -INT "$pid"
+sleep 0.2
 kill -INT "$pid"
 wait "$pid"
 rc=$?
-[ "$rc" -eq 130 ] && grep -qF "interrupted again: stopped now, without finishing the block; the rows committed to $T/int2.h5, if any, are intact (continue with --resume)" "$T/int2.out" && ok || bad "second SIGINT: exit $rc (want 130): $(cat "$T/int2.out")"
-[ ! -e "$T/int2.h5" ] && ok || bad "a sweep stopped before its first commit left $T/int2.h5"
+[ "$rc" -eq 130 ] && grep -qF "interrupted again: stopping after the trials in flight; those of the block that are done are committed to $T/int2.h5 (a third signal stops at once)" "$T/int2.out" && ok || bad "second SIGINT: exit $rc (want 130): $(cat "$T/int2.out")"
+"$PY" -c "import h5py; f=h5py.File('$T/int2.h5','r'); n=int(f.attrs['rows_committed']); assert f.attrs['complete']==0 and 0 < n < 6000, n; assert f['trials/trial'].shape[0] == n; assert (f['trials/trial'][:] == range(n)).all()" && ok || bad "second SIGINT: not a partial block of whole trials"
+expect 0 "resumable: yes" -- "$V" check "$T/int2.h5"
+"$V" run "$SWEEP" -o "$T/int2.h5" "${INT_ARGS[@]}" --block 6000 --resume >/dev/null 2>&1 || bad "resume after a second SIGINT"
+"$PY" - "$T/int2ref.h5" "$T/int2.h5" <<'PYEOF' && ok || bad "resumed after a second SIGINT: differs from the uninterrupted run"
+import sys, h5py
+a, b = h5py.File(sys.argv[1], "r"), h5py.File(sys.argv[2], "r")
+assert b.attrs["complete"] == 1
+for k in a["trials"]:
+    assert a["trials"][k][:].tobytes() == b["trials"][k][:].tobytes(), k
+assert sorted(a["trajectories"].keys()) == sorted(b["trajectories"].keys())
+PYEOF
+
+# A third signal stops at once (exit 130) without finishing the trials in flight. (The second
+# and third are SIGTERM and SIGINT sent together: two pending signals of one kind would merge,
+# and a third sent later would find the sweep already stopped.)
+"$V" run "$SWEEP" -o "$T/int3.h5" "${INT_ARGS[@]}" --block 6000 >"$T/int3.out" 2>&1 &
+pid=$!
+for _ in $(seq 200); do [ -e "$T/int3.h5.tmp" ] && break; sleep 0.05; done
+sleep 0.3
+kill -INT "$pid"
+sleep 0.2
+kill -TERM "$pid"
+kill -INT "$pid"
+wait "$pid"
+rc=$?
+[ "$rc" -eq 130 ] && grep -qF "interrupted a third time: stopped now, without finishing the trials in flight; the rows committed to $T/int3.h5, if any, are intact (continue with --resume)" "$T/int3.out" && ok || bad "third SIGINT: exit $rc (want 130): $(cat "$T/int3.out")"
 
 # --version says how many trials the loop steps in lanes, and VSROBUST_LANES chooses.
 "$V" --version | grep -qE "loop lanes: [24]\)" && ok || bad "--version: loop lanes"

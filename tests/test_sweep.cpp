@@ -1,7 +1,9 @@
 // The sweep: determinism across thread counts and blocks, several controllers on the same
 // trials, adaptive stopping, refusals, and the smoke sweep.
 #include <catch2/catch.hpp>
+#include <chrono>
 #include <cstring>
+#include <thread>
 
 #include "test_util.hpp"
 #include "tolerances.hpp"
@@ -232,6 +234,38 @@ TEST_CASE("a stop request ends the sweep at a block boundary, consistent and res
   CHECK(rest.trials == 60);
   const ResultsReader r(path);
   check_identical(r.read_rows(0, r.rows()), run(e, 2, 1024));
+}
+
+TEST_CASE("a stop after the trials in flight keeps the trials run before them, whole and exact",
+          "[sweep][stop]") {
+  Experiment e = load_experiment_text(kSweep, "test.json");
+  e.trials = 200;
+  const TrialSampler sampler(e);
+  const auto nc = static_cast<std::int64_t>(e.controllers.size());
+  std::vector<TrialRow> all, rows;
+  std::vector<Trajectory> all_tr, tr;
+  REQUIRE(compute_block(e, sampler, 0, 200, all, all_tr) == 200);
+  // Requested before the block: nothing is run.
+  std::atomic<bool> stop{true};
+  CHECK(compute_block(e, sampler, 0, 200, rows, tr, &stop) == 0);
+  CHECK(rows.empty());
+  CHECK(tr.empty());
+  // Requested while the threads run (at whatever trial they are): a prefix of whole trials,
+  // each row and trajectory that of the uninterrupted block.
+  for (const int delay_ms : {0, 2, 10}) {
+    stop = false;
+    std::thread stopper([&] {
+      std::this_thread::sleep_for(std::chrono::milliseconds(delay_ms));
+      stop = true;
+    });
+    const std::int64_t k = compute_block(e, sampler, 0, 200, rows, tr, &stop);
+    stopper.join();
+    INFO("stopped after " << k << " trials (" << delay_ms << " ms)");
+    REQUIRE(static_cast<std::int64_t>(rows.size()) == k * nc);
+    REQUIRE(tr.size() == std::min<std::size_t>(all_tr.size(), static_cast<std::size_t>(k * nc)));
+    check_identical(rows, std::vector<TrialRow>(all.begin(), all.begin() + k * nc));
+    for (std::size_t j = 0; j < tr.size(); ++j) CHECK(tr[j].t == all_tr[j].t);
+  }
 }
 
 TEST_CASE("the smoke sweep runs and its summary is sane", "[sweep][smoke]") {

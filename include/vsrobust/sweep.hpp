@@ -30,6 +30,9 @@ struct RunOptions {
   /// When set and true, the sweep stops at the next block boundary (the file stays
   /// consistent and resumable, complete = 0).
   const std::atomic<bool>* stop = nullptr;
+  /// When set and true, the sweep stops after the trials in flight: the trials of the block
+  /// finished before them are committed (a partial block; --resume continues from there).
+  const std::atomic<bool>* stop_now = nullptr;
   /// Bytes the sweep may take (0: the machine's: its physical memory, or the address-space
   /// limit if lower; the free space of the output's file system). Checked before any work.
   std::int64_t max_memory = 0, max_disk = 0;
@@ -89,9 +92,13 @@ std::int64_t block_length(std::int64_t first, std::int64_t block, std::int64_t t
 
 /// Run trials [first, first + n) with every controller of the experiment (n x controllers
 /// rows, trial-major) with OpenMP; trajectories for the trials below record.trajectories.
-void compute_block(const Experiment& e, const TrialSampler& sampler, std::int64_t first,
-                   std::int64_t n, std::vector<TrialRow>& rows,
-                   std::vector<Trajectory>& trajectories);
+/// With `stop_now` set and true no further trial is started; the trials finished before the
+/// first one not run are kept (rows and trajectories cut there) and their number returned
+/// (n when not stopped).
+std::int64_t compute_block(const Experiment& e, const TrialSampler& sampler, std::int64_t first,
+                           std::int64_t n, std::vector<TrialRow>& rows,
+                           std::vector<Trajectory>& trajectories,
+                           const std::atomic<bool>* stop_now = nullptr);
 
 /// /trajectories/<trial> for the first controller, /trajectories/<trial>_<controller> for others.
 std::string trajectory_name(std::int64_t trial, ControllerKind c, bool first_controller);

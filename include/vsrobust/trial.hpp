@@ -124,8 +124,11 @@ TrialRow simulate_trial(const Experiment& e, const TrialInputs& in, ControllerKi
 /// simulate_trial's row to the bit, with the runs stepped side by side in SIMD lanes where the
 /// loop allows it (docs/performance.md, "The whole step in lanes"). Not for the boundary
 /// sampler.
+/// With `stop` set and true, no further row is drawn: the rows drawn (next_row - 1 and
+/// below, up to end) are all finished when it returns.
 void simulate_rows(const Experiment& e, const TrialSampler& sampler, std::int64_t first,
-                   std::atomic<std::int64_t>& next_row, std::int64_t end, TrialRow* rows);
+                   std::atomic<std::int64_t>& next_row, std::int64_t end, TrialRow* rows,
+                   const std::atomic<bool>* stop = nullptr);
 
 /// Trial k as the sweep runs it: one closed loop at the sampled inputs, or, for the boundary
 /// sampler, the bisection along trial k's direction (the row then describes the trial at its

@@ -46,6 +46,7 @@ int run(const RunArgs& a, const MpiSession& mpi) {
       std::cerr << "vsrobust: warning: " << w << "\n";
   o.progress = [&bar](std::int64_t done, std::int64_t total) { bar.update(done, total); };
   o.stop = &g_stop_requested;
+  o.stop_now = &g_stop_now;
   install_stop_handlers(a.output);
   RunOutcome out;
   try {

@@ -11,31 +11,52 @@
 namespace vsrobust::cli {
 
 std::atomic<bool> g_stop_requested{false};
+std::atomic<bool> g_stop_now{false};
 
 namespace {
-// The message of a second signal, made before any signal can come (a handler may only write).
-char g_again[512] = "vsrobust: interrupted again: stopped now\n";
-std::size_t g_again_length = std::strlen(g_again);
+// The messages of a second and a third signal, made before any signal can come (a handler may
+// only write).
+char g_second[512] = "vsrobust: interrupted again: stopping after the trials in flight\n";
+std::size_t g_second_length = std::strlen(g_second);
+char g_third[512] = "vsrobust: interrupted a third time: stopped now\n";
+std::size_t g_third_length = std::strlen(g_third);
+std::atomic<int> g_signals{0};
+static_assert(std::atomic<int>::is_always_lock_free && std::atomic<bool>::is_always_lock_free,
+              "the handler's atomics must be lock-free to be async-signal-safe");
 
 void on_signal(int) {
   // The first signal: stop at the next block boundary (the sweep commits what it has). The
-  // second: stop now. The file is then what a kill at this moment leaves, whose committed
-  // rows are intact (docs/results.md, "Crash consistency").
-  if (g_stop_requested.exchange(true)) {
-    [[maybe_unused]] const ssize_t n = ::write(STDERR_FILENO, g_again, g_again_length);
+  // second: stop after the trials in flight and commit those of the block that are done. The
+  // third: stop now; the file is then what a kill at this moment leaves, whose committed rows
+  // are intact (docs/results.md, "Crash consistency").
+  const int n = g_signals.fetch_add(1) + 1;
+  if (n == 1) {
+    g_stop_requested = true;
+  } else if (n == 2) {
+    g_stop_now = true;
+    [[maybe_unused]] const ssize_t w = ::write(STDERR_FILENO, g_second, g_second_length);
+  } else {
+    [[maybe_unused]] const ssize_t w = ::write(STDERR_FILENO, g_third, g_third_length);
     ::_exit(130);
   }
+}
+
+void set_message(char* buffer, std::size_t capacity, std::size_t& length, const std::string& m) {
+  length = std::min(m.size(), capacity - 1);
+  std::memcpy(buffer, m.data(), length);
 }
 }  // namespace
 
 void install_stop_handlers(const std::string& output) {
   if (!output.empty()) {
-    const std::string m =
-        "vsrobust: interrupted again: stopped now, without finishing the block; "
-        "the rows committed to " +
-        output + ", if any, are intact (continue with --resume)\n";
-    g_again_length = std::min(m.size(), sizeof g_again - 1);
-    std::memcpy(g_again, m.data(), g_again_length);
+    set_message(g_second, sizeof g_second, g_second_length,
+                "vsrobust: interrupted again: stopping after the trials in flight; those of the "
+                "block that are done are committed to " +
+                    output + " (a third signal stops at once)\n");
+    set_message(g_third, sizeof g_third, g_third_length,
+                "vsrobust: interrupted a third time: stopped now, without finishing the trials "
+                "in flight; the rows committed to " +
+                    output + ", if any, are intact (continue with --resume)\n");
   }
   std::signal(SIGINT, on_signal);
   std::signal(SIGTERM, on_signal);

@@ -1,6 +1,7 @@
 #pragma once
 // A progress bar with rate and ETA on stderr (only when stderr is a terminal), and the
-// SIGINT/SIGTERM handler that asks a running sweep to stop at its next block boundary.
+// SIGINT/SIGTERM handler that asks a running sweep to stop at its next block boundary
+// (a second signal: after the trials in flight).
 #include <atomic>
 #include <string>
 #include <chrono>
@@ -20,9 +21,12 @@ class ProgressBar {
   std::chrono::steady_clock::time_point t0_;
 };
 
-/// Set by SIGINT / SIGTERM once install_stop_handlers() was called. A second signal exits at
-/// once (130), saying that the rows committed to `output` are intact.
+/// Set by SIGINT / SIGTERM once install_stop_handlers() was called: the first signal sets
+/// g_stop_requested (stop at the next block boundary), the second g_stop_now (stop after the
+/// trials in flight, committing the block's trials that are done), and a third exits at once
+/// (130), saying that the rows committed to `output` are intact.
 extern std::atomic<bool> g_stop_requested;
+extern std::atomic<bool> g_stop_now;
 void install_stop_handlers(const std::string& output = {});
 
 }  // namespace vsrobust::cli
