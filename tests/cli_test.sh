@@ -160,7 +160,7 @@ expect 3 "| rate_upper <= 0.5 | quaternion | FAIL |" -- "$V" run "$T/smoke-expec
 "$PY" -c "
 import h5py; a, b = h5py.File('$T/smoke.h5', 'r'), h5py.File('$T/gate3.h5', 'r')
 assert a.attrs['config_hash'] == b.attrs['config_hash'], 'expectations entered config_hash'
-assert 'expect' not in b.attrs['config']" && ok || bad "expectations are not part of the config"
+assert b'expect' not in b.attrs['config']" && ok || bad "expectations are not part of the config"
 printf '{"trials": 4, "expect": ["rate >= 0.5", 7]}' > "$T/badexpect.json"
 expect 2 "/expect/1 = 7: must be a string" -- "$V" run "$T/badexpect.json" -o "$T/gate4.h5"
 expect 2 "/expect/1 = 7: must be a string" -- "$V" validate "$T/badexpect.json"
@@ -226,7 +226,8 @@ def wrong_type(f):
     f["trials"].create_dataset("converged", data=np.zeros(n), maxshape=(None,), chunks=(16,))
 make("wrong_type", wrong_type)
 make("no_config", lambda f: f.attrs.__delitem__("config"))
-make("bad_config", lambda f: f.attrs.__setitem__("config", '{"trials": 40,'))
+# (a fixed-length string, as the writer stores text: a variable-length one is refused unread)
+make("bad_config", lambda f: f.attrs.__setitem__("config", np.bytes_(b'{"trials": 40,')))
 def converged(f): f["trials/converged"][5] = 2
 make("converged_2", converged)
 make("missing_column", lambda f: f["trials"].__delitem__("lambda0"))
@@ -503,6 +504,20 @@ for k in a["trials"]:
     assert a["trials"][k][:].tobytes() == b["trials"][k][:].tobytes(), k
 PYEOF
   fi
+  # SIGTERM to scripts/mpirun_sweep.sh (docs/mpi.md, "Interrupting"): every rank is asked to
+  # stop (SIGUSR1, which mpirun forwards), the sweep commits what it has, and the exit code is
+  # the sweep's 130, not mpirun's own 1. (SIGINT is not sent here: a script started in the
+  # background by a script ignores it.)
+  "$SRC/scripts/mpirun_sweep.sh" "${MPIRUN[@]:1}" -np 2 "$V" run "$SWEEP" -o "$T/mint.h5" --trials 20000 \
+    --set simulation.t_max=2 --quiet --threads 1 --block 256 >"$T/mint.out" 2>&1 &
+  pid=$!
+  for _ in $(seq 200); do [ -e "$T/mint.h5" ] && break; sleep 0.05; done
+  kill -TERM "$pid"
+  wait "$pid"
+  rc=$?
+  [ "$rc" -eq 130 ] && grep -q -- "--resume" "$T/mint.out" && ok || bad "SIGTERM to mpirun_sweep.sh: exit $rc (want 130): $(cat "$T/mint.out")"
+  "$PY" -c "import h5py; f=h5py.File('$T/mint.h5','r'); n=int(f.attrs['rows_committed']); assert f.attrs['complete']==0 and 0 < n < 20000, n" && ok || bad "SIGTERM to mpirun_sweep.sh: rows not kept"
+  expect 0 "resumable: yes" -- "$V" check "$T/mint.h5"
 fi
 
 # A full disk: a clear error, exit 1, the committed rows intact (needs a tmpfs mount: root,

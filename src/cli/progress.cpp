@@ -60,6 +60,9 @@ void install_stop_handlers(const std::string& output) {
   }
   std::signal(SIGINT, on_signal);
   std::signal(SIGTERM, on_signal);
+  // mpirun forwards SIGUSR1 to every rank but answers SIGINT and SIGTERM itself, with exit 1
+  // (docs/mpi.md, "Interrupting"): SIGUSR1 is a stop request too.
+  std::signal(SIGUSR1, on_signal);
 }
 
 ProgressBar::ProgressBar(bool enabled)
