@@ -10,8 +10,10 @@
 namespace vsrobust::results_hash {
 
 namespace {
-// The rows of /trials_hash in a chunk (its index grows one chunk per 256 blocks).
-constexpr hsize_t kChunkEntries = 256;
+// One row of /trials_hash (one block's hashes, every column's) to a chunk: a chunk is written
+// with its block and never again, as the columns' chunks are (docs/results.md, "Crash
+// consistency"). Chunks of 256 blocks' hashes of one column were rewritten at every commit,
+// committed hashes in them, and a kill that cut that write left them unreadable (Fletcher32).
 
 std::uint64_t rotl(std::uint64_t x, int r) { return (x << r) | (x >> (64 - r)); }
 
@@ -105,7 +107,7 @@ Running create(hid_t file, hsize_t rows) {
   const std::vector<std::string> names = version_columns(trial_columns(), kResultsFormat.version);
   r.h.assign(names.size(), kSeed);
   const hsize_t dims[2] = {0, names.size() + 1}, maxdims[2] = {H5S_UNLIMITED, names.size() + 1};
-  const hsize_t chunk[2] = {kChunkEntries, 1};  // each column's hashes read on their own
+  const hsize_t chunk[2] = {1, names.size() + 1};
   const h5::Handle space(H5Screate_simple(2, dims, maxdims));
   const h5::Handle dcpl(H5Pcreate(H5P_DATASET_CREATE));
   h5::check(H5Pset_chunk(dcpl.get(), 2, chunk), "setting the chunk size of /trials_hash");

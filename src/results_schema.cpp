@@ -98,6 +98,11 @@ void create_column(hid_t group, const Column& c, hid_t dcpl) {
   const h5::Handle d(
       H5Dcreate2(group, c.name, memory_type(c.type), space.get(), H5P_DEFAULT, dcpl, H5P_DEFAULT));
   h5::check(d.valid() ? 0 : -1, "creating " + column_path(c));
+}
+
+void describe_column(hid_t group, const Column& c) {
+  const h5::Handle d(H5Dopen2(group, c.name, H5P_DEFAULT));
+  h5::check(d.valid() ? 0 : -1, "opening " + column_path(c));
   h5::write_text(d.get(), "units", c.unit);
   h5::write_text(d.get(), "description", c.description);
   if (const auto names = code_names(c)) {  // readable without our code
@@ -117,8 +122,14 @@ void create_layout(hid_t file, hsize_t chunk) {
   const h5::Handle tg(H5Gcreate2(file, kTrajectories, H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT));
   h5::check(tg.valid() ? 0 : -1, std::string("creating ") + kTrajectories);
   const h5::Handle dcpl = column_creation(chunk);
+  // Every column first, then their attributes: a column's header cannot grow in place once
+  // the next column follows it, so its fixed-length text attributes (a description is up to
+  // ~1 KiB) go to a header chunk of their own, and the chunk that every block rewrites (with
+  // the dataspace) stays small: 272 bytes a column (strace, an 80-block sweep).
   for (const Column& c : trial_columns())
     if (c.since <= kResultsFormat.version) create_column(g.get(), c, dcpl.get());
+  for (const Column& c : trial_columns())
+    if (c.since <= kResultsFormat.version) describe_column(g.get(), c);
 }
 
 h5::Handle writer_creation(std::int64_t chunks) {

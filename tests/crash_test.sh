@@ -18,7 +18,10 @@ V="${VSROBUST:?}"
 PY="${PYTHON:-python3}"
 SHIM="${KILL_SHIM:?}"
 PRIVILEGED="${VSROBUST_PRIVILEGED_TESTS:-0}"
-T="$(mktemp -d)"
+# On a tmpfs where there is one (/dev/shm): a kill leaves the page cache behind, so the test
+# needs no disk, and each commit's fsync (docs/results.md, "Durability"; ~10 ms on a disk, 80
+# commits a sweep here) would otherwise take most of its time.
+if [ -d /dev/shm ] && [ -w /dev/shm ]; then T="$(mktemp -d -p /dev/shm)"; else T="$(mktemp -d)"; fi
 trap 'mountpoint -q "$T/small" 2>/dev/null && umount "$T/small"; rm -rf "$T"' EXIT
 pass=0
 fail=0
@@ -44,6 +47,11 @@ writes() {
 }
 
 run -o "$T/full.h5" || bad "uninterrupted run"
+# No chunk holding committed values is rewritten by a later commit: /trials_hash has one chunk
+# per block, as the columns have (its chunks of 256 blocks were rewritten at every commit, and
+# a kill that cut such a write left the committed hashes unreadable: Fletcher32).
+"$PY" -c "import h5py; f = h5py.File('$T/full.h5', 'r'); d = f['trials_hash']; assert d.chunks == (1, d.shape[1]), d.chunks; assert all(f['trials'][c].chunks == (1,) for c in f['trials']), 'column chunks'" \
+  && ok || bad "a chunk of /trials_hash or of a column spans more than one block"
 total=$(writes 80)
 first=$(writes 60)
 last=$(writes 70)
