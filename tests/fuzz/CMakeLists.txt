@@ -1,22 +1,53 @@
-# libFuzzer (clang only): the experiment loader and sampler, with ASan + UBSan. The sources are
-# the library's own lists (compiled again here with the fuzzer's instrumentation).
+# libFuzzer (clang only), with ASan + UBSan: the experiment loader and sampler, and the results
+# reader. The sources are the library's own lists, compiled again here with the fuzzer's
+# instrumentation, once: the loop and the experiment loader are shared by both fuzzers.
+# -gline-tables-only: the line numbers of a finding's stack trace, at a fraction of -g's compile
+# time; -O1 as the sanitizers recommend.
+set(fuzz_flags -fsanitize=fuzzer-no-link,address,undefined -gline-tables-only -O1)
 list(TRANSFORM VSROBUST_LOOP_SOURCES PREPEND ${PROJECT_SOURCE_DIR}/ OUTPUT_VARIABLE fuzz_loop_sources)
 list(TRANSFORM VSROBUST_EXPERIMENT_SOURCES PREPEND ${PROJECT_SOURCE_DIR}/ OUTPUT_VARIABLE fuzz_experiment_sources)
-add_executable(vsrobust_fuzz_experiment fuzz_experiment.cpp ${fuzz_experiment_sources} ${fuzz_loop_sources}
+function(fuzz_objects target)
+  add_library(${target} OBJECT ${ARGN})
+  target_include_directories(${target} PRIVATE ${PROJECT_SOURCE_DIR}/include ${PROJECT_SOURCE_DIR}/src)
+  target_include_directories(${target} SYSTEM PRIVATE ${RANDOM123_INCLUDE_DIR})
+  target_link_libraries(${target} PRIVATE Eigen3::Eigen nlohmann_json::nlohmann_json Boost::headers
+                                          OpenMP::OpenMP_CXX HDF5::HDF5)
+  target_compile_options(${target} PRIVATE ${fuzz_flags} -fno-math-errno)
+endfunction()
+fuzz_objects(vsrobust_fuzz_loop ${fuzz_experiment_sources} ${fuzz_loop_sources})
+
+add_executable(vsrobust_fuzz_experiment fuzz_experiment.cpp $<TARGET_OBJECTS:vsrobust_fuzz_loop>
                                         $<TARGET_OBJECTS:vsrobust_msun>)
 target_include_directories(vsrobust_fuzz_experiment PRIVATE ${PROJECT_SOURCE_DIR}/include)
 target_include_directories(vsrobust_fuzz_experiment SYSTEM PRIVATE ${RANDOM123_INCLUDE_DIR})
-target_link_libraries(vsrobust_fuzz_experiment PRIVATE Eigen3::Eigen nlohmann_json::nlohmann_json Boost::headers)
-# -gline-tables-only: the line numbers of a finding's stack trace, at a fraction of -g's compile time.
+target_link_libraries(vsrobust_fuzz_experiment PRIVATE Eigen3::Eigen nlohmann_json::nlohmann_json
+                                                       Boost::headers OpenMP::OpenMP_CXX)
 target_compile_options(vsrobust_fuzz_experiment PRIVATE -fsanitize=fuzzer,address,undefined -gline-tables-only -O1)
 target_link_options(vsrobust_fuzz_experiment PRIVATE -fsanitize=fuzzer,address,undefined)
 
-# The results reader (issue 28): the library as a whole, instrumented in this build directory
-# (which builds nothing but the fuzzers), HDF5 itself as installed (not instrumented).
-add_executable(vsrobust_fuzz_results fuzz_results.cpp)
-target_link_libraries(vsrobust_fuzz_results PRIVATE vsrobust_core)
-target_compile_options(vsrobust_core PRIVATE -fsanitize=fuzzer-no-link,address,undefined -g)
-target_compile_options(vsrobust_fuzz_results PRIVATE -fsanitize=fuzzer,address,undefined -g -O1)
-target_link_options(vsrobust_fuzz_results PRIVATE -fsanitize=fuzzer,address,undefined)
-# (whatever links the instrumented library, the CLI that writes the seed file included)
-target_link_options(vsrobust_core INTERFACE -fsanitize=address,undefined)
+# The results reader (issue 28): what it needs of the library on top of the loop (the column
+# table of trial.cpp pulls in the sweep's trials), the writer for the seed. HDF5 itself as
+# installed (not instrumented). simulate_lanes.cpp without the AVX2 lanes (two-lane code).
+set(fuzz_results_sources src/local_stability.cpp src/stats.cpp src/boundary.cpp src/trial.cpp
+    src/h5.cpp src/path_lock.cpp src/results_schema.cpp src/results_hash.cpp src/results_storage.cpp
+    src/results_validate.cpp src/results_writer.cpp src/results_reader.cpp src/sweep.cpp
+    src/simulate_lanes.cpp)
+list(TRANSFORM fuzz_results_sources PREPEND ${PROJECT_SOURCE_DIR}/)
+fuzz_objects(vsrobust_fuzz_reader ${fuzz_results_sources} ${CMAKE_BINARY_DIR}/version.cpp)
+set_property(SOURCE ${PROJECT_SOURCE_DIR}/src/simulate_lanes.cpp APPEND PROPERTY COMPILE_OPTIONS -Wno-psabi)
+foreach(target vsrobust_fuzz_results vsrobust_fuzz_seed)
+  if(target STREQUAL vsrobust_fuzz_results)
+    add_executable(${target} fuzz_results.cpp)
+    set(link_flags -fsanitize=fuzzer,address,undefined)
+  else()
+    add_executable(${target} fuzz_seed.cpp)
+    set(link_flags -fsanitize=address,undefined)
+  endif()
+  target_sources(${target} PRIVATE $<TARGET_OBJECTS:vsrobust_fuzz_reader>
+                                   $<TARGET_OBJECTS:vsrobust_fuzz_loop> $<TARGET_OBJECTS:vsrobust_msun>)
+  target_include_directories(${target} PRIVATE ${PROJECT_SOURCE_DIR}/include)
+  target_link_libraries(${target} PRIVATE Eigen3::Eigen nlohmann_json::nlohmann_json OpenMP::OpenMP_CXX
+                                          HDF5::HDF5)
+  target_compile_options(${target} PRIVATE ${link_flags} -gline-tables-only -O1)
+  target_link_options(${target} PRIVATE ${link_flags})
+endforeach()

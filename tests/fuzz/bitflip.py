@@ -6,7 +6,7 @@ original: `check` sound and the exported rows identical. Anything else is counte
 a crash (a signal), another exit code, a silent change (sound, but other rows), a timeout.
 
     bitflip.py VSROBUST FILE|EXPERIMENT.json [--flips 2300] [--seed 1] [--limit-mb 1024] [--keep DIR]
-               [--corpus DIR]
+               [--corpus DIR [--corpus-only]]
 
 Prints the counts (and the peak resident memory of the children); exits 1 if any copy was
 neither refused nor identical. scripts/fuzz.sh seeds the results fuzzer with such copies;
@@ -41,6 +41,14 @@ def run(cmd, limit_bytes, timeout):
     return p.returncode, out, err, peak
 
 
+def flipped(original, rng):
+    """A copy of the bytes with one random bit flipped, and the bit's index."""
+    bit = rng.randrange(8 * len(original))
+    data = bytearray(original)
+    data[bit // 8] ^= 1 << (bit % 8)
+    return data, bit
+
+
 def main():
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawTextHelpFormatter)
     ap.add_argument("vsrobust")
@@ -52,7 +60,19 @@ def main():
     ap.add_argument("--timeout", type=float, default=60)
     ap.add_argument("--keep", help="copy the files of unexpected outcomes here")
     ap.add_argument("--corpus", help="also copy every flipped file here (a fuzzer's seeds)")
+    ap.add_argument("--corpus-only", action="store_true",
+                    help="only write the flipped copies of FILE (a results file) to --corpus: "
+                         "VSROBUST is not run")
     a = ap.parse_args()
+    if a.corpus_only:
+        if not a.corpus or a.file.endswith(".json"):
+            sys.exit("--corpus-only needs --corpus and a results file")
+        original = open(a.file, "rb").read()
+        rng = random.Random(a.seed)
+        for i in range(a.flips):
+            with open(os.path.join(a.corpus, f"flip{i}.h5"), "wb") as f:
+                f.write(flipped(original, rng)[0])
+        return
     limit = a.limit_mb << 20
     work = tempfile.mkdtemp(prefix="bitflip-")
     if a.file.endswith(".json"):  # an experiment: its results file (blocks of 4 trials) is FILE
@@ -73,9 +93,7 @@ def main():
     path = os.path.join(work, "flipped.h5")
     peak = 0
     for i in range(a.flips):
-        bit = rng.randrange(8 * len(original))
-        data = bytearray(original)
-        data[bit // 8] ^= 1 << (bit % 8)
+        data, bit = flipped(original, rng)
         with open(path, "wb") as f:
             f.write(data)
         if a.corpus:
