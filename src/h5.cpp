@@ -271,7 +271,11 @@ herr_t collect_name(hid_t, const char* name, const H5L_info_t*, void* out) {
 std::vector<std::string> link_names(hid_t group) {
   std::vector<std::string> names;
   hsize_t idx = 0;
-  H5Literate(group, H5_INDEX_NAME, H5_ITER_INC, &idx, collect_name, &names);
+  errno = 0;
+  // A damaged group (its heap, its symbol nodes) fails part-way: not an empty or short list.
+  if (H5Literate(group, H5_INDEX_NAME, H5_ITER_INC, &idx, collect_name, &names) < 0)
+    throw FileError("cannot list the members of a group (" + error_text() +
+                    "): the file is damaged");
   return names;
 }
 

@@ -123,7 +123,8 @@ std::optional<std::int64_t> read_integer(hid_t obj, const char* name);
 /// A scalar unsigned integer attribute (e.g. the seed).
 std::optional<std::uint64_t> read_unsigned(hid_t obj, const char* name);
 
-/// Names of the links in a group, in name order (H5Literate).
+/// Names of the links in a group, in name order (H5Literate); FileError if HDF5 cannot list
+/// them all (a damaged group).
 std::vector<std::string> link_names(hid_t group);
 
 }  // namespace vsrobust::h5

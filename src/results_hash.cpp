@@ -145,7 +145,7 @@ void record(hid_t file, Running& running, std::int64_t start, const std::vector<
     ++i;
   }
   errno = 0;
-  const h5::Handle d(H5Dopen2(file, kDataset, H5P_DEFAULT));
+  h5::Handle d(H5Dopen2(file, kDataset, H5P_DEFAULT));
   h5::check(d.valid() ? 0 : -1, std::string("opening ") + kDataset);
   const hsize_t dims[2] = {static_cast<hsize_t>(k1), width};
   h5::check(H5Dset_extent(d.get(), dims), std::string("extending ") + kDataset);
@@ -157,6 +157,11 @@ void record(hid_t file, Running& running, std::int64_t start, const std::vector<
   h5::check(
       H5Dwrite(d.get(), H5T_NATIVE_UINT64, mspace.get(), fspace.get(), H5P_DEFAULT, entries.data()),
       std::string("writing ") + kDataset);
+  // The chunk reaches the file when the dataset is closed (a full disk shows there): checked,
+  // or the commit that follows would count rows whose hashes are not written.
+  errno = 0;
+  const bool closed = d.close();
+  h5::check(closed ? 0 : -1, std::string("writing ") + kDataset);
 }
 
 void write_dataset_hash(hid_t dataset, const std::vector<double>& data) {

@@ -115,11 +115,16 @@ void describe_column(hid_t group, const Column& c) {
 }
 }  // namespace
 
-void create_layout(hid_t file, hsize_t chunk) {
+void create_layout(hid_t file, hsize_t chunk, std::int64_t trajectory_groups,
+                   std::int64_t trajectory_name_bytes) {
   errno = 0;
   const h5::Handle g(H5Gcreate2(file, kTrials, H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT));
   h5::check(g.valid() ? 0 : -1, std::string("creating ") + kTrials);
-  const h5::Handle tg(H5Gcreate2(file, kTrajectories, H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT));
+  const h5::Handle gcpl(H5Pcreate(H5P_GROUP_CREATE));
+  // Each name is stored null-terminated and padded to 8 bytes in the local heap.
+  const auto heap = static_cast<std::size_t>(trajectory_name_bytes + 9 * trajectory_groups + 64);
+  h5::check(H5Pset_local_heap_size_hint(gcpl.get(), heap), "sizing the trajectories' heap");
+  const h5::Handle tg(H5Gcreate2(file, kTrajectories, H5P_DEFAULT, gcpl.get(), H5P_DEFAULT));
   h5::check(tg.valid() ? 0 : -1, std::string("creating ") + kTrajectories);
   const h5::Handle dcpl = column_creation(chunk);
   // Every column first, then their attributes: a column's header cannot grow in place once
@@ -132,8 +137,14 @@ void create_layout(hid_t file, hsize_t chunk) {
     if (c.since <= kResultsFormat.version) describe_column(g.get(), c);
 }
 
-h5::Handle writer_creation(std::int64_t chunks) {
+h5::Handle writer_creation(std::int64_t chunks, std::int64_t trajectory_groups) {
   h5::Handle fcpl(H5Pcreate(H5P_FILE_CREATE));
+  // A symbol-table node holds 2 lk groups (default lk = 4).
+  constexpr std::int64_t kDefaultLk = 4, kMaxLk = 32767;
+  const std::int64_t lk = std::min(kMaxLk, std::max(kDefaultLk, (trajectory_groups + 1) / 2));
+  if (lk != kDefaultLk)
+    h5::check(H5Pset_sym_k(fcpl.get(), 16, static_cast<unsigned>(lk)),
+              "setting the group node size");
   // 2 ik entries per node: a root of 2 ik >= chunks is a leaf that every chunk fits in.
   constexpr std::int64_t kDefaultIk = 32;
   const std::int64_t ik = std::max(kDefaultIk, (chunks + 1) / 2);

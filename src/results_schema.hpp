@@ -51,14 +51,20 @@ std::optional<std::vector<std::string>> code_names(const Column& c);
 /// Create /trials with one empty dataset per column of the build's version (1-D, unlimited,
 /// chunks of `chunk` rows; shuffle, gzip, then Fletcher32 over the compressed chunk) and
 /// /trajectories. WriteError on failure.
-void create_layout(hid_t file, hsize_t chunk);
+/// /trajectories is an old-style group: its local heap gets room for the names of every group
+/// of the sweep (`trajectory_name_bytes` for `trajectory_groups` groups), so that it is never
+/// moved to grow (a kill while it moved damaged the group: crash_test.sh).
+void create_layout(hid_t file, hsize_t chunk, std::int64_t trajectory_groups = 0,
+                   std::int64_t trajectory_name_bytes = 0);
 
 /// File creation for writing a sweep of `chunks` chunks per column and `trajectory_groups`
 /// trajectory groups: each column's chunk index, a v1 B-tree, gets a root node that holds every
 /// chunk (H5Pset_istore_k), so that it never splits; the default (32: 64 entries) when that is
 /// enough, so that small files are laid out as before (docs/results.md, "Crash consistency").
-/// The caller has checked chunks <= kMaxBlocksPerColumn.
-h5::Handle writer_creation(std::int64_t chunks);
+/// The symbol-table node of groups (H5Pset_sym_k) likewise holds every trajectory group, so
+/// that /trajectories' one node never splits. The caller has checked chunks <=
+/// kMaxBlocksPerColumn.
+h5::Handle writer_creation(std::int64_t chunks, std::int64_t trajectory_groups = 0);
 
 /// File access for writing (a small metadata cache, evict-on-close). A reader in the writer's
 /// own process opens with it too: HDF5 shares the open file only between matching settings.

@@ -169,7 +169,7 @@ std::unique_ptr<detail::WriterState> new_file(std::unique_ptr<PathLock> lock,
     throw FileError(path + ": its temporary file " + tmp + " is " + *kind +
                     ", not a regular file: refusing to use it");
   ::unlink(tmp.c_str());
-  const h5::Handle fcpl = schema::writer_creation(chunks);
+  const h5::Handle fcpl = schema::writer_creation(chunks, extent.trajectory_groups);
   const h5::Handle fapl = schema::writer_access();
   errno = 0;
   w->file = h5::Handle(H5Fcreate(tmp.c_str(), H5F_ACC_EXCL, fcpl.get(), fapl.get()));
@@ -187,7 +187,7 @@ std::unique_ptr<detail::WriterState> new_file(std::unique_ptr<PathLock> lock,
     h5::write_scalar<std::uint64_t>(f, "seed", seed);
     h5::write_scalar<std::int64_t>(f, "trials", trials);
     h5::write_scalar<std::int32_t>(f, "complete", 0);
-    schema::create_layout(f, w->chunk);
+    schema::create_layout(f, w->chunk, extent.trajectory_groups, extent.trajectory_name_bytes);
     w->hashes = results_hash::create(f, w->chunk);  // block hashes (results_hash.hpp)
     w->commit(0);
   });

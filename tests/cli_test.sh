@@ -28,6 +28,18 @@ descendants() {
 bad() { fail=$((fail + 1)); echo "FAIL: $*" >&2; }
 
 # expect CODE NEEDLE -- command...: exit code and a message on stdout/stderr
+# Whether results file B is complete with every /trials column bitwise A's, and the same
+# trajectories.
+same_rows() {
+  "$PY" - "$1" "$2" <<'PYEOF'
+import sys, h5py
+a, b = h5py.File(sys.argv[1], "r"), h5py.File(sys.argv[2], "r")
+assert b.attrs["complete"] == 1
+for k in a["trials"]:
+    assert a["trials"][k][:].tobytes() == b["trials"][k][:].tobytes(), k
+assert sorted(a["trajectories"].keys()) == sorted(b["trajectories"].keys())
+PYEOF
+}
 expect() {
   local code="$1" needle="$2"
   shift 3
@@ -430,14 +442,7 @@ rc=$?
 "$PY" -c "import h5py; f=h5py.File('$T/int2.h5','r'); n=int(f.attrs['rows_committed']); assert f.attrs['complete']==0 and 0 < n < 6000, n; assert f['trials/trial'].shape[0] == n; assert (f['trials/trial'][:] == range(n)).all()" && ok || bad "second SIGINT: not a partial block of whole trials"
 expect 0 "resumable: yes" -- "$V" check "$T/int2.h5"
 "$V" run "$SWEEP" -o "$T/int2.h5" "${INT_ARGS[@]}" --block 6000 --resume >/dev/null 2>&1 || bad "resume after a second SIGINT"
-"$PY" - "$T/int2ref.h5" "$T/int2.h5" <<'PYEOF' && ok || bad "resumed after a second SIGINT: differs from the uninterrupted run"
-import sys, h5py
-a, b = h5py.File(sys.argv[1], "r"), h5py.File(sys.argv[2], "r")
-assert b.attrs["complete"] == 1
-for k in a["trials"]:
-    assert a["trials"][k][:].tobytes() == b["trials"][k][:].tobytes(), k
-assert sorted(a["trajectories"].keys()) == sorted(b["trajectories"].keys())
-PYEOF
+same_rows "$T/int2ref.h5" "$T/int2.h5" && ok || bad "resumed after a second SIGINT: differs from the uninterrupted run"
 
 # A third signal stops at once (exit 130) without finishing the trials in flight. (The second
 # and third are SIGTERM and SIGINT sent together: two pending signals of one kind would merge,
@@ -478,14 +483,7 @@ if [ "$MPI_OK" = 1 ]; then
   for np in 2 3; do
     "${MPIRUN[@]}" -np "$np" "$V" run "$SRC/experiments/smoke.json" -o "$T/mpi$np.h5" --quiet --threads 1 --block 16 \
       >/dev/null 2>&1 && ok || bad "mpirun -np $np"
-    "$PY" - "$T/serial.h5" "$T/mpi$np.h5" <<'PYEOF' && ok || bad "MPI rows differ from the serial run (np $np)"
-import sys, h5py
-a, b = h5py.File(sys.argv[1], "r"), h5py.File(sys.argv[2], "r")
-assert b.attrs["complete"] == 1
-for k in a["trials"]:
-    assert a["trials"][k][:].tobytes() == b["trials"][k][:].tobytes(), k
-assert sorted(b["trajectories"].keys()) == sorted(a["trajectories"].keys())
-PYEOF
+    same_rows "$T/serial.h5" "$T/mpi$np.h5" && ok || bad "MPI rows differ from the serial run (np $np)"
   done
   rm -f "$T/mk.h5"
   "${MPIRUN[@]}" -np 2 "$V" run "$SWEEP" -o "$T/mk.h5" "${ARGS[@]}" --threads 1 >/dev/null 2>&1 &
