@@ -297,7 +297,9 @@ VerifyReport ResultsReader::verify() const {
 std::optional<std::string> ResultsReader::text_attribute(const std::string& name) const {
   const h5::QuietErrors quiet;
   const detail::ReaderState& r = *impl_;
-  return r.retrying([&] { return h5::read_text(r.file.get(), name.c_str()); });
+  return r.retrying([&] {
+    return h5::read_text(r.file.get(), name.c_str(), schema::strings_of(r.facts.version));
+  });
 }
 
 std::vector<std::string> ResultsReader::trajectory_names() const {
