@@ -338,7 +338,7 @@ void write_trajectory_group(const detail::WriterState& ws, const std::string& gr
   const hsize_t n = tr.size();
   const hsize_t np = static_cast<hsize_t>(p_star.size());  // N target points: pixels is n x N x 2
   std::vector<double> q(4 * n), qh(4 * n), e(3 * n), v(3 * n), w(3 * n),
-      px(2 * np * n, std::nan(""));
+      px(2 * np * n, std::nan("")), pm(2 * np * n, std::nan(""));
   for (hsize_t i = 0; i < n; ++i) {
     for (int j = 0; j < 4; ++j) {
       q[4 * i + j] = tr.q[i](j);
@@ -352,6 +352,10 @@ void write_trajectory_group(const detail::WriterState& ws, const std::string& gr
     // A row recorded before the first projection (a trial stopped at once) has no pixels: NaN.
     for (hsize_t p = 0; p < np && p < tr.pixels[i].size(); ++p)
       for (int j = 0; j < 2; ++j) px[2 * np * i + 2 * p + j] = tr.pixels[i][p](j);
+    // A row without a frame taken at its step: NaN.
+    for (hsize_t p = 0; p < np && i < tr.pixels_measured.size() && p < tr.pixels_measured[i].size();
+         ++p)
+      for (int j = 0; j < 2; ++j) pm[2 * np * i + 2 * p + j] = tr.pixels_measured[i][p](j);
   }
   schema::write_trajectory_dataset(g.get(), "t", tr.t, {n});
   schema::write_trajectory_dataset(g.get(), "q", q, {n, 4});
@@ -360,6 +364,7 @@ void write_trajectory_group(const detail::WriterState& ws, const std::string& gr
   schema::write_trajectory_dataset(g.get(), "v", v, {n, 3});
   schema::write_trajectory_dataset(g.get(), "omega", w, {n, 3});
   schema::write_trajectory_dataset(g.get(), "pixels", px, {n, np, 2});
+  schema::write_trajectory_dataset(g.get(), "pixels_measured", pm, {n, np, 2});
   schema::write_trajectory_dataset(g.get(), "V", tr.V, {n});
   std::vector<double> ps(2 * np);
   for (hsize_t p = 0; p < np; ++p)

@@ -333,6 +333,10 @@ std::optional<Status> observe(const LoopSetup& L, LoopState& s) {
   if (o.measurement == MeasurementMode::image) {
     if (fx.pixel_noise_px > 0.0 || o.pixel_quantization)
       corrupt_pixels(p, p_v, fx.pixel_noise_px, o.pixel_quantization, L.noise, s.k);
+    // What the camera delivered (the trajectory's pixels_measured), before the undistortion.
+    s.pixels_measured.resize(n_p);
+    for (int i = 0; i < n_p; ++i) s.pixels_measured[i] = p[i].head<2>();
+    s.measured_step = s.k;
     if (!fx.lens_hat.zero()) undistort_pixels(L.A_hat, fx.lens_hat, p, p_v, at_infinity);
   }
   if (delayed) {
@@ -430,6 +434,7 @@ void Trajectory::clear() {
   v.clear();
   omega.clear();
   pixels.clear();
+  pixels_measured.clear();
   V.clear();
 }
 
@@ -442,6 +447,10 @@ void record(Trajectory& tr, const LoopState& s, double t) {
   tr.v.push_back(s.v);
   tr.omega.push_back(s.omega);
   tr.pixels.emplace_back(s.pixels.begin(), s.pixels.end());
+  if (s.measured_step == s.k)
+    tr.pixels_measured.emplace_back(s.pixels_measured.begin(), s.pixels_measured.end());
+  else
+    tr.pixels_measured.emplace_back();  // no frame taken at this step: NaN in the file
   tr.V.push_back(s.V);
 }
 

@@ -94,6 +94,21 @@ assert abs(g["pixels"][0, 0, 0] - 126.50) < 0.01 and abs(g["pixels"][0, 0, 1] - 
 assert np.linalg.norm(g["q"][-1, 1:]) < 1e-5 and np.linalg.norm(g["e"][-1]) < 1e-5
 # (text attributes are fixed-length strings: h5py reads them as bytes)
 assert f.attrs["format"] == b"vsrobust-trials/6" and f.attrs["complete"] == 1
+# No lens, noise or rounding: what the camera delivered is the true image, bit for bit.
+assert g["pixels_measured"].shape == (n, 4, 2) and np.array_equal(g["pixels_measured"][()], g["pixels"][()])
+PYEOF
+# A barrel lens (issue 29): the lab camera at 30 Hz without noise or rounding delivers pixels that
+# the lens moved (up to ~15 px) and none between frames (NaN rows); check reads the dataset.
+expect 0 "" -- "$V" simulate --preset lab --set scene.distortion.k1=-0.35 --set simulation.pixel_noise_px=0 \
+  --set simulation.pixel_quantization=false --set simulation.t_max=0.5 -o "$T/lens.h5"
+expect 0 "" -- "$V" check "$T/lens.h5"
+"$PY" - "$T/lens.h5" <<'PYEOF' && ok || bad "pixels_measured under a lens"
+import sys, h5py, numpy as np
+g = h5py.File(sys.argv[1], "r")["trajectories/0"]
+m, p = g["pixels_measured"][()], g["pixels"][()]
+framed = ~np.isnan(m).any(axis=(1, 2))
+assert m.shape == p.shape and 0 < framed.sum() < len(framed) and np.isnan(m[~framed]).all()
+assert np.abs(m[framed] - p[framed]).max() > 1 and not np.isnan(p).any()
 PYEOF
 
 # The smoke sweep: summary, results readable with h5py, formats.

@@ -779,7 +779,7 @@ TEST_CASE(
     w.set_text_attribute("sampled_parameters", "[\"alpha_scale\"]");
     w.append({row(0), row(1), row(2), row(3)});
   }
-  CHECK(ResultsReader(path).verify().trajectory_datasets == 9);
+  CHECK(ResultsReader(path).verify().trajectory_datasets == 10);  // with pixels_measured
   {
     const ResultsReader r(path);
     CHECK(r.text_attribute("sampled_parameters") ==
@@ -787,7 +787,7 @@ TEST_CASE(
     CHECK_FALSE(r.text_attribute("no_such_attribute"));
     CHECK(r.trajectory_names() == std::vector<std::string>{"0"});
     const std::vector<TrajectoryDataset> read = r.trajectory("0");
-    CHECK(read.size() == 9);
+    CHECK(read.size() == 10);
     const auto q_ds = std::find_if(read.begin(), read.end(),
                                    [](const TrajectoryDataset& d) { return d.name == "q"; });
     REQUIRE(q_ds != read.end());

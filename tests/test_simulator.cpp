@@ -7,6 +7,7 @@
 #include "loop_internal.hpp"
 #include "tolerances.hpp"
 #include "vsrobust/conditions.hpp"
+#include "vsrobust/lens.hpp"
 #include "vsrobust/random.hpp"
 #include "vsrobust/simulator.hpp"
 
@@ -420,6 +421,67 @@ TEST_CASE("pixel quantization: the controller sees whole pixels", "[simulator][e
   CHECK((s.v -
          linear_velocity(L.gains, translation_error_estimate(m.z_ratio, m.m_hat_1, m.m_hat_1_star)))
             .norm() < kMachine);
+}
+
+TEST_CASE(
+    "(6) pixels_measured is what the camera delivered (lens, noise, rounding), pixels the "
+    "pinhole projection, NaN rows where no frame was taken",
+    "[simulator][effects][trajectory]") {
+  const Scene scene = paper_scene();
+  SimulationOptions o;
+  o.t_max = 0.2;
+  const RelativePose start = relative_pose(paper_initial_camera(), scene.desired);
+  auto run = [&](const LoopEffects& fx, const SimulationOptions& opt) {
+    const LoopSetup L = make_loop_setup(scene, paper_A_hat(1), Gains{5, 2, 3}, opt, fx);
+    Trajectory tr;
+    simulate(L, start, &tr, 1);
+    return tr;
+  };
+  // No lens, noise or rounding: the delivered pixels are the true ones, bit for bit, each step.
+  const Trajectory ideal = run(LoopEffects{}, o);
+  REQUIRE(ideal.pixels_measured.size() == ideal.size());
+  for (std::size_t j = 0; j < ideal.size(); ++j) {
+    REQUIRE(ideal.pixels_measured[j].size() == 4);
+    for (int i = 0; i < 4; ++i) CHECK(ideal.pixels_measured[j][i] == ideal.pixels[j][i]);
+  }
+  // A barrel lens k1 = -0.35 (not corrected): at t = 0 (the same pose) `pixels` do not move and
+  // the delivered ones are the lens's image of them, distort_pixel with the true A.
+  LoopEffects lens;
+  lens.lens.k1 = -0.35;
+  const Trajectory bent = run(lens, o);
+  double moved = 0;
+  for (int i = 0; i < 4; ++i) {
+    CHECK(bent.pixels[0][i] == ideal.pixels[0][i]);
+    const Vector3d pinhole(bent.pixels[0][i].x(), bent.pixels[0][i].y(), 1.0);
+    const Vector3d seen = distort_pixel(scene.A, lens.lens, pinhole);
+    CHECK((bent.pixels_measured[0][i] - seen.head<2>()).norm() < kMachine * seen.norm());
+    moved = std::max(moved, (bent.pixels_measured[0][i] - bent.pixels[0][i]).norm());
+  }
+  CHECK(moved > kPrintedPixel);  // visibly moved: beyond the paper's printed precision
+  // Noise and rounding: whole delivered pixels away from the true ones; a 50 Hz camera at
+  // dt = 1 ms takes a frame every 20 steps, the rows between have none (NaN in the file).
+  SimulationOptions q = o;
+  q.pixel_quantization = true;
+  LoopEffects noisy;
+  noisy.pixel_noise_px = 0.5;
+  noisy.frame_rate_hz = 50;
+  const Trajectory framed = run(noisy, q);
+  int frames = 0;
+  for (std::size_t j = 0; j < framed.size(); ++j) {
+    const auto k = static_cast<std::uint64_t>(std::llround(framed.t[j] / q.dt));
+    if (k % 20 != 0) {
+      CHECK(framed.pixels_measured[j].empty());
+      continue;
+    }
+    ++frames;
+    REQUIRE(framed.pixels_measured[j].size() == 4);
+    for (int i = 0; i < 4; ++i) {
+      const Eigen::Vector2d x = framed.pixels_measured[j][i];
+      CHECK(x == x.array().round().matrix());
+      CHECK(x != framed.pixels[j][i]);
+    }
+  }
+  CHECK(frames == 1 + static_cast<int>(std::llround(o.t_max / o.dt)) / 20);
 }
 
 // The pieces of a step, at hand-made states.

@@ -214,6 +214,12 @@ struct LoopState {
   Vector3d e = Vector3d::Zero();                            // (23), i = 1
   Vector3d v = Vector3d::Zero(), omega = Vector3d::Zero();  // commands (41), (38)
   FixedVector<Eigen::Vector2d, kMaxPoints> pixels;          // true target pixels (N)
+  // The camera's target pixels of the frame taken at step measured_step (image mode): through
+  // the true lens, the noise and the rounding, before the controller's undistortion with its
+  // lens estimate; measured_step = k: a frame was taken at this step (none between frames, at
+  // a stop before the image, in oracle mode).
+  FixedVector<Eigen::Vector2d, kMaxPoints> pixels_measured;
+  std::uint64_t measured_step = std::numeric_limits<std::uint64_t>::max();
   bool targets_outside = false;    // a true target pixel is outside the image
   bool vanishing_outside = false;  // a true vanishing point is outside the image (or at infinity)
   double V = 0;                    // (50), or Remark 1's form on the minus branch
@@ -293,6 +299,9 @@ struct Trajectory {
   std::vector<Vector4d> q, q_hat;
   std::vector<Vector3d> e, v, omega;
   std::vector<std::vector<Eigen::Vector2d>> pixels;  // each row: the N target pixels
+  // each row: the N pixels the camera delivered at t (LoopState::pixels_measured), or none
+  // where no frame was taken at that step
+  std::vector<std::vector<Eigen::Vector2d>> pixels_measured;
   std::vector<double> V;
   void clear();
   std::size_t size() const { return t.size(); }

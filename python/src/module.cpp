@@ -15,6 +15,7 @@
 
 #include <algorithm>
 #include <atomic>
+#include <cmath>
 #include <limits>
 #include <memory>
 #include <optional>
@@ -194,21 +195,25 @@ py::array view(const std::vector<T>& v, std::vector<py::ssize_t> shape, py::hand
 
 static_assert(sizeof(Vector4d) == 4 * sizeof(double));
 static_assert(sizeof(Vector3d) == 3 * sizeof(double));
-// The target pixels, n x N x 2 (each row holds its own N points: copied, not a view).
-py::array_t<double> pixels_array(const std::vector<std::vector<Eigen::Vector2d>>& rows) {
+// Pixels of N points per row, n x N x 2 (each row holds its own N points: copied, not a
+// view); a row with fewer (no frame taken at its step, a stop before the first image): NaN.
+py::array_t<double> pixels_array(const std::vector<std::vector<Eigen::Vector2d>>& rows,
+                                 py::ssize_t N) {
   const auto n = static_cast<py::ssize_t>(rows.size());
-  const auto N = static_cast<py::ssize_t>(rows.empty() ? 0 : rows.front().size());
   py::array_t<double> a({n, N, static_cast<py::ssize_t>(2)});
   auto m = a.mutable_unchecked<3>();
-  for (py::ssize_t i = 0; i < n; ++i)
+  for (py::ssize_t i = 0; i < n; ++i) {
+    const auto& row = rows[static_cast<std::size_t>(i)];
     for (py::ssize_t j = 0; j < N; ++j) {
-      m(i, j, 0) = rows[static_cast<std::size_t>(i)][static_cast<std::size_t>(j)].x();
-      m(i, j, 1) = rows[static_cast<std::size_t>(i)][static_cast<std::size_t>(j)].y();
+      const bool has = j < static_cast<py::ssize_t>(row.size());
+      m(i, j, 0) = has ? row[static_cast<std::size_t>(j)].x() : std::nan("");
+      m(i, j, 1) = has ? row[static_cast<std::size_t>(j)].y() : std::nan("");
     }
+  }
   return a;
 }
 
-py::dict trajectory_dict(std::unique_ptr<Trajectory> tr) {
+py::dict trajectory_dict(std::unique_ptr<Trajectory> tr, py::ssize_t n_points) {
   Trajectory* t = tr.get();
   py::capsule owner(tr.release(), [](void* p) { delete static_cast<Trajectory*>(p); });
   py::dict d;
@@ -218,7 +223,8 @@ py::dict trajectory_dict(std::unique_ptr<Trajectory> tr) {
   d["e"] = view(t->e, {3}, owner);
   d["v"] = view(t->v, {3}, owner);
   d["omega"] = view(t->omega, {3}, owner);
-  d["pixels"] = pixels_array(t->pixels);
+  d["pixels"] = pixels_array(t->pixels, n_points);
+  d["pixels_measured"] = pixels_array(t->pixels_measured, n_points);
   d["V"] = view(t->V, {}, owner);
   return d;
 }
@@ -283,9 +289,10 @@ py::object simulate(const std::string& kind, py::handle value, std::int64_t tria
   py::dict d;
   d["row"] = row_dict(row);
   d["config"] = to_py(to_json(e));
-  d["trajectory"] = record ? py::object(trajectory_dict(std::move(tr))) : py::object(py::none());
   const PixelSet p_star = desired_pixels(e.scene);
   const auto n_points = static_cast<py::ssize_t>(p_star.size());
+  d["trajectory"] =
+      record ? py::object(trajectory_dict(std::move(tr), n_points)) : py::object(py::none());
   py::array_t<double> ps({n_points, static_cast<py::ssize_t>(2)});
   auto m = ps.mutable_unchecked<2>();
   for (py::ssize_t i = 0; i < n_points; ++i)

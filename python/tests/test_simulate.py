@@ -60,7 +60,7 @@ def test_the_trajectory_equals_the_clis(cli, tmp_path):
     r = vsrobust.simulate("paper-1", record_every=10)  # the CLI records every record.every = 10
     with h5py.File(out, "r") as f:
         g = f["trajectories/0"]
-        for name in ("t", "q", "qhat", "e", "v", "omega", "pixels", "V"):
+        for name in ("t", "q", "qhat", "e", "v", "omega", "pixels", "pixels_measured", "V"):
             a = getattr(r, name)
             assert a.shape == g[name].shape, name
             assert a.tobytes() == np.ascontiguousarray(g[name][()]).tobytes(), name

@@ -122,7 +122,8 @@ class Result:
                 k_omega rad/s; k_v1, k_v2 m/s; max_pixel_error px; *_deg deg; *_m m.
     config      dict: the experiment with every default filled in.
     trial       the trial index k.
-    p_star      (4, 2) desired pixels p_i* of the target points (6), px.
+    p_star      (N, 2) desired pixels p_i* of the target points: the pinhole projection (6)
+                of the desired pose through the true A, without the lens, px.
     Trajectory (None with record=False), row j the state at t[j], before that period's
     control acts; one row every record_every control periods and the final state:
     t           (n,) time, s
@@ -131,12 +132,18 @@ class Result:
     e           (n, 3) translation error (23) of target point 1, dimensionless
     v           (n, 3) translation command (41), m/s
     omega       (n, 3) rotation command (38), rad/s
-    pixels      (n, 4, 2) the target points' pixels, in the order of the paper's table, px
+    pixels      (n, N, 2) the target points' true pixels: the pinhole projection (6) of the
+                state through the true A, without the lens or noise (what the pixel errors
+                and tol_pixel_px are taken on), in the scene's order (the paper's table), px
+    pixels_measured (n, N, 2) what the camera delivered to the controller in the frame taken
+                at t[j]: through the true lens, then the noise and the rounding, before the
+                controller's own undistortion; NaN where no frame was taken at that step
+                (between frames at a frame rate, a stop before the image, oracle mode), px
     V           (n,) the Lyapunov function (50) (Remark 1's on the minus branch)
     """
 
     __slots__ = ("row", "config", "trial", "p_star", "t", "q", "qhat", "e", "v", "omega",
-                 "pixels", "V")
+                 "pixels", "pixels_measured", "V")
 
     def __init__(self, d, trial):
         self.row = d["row"]
@@ -144,7 +151,7 @@ class Result:
         self.trial = trial
         self.p_star = d["p_star"]
         tr = d["trajectory"] or {}
-        for k in ("t", "q", "qhat", "e", "v", "omega", "pixels", "V"):
+        for k in ("t", "q", "qhat", "e", "v", "omega", "pixels", "pixels_measured", "V"):
             setattr(self, k, tr.get(k))
 
     def __repr__(self):
@@ -171,12 +178,12 @@ def simulate(config, trial=0, controller=None, record_every=1, *, record=True):
     record        False: no trajectory (the row only, less memory).
 
     Returns a Result: .row (dict, enums by name) and the trajectory as NumPy arrays .t, .q,
-    .qhat, .e, .v, .omega, .pixels, .V (see Result). The loop: pixels -> homographies (11)-(13)
-    -> R_hat = A~ R A~^-1 (14) -> q_hat (28)-(36) -> commands (38), (41) -> exact SE(3) pose
-    update; a failed trial is a status ("timeout", "depth", "fov", "diverged", "degenerate",
-    "numerical", "lost"; "not_started" when the start cannot be posed), never an exception.
-    Raises ConfigError on a bad experiment, trial or controller. The GIL is released while the
-    loop runs.
+    .qhat, .e, .v, .omega, .pixels, .pixels_measured, .V (see Result). The loop: pixels ->
+    homographies (11)-(13) -> R_hat = A~ R A~^-1 (14) -> q_hat (28)-(36) -> commands (38),
+    (41) -> exact SE(3) pose update; a failed trial is a status ("timeout", "depth", "fov",
+    "diverged", "degenerate", "numerical", "lost"; "not_started" when the start cannot be
+    posed), never an exception. Raises ConfigError on a bad experiment, trial or controller.
+    The GIL is released while the loop runs.
     """
     kind, value = _source(config)
     trial = _integer(trial, "trial")

@@ -25,14 +25,15 @@ class Result:
     row: Dict[str, Any]
     config: Dict[str, Any]
     trial: int
-    p_star: FloatArray  # (4, 2) px
+    p_star: FloatArray  # (N, 2) px
     t: Optional[FloatArray]  # (n,) s
     q: Optional[FloatArray]  # (n, 4)
     qhat: Optional[FloatArray]  # (n, 4)
     e: Optional[FloatArray]  # (n, 3)
     v: Optional[FloatArray]  # (n, 3) m/s
     omega: Optional[FloatArray]  # (n, 3) rad/s
-    pixels: Optional[FloatArray]  # (n, 4, 2) px
+    pixels: Optional[FloatArray]  # (n, N, 2) px, pinhole, no lens or noise
+    pixels_measured: Optional[FloatArray]  # (n, N, 2) px, as delivered; NaN: no frame
     V: Optional[FloatArray]  # (n,)
 
 class RunOutcome(TypedDict):
