@@ -5,7 +5,11 @@
 #include <cstdio>
 #include <sstream>
 
+#include "elementary.hpp"
+#include "vsrobust/controller.hpp"
 #include "vsrobust/experiment.hpp"
+#include "vsrobust/geometry.hpp"
+#include "vsrobust/lens.hpp"
 #include "vsrobust/random.hpp"
 #include "vsrobust/results.hpp"
 #include "vsrobust/sampling.hpp"
@@ -139,6 +143,185 @@ nlohmann::json sensitivity_json(const std::vector<SobolIndex>& s, const std::str
                             {"total", x.total},
                             {"total_95", {x.total_lo, x.total_hi}}});
   return j;
+}
+
+// ------------------------------------------------------------------ the noise floor
+
+ProbedFrame probe_frame(const LoopSetup& L, const RelativePose& pose, std::uint64_t k) {
+  const LoopEffects& fx = L.effects;
+  // The true pixels at the pose, as observe() projects them (6): p_i = A x_i, p_vi ~ A R m_vi*,
+  // then through the true lens.
+  PixelSet p(L.x_star.size()), p_v(L.m_v_star.size());
+  bool at_infinity = false;
+  for (int i = 0; i < p.size(); ++i) p[i] = project(L.A, pose.R * L.x_star[i] + pose.x_f);
+  for (int i = 0; i < p_v.size(); ++i) {
+    const Vector3d w = L.A * (pose.R * L.m_v_star[i]);
+    at_infinity = at_infinity || detail::at_infinity_of(w);
+    p_v[i] = w / w.z();
+  }
+  if (!fx.lens.zero()) {
+    for (auto& x : p) x = distort_pixel(L.A, fx.lens, x);
+    if (!at_infinity)
+      for (auto& x : p_v) x = distort_pixel(L.A, fx.lens, x);
+  }
+  corrupt_pixels(p, p_v, fx.pixel_noise_px, L.options.pixel_quantization, L.noise, k);
+  if (!fx.lens_hat.zero()) undistort_pixels(L.A_hat, fx.lens_hat, p, p_v, at_infinity);
+  ProbedFrame f;
+  if (at_infinity) {  // nothing to measure: observe() rejects the frame as degenerate
+    f.rejected = Rejection::degenerate;
+    f.qv_hat = f.angle_hat_deg = f.e_hat = f.pixel_px = kNaN;
+    return f;
+  }
+  f.m = measure_image(L.view, p, p_v);
+  f.rejected = check_frame(f.m, L.options);
+  const QuaternionEstimate qh = estimate_quaternion(f.m.R_hat);
+  f.qv_hat = qh.half_chord;  // (29)
+  f.angle_hat_deg = rad2deg(2.0 * elementary::asin(std::min(1.0, qh.half_chord)));
+  f.e_hat = translation_error_estimate(f.m.z_ratio, f.m.m_hat_1, f.m.m_hat_1_star).norm();  // (42)
+  for (int i = 0; i < p.size(); ++i) {
+    const Vector3d p_star_seen = L.A_hat * L.view.m_hat_star[i];  // the desired image as held
+    f.pixel_px = std::max(f.pixel_px, (p[i].head<2>() - p_star_seen.head<2>()).norm());
+  }
+  return f;
+}
+
+namespace {
+bool has_pixel_noise(const Experiment& e) {
+  const Distribution& sigma = e.effects.pixel_noise_px;
+  return e.simulation.measurement == MeasurementMode::image &&
+         (sigma.sampled() || sigma.value > 0 || e.simulation.pixel_quantization);
+}
+
+// x rounded up to two significant digits (1.772 -> 1.8, 0.002305 -> 0.0024).
+double round_up_2(double x) {
+  if (!(x > 0) || !std::isfinite(x)) return x;
+  // 10^(floor(log10 x) - 1), by products (no pow: src/elementary.hpp)
+  const int digits = static_cast<int>(std::floor(std::log10(x))) - 1;
+  double unit = 1.0;
+  for (int i = 0; i < digits; ++i) unit *= 10.0;
+  for (int i = 0; i > digits; --i) unit /= 10.0;
+  const double r = std::ceil(x / unit) * unit;
+  return r < x ? r + unit : r;
+}
+}  // namespace
+
+NoiseFloor noise_floor(const Experiment& e) {
+  NoiseFloor f;
+  f.noisy = has_pixel_noise(e);
+  if (!f.noisy) return f;
+  const TrialSampler sampler(e);
+  f.trials = std::min<std::int64_t>(kNoiseFloorTrials, sampler.trials());
+  std::vector<double> qv, eh, angle, pixel;
+  const RelativePose goal;  // R = I, x_f = 0
+  for (std::int64_t k = 0; k < f.trials; ++k) {
+    const std::int64_t stream = e.sampler == SamplerKind::points ? e.points.stream_trial : k;
+    const TrialInputs in = sampler.sample_at(k, sampler.unit_point(k), stream, false);
+    const LoopSetup L = make_loop_setup(e.scene, in.A_hat, in.gains, e.simulation, in.effects,
+                                        ControllerKind::quaternion,
+                                        NoiseKey{e.seed, static_cast<std::uint64_t>(in.stream)});
+    for (std::int64_t j = 0; j < kNoiseFloorFrames; ++j) {
+      const ProbedFrame fr = probe_frame(L, goal, static_cast<std::uint64_t>(j));
+      f.rejected += fr.rejected.has_value();
+      qv.push_back(fr.qv_hat);
+      eh.push_back(fr.e_hat);
+      angle.push_back(fr.angle_hat_deg);
+      pixel.push_back(fr.pixel_px);
+    }
+  }
+  f.frames = static_cast<std::int64_t>(qv.size());
+  f.qv_hat = quantiles_of(qv).q[4];  // (the p95 of the finite values)
+  f.e_hat = quantiles_of(eh).q[4];
+  f.angle_deg = quantiles_of(angle).q[4];
+  f.pixel_px = quantiles_of(pixel).q[4];
+  return f;
+}
+
+std::vector<FloorWarning> floor_warnings(const Experiment& e, const NoiseFloor& f) {
+  std::vector<FloorWarning> out;
+  if (!f.noisy) return out;
+  const SimulationOptions& o = e.simulation;
+  struct Tol {
+    const char* key;
+    const char* unit;
+    double value, floor;
+    const char* what;
+  };
+  const Tol tols[] = {o.tol_angle_deg > 0
+                          ? Tol{"tol_angle_deg", "deg", o.tol_angle_deg, f.angle_deg,
+                                "the rotation angle the controller reads, 2 asin ||q_hat_v||"}
+                          : Tol{"tol_qv", "", o.tol_qv, f.qv_hat, "||q_hat_v||"},
+                      o.tol_pixel_px > 0 ? Tol{"tol_pixel_px", "px", o.tol_pixel_px, f.pixel_px,
+                                               "the largest pixel error the camera measures"}
+                                         : Tol{"tol_e", "", o.tol_e, f.e_hat, "||e_hat||"}};
+  for (const Tol& t : tols) {
+    if (!(t.value < kNoiseFloorMargin * t.floor)) continue;
+    FloorWarning w;
+    w.key = std::string("simulation.") + t.key;
+    w.unit = t.unit;
+    w.value = t.value;
+    w.floor = t.floor;
+    w.not_within = round_up_2(kNoiseFloorMargin * t.floor);
+    const std::string u = w.unit.empty() ? "" : " " + w.unit;
+    w.text = w.key + " = " + format_number(w.value) + u + " is within " +
+             format_number(kNoiseFloorMargin) + "x of its noise floor " + format_number(w.floor) +
+             u + " (the p95 at the goal of " + t.what + ", over " + std::to_string(f.trials) +
+             " trials x " + std::to_string(kNoiseFloorFrames) +
+             " frames of the experiment's pixel noise): trials that sit in the ball may be "
+             "counted as timeouts; " +
+             t.key + " = " + format_number(w.not_within) + u + " is not within " +
+             format_number(kNoiseFloorMargin) + "x of it";
+    out.push_back(std::move(w));
+  }
+  return out;
+}
+
+std::vector<std::string> noise_floor_warnings(const Experiment& e) {
+  std::vector<std::string> out;
+  for (const FloorWarning& w : floor_warnings(e, noise_floor(e))) out.push_back(w.text);
+  return out;
+}
+
+Table noise_floor_table(const TrialTable& t, const SummaryOptions&) {
+  Table tab;
+  if (t.config.empty()) return tab;
+  std::vector<FloorWarning> warnings;
+  try {
+    const Experiment e = load_experiment(parse_json_text(t.config, "/config"));
+    warnings = floor_warnings(e, noise_floor(e));
+  } catch (const InputError&) {
+    return tab;  // a config this build does not load (another program's law): no floor
+  }
+  if (warnings.empty()) return tab;
+  tab.id = "noise_floor";
+  tab.title = "Tolerances at the noise floor";
+  tab.level = 0;  // in Markdown, sentences under the status breakdown (after the timeouts')
+  tab.markdown_notes_only = true;
+  tab.key_columns = 1;
+  tab.columns = {{"tolerance", "tolerance", ""},
+                 {"value", "value", ""},
+                 {"floor", "noise floor (p95 at the goal)", ""},
+                 {"not_within", "a value not within 2x", ""},
+                 {"unit", "unit", ""}};
+  for (const FloorWarning& w : warnings)
+    tab.add_row({Cell::text(w.key), Cell::number(w.value), Cell::number(w.floor),
+                 Cell::number(w.not_within), Cell::text(w.unit)});
+  // The trials that ran to t_max without converging: how long they sat inside the ball.
+  std::vector<double> inside;
+  const auto &status = t["status"], &frac = t["frac_inside"];
+  for (std::size_t i = 0; i < t.rows(); ++i)
+    if (static_cast<int>(status[i]) != static_cast<int>(Status::converged) &&
+        std::isfinite(frac[i]))
+      inside.push_back(frac[i]);
+  std::string failed;
+  if (!inside.empty())
+    failed = " Here " + std::to_string(inside.size()) +
+             " trials ran to t_max without converging; they spent a median " +
+             format_number(quantile(inside, 0.5)) + " of the steady window inside the ball.";
+  for (std::size_t i = 0; i < warnings.size(); ++i)
+    tab.notes.push_back(
+        {"Noise floor: " + warnings[i].text + "." + (i + 1 == warnings.size() ? failed : ""),
+         true});
+  return tab;
 }
 
 }  // namespace vsrobust

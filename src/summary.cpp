@@ -7,6 +7,7 @@
 
 #include "vsrobust/error.hpp"
 #include "vsrobust/names.hpp"
+#include "vsrobust/sensitivity.hpp"
 
 namespace vsrobust {
 
@@ -32,6 +33,7 @@ TrialTable TrialTable::where(const std::function<bool(std::size_t)>& keep) const
   out.writer_pid = writer_pid;
   out.not_started = not_started;
   out.not_started_draws = not_started_draws;
+  out.config = config;
   const std::size_t n = rows();
   std::vector<std::size_t> kept;
   for (std::size_t i = 0; i < n; ++i)
@@ -64,6 +66,7 @@ TrialTable read_trial_table(const ResultsReader& r, const std::vector<std::strin
   t.total_trials = r.trials();
   t.complete = r.complete();
   if (r.in_progress()) t.writer_pid = r.writer_pid();
+  t.config = r.config();
   const auto n = static_cast<std::size_t>(r.rows());
   for (const std::string& c : columns) {
     if (t.has(c)) continue;
@@ -1129,6 +1132,7 @@ const std::vector<SummaryTableDef>& summary_tables() {
       {"overall", {"converged", "status", "decay_rate"}, overall_table},
       {"status", {"status"}, status_table},
       {"timeouts", {"status", "decay_rate", "frac_inside"}, timeouts_table},
+      {"noise_floor", {"status", "frac_inside"}, noise_floor_table},  // (sensitivity.hpp)
       {"bad_frames", {"frames_rejected", "max_rejected_run", "status"}, bad_frames_table},
       {"conditions_bounds",
        {"cond_47", "cond_49", "converged", "bounds_hold", "z1_star", "m1_star_norm"},

@@ -44,4 +44,10 @@ constexpr double kBoxSearch =
     1e-6;  // DIRECT-L then BOBYQA on a smooth closed form of one or two parameters: its extreme
 constexpr double kLinearisedDecay =
     0.02;  // decay_rate of a run from 3 deg vs another's: higher-order terms and the log fit
+constexpr double kNoiseFloorP95 =
+    0.08;  // the p95 of 2048 frames against its exact value: ~3% sampling error (relative)
+constexpr double kNoiseFloorLinear =
+    0.02;  // a floor of (29) or (42) at twice the noise against twice the floor: second-order
+           // terms of the homographies at ~1 px of noise on a ~180 px target (relative)
+constexpr double kRoundUp2 = 0.1;  // rounding up to two significant digits adds at most 10%
 }  // namespace vsrobust::test

@@ -9,8 +9,10 @@
 //     (check_frame with the experiment's simulation options); with --trial K --at-initial the
 //     camera sits at trial K's initial pose instead. Prints the distribution of the
 //     similarity defect of R_hat, of z1/z1*, of the rotation angle the controller would read
-//     (2 asin ||q_hat_v||) and of ||e_hat||, and the frames rejected by reason. A_hat is the
-//     true A, or trial K's sampled A_hat with --trial K.
+//     (2 asin ||q_hat_v||), of ||e_hat|| and of the largest measured pixel error against the
+//     desired image, and the frames rejected by reason (probe_frame: the frames the noise
+//     floor of `vsrobust run` is measured on). A_hat is the true A, or trial K's sampled A_hat
+//     with --trial K.
 //
 //   vsrobust_probe range [EXPERIMENT] [--preset P] [--set K=V]... [--draws N] [--seed S]
 //                        [--angles DEG,...] [--translation M] [--format text|json]
@@ -39,6 +41,7 @@
 #include "vsrobust/geometry.hpp"
 #include "vsrobust/random.hpp"
 #include "vsrobust/sampling.hpp"
+#include "vsrobust/sensitivity.hpp"
 #include "vsrobust/simulator.hpp"
 
 namespace {
@@ -95,29 +98,26 @@ int frames(const Experiment& e, double sigma, bool quantize, std::int64_t n, std
     A_hat = in.A_hat;
     if (at_initial) pose = in.pose;
   }
-  const LoopSetup L = make_loop_setup(e.scene, A_hat, Gains{}, e.simulation, LoopEffects{},
-                                      ControllerKind::quaternion, NoiseKey{seed, 0});
-  // The true pixels at the pose, as the loop projects them (6): p_i = A x_i, p_vi ~ A R m_vi*.
-  PixelSet p_true(L.x_star.size()), p_v_true(e.scene.m_v_star.size());
-  for (int i = 0; i < p_true.size(); ++i)
-    p_true[i] = project(e.scene.A, pose.R * L.x_star[i] + pose.x_f);
-  for (int i = 0; i < p_v_true.size(); ++i)
-    p_v_true[i] = project(e.scene.A, pose.R * e.scene.m_v_star[i]);
-  std::vector<double> defect, z_ratio, angle_deg, e_hat;
+  // The loop's frame (probe_frame, the noise floor's): noise sigma, rounding if asked, no lens.
+  LoopEffects fx;
+  fx.pixel_noise_px = sigma;
+  SimulationOptions o = e.simulation;
+  o.pixel_quantization = quantize;
+  const LoopSetup L = make_loop_setup(e.scene, A_hat, Gains{}, o, fx, ControllerKind::quaternion,
+                                      NoiseKey{seed, 0});
+  std::vector<double> defect, z_ratio, angle_deg, e_hat, pixel;
   std::map<std::string, std::int64_t> rejected;
   for (const auto& name : enum_names<Rejection>()) rejected[name] = 0;
   std::int64_t n_rejected = 0;
   for (std::int64_t k = 0; k < n; ++k) {
-    PixelSet p = p_true, p_v = p_v_true;
-    corrupt_pixels(p, p_v, sigma, quantize, L.noise, static_cast<std::uint64_t>(k));
-    const Measurement m = measure_image(L.view, p, p_v);
-    defect.push_back(similarity_defect(m.R_hat));
-    z_ratio.push_back(m.z_ratio);
-    const QuaternionEstimate qh = estimate_quaternion(m.R_hat);
-    angle_deg.push_back(rad2deg(2.0 * std::asin(std::min(1.0, qh.half_chord))));
-    e_hat.push_back(translation_error_estimate(m.z_ratio, m.m_hat_1, m.m_hat_1_star).norm());
-    if (const auto r = check_frame(m, e.simulation)) {
-      ++rejected[name_of(*r)];
+    const ProbedFrame f = probe_frame(L, pose, static_cast<std::uint64_t>(k));
+    defect.push_back(similarity_defect(f.m.R_hat));
+    z_ratio.push_back(f.m.z_ratio);
+    angle_deg.push_back(f.angle_hat_deg);
+    e_hat.push_back(f.e_hat);
+    pixel.push_back(f.pixel_px);
+    if (f.rejected) {
+      ++rejected[name_of(*f.rejected)];
       ++n_rejected;
     }
   }
@@ -136,7 +136,8 @@ int frames(const Experiment& e, double sigma, bool quantize, std::int64_t n, std
       {"similarity_defect", distribution(defect)},
       {"z_ratio", distribution(z_ratio)},
       {"angle_hat_deg", distribution(angle_deg)},
-      {"e_hat_norm", distribution(e_hat)}};
+      {"e_hat_norm", distribution(e_hat)},
+      {"pixel_error_px", distribution(pixel)}};
   if (format == "json") {
     std::cout << out.dump(1) << "\n";
     return 0;
@@ -152,7 +153,8 @@ int frames(const Experiment& e, double sigma, bool quantize, std::int64_t n, std
   std::cout << " not finite |\n|---|";
   for (std::size_t i = 0; i <= kQuantiles.size(); ++i) std::cout << "---:|";
   std::cout << "\n";
-  for (const char* key : {"similarity_defect", "z_ratio", "angle_hat_deg", "e_hat_norm"}) {
+  for (const char* key :
+       {"similarity_defect", "z_ratio", "angle_hat_deg", "e_hat_norm", "pixel_error_px"}) {
     std::cout << "| " << key << " |";
     for (const auto& [name, q] : kQuantiles)
       std::cout << " " << fmt(out[key][name].get<double>()) << " |";

@@ -55,8 +55,8 @@ int validate_cmd(const ValidateArgs& a) {
   const Experiment e = load_experiment(experiment_json(a.file, "", a.sets));
   const TrialSampler sampler(e);
   check_initial_poses(e, sampler);
-  for (const std::string& w : experiment_warnings(e))
-    std::cerr << "vsrobust: warning: " << w << "\n";
+  for (const auto& warnings : {experiment_warnings(e), noise_floor_warnings(e)})
+    for (const std::string& w : warnings) std::cerr << "vsrobust: warning: " << w << "\n";
   std::cout << integers_as_integers(to_json(e)).dump(2) << "\n";
   return kExitOk;
 }

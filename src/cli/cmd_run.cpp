@@ -6,6 +6,7 @@
 #include "gate.hpp"
 #include "progress.hpp"
 #include "vsrobust/experiment.hpp"
+#include "vsrobust/sensitivity.hpp"
 #include "vsrobust/summary.hpp"
 
 namespace vsrobust::cli {
@@ -30,8 +31,8 @@ int run(const RunArgs& a, const MpiSession& mpi) {
   const Experiment e = load_experiment(j);
   const bool rank0 = mpi.rank() == 0;
   if (rank0)
-    for (const std::string& w : experiment_warnings(e))
-      std::cerr << "vsrobust: warning: " << w << "\n";
+    for (const auto& warnings : {experiment_warnings(e), noise_floor_warnings(e)})
+      for (const std::string& w : warnings) std::cerr << "vsrobust: warning: " << w << "\n";
   ProgressBar bar(!a.quiet && rank0);
   RunOptions o;
   o.output = a.output;
