@@ -72,6 +72,14 @@ expect 2 "line 3" -- "$V" run "$T/malformed.json" -o "$T/m.h5"
 echo '{"trails": 10}' > "$T/typo.json"
 expect 2 'did you mean "trials"?' -- "$V" run "$T/typo.json" -o "$T/m.h5"
 expect 2 'did you mean "trials"?' -- "$V" validate "$T/typo.json"
+
+# The noise floor (issue 29): validate and run warn of a ball within 2x of it, the summary repeats
+# it with the failed trials' frac_inside; nothing without noise.
+CORNERS="$SRC/experiments/lab-checkerboard-corners.json"
+expect 0 "vsrobust: warning: simulation.tol_e = 0.01 is within 2x of its noise floor" -- "$V" validate "$CORNERS" --set simulation.pixel_noise_px=1
+expect 0 "Noise floor: simulation.tol_e = 0.01 is within 2x" -- "$V" run "$CORNERS" --set simulation.pixel_noise_px=1 \
+  --set simulation.t_max=8 --trials 8 --threads 2 -o "$T/floor.h5"
+[ -z "$("$V" validate "$SRC/experiments/smoke.json" 2>&1 >/dev/null | grep -F "noise floor")" ] && ok || bad "noise floor warned without noise"
 [ ! -e "$T/m.h5" ] && ok || bad "file written for a bad experiment"
 expect 2 "no such file" -- "$V" summarize "$T/none.h5"
 echo "plain text" > "$T/text.h5"
