@@ -62,10 +62,11 @@ SweepFootprint sweep_footprint(const Experiment& e, std::int64_t block) {
   const auto nc = static_cast<double>(e.controllers.size());
   const TrialSampler sampler(e);
   const double trials = static_cast<double>(sampler.trials());
-  // A trajectory's row: t, q, q_hat, e, v, omega, V and the N target pixels (Trajectory).
+  // A trajectory's row: t, q, q_hat, e, v, omega, V, and the N target pixels twice (pixels and
+  // pixels_measured, each a vector of its own: Trajectory).
   const double points = static_cast<double>(desired_pixels(e.scene).size());
-  const double row_disk = 8.0 * (1 + 4 + 4 + 3 + 3 + 3 + 1) + 16.0 * points;
-  const double row_memory = row_disk + sizeof(std::vector<Eigen::Vector2d>);
+  const double row_disk = 8.0 * (1 + 4 + 4 + 3 + 3 + 3 + 1) + 2 * 16.0 * points;
+  const double row_memory = row_disk + 2 * sizeof(std::vector<Eigen::Vector2d>);
   const double steps = std::ceil(e.simulation.t_max / e.simulation.dt) + 1;
   const double rows = std::floor(steps / std::max(1, e.record.every)) + 2;  // + the final state
   const double recorded = std::min<double>(e.record.trajectories, trials);

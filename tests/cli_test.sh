@@ -623,7 +623,7 @@ expect 2 "override simulation.dt: malformed JSON: number overflow parsing '1e400
 expect 2 "characters, more than the 1024 an expectation may have" -- "$V" run "$SRC/experiments/smoke.json" -o "$T/long.h5" --expect "$(printf '%*s' 30000 '' | tr ' ' 'a')_p50 <= 1"
 [ ! -e "$T/long.h5" ] && ok || bad "file written for a bad --expect"
 echo '{"trials":1,"simulation":{"dt":1e-6,"t_max":1000,"stop_on_convergence":false},"record":{"trajectories":1,"every":1}}' > "$T/huge.json"
-expect 2 "/record: the sweep's trajectories take about 240.0 GB of memory (1 recorded trajectory of 1000000003 rows held at once), more than the 3.0 GB allowed (max_memory)" -- "$V" run "$T/huge.json" -o "$T/huge.h5" --max-memory 3GB
+expect 2 "/record: the sweep's trajectories take about 328.0 GB of memory (1 recorded trajectory of 1000000003 rows held at once), more than the 3.0 GB allowed (max_memory)" -- "$V" run "$T/huge.json" -o "$T/huge.h5" --max-memory 3GB
 [ ! -e "$T/huge.h5" ] && [ ! -e "$T/huge.h5.tmp" ] && [ ! -e "$T/huge.h5.lock" ] && ok || bad "files left by a sweep refused for its memory"
 expect 2 "of disk (the rows, and 2 recorded trajectories of" -- "$V" run "$SRC/experiments/smoke.json" -o "$T/disk.h5" --max-disk 10kB
 expect 0 "more than half of the" -- "$V" run "$SRC/experiments/smoke.json" -o "$T/disk.h5" --trials 4 --quiet --max-memory 1GB --max-disk 300kB

@@ -311,8 +311,10 @@ TEST_CASE(
   CHECK(f.trajectories == 1);
   CHECK(f.held == 1);
   const double points = static_cast<double>(desired_pixels(big.scene).size());
-  const double row = 8.0 * 19 + 16 * points;  // t, q, q_hat, e, v, omega, V and the pixels
-  CHECK(f.memory == 1000000003.0 * (row + sizeof(std::vector<Eigen::Vector2d>)));
+  // t, q, q_hat, e, v, omega, V and the pixels twice (pixels, pixels_measured), each a vector
+  const double row = 8.0 * 19 + 2 * 16 * points;
+  const double pixel_rows = 2.0 * sizeof(std::vector<Eigen::Vector2d>);
+  CHECK(f.memory == 1000000003.0 * (row + pixel_rows));
   CHECK(f.disk == 8.0 * static_cast<double>(trial_columns().size()) + 1000000003.0 * row);
   const TempFile path("big.h5");
   RunOptions o = options(path);
@@ -332,7 +334,7 @@ TEST_CASE(
   const SweepFootprint m = sweep_footprint(many, 1024);
   CHECK(m.held == 1024);
   CHECK(m.trajectories == 3000);
-  CHECK(m.memory == 1024.0 * 1003 * (row + sizeof(std::vector<Eigen::Vector2d>)));
+  CHECK(m.memory == 1024.0 * 1003 * (row + pixel_rows));
   CHECK(sweep_footprint(many, 512).memory == m.memory / 2);
   o.max_memory = static_cast<std::int64_t>(1.5 * m.memory);
   o.max_disk = static_cast<std::int64_t>(1.5 * m.disk);
