@@ -16,10 +16,15 @@ out=$("$PROBE" frames --preset paper-1 --noise 0.5 --quantize off --frames 3000 
 echo "$out" | json 'int(d["frames_rejected"] > 100)' | grep -qx 1 || fail "paper 0.5 px: few rejected: $out"
 echo "$out" | json 'int(d["z_ratio"]["p99.9"] - d["z_ratio"]["p0.1"] > 50)' | grep -qx 1 || fail "paper z ratio narrow"
 
+# The largest measured pixel error at the goal is the noise itself: at 0.5 px (no rounding) its
+# median is that of the largest of four Rayleigh errors, 0.5 sqrt(-2 ln(1 - 0.5^(1/4))) = 0.959 px.
+out=$("$PROBE" frames --preset lab --noise 0.5 --quantize off --frames 3000 --format json)
+echo "$out" | json 'int(abs(d["pixel_error_px"]["p50"] - 0.959) < 0.05)' | grep -qx 1 || fail "lab pixel error: $out"
+
 # Without noise every frame is exact on both scenes.
 for p in lab paper-1; do
   out=$("$PROBE" frames --preset $p --noise 0 --quantize off --frames 10 --format json)
-  echo "$out" | json 'int(d["frames_rejected"] == 0 and abs(d["z_ratio"]["max"] - 1) < 1e-9)' | grep -qx 1 \
+  echo "$out" | json 'int(d["frames_rejected"] == 0 and abs(d["z_ratio"]["max"] - 1) < 1e-9 and d["pixel_error_px"]["max"] < 1e-9)' | grep -qx 1 \
     || fail "$p noise-free: $out"
 done
 
