@@ -94,6 +94,8 @@ def test_a_recorded_trajectory_equals_the_simulated_one(tmp_path):
     stored = vsrobust.read_result(out, 2)
     fresh = vsrobust.simulate(cfg, trial=2)
     assert np.array_equal(stored.q, fresh.q) and np.array_equal(stored.e, fresh.e)
+    # what the camera delivered, through the file (issue 29): NaN where no frame was taken
+    assert np.array_equal(stored.pixels_measured, fresh.pixels_measured, equal_nan=True)
     assert stored.row.keys() == fresh.row.keys()
     for k, v in fresh.row.items():  # bit for bit, NaN where it does not apply
         assert stored.row[k] == v or (v != v and stored.row[k] != stored.row[k]), k
