@@ -31,7 +31,7 @@ struct TrialTable {
   // Rows left out by started_rows (status not_started) and the initial-pose draws they took.
   std::int64_t not_started = 0;
   double not_started_draws = 0;
-  std::string config;              // the experiment of the rows (the file's config), "" if unknown
+  std::string config;  // the experiment of the rows (the file's config), "" if unknown
 
   std::size_t rows() const;
   bool has(const std::string& name) const { return columns.count(name) > 0; }
