@@ -6,6 +6,7 @@
 #include <sstream>
 
 #include "elementary.hpp"
+#include "loop_internal.hpp"
 #include "vsrobust/controller.hpp"
 #include "vsrobust/experiment.hpp"
 #include "vsrobust/geometry.hpp"
