@@ -78,7 +78,7 @@ set_target_properties(vsrobust_msun PROPERTIES POSITION_INDEPENDENT_CODE ON)
 # The closed loop alone (the maths layer): also compiled into the no-allocation test and the
 # fuzzer, with their own flags (and vsrobust_msun's objects).
 set(VSROBUST_LOOP_SOURCES
-  src/geometry.cpp src/camera.cpp src/scene.cpp src/homography.cpp src/estimator.cpp src/controller.cpp src/simulator.cpp src/lens.cpp src/random.cpp
+  src/geometry.cpp src/camera.cpp src/scene.cpp src/homography.cpp src/estimator.cpp src/controller.cpp src/simulator.cpp src/robot.cpp src/lens.cpp src/random.cpp
   src/conditions.cpp)
 # The loop's trials in SIMD lanes (src/lanes_step.hpp, src/simulate_lanes.cpp): the lane code's
 # AVX2 instantiation, compiled for AVX2 without FMA contraction (and, as the library, without

@@ -360,7 +360,8 @@ void SchemaOut::put(const Key& k, json p) {
 }
 
 void SchemaOut::number(const Key& k, double& v) {
-  json p = {{"type", "number"}, {"default", v}};
+  json p = {{"type", "number"}};
+  if (std::isfinite(v)) p["default"] = v;  // (an infinite default, "none", is left unsaid)
   p.update(k.rule.schema());
   put(k, p);
 }

@@ -638,6 +638,30 @@ void fields(A& a, ExtrinsicSpec& x) {
 }
 
 template <class A>
+void fields(A& a, Robot& r) {
+  a.only_if(r.time_constant_s != 0)
+      .number({"time_constant_s", "s",
+               "tau of the robot's velocity loop: each axis of the applied twist follows the "
+               "command held over a control period by the first-order lag du/dt = (u_c - u) / "
+               "tau, solved exactly over the period (docs/robot.md), the pose advanced by the "
+               "applied twist's mean; the robot starts at rest; 0: the command is applied at once "
+               "(the paper's loop), >= 0",
+               kNonNegative},
+              r.time_constant_s);
+  a.only_if(std::isfinite(r.max_accel_mps2))
+      .number({"max_accel_mps2", "m/s^2",
+               "the largest ||dv/dt|| of the applied linear velocity (the lag's acceleration "
+               "saturated by its norm, its direction kept), > 0; absent: no limit",
+               kPositive},
+              r.max_accel_mps2);
+  a.only_if(std::isfinite(r.max_angular_accel_rps2))
+      .number({"max_angular_accel_rps2", "rad/s^2",
+               "the largest ||dw/dt|| of the applied angular velocity, > 0; absent: no limit",
+               kPositive},
+              r.max_angular_accel_rps2);
+}
+
+template <class A>
 void fields(A& a, RecordSpec& r) {
   a.integer(
       {"trajectories", "1", "record the trajectories of the first N trials", between(0, 100000)},
@@ -740,6 +764,12 @@ void fields(A& a, Experiment& e) {
             "on a frame rotated "
             "by R_e and offset by the lever arm t_e: w = R_e w_c, v = R_e v_c + t_e x (R_e w_c)"},
            e.extrinsic);
+  a.only_if(!e.robot.ideal())
+      .object({"robot", "",
+               "the robot's own velocity loop, fixed for the sweep: the applied twist lags the "
+               "command (time_constant_s) and its accelerations are limited; default: the "
+               "command is applied exactly (docs/robot.md)"},
+              e.robot);
   a.object({"record", "", "what is recorded besides the per-trial rows"}, e.record);
 }
 

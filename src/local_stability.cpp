@@ -30,6 +30,22 @@ Pose6 pose_of(const LoopState& s, double z1_star) {
   return xi;
 }
 
+// The applied twist of the robot's lag (effects.robot, time_constant_s > 0) as state of the
+// map: w = (omega T, v T / z1*), the pose change over a frame T it would make, in the units of
+// the pose (rad, z1*).
+using Twist6 = Eigen::Matrix<double, 6, 1>;
+
+void set_twist(LoopState& s, const Twist6& w, double T, double z1_star) {
+  s.omega_applied = w.head<3>() / T;
+  s.v_applied = (z1_star / T) * w.tail<3>();
+}
+
+Twist6 twist_of(const LoopState& s, double T, double z1_star) {
+  Twist6 w;
+  w << T * s.omega_applied, (T / z1_star) * s.v_applied;
+  return w;
+}
+
 // A step of the map failed: why.
 struct Failure {
   std::optional<Status> status;
@@ -37,21 +53,28 @@ struct Failure {
 
 // The one-frame map: the pose at the start of frame f0 + 1 from the pose xi[0] at frame f0 and
 // the poses xi[j] of the frames f0 - j (j = 1 .. L) whose snapshots the ring holds, by the
-// loop's own steps. The ring is filled as the loop fills it: observe() at the pose of frame
-// f0 - j, at its step (f0 - j) P, f0 = L: the first frame the controller sees an image at, whose
-// ring holds the frames 0 .. L - 1 (at those the loop waits).
+// loop's own steps; with the robot's lag (lagged()) also the applied twist w at frame f0 to
+// the one at f0 + 1 (elsewhere w is no state: the command is applied at once). The ring is filled
+// as the loop fills it: observe() at the pose of frame f0 - j, at its step (f0 - j) P, f0 = L: the
+// first frame the controller sees an image at, whose ring holds the frames 0 .. L - 1 (at those the
+// loop waits).
 class FrameMap {
  public:
   explicit FrameMap(const LoopSetup& L)
       : L_(L),
         P_(L.frame_period_steps),
         lat_(L.effects.latency_frames),
-        f0_(static_cast<std::uint64_t>(L.effects.latency_frames)) {}
+        f0_(static_cast<std::uint64_t>(L.effects.latency_frames)),
+        T_(static_cast<double>(L.frame_period_steps) * L.options.dt) {}
+
+  bool lagged() const { return L_.effects.robot.time_constant_s > 0; }
 
   // Returns false with the status where the loop stopped (or a rejected frame).
-  bool operator()(const std::vector<Pose6>& xi, Pose6& out, Failure& why) {
+  bool operator()(const std::vector<Pose6>& xi, const Twist6& w, Pose6& out, Twist6& w_out,
+                  Failure& why) {
     LoopState s = initial_state(L_, RelativePose{});
     const double z = L_.z1_star;
+    if (lagged()) set_twist(s, w, T_, z);
     for (int j = lat_; j >= 1; --j) {
       set_pose(s, xi[static_cast<std::size_t>(j)], z);
       s.k = (f0_ - static_cast<std::uint64_t>(j)) * P_;
@@ -64,6 +87,7 @@ class FrameMap {
       advance(L_, s);
     }
     out = pose_of(s, z);
+    w_out = lagged() ? twist_of(s, T_, z) : Twist6::Zero();
     return true;
   }
   std::uint64_t steps() const { return steps_; }
@@ -79,6 +103,7 @@ class FrameMap {
   std::uint64_t P_;
   int lat_;
   std::uint64_t f0_;
+  double T_;
   std::uint64_t steps_ = 0;
 };
 
@@ -92,40 +117,59 @@ constexpr int kMaxRay = 3;
 constexpr double kOnRay = 1e-4;
 constexpr double kRayProgress = 0.5;
 
-// The Jacobian of the first block row at the state xi (whose image is f) by central differences
-// of step h, the ring shift below it (xi_j' = xi_{j-1}). An earlier frame's pose whose
-// perturbation (h in all six coordinates at once) leaves the image bit for bit unchanged is not
-// read by this frame (the controller reads frame f0 - L only): its columns are zero, found with
-// one evaluation instead of twelve. Returns false (why) where the map stops.
-bool jacobian(FrameMap& F, const std::vector<Pose6>& xi, const Pose6& f, double h,
-              Eigen::MatrixXd& J, Failure& why) {
-  const int n = 6 * static_cast<int>(xi.size());
+// The Jacobian of the map at the state (xi, w) (whose image is (f, fw)) by central differences
+// of step h, the ring shift below the first block row (xi_j' = xi_{j-1}), and with the robot's
+// lag the applied twist's rows and columns last. An earlier frame's pose whose perturbation (h
+// in all six coordinates at once) leaves the image bit for bit unchanged is not read by this
+// frame (the controller reads frame f0 - L only): its columns are zero, found with one
+// evaluation instead of twelve. Returns false (why) where the map stops.
+bool jacobian(FrameMap& F, const std::vector<Pose6>& xi, const Twist6& w, const Pose6& f,
+              const Twist6& fw, double h, Eigen::MatrixXd& J, Failure& why) {
+  const int slots = static_cast<int>(xi.size()), lag = F.lagged() ? 6 : 0;
+  const int n = 6 * slots + lag;
   J.setZero(n, n);
+  const auto column = [&](int c, const Pose6& fa, const Twist6& wa, const Pose6& fb,
+                          const Twist6& wb) {
+    J.block<6, 1>(0, c) = (fa - fb) / (2.0 * h);
+    if (lag) J.block<6, 1>(6 * slots, c) = (wa - wb) / (2.0 * h);
+  };
   for (std::size_t j = 0; j < xi.size(); ++j) {
     if (j > 0) {
       std::vector<Pose6> a = xi;
       a[j].array() += h;
       Pose6 fa;
-      if (!F(a, fa, why)) return false;
-      if (fa == f) continue;
+      Twist6 wa;
+      if (!F(a, w, fa, wa, why)) return false;
+      if (fa == f && wa == fw) continue;
     }
     for (int i = 0; i < 6; ++i) {
       std::vector<Pose6> a = xi, b = xi;
       a[j](i) += h;
       b[j](i) -= h;
       Pose6 fa, fb;
-      if (!F(a, fa, why) || !F(b, fb, why)) return false;
-      J.block<6, 1>(0, 6 * static_cast<int>(j) + i) = (fa - fb) / (2.0 * h);
+      Twist6 wa, wb;
+      if (!F(a, w, fa, wa, why) || !F(b, w, fb, wb, why)) return false;
+      column(6 * static_cast<int>(j) + i, fa, wa, fb, wb);
     }
   }
-  for (int j = 1; 6 * j < n; ++j) J.block<6, 6>(6 * j, 6 * (j - 1)).setIdentity();
+  for (int i = 0; i < lag; ++i) {
+    Twist6 a = w, b = w;
+    a(i) += h;
+    b(i) -= h;
+    Pose6 fa, fb;
+    Twist6 wa, wb;
+    if (!F(xi, a, fa, wa, why) || !F(xi, b, fb, wb, why)) return false;
+    column(6 * slots + i, fa, wa, fb, wb);
+  }
+  for (int j = 1; j < slots; ++j) J.block<6, 6>(6 * j, 6 * (j - 1)).setIdentity();
   return true;
 }
 
-// The sum of the first block row's blocks: the Jacobian of xi -> F(xi, ..., xi).
-Eigen::Matrix<double, 6, 6> row_sum(const Eigen::MatrixXd& J) {
+// The sum of the first block row's pose blocks: the Jacobian of xi -> F(xi, ..., xi) (at a
+// fixed applied twist).
+Eigen::Matrix<double, 6, 6> row_sum(const Eigen::MatrixXd& J, std::size_t slots) {
   Eigen::Matrix<double, 6, 6> S = Eigen::Matrix<double, 6, 6>::Zero();
-  for (int j = 0; 6 * j < J.cols(); ++j) S += J.block<6, 6>(0, 6 * j);
+  for (std::size_t j = 0; j < slots; ++j) S += J.block<6, 6>(0, 6 * static_cast<int>(j));
   return S;
 }
 
@@ -150,8 +194,15 @@ LocalStability local_stability(const LoopSetup& setup, double h, double s) {
   L.effects.pixel_noise_px = 0;
   L.options.pixel_quantization = false;
   L.options.sign = SignPolicy::resolved;
+  // The robot's acceleration limits are inactive at the goal (the applied twist's changes there
+  // vanish with the amplitude), so they are no part of the loop linearised there: off, as the
+  // noise (with time_constant_s = 0 the command is then applied exactly).
+  L.effects.robot.max_accel_mps2 = L.effects.robot.max_angular_accel_rps2 =
+      std::numeric_limits<double>::infinity();
+  L.robot_exact = L.effects.robot.ideal();
   const auto slots = static_cast<std::size_t>(L.effects.latency_frames + 1);
-  out.dimension = 6 * static_cast<int>(slots);
+  const int lag = L.effects.robot.time_constant_s > 0 ? 6 : 0;
+  out.dimension = 6 * static_cast<int>(slots) + lag;
   out.frame_period_s = static_cast<double>(L.frame_period_steps) * L.options.dt;
   FrameMap F(L);
   Failure why;
@@ -164,17 +215,21 @@ LocalStability local_stability(const LoopSetup& setup, double h, double s) {
   };
 
   // The equilibrium: the pose xi* with F(xi*, ..., xi*) = xi*, by Newton from the goal (the
-  // Jacobian as a secant of the amplitude s: the map is not differentiable at xi*, below).
+  // Jacobian as a secant of the amplitude s: the map is not differentiable at xi*, below). The
+  // robot is at rest there (an applied twist of zero: the pose is still only where the command
+  // is zero; its acceleration limits are inactive near it).
+  const Twist6 rest = Twist6::Zero();
   Pose6 eq = Pose6::Zero();
   for (int it = 0;; ++it) {
     Pose6 f;
-    if (!F(std::vector<Pose6>(slots, eq), f, why)) return stop(false);
+    Twist6 fw;
+    if (!F(std::vector<Pose6>(slots, eq), rest, f, fw, why)) return stop(false);
     const Pose6 residual = f - eq;
     if (residual.norm() <= kEquilibrium) break;
-    if (it == kMaxNewton || !jacobian(F, std::vector<Pose6>(slots, eq), f, s, J, why))
+    if (it == kMaxNewton || !jacobian(F, std::vector<Pose6>(slots, eq), rest, f, fw, s, J, why))
       return stop(it == kMaxNewton);
     const Pose6 delta =
-        (row_sum(J) - Eigen::Matrix<double, 6, 6>::Identity()).fullPivLu().solve(residual);
+        (row_sum(J, slots) - Eigen::Matrix<double, 6, 6>::Identity()).fullPivLu().solve(residual);
     if (!delta.allFinite()) return stop(true);
     eq -= delta;
     out.newton_iterations = it + 1;
@@ -202,7 +257,8 @@ LocalStability local_stability(const LoopSetup& setup, double h, double s) {
     p.head<3>() += s * v;
     x.assign(slots, p);
     Pose6 f;
-    if (!F(x, f, why) || !jacobian(F, x, f, h, J, why)) return stop(false);
+    Twist6 fw;
+    if (!F(x, rest, f, fw, why) || !jacobian(F, x, rest, f, fw, h, J, why)) return stop(false);
     const Vector3d g = (f - eq).head<3>();  // the rotation's image, on the ray lambda s v
     const double lambda = g.dot(v) / s;
     const double residual = (g - lambda * s * v).norm() / std::max((s * v - g).norm(), 1e-300);
@@ -218,7 +274,7 @@ LocalStability local_stability(const LoopSetup& setup, double h, double s) {
     out.ray = v;
     J_best = J;
     if (residual <= kOnRay || it == kMaxRay) break;
-    const Matrix3d Jr = row_sum(J).topLeftCorner<3, 3>();
+    const Matrix3d Jr = row_sum(J, slots).topLeftCorner<3, 3>();
     Vector3d w = eigenvector_near(Jr, lambda);
     if (w.dot(v) < 0) w = -w;
     v = w;

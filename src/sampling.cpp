@@ -236,6 +236,7 @@ TrialInputs TrialSampler::sample_at(std::int64_t trial, const std::vector<double
   const Matrix3d& A = e_.scene.A;
   p.alpha_scale = p.beta_scale = p.phi_offset_deg = p.u0_offset_px = p.v0_offset_px = kNaN;
   draw_parameters(table, e_, u, SampledParameter::Stage::inputs, p);
+  p.effects.robot = e_.robot;  // fixed for the sweep: no sampled dimension
   switch (c.mode) {
     case CalibrationMode::intrinsics: {
       if (c.beta_same) p.beta_scale = p.alpha_scale;

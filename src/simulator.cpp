@@ -88,6 +88,7 @@ LoopSetup make_loop_setup(const Scene& scene, const Matrix3d& A_hat, const Gains
   L.effects = effects;
   L.extrinsic_exact =
       effects.extrinsic_t.isZero(0.0) && effects.extrinsic_R == Matrix3d::Identity();
+  L.robot_exact = effects.robot.ideal();
   L.controller = law;
   L.law = &control_law(law);
   if (L.law->foreign)
@@ -416,12 +417,29 @@ void advance(const LoopSetup& L, LoopState& s) {
   // (Without an extrinsic error the products are skipped: R_e = I, t_e = 0 give the same
   // numbers, up to the sign of a zero.)
   const LoopEffects& fx = L.effects;
-  if (L.extrinsic_exact) {
-    pose_update_zoh(s.R, s.x_f, s.v, s.omega, L.options.dt);
+  const auto move = [&](const Vector3d& v_c, const Vector3d& omega_c) {
+    if (L.extrinsic_exact) {
+      pose_update_zoh(s.R, s.x_f, v_c, omega_c, L.options.dt);
+    } else {
+      const Vector3d w = fx.extrinsic_R * omega_c;
+      const Vector3d v = fx.extrinsic_R * v_c + fx.extrinsic_t.cross(w);
+      pose_update_zoh(s.R, s.x_f, v, w, L.options.dt);
+    }
+  };
+  if (L.robot_exact) {
+    move(s.v, s.omega);
   } else {
-    const Vector3d w = fx.extrinsic_R * s.omega;
-    const Vector3d v = fx.extrinsic_R * s.v + fx.extrinsic_t.cross(w);
-    pose_update_zoh(s.R, s.x_f, v, w, L.options.dt);
+    // The robot's velocity loop (robot.hpp): the applied twist over the period behind the held
+    // command, the pose advanced by its mean.
+    const Robot& rb = fx.robot;
+    const LagPeriod lin =
+        lag_period(s.v_applied, s.v, rb.time_constant_s, rb.max_accel_mps2, L.options.dt);
+    const LagPeriod ang = lag_period(s.omega_applied, s.omega, rb.time_constant_s,
+                                     rb.max_angular_accel_rps2, L.options.dt);
+    s.v_applied = lin.end;
+    s.omega_applied = ang.end;
+    s.accel_limited_steps += lin.limited || ang.limited ? 1 : 0;
+    move(lin.mean, ang.mean);
   }
   ++s.k;
 }

@@ -12,6 +12,7 @@ add_executable(vsrobust_tests
   test_conditions.cpp
   test_simulator.cpp
   test_local_stability.cpp
+  test_robot.cpp
   test_path_metrics.cpp
   test_paper.cpp
   test_experiment.cpp

@@ -30,6 +30,9 @@ constexpr double kContinuousLimit =
 constexpr double kLinearisation =
     1e-5;  // rho_local against a closed-form root: O(dt K_omega s) (the rotation's omega x x_f at
            // the amplitude s = 1e-4) near a double root
+constexpr double kLinearisationFrame =
+    1e-4;  // rho_local against a closed-form root at 30 Hz: the rotation's omega x x_f coupling
+           // over a whole frame at the amplitude s = 1e-4, O(T K_omega s) ~ 6e-5
 constexpr double kLinearisationStep =
     1e-3;  // rho_local's decay rate over a decade of step and amplitude (relative): the
            // Jacobian on the ray moves by O((h / s)^2 (a_max / a_min)^2) of A~'s spread

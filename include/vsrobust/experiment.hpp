@@ -195,6 +195,7 @@ struct Experiment {
   SimulationOptions simulation;
   LoopEffectsSpec effects;  // keys of "simulation" that are distributions
   ExtrinsicSpec extrinsic;
+  Robot robot;  // the robot's velocity loop (experiment key "robot"; fixed for the sweep)
   RecordSpec record;
 };
 

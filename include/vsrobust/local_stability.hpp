@@ -33,14 +33,18 @@ constexpr double kLocalStabilityStep = 1e-7;
 /// coordinates R = exp(-[r]x), x_f scaled by the true z1*) and the poses xi_1 ... xi_L of the
 /// L = latency_frames earlier frames whose snapshots the latency ring holds (the frame the
 /// controller reads at f is f - L): dimension 6 (L + 1). Between frames the command is held;
-/// at a frame observe() replaces it, so a held command is no state of the map.
+/// at a frame observe() replaces it, so a held command is no state of the map. The robot's lag
+/// (effects.robot.time_constant_s > 0) adds the twist it applies at the start of the frame,
+/// (omega T, v T / z1*) with T the frame period: dimension 6 (L + 2). Its acceleration limits
+/// are inactive at the goal (the applied twist's changes vanish with the amplitude): the map is
+/// evaluated without them, like without the pixel noise.
 struct LocalStability {
   double rho = std::numeric_limits<double>::quiet_NaN();  // spectral radius of J
   /// The decay rate of V it predicts: V ~ ||xi||^2 ~ rho^(2 t / T), so -2 ln(rho) / T, 1/s
   /// (comparable with RunResult::decay_rate, the slope of -ln V).
   double decay_rate = std::numeric_limits<double>::quiet_NaN();
   double frame_period_s = 0;  // T = frame_period_steps dt
-  int dimension = 0;          // 6 (latency_frames + 1)
+  int dimension = 0;          // 6 (latency_frames + 1), + 6 with the robot's lag
   Eigen::MatrixXd J;          // the Jacobian of the one-frame map (dimension x dimension)
   std::vector<std::complex<double>> eigenvalues;  // of J, by decreasing modulus
   /// The equilibrium's offset from the goal, ||xi*|| (0 where the goal is the loop's

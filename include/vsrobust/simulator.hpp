@@ -15,6 +15,7 @@
 #include "vsrobust/estimator.hpp"
 #include "vsrobust/lens.hpp"
 #include "vsrobust/names.hpp"
+#include "vsrobust/robot.hpp"
 #include "vsrobust/scene.hpp"
 
 namespace vsrobust {
@@ -120,6 +121,7 @@ struct LoopEffects {
   Lens lens;      // the true camera's lens (scene.distortion): distort_pixel with A
   Lens lens_hat;  // the controller's estimate (calibration.distortion): undistort_pixel with
                   // A_hat on every measured pixel; zero: no correction
+  Robot robot;    // the robot's velocity loop (experiment key robot): the applied twist's lag
 };
 
 constexpr int kMaxLatencyFrames = 15;
@@ -164,6 +166,7 @@ struct LoopSetup {
   SimulationOptions options;
   LoopEffects effects;
   bool extrinsic_exact = true;  // effects.extrinsic_R = I and extrinsic_t = 0 (set from effects)
+  bool robot_exact = true;      // effects.robot.ideal(): the command is applied as it is
   ControllerKind controller = ControllerKind::quaternion;
   const ControlLaw* law = nullptr;
   NoiseKey noise;
@@ -208,6 +211,10 @@ struct LoopState {
   std::uint64_t k = 0;                     // step index, t = k dt
   Vector3d u_prev = Vector3d::Zero();      // last resolvable applied u_hat (continuity)
   Vector4d q_cont = Vector4d(1, 0, 0, 0);  // true quaternion kept continuous in time
+  // The twist the robot applies at step k (effects.robot: it lags the command; at rest at the
+  // start), in the controller's frame like the command; unused when the robot is exact.
+  Vector3d v_applied = Vector3d::Zero(), omega_applied = Vector3d::Zero();
+  std::uint64_t accel_limited_steps = 0;  // periods over which an acceleration limit bound
   // observed at step k
   Vector4d q = Vector4d(1, 0, 0, 0);                        // true quaternion, q0 >= 0 (25)
   Vector4d q_hat = Vector4d(1, 0, 0, 0);                    // [q_hat0, q_hat_v] as applied
@@ -236,7 +243,11 @@ struct LoopState {
 /// step cannot be completed (depth, fov, diverged, degenerate, numerical), nothing while the
 /// loop runs. Does not move the camera. No heap allocation.
 std::optional<Status> observe(const LoopSetup& setup, LoopState& s);
-/// Apply the commands of the last observe over one period (exact SE(3) update).
+/// Apply the commands of the last observe over one period (exact SE(3) update). With the robot's
+/// velocity loop (effects.robot not ideal) the applied twist follows the held command by
+/// lag_period() (robot.hpp: exact for the first-order lag and its acceleration limit under the
+/// zero-order hold), and the pose advances by the exact SE(3) update of its mean over the period
+/// (exact where the twist keeps its direction over the period, second order in dt otherwise).
 void advance(const LoopSetup& setup, LoopState& s);
 
 /// Initialise the state at a relative pose.
