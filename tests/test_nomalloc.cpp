@@ -40,6 +40,7 @@ TEST_CASE("a closed-loop step allocates nothing (EIGEN_RUNTIME_NO_MALLOC)", "[si
       fx.frame_rate_hz = sign == SignPolicy::continuity ? 100 : 0;
       fx.v_max = 1.0;
       fx.extrinsic_t = Vector3d(0.001, 0, 0);
+      if (sign == SignPolicy::continuity) fx.robot = Robot{0.05, 2.0, 8.0};  // lag_period too
       const LoopSetup L = make_loop_setup(scene, paper_A_hat(1), Gains{5, 2, 3}, o, fx,
                                           ControllerKind::quaternion, NoiseKey{7, 3});
       LoopState s = initial_state(L, pose);
