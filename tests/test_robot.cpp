@@ -159,16 +159,18 @@ TEST_CASE("robot: the keys are read, written back and checked with the JSON path
   CHECK(to_json(only_tau)["robot"] == nlohmann::json{{"time_constant_s", 0.05}});
   CHECK(error_of(R"({"robot": {"time_constant_s": -0.1}})") ==
         "/robot/time_constant_s = -0.1: must be >= 0");
-  CHECK(error_of(R"({"robot": {"max_accel_mps2": 0}})") == "/robot/max_accel_mps2 = 0: must be > 0");
+  CHECK(error_of(R"({"robot": {"max_accel_mps2": 0}})") ==
+        "/robot/max_accel_mps2 = 0: must be > 0");
   CHECK(error_of(R"({"robot": {"max_angular_accel_rps2": "fast"}})") ==
         "/robot/max_angular_accel_rps2 = \"fast\": must be a number");
   CHECK(error_of(R"({"robot": {"time_constant": 0.1}})") ==
         "/robot/time_constant: unknown key; did you mean \"time_constant_s\"?");
 }
 
-TEST_CASE("robot lag, (38), (41), A~ = I, 30 Hz, one frame of latency: rho_local is the lagged "
-          "delay loop's root and crosses 1 where it does",
-          "[robot][local_stability]") {
+TEST_CASE(
+    "robot lag, (38), (41), A~ = I, 30 Hz, one frame of latency: rho_local is the lagged "
+    "delay loop's root and crosses 1 where it does",
+    "[robot][local_stability]") {
   const double T = kFrame, g_t = 0.8, g_r = 0.3;
   const auto model = [&](double tau) {
     return std::max(lagged_delay_root(g_t, 1, T, tau), lagged_delay_root(g_r, 1, T, tau));
@@ -200,7 +202,8 @@ TEST_CASE("robot lag, (38), (41), A~ = I, 30 Hz, one frame of latency: rho_local
     INFO("tau " << tau << ": rho " << ls.rho << ", status " << name_of(r.status));
     CHECK((ls.rho < 1.0) == (tau < tau_star));
     CHECK(r.status == (tau < tau_star ? Status::converged : Status::diverged));
-    if (r.status == Status::converged) CHECK(std::abs(r.decay_rate / ls.decay_rate - 1.0) < kDecayFit);
+    if (r.status == Status::converged)
+      CHECK(std::abs(r.decay_rate / ls.decay_rate - 1.0) < kDecayFit);
   }
 }
 

@@ -32,14 +32,14 @@ struct Robot {
 /// d1 e^(-(t - t1) / tau). Both phases are solved exactly: `end` is u at the end of the period
 /// and `mean` its mean over the period, (1 / dt) int u dt, with which the pose is advanced. With
 /// the limit inactive (d0 <= a_max tau) it is the lag alone, per axis:
-///   end = u_c + (u_a - u_c) e^(-dt / tau),  mean = u_c + (u_a - u_c) (tau / dt) (1 - e^(-dt / tau)).
+///   end  = u_c + (u_a - u_c) e^(-dt / tau),
+///   mean = u_c + (u_a - u_c) (tau / dt) (1 - e^(-dt / tau)).
 /// tau = 0: a pure rate limiter (the command at once without a limit). `limited`: the
 /// acceleration limit bound during the period.
 struct LagPeriod {
   Vector3d end = Vector3d::Zero(), mean = Vector3d::Zero();
   bool limited = false;
 };
-LagPeriod lag_period(const Vector3d& u_a, const Vector3d& u_c, double tau, double a_max,
-                     double dt);
+LagPeriod lag_period(const Vector3d& u_a, const Vector3d& u_c, double tau, double a_max, double dt);
 
 }  // namespace vsrobust
