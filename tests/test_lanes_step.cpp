@@ -301,6 +301,9 @@ TEST_CASE("fast_path: default-deny, every loop option the lanes do not implement
   CHECK(off_with([](SimulationOptions&, LoopEffects& fx) { fx.lens.k1 = -0.1; }));
   CHECK(off_with([](SimulationOptions&, LoopEffects& fx) { fx.lens.p2 = 1e-4; }));
   CHECK(off_with([](SimulationOptions&, LoopEffects& fx) { fx.lens_hat.k2 = 0.01; }));
+  CHECK(off_with([](SimulationOptions&, LoopEffects& fx) { fx.robot.time_constant_s = 0.05; }));
+  CHECK(off_with([](SimulationOptions&, LoopEffects& fx) { fx.robot.max_accel_mps2 = 2; }));
+  CHECK(off_with([](SimulationOptions&, LoopEffects& fx) { fx.robot.max_angular_accel_rps2 = 8; }));
   CHECK(off_with([](SimulationOptions& o, LoopEffects&) { o.homography = HomographyMethod::dlt; }));
   CHECK(off_with(
       [](SimulationOptions& o, LoopEffects&) { o.vanishing_homography = HomographyMethod::dlt; }));
