@@ -504,8 +504,8 @@ bool in_theorem_scope(const Experiment& e, const TrialRow& row) {
   // VSROBUST_SAMPLED_PARAMETERS), then what is not a sampled parameter.
   return control_law(row.controller).paper_law &&
          parameters_in_scope(e, row.in, sampled_parameters()) && !row.in.pixel_quantization &&
-         row.in.effects.robot.ideal() && row.run.frames_rejected == 0 &&
-         row.run.sign_flips == 0 && row.cond.dt_gain <= 1.0;
+         row.in.effects.robot.ideal() && row.run.frames_rejected == 0 && row.run.sign_flips == 0 &&
+         row.cond.dt_gain <= 1.0;
 }
 
 namespace {
