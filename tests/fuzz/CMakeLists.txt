@@ -16,12 +16,15 @@ function(fuzz_objects target)
 endfunction()
 fuzz_objects(vsrobust_fuzz_loop ${fuzz_experiment_sources} ${fuzz_loop_sources})
 
+# The sampler reads the sampled parameters' table, which lives beside the columns in trial.cpp:
+# the reader's objects below hold it (and HDF5 with them).
 add_executable(vsrobust_fuzz_experiment fuzz_experiment.cpp $<TARGET_OBJECTS:vsrobust_fuzz_loop>
+                                        $<TARGET_OBJECTS:vsrobust_fuzz_reader>
                                         $<TARGET_OBJECTS:vsrobust_msun>)
 target_include_directories(vsrobust_fuzz_experiment PRIVATE ${PROJECT_SOURCE_DIR}/include)
 target_include_directories(vsrobust_fuzz_experiment SYSTEM PRIVATE ${RANDOM123_INCLUDE_DIR})
 target_link_libraries(vsrobust_fuzz_experiment PRIVATE Eigen3::Eigen nlohmann_json::nlohmann_json
-                                                       Boost::headers OpenMP::OpenMP_CXX)
+                                                       Boost::headers OpenMP::OpenMP_CXX HDF5::HDF5)
 target_compile_options(vsrobust_fuzz_experiment PRIVATE -fsanitize=fuzzer,address,undefined -gline-tables-only -O1)
 target_link_options(vsrobust_fuzz_experiment PRIVATE -fsanitize=fuzzer,address,undefined)
 

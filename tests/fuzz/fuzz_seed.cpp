@@ -18,7 +18,7 @@ int main(int argc, char** argv) {
     o.output = argv[2];
     o.force = true;
     o.block = 4;
-    vsrobust::run_sweep(e, vsrobust::to_json(e).dump(), o);
+    vsrobust::run_sweep(e, o);
   } catch (const std::exception& x) {
     std::cerr << "vsrobust_fuzz_seed: " << x.what() << "\n";
     return 1;
