@@ -26,6 +26,9 @@ descendants() {
   done
 }
 bad() { fail=$((fail + 1)); echo "FAIL: $*" >&2; }
+# until_started OUT: wait (up to 10 s) until a sweep has created OUT.tmp, its signal handlers
+# installed.
+until_started() { for _ in $(seq 200); do [ -e "$1.tmp" ] && break; sleep 0.05; done; }
 
 # expect CODE NEEDLE -- command...: exit code and a message on stdout/stderr
 # Whether results file B is complete with every /trials column bitwise A's, and the same
@@ -454,7 +457,7 @@ INT_ARGS=(--trials 6000 --set simulation.t_max=2 --quiet --threads 1)
 "$V" run "$SWEEP" -o "$T/int2ref.h5" "${INT_ARGS[@]}" --block 64 >/dev/null || bad "uninterrupted run (second SIGINT)"
 "$V" run "$SWEEP" -o "$T/int2.h5" "${INT_ARGS[@]}" --block 6000 >"$T/int2.out" 2>&1 &
 pid=$!
-for _ in $(seq 200); do [ -e "$T/int2.h5.tmp" ] && break; sleep 0.05; done
+until_started "$T/int2.h5"
 sleep 0.3
 kill -INT "$pid"
 sleep 0.2
@@ -472,7 +475,7 @@ same_rows "$T/int2ref.h5" "$T/int2.h5" && ok || bad "resumed after a second SIGI
 # and a third sent later would find the sweep already stopped.)
 "$V" run "$SWEEP" -o "$T/int3.h5" "${INT_ARGS[@]}" --block 6000 >"$T/int3.out" 2>&1 &
 pid=$!
-for _ in $(seq 200); do [ -e "$T/int3.h5.tmp" ] && break; sleep 0.05; done
+until_started "$T/int3.h5"
 sleep 0.3
 kill -INT "$pid"
 sleep 0.2
