@@ -126,7 +126,11 @@ if(CMAKE_SYSTEM_PROCESSOR MATCHES "x86_64|AMD64" AND CMAKE_CXX_COMPILER_ID MATCH
 endif()
 
 # The experiment loader and the sampler on top of it (the fuzzer's target).
-set(VSROBUST_EXPERIMENT_SOURCES src/experiment/experiment.cpp src/experiment/sampling.cpp
+set(VSROBUST_EXPERIMENT_SOURCES
+  src/experiment/experiment.cpp src/experiment/experiment_decl.cpp
+  src/experiment/experiment_codecs.cpp src/experiment/experiment_validate.cpp
+  src/experiment/experiment_schema.cpp src/experiment/json_text.cpp src/experiment/presets.cpp
+  src/experiment/did_you_mean.cpp src/experiment/sampling.cpp
   src/experiment/sampled_parameters.cpp src/experiment/calibration_file.cpp)
 add_library(vsrobust_core STATIC
   ${VSROBUST_LOOP_SOURCES}

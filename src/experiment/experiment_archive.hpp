@@ -58,6 +58,14 @@ json distribution_json(const Distribution& d);
 /// Every value a distribution can take lies in the rule (same messages as parsing).
 void check_support(const Distribution& d, const std::string& path, const Rule& r);
 std::string quote_list(const std::vector<std::string>& v);
+/// x, when the rule holds for it (else fail at path with the rule's text).
+double checked(double x, const std::string& path, const Rule& r);
+Vector3d read_vec3(const json& v, const std::string& path);
+Matrix3d read_mat3(const json& v, const std::string& path);
+json mat3_json(const Matrix3d& M);
+json vec3_json(const Vector3d& v);
+/// The schema of a distribution-valued key whose values obey the rule.
+json distribution_schema(const Rule& r);
 
 /// A custom value kind: read(json, path, T&), write(const T&) -> json, schema() -> json, and
 /// keys() -> the sub-keys of an object-valued kind (for the key list).

@@ -918,4 +918,17 @@ void fields(A& a, Experiment& e) {
   a.object({"record", "", "what is recorded besides the per-trial rows"}, e.record);
 }
 
+/// A declared value as JSON (what to_json writes for it), and whether it is its type's default.
+template <class T>
+json as_json(const T& v) {
+  T copy = v;
+  JsonOut out;
+  fields(out, copy);
+  return out.result();
+}
+template <class T>
+bool is_default(const T& v) {
+  return as_json(v) == as_json(T{});
+}
+
 }  // namespace vsrobust::decl
