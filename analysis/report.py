@@ -365,16 +365,9 @@ def conditions_pair(trials, paper, sharper, paper_title, sharper_title):
 
 
 def margins(trials):
-    """{label: values} of the margins Kv1/bound1, Kv2/bound2 (49) and lambda0 (47)."""
-    with np.errstate(divide="ignore", invalid="ignore"):
-        return {
-            "Kv1 / bound1": trials.column("k_v1") / trials.column("kv1_bound"),
-            "Kv2 / bound2": trials.column("k_v2") / trials.column("kv2_bound"),
-            **({"(Kv1 + Kv2) / kv_sum_bound":
-                (trials.column("k_v1") + trials.column("k_v2")) / trials.column("kv_sum_bound")}
-               if trials.has("kv_sum_bound") else {}),
-            "λ0": trials.column("lambda0").astype(float),
-        }
+    """{label: values} of the margins of (49) and (47) per row (vsrobust.margins: the summary's
+    own series)."""
+    return vsresults.vsrobust.margins(trials.path)
 
 
 def margins_section(summary):
@@ -577,7 +570,7 @@ def draw_margins(axes, trials, margin_values, law, rows):
     failed = ~trials.flag("converged") & rows
     for ax, (label, values) in zip(axes, margin_values.items()):
         finite = np.isfinite(values) & rows
-        ratio = label != "λ0"
+        ratio = label != "lambda0"
         usable = finite & (values > 0) if ratio else finite
         if not usable.any():
             ax.text(0.5, 0.5, "no finite values", ha="center", transform=ax.transAxes)

@@ -209,6 +209,13 @@ struct NamedSeries {
 NamedSeries column_series(const TrialTable& t, const std::string& column);
 Table quantiles_by_outcome_table(const TrialTable& t, std::string id, std::string title,
                                  const std::vector<NamedSeries>& series);
+/// The margins of the sufficient conditions, one value per row of t: "Kv1/bound1" and
+/// "Kv2/bound2" (49), "(Kv1+Kv2)/kv_sum_bound" (the sum form of (49), where t has the column)
+/// and "lambda0" (47). A bound that is infinite gives 0, one undefined (where (47) fails) NaN.
+/// t needs the columns margin_columns() names. The summary's table "margins" and Python's
+/// vsrobust.margins are these series.
+std::vector<NamedSeries> margin_series(const TrialTable& t);
+const std::vector<std::string>& margin_columns();
 /// Conditions x outcome for one condition column.
 Table conditions_table(const TrialTable& t, const std::string& cond, std::string id,
                        std::string title);

@@ -440,6 +440,15 @@ py::object read_trials(const std::string& path) {
   return std::move(d);
 }
 
+// The margins of (47) and (49) per committed row, as the summary's table "margins" has them.
+py::dict margins(const std::string& path) {
+  const ResultsReader r(path);
+  py::dict d;
+  for (NamedSeries& s : margin_series(read_trial_table(r, margin_columns())))
+    d[py::str(s.name)] = owned(std::move(s.values));
+  return d;
+}
+
 py::dict info_dict(const ResultsReader& r) {
   py::dict d;
   d["rows"] = r.rows();
@@ -581,6 +590,7 @@ PYBIND11_MODULE(_vsrobust, m) {
   m.def("worst", &worst_py);
   m.def("run", &run);
   m.def("read_trials", &read_trials);
+  m.def("margins", &margins);
   m.def("results_info", &results_info);
   m.def("check", &check);
   m.def("read_trajectory", &read_trajectory);

@@ -127,3 +127,24 @@ def test_with_overrides_is_the_clis_set():
     assert cfg["simulation"]["t_max"] == 3 and cfg["name"] == "x"
     with pytest.raises(vsrobust.ConfigError):
         vsrobust.with_overrides("paper-1", ["simulation.t_max"])
+
+
+def test_margins_are_the_summarys_margin_series(tmp_path):
+    # (47), (49): margins() is the series the summary's table "margins" takes its quantiles of
+    # (one computation, margin_series in C++), row for row in read_trials' order.
+    out = tmp_path / "m.h5"
+    vsrobust.run({"trials": 40, "gains": {"k_v1": {"dist": "loguniform", "min": 1, "max": 100}},
+                  "simulation": {"t_max": 2}}, out, progress=False)
+    m = vsrobust.margins(out)
+    rows = vsrobust.read_trials(out)
+    assert list(m) == ["Kv1/bound1", "Kv2/bound2", "(Kv1+Kv2)/kv_sum_bound", "lambda0"]
+    assert all(len(v) == len(rows["trial"]) for v in m.values())
+    assert np.array_equal(m["lambda0"], rows["lambda0"], equal_nan=True)
+    table = vsrobust.summarize(out)["controllers"]["quaternion"]["margins"]
+    converged = rows["converged"]
+    for r in table["rows"]:
+        v = m[r["margin"]][converged == (r["outcome"] == "converged")]
+        v = v[np.isfinite(v)]
+        assert r["n"] == len(v), r
+        if len(v):
+            assert r["q50"] == pytest.approx(np.quantile(v, 0.5), rel=1e-12), r

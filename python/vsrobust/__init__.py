@@ -36,6 +36,7 @@ from ._errors import ConfigError, FileError, InputError, Interrupted, WriteError
 
 __all__ = [
     "validate", "simulate", "conditions", "conditions_box", "worst", "run", "summarize", "read_trials",
+    "margins",
     "results_info", "check", "recorded", "read_result", "sampled_parameters", "with_overrides",
     "sensitivity",
     "columns", "schema", "preset", "wilson_interval", "clopper_pearson_interval", "Result",
@@ -348,6 +349,15 @@ def read_trials(path, as_frame=False):
     for k, n in names.items():
         cols[k] = np.asarray(n)[cols[k]]
     return cols
+
+
+def margins(path):
+    """The margins of the sufficient conditions per committed row, as the summary's table
+    "margins" has them: {"Kv1/bound1", "Kv2/bound2" ((49)), "(Kv1+Kv2)/kv_sum_bound" (its
+    sum form, in a file that has the column), "lambda0" ((47)): float64 arrays in the row
+    order of read_trials}. An infinite bound gives 0, an undefined one (where (47) fails) NaN.
+    """
+    return _vsrobust.margins(_path(path, "path"))
 
 
 def results_info(path):

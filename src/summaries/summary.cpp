@@ -623,11 +623,19 @@ Table by_table(const TrialTable& t, const SummaryOptions& o) {
   return tab;
 }
 
-Table margins_table(const TrialTable& t, const SummaryOptions&) {
+}  // namespace
+
+const std::vector<std::string>& margin_columns() {
+  static const std::vector<std::string> c = {"k_v1",         "k_v2",    "kv1_bound", "kv2_bound",
+                                             "kv_sum_bound", "lambda0", "converged"};
+  return c;
+}
+
+std::vector<NamedSeries> margin_series(const TrialTable& t) {
   const auto &kv1 = t["k_v1"], &kv2 = t["k_v2"], &b1 = t["kv1_bound"], &b2 = t["kv2_bound"];
   NamedSeries m1{"Kv1/bound1", "", {}}, m2{"Kv2/bound2", "", {}}, l0{"lambda0", "", t["lambda0"]};
   for (std::size_t i = 0; i < t.rows(); ++i) {
-    m1.values.push_back(kv1[i] / b1[i]);
+    m1.values.push_back(kv1[i] / b1[i]);  // (49)
     m2.values.push_back(kv2[i] / b2[i]);
   }
   std::vector<NamedSeries> series = {m1, m2};
@@ -637,9 +645,14 @@ Table margins_table(const TrialTable& t, const SummaryOptions&) {
     for (std::size_t i = 0; i < t.rows(); ++i) sum.values.push_back((kv1[i] + kv2[i]) / bs[i]);
     series.push_back(std::move(sum));
   }
-  series.push_back(l0);
-  Table tab = quantiles_by_outcome_table(t, "margins",
-                                         "Margins (quantiles 5 / 25 / 50 / 75 / 95 %)", series);
+  series.push_back(l0);  // (47)
+  return series;
+}
+
+namespace {
+Table margins_table(const TrialTable& t, const SummaryOptions&) {
+  Table tab = quantiles_by_outcome_table(
+      t, "margins", "Margins (quantiles 5 / 25 / 50 / 75 / 95 %)", margin_series(t));
   tab.columns[1] = {"margin", "margin", ""};
   return tab;
 }
@@ -1192,9 +1205,7 @@ const std::vector<SummaryTableDef>& summary_tables() {
              "Conditions x outcome, the sum condition (weight 1) with the true z1*, ‖m1*‖");
        }},
       {"by", {"converged"}, by_table},
-      {"margins",
-       {"k_v1", "k_v2", "kv1_bound", "kv2_bound", "kv_sum_bound", "lambda0", "converged"},
-       margins_table},
+      {"margins", margin_columns(), margins_table},
       {"times", {"t_conv", "t_end", "decay_rate", "converged"}, times_table},
       {"settling", {"converged", "status", "t_conv", "t_end", "decay_rate"}, settling_table},
       {"settling_curve",
