@@ -121,7 +121,7 @@ assert g["v"].shape == (n, 3) and g["omega"].shape == (n, 3) and g["pixels"].sha
 assert abs(g["pixels"][0, 0, 0] - 126.50) < 0.01 and abs(g["pixels"][0, 0, 1] - 123.64) < 0.01  # p1(0) of section 8
 assert np.linalg.norm(g["q"][-1, 1:]) < 1e-5 and np.linalg.norm(g["e"][-1]) < 1e-5
 # (text attributes are fixed-length strings: h5py reads them as bytes)
-assert f.attrs["format"] == b"vsrobust-trials/7" and f.attrs["complete"] == 1
+assert f.attrs["format"] == b"vsrobust-trials/8" and f.attrs["complete"] == 1
 # No lens, noise or rounding: what the camera delivered is the true image, bit for bit.
 assert g["pixels_measured"].shape == (n, 4, 2) and np.array_equal(g["pixels_measured"][()], g["pixels"][()])
 PYEOF

@@ -7,9 +7,12 @@
 #include "loop/loop_internal.hpp"
 #include "tolerances.hpp"
 #include "vsrobust/conditions.hpp"
+#include "vsrobust/experiment.hpp"
 #include "vsrobust/lens.hpp"
 #include "vsrobust/random.hpp"
+#include "vsrobust/sampling.hpp"
 #include "vsrobust/simulator.hpp"
+#include "vsrobust/trial.hpp"
 
 using namespace vsrobust;
 using namespace vsrobust::test;
@@ -949,14 +952,22 @@ TEST_CASE(
   for (double t_max : {5.0, 20.0, 800.0}) {
     const double rate = still_decaying_rate(t_max);
     CHECK(rate * t_max == Approx(kStillDecayingFolds).epsilon(kOneTinyStep));
-    CHECK(is_censored(Status::timeout, 2 * rate, t_max));
-    CHECK_FALSE(is_censored(Status::timeout, 0.5 * rate, t_max));
-    CHECK_FALSE(is_censored(Status::converged, 2 * rate, t_max));
-    CHECK_FALSE(is_censored(Status::diverged, 2 * rate, t_max));
+    CHECK(is_censored(Status::timeout, 2 * rate, t_max, 0.0));
+    CHECK_FALSE(is_censored(Status::timeout, 0.5 * rate, t_max, 0.0));
+    CHECK_FALSE(is_censored(Status::converged, 2 * rate, t_max, 0.0));
+    CHECK_FALSE(is_censored(Status::diverged, 2 * rate, t_max, 0.0));
     // The same rate over a horizon 4 times longer: V falls 2 e-folds more, still decaying.
-    CHECK(is_censored(Status::timeout, 0.5 * rate, 4 * t_max));
+    CHECK(is_censored(Status::timeout, 0.5 * rate, 4 * t_max, 0.0));
   }
-  CHECK_FALSE(is_censored(Status::timeout, std::nan(""), 20.0));
+  CHECK_FALSE(is_censored(Status::timeout, std::nan(""), 20.0, 0.0));
+  // A decay must be visible above V's scatter: over the last quarter of 20 s a rate of 0.2/s
+  // is a fall of 1 e-fold, censored with a scatter below 0.5 e-folds, not at 0.5 or above (a
+  // loop at its noise floor); a scatter not recorded (NaN, an older file) leaves the rate alone.
+  CHECK(is_censored(Status::timeout, 0.2, 20.0, 0.0));
+  CHECK(is_censored(Status::timeout, 0.2, 20.0, 0.49));
+  CHECK_FALSE(is_censored(Status::timeout, 0.2, 20.0, 0.5));
+  CHECK_FALSE(is_censored(Status::timeout, 0.2, 20.0, 1.3));
+  CHECK(is_censored(Status::timeout, 0.2, 20.0, std::nan("")));
   // K = 0.01: V = ||e||^2 decays at 2 K / z1* = 0.0057 /s (43). Over 20 s V falls by 11 %, 0.11
   // e-folds: stuck at t_max. Over 400 s the same decay takes 2.3 e-folds: still decaying, slow.
   const TranslationRun slow = translation_run(0.01, 20.0);
@@ -969,6 +980,32 @@ TEST_CASE(
   CHECK(l.status == Status::timeout);
   CHECK(l.decay_rate == Approx(r.decay_rate).epsilon(kOneTinyStep));
   CHECK(l.censored);
+  // A noise-free exponential decay: ln V is a line, its scatter rounding.
+  CHECK(l.decay_scatter < kVisibleDecay * 1e-9);
+}
+
+TEST_CASE(
+    "(46) censored under pixel noise: a timeout at its noise floor is not still decaying, "
+    "whatever the sign of its noisy decay_rate",
+    "[simulator][settling]") {
+  // The lab scene's real loop at 2 px of noise and a ball below its noise floor: it times out
+  // sitting at the floor, where -ln V's slope over the last quarter is noise of either sign
+  // (~0.1/s, above 1/t_max in half the trials) and ln V scatters by ~1 e-fold about it.
+  const Experiment e = load_experiment(nlohmann::json::parse(R"({"scene": {"preset": "lab"},
+      "simulation": {"pixel_noise_px": 2, "frame_rate_hz": 30, "t_max": 20, "tol_qv": 0.002,
+                     "tol_e": 0.002, "convergence": "practical"}})"));
+  const TrialSampler sampler(e);
+  int timeouts = 0, noisy_rate = 0;
+  for (std::int64_t k = 0; k < 8; ++k) {
+    const TrialRow row = run_trial(e, sampler, k);
+    if (row.run.status != Status::timeout) continue;
+    ++timeouts;
+    noisy_rate += row.run.decay_rate > still_decaying_rate(row.run.t_end);
+    CHECK(row.run.decay_scatter > 0.1);
+    CHECK_FALSE(row.run.censored);
+  }
+  CHECK(timeouts >= 4);
+  CHECK(noisy_rate >= 1);  // the rate alone would have called these censored
 }
 
 TEST_CASE(

@@ -54,7 +54,7 @@ struct ResultsFormat {
   const char* name;
   int version;
 };
-constexpr ResultsFormat kResultsFormat{"vsrobust-trials", 7};
+constexpr ResultsFormat kResultsFormat{"vsrobust-trials", 8};
 
 /// "vsrobust-trials/<version>".
 std::string format_string(int version = kResultsFormat.version);

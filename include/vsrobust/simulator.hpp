@@ -373,8 +373,18 @@ class DecayFit {
   void add(double V);
   /// -slope over the last quarter of the samples added, 1/s (NaN with fewer than two).
   double rate(double dt) const;
+  /// The RMS deviation of ln V from that fitted line over the same samples (in e-folds of V;
+  /// NaN where the slope is): how far V scatters about the decay rate() reads.
+  double scatter(double dt) const;
 
  private:
+  struct Sums {  // the least-squares sums over the last quarter's samples j0 ...
+    std::size_t j0 = 0;
+    double n = 0, st = 0, sy = 0, stt = 0, sty = 0;
+    bool fitted = false;  // at least two samples
+  };
+  Sums sums(double dt) const;
+  double time_of(std::size_t j, double dt) const;
   std::vector<double> y_;  // V at indices 0, stride, 2 stride, ... (reserved once)
   std::uint64_t n_ = 0;    // samples added
   std::uint64_t stride_ = 1;
@@ -475,11 +485,26 @@ class PathMetrics {
 constexpr double kStillDecayingFolds = 1.0;
 /// The decay rate (1/s) above which a timeout at t_end is still decaying.
 inline double still_decaying_rate(double t_end) { return kStillDecayingFolds / t_end; }
+/// Under a noisy measurement a decay is visible when V's fall over the fitted window,
+/// decay_rate * t_end / 4 e-folds (the last quarter of the run), exceeds this many times
+/// decay_scatter, the RMS deviation of ln V about the fitted line (equivalently: the line's
+/// R^2 > 1/4). A loop at its noise floor scatters ln V by ~1.3 e-folds with a fitted fall
+/// below 1 (noise-sweep.json); a noise-free decay scatters by rounding, or by its own ringing,
+/// which is why the test applies to noisy measurements only (has_noise_floor): docs/theory.md,
+/// "Still decaying, relative to the horizon".
+constexpr double kVisibleDecay = 2.0;
+struct LoopSetup;
+/// Whether the loop's measurement has a noise floor V settles on: pixel noise, quantization, or
+/// rendered frames (their sensor noise and detector).
+bool has_noise_floor(const LoopSetup& L);
 /// Right-censored: the run timed out at t_end while V still decays (decay_rate >
-/// still_decaying_rate(t_end)), slow rather than stuck (the finite horizon t_max). The one home
-/// of the rule: the `censored` column and every summary read it.
-inline bool is_censored(Status status, double decay_rate, double t_end) {
-  return status == Status::timeout && decay_rate * t_end > kStillDecayingFolds;
+/// still_decaying_rate(t_end)), slow rather than stuck (the finite horizon t_max), and, where
+/// decay_scatter is given (not NaN: a noisy measurement), visibly above that scatter
+/// (kVisibleDecay). The one home of the rule: the `censored` column, which every summary reads
+/// (a file from before the column: the rule on decay_rate alone).
+inline bool is_censored(Status status, double decay_rate, double t_end, double decay_scatter) {
+  return status == Status::timeout && decay_rate * t_end > kStillDecayingFolds &&
+         !(decay_rate * t_end / 4 <= kVisibleDecay * decay_scatter);
 }
 
 /// The relative increases of a Lyapunov function below which steps are not checked: a step
@@ -503,8 +528,9 @@ struct RunResult {
   double Vp_increase_ratio = 0;  // max_Vp_increase / (G dt)^2: above 1, beyond O(dt^2)
   double max_Vc_increase = 0;    // the same for V_c, c = lyap_weight (NaN where (47) fails)
   double Vc_increase_ratio = 0;  // max_Vc_increase / (G dt)^2 (NaN where (47) fails)
-  bool censored = false;         // is_censored(status, decay_rate)
+  bool censored = false;         // is_censored(status, decay_rate, t_end, decay_scatter)
   double decay_rate = 0;         // slope of -ln V over the last quarter of the run, 1/s
+  double decay_scatter = 0;      // RMS of ln V about that line (DecayFit::scatter)
   double max_pixel_error = 0;    // largest ||p_i - p_i*||, px
   double t_end = 0;              // time at which the run stopped, s
   std::uint64_t steps = 0;
@@ -545,6 +571,7 @@ class RunRecorder {
   const LoopSetup& L_;
   const SimulationOptions& o_;
   bool practical_;
+  bool noise_floor_;  // has_noise_floor(L): censored asks for a decay visible above the scatter
   Trajectory* trajectory_;
   RunResult r_;
   std::uint64_t n_steps_ = 0, dwell_steps_ = 0, every_ = 1, window_start_ = 0;

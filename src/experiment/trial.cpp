@@ -59,8 +59,9 @@ namespace vsrobust {
     "max_Vc_increase / (G dt)^2 (G as for Vp_increase_ratio): above 1 V_c grew beyond O(dt^2)",    \
     run.Vc_increase_ratio, 5)                                                                      \
   X(censored, "1", u8,                                                                             \
-    "1 if the run timed out with V still decaying (decay_rate > 1/t_max): right-censored, slow "   \
-    "rather than stuck",                                                                           \
+    "1 if the run timed out with V still decaying (decay_rate > 1/t_max; under pixel noise, "      \
+    "quantization or rendering also decay_rate t_end / 4 > 2 decay_scatter): right-censored, "     \
+    "slow rather than stuck",                                                                      \
     run.censored, 5)                                                                               \
   X(in_theorem_scope, "1", u8,                                                                     \
     "the trial is within Theorem 1's assumptions (the paper's law, exact pixels, a frame every "   \
@@ -69,6 +70,9 @@ namespace vsrobust {
     "sign flip, dt_gain <= 1; a planar target, vanishing points at infinity)",                     \
     in_theorem_scope, 2)                                                                           \
   X(decay_rate, "1/s", f64, "slope of -ln V over the last quarter of the run", run.decay_rate, 1)  \
+  X(decay_scatter, "1", f64,                                                                       \
+    "RMS deviation of ln V from decay_rate's line over the last quarter of the run (e-folds)",     \
+    run.decay_scatter, 8)                                                                          \
   X(max_pixel_error, "px", f64, "largest ||p_i - p_i*|| over the run", run.max_pixel_error, 1)     \
   X(t_end, "s", f64, "time at which the run stopped", run.t_end, 1)                                \
   X(k_omega, "rad/s", f64, "K_omega (38)", in.gains.k_omega, 1)                                    \
@@ -429,7 +433,7 @@ bool start_row(const Experiment& e, const TrialInputs& in, ControllerKind contro
   row.run.status = Status::not_started;
   row.run.converged = false;
   row.run.t_conv = row.run.final_qv_norm = row.run.final_e_norm = row.run.max_qv_after_conv = kNaN;
-  row.run.decay_rate = row.run.max_pixel_error = kNaN;
+  row.run.decay_rate = row.run.decay_scatter = row.run.max_pixel_error = kNaN;
   return false;
 }
 
@@ -542,7 +546,7 @@ BoundaryOutcome boundary_outcome(const TrialRow& row) {
   // summary flags; a slow one may still be on its way out).
   if (row.local.rho >= 1.0) return BoundaryOutcome::unstable;
   if (row.run.converged) return BoundaryOutcome::converged;
-  if (is_censored(row.run.status, row.run.decay_rate, row.run.t_end)) return BoundaryOutcome::slow;
+  if (row.run.censored) return BoundaryOutcome::slow;
   // Diverged, lost, stuck, numerical, depth, fov, degenerate.
   return BoundaryOutcome::unstable;
 }

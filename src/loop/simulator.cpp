@@ -570,26 +570,51 @@ void DecayFit::add(double V) {
   ++n_;
 }
 
-double DecayFit::rate(double dt) const {
-  // Least-squares slope of y against t = (index - first) dt over the samples with index >=
-  // first = n - n/4 (every sample while the stride is 1).
+double DecayFit::time_of(std::size_t j, double dt) const {
+  return static_cast<double>(j * stride_ - (n_ - n_ / 4)) * dt;
+}
+
+DecayFit::Sums DecayFit::sums(double dt) const {
+  // Least-squares sums of y = ln V against t = (index - first) dt over the samples with index
+  // >= first = n - n/4 (every sample while the stride is 1).
   const std::uint64_t first = n_ - n_ / 4;
-  const std::size_t j0 = static_cast<std::size_t>((first + stride_ - 1) / stride_);
-  if (y_.size() <= j0 + 1)
-    return -kNaN;  // (negated like the slope: the file's NaN bits stay as they were)
-  double st = 0, sy = 0, stt = 0, sty = 0;
-  for (std::size_t j = j0; j < y_.size(); ++j) {
-    const double t = static_cast<double>(j * stride_ - first) * dt;
+  Sums f;
+  f.j0 = static_cast<std::size_t>((first + stride_ - 1) / stride_);
+  if (y_.size() <= f.j0 + 1) return f;
+  for (std::size_t j = f.j0; j < y_.size(); ++j) {
+    const double t = time_of(j, dt);
     const double y = elementary::log(std::max(y_[j], 1e-300));
-    st += t;
-    sy += y;
-    stt += t * t;
-    sty += t * y;
+    f.st += t;
+    f.sy += y;
+    f.stt += t * t;
+    f.sty += t * y;
   }
-  const double dn = static_cast<double>(y_.size() - j0);
-  const double den = dn * stt - st * st;
-  const double slope = den > 0 ? (dn * sty - st * sy) / den : kNaN;
+  f.n = static_cast<double>(y_.size() - f.j0);
+  f.fitted = true;
+  return f;
+}
+
+double DecayFit::rate(double dt) const {
+  const Sums f = sums(dt);
+  if (!f.fitted) return -kNaN;  // (negated like the slope: the file's NaN bits stay as they were)
+  const double den = f.n * f.stt - f.st * f.st;
+  const double slope = den > 0 ? (f.n * f.sty - f.st * f.sy) / den : kNaN;
   return -slope;
+}
+
+double DecayFit::scatter(double dt) const {
+  const Sums f = sums(dt);
+  const double den = f.n * f.stt - f.st * f.st;
+  if (!f.fitted || !(den > 0)) return kNaN;
+  const double slope = (f.n * f.sty - f.st * f.sy) / den;
+  const double intercept = (f.sy - slope * f.st) / f.n;
+  double ss = 0;  // a second pass: the sums' cancellation would hide a noise-free run's rounding
+  for (std::size_t j = f.j0; j < y_.size(); ++j) {
+    const double r =
+        elementary::log(std::max(y_[j], 1e-300)) - (intercept + slope * time_of(j, dt));
+    ss += r * r;
+  }
+  return std::sqrt(ss / f.n);
 }
 
 void SteadyWindow::start(std::uint64_t expected_frames) {
@@ -718,10 +743,16 @@ PathStats PathMetrics::stats() const {
   return st;
 }
 
+bool has_noise_floor(const LoopSetup& L) {
+  return L.effects.pixel_noise_px > 0 || L.options.pixel_quantization ||
+         L.options.measurement == MeasurementMode::rendered;
+}
+
 RunRecorder::RunRecorder(const LoopSetup& L, Trajectory* trajectory, int record_every)
     : L_(L),
       o_(L.options),
       practical_(L.options.convergence == Convergence::practical),
+      noise_floor_(has_noise_floor(L)),
       trajectory_(trajectory) {
   const SimulationOptions& o = o_;
   r_.t_conv = kNaN;
@@ -889,7 +920,8 @@ RunResult RunRecorder::finish(const LoopState& s) {
   r.max_pixel_error = std::sqrt(max_pixel2_);
   if (trajectory_ && !recorded_last_) record(*trajectory_, s, r.t_end);
   r.decay_rate = decay_.rate(o.dt);
-  r.censored = is_censored(r.status, r.decay_rate, r.t_end);
+  r.decay_scatter = decay_.scatter(o.dt);
+  r.censored = is_censored(r.status, r.decay_rate, r.t_end, noise_floor_ ? r.decay_scatter : kNaN);
   r.Vp_increase_ratio = r.max_Vp_increase / L_.vp_allowance;
   r.Vc_increase_ratio = r.max_Vc_increase / L_.vp_allowance;  // (NaN where (47) fails)
   const bool ended_running = r.status == Status::converged || r.status == Status::timeout;

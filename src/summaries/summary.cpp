@@ -95,12 +95,17 @@ bool any_finite_value(const std::vector<double>& v) {
 }
 bool is_converged(const TrialTable& t, std::size_t i) { return truthy(t["converged"][i]); }
 
-// is_censored of row i (false where the table lacks status, decay_rate or t_end).
+// Whether row i is censored: its `censored` column, which the loop set (is_censored); in a
+// table without it (a file from before format 5, a table built by hand) the rule on
+// decay_rate alone. False where the table lacks status, decay_rate or t_end too.
 bool row_censored(const TrialTable& t, std::size_t i) {
+  if (t.has("censored") &&
+      std::find(t.missing.begin(), t.missing.end(), "censored") == t.missing.end())
+    return truthy(t["censored"][i]);
   if (!t.has("status") || !t.has("decay_rate") || !t.has("t_end") || !std::isfinite(t["status"][i]))
     return false;
   return is_censored(static_cast<Status>(static_cast<int>(t["status"][i])), t["decay_rate"][i],
-                     t["t_end"][i]);
+                     t["t_end"][i], std::nan(""));
 }
 
 // The rule of is_censored in words, with its rate where every timeout of the rows stopped at
@@ -212,8 +217,7 @@ SettleObservation settle_observation(const TrialTable& t, std::size_t i) {
       std::isfinite(code) ? static_cast<Status>(static_cast<int>(code)) : Status::timeout;
   if (is_converged(t, i) && std::isfinite(t["t_conv"][i]))  // every converged row has a t_conv
     return {t["t_conv"][i], SettleKind::settled};
-  if (is_censored(st, t["decay_rate"][i], t["t_end"][i]))
-    return {t["t_end"][i], SettleKind::censored};
+  if (st == Status::timeout && row_censored(t, i)) return {t["t_end"][i], SettleKind::censored};
   return {t["t_end"][i], SettleKind::never};
 }
 
@@ -577,7 +581,7 @@ Table timeouts_table(const TrialTable& t, const SummaryOptions&) {
     if (static_cast<int>(status[i]) == static_cast<int>(Status::timeout) &&
         !(has_window && std::isfinite(t["frac_inside"][i]))) {
       ++timeouts;
-      if (is_censored(Status::timeout, rate[i], t_end[i])) decaying.push_back(rate[i]);
+      if (row_censored(t, i)) decaying.push_back(rate[i]);
     }
   const double median = quantiles_of(decaying).q[2];
   const auto still = static_cast<std::int64_t>(decaying.size());
@@ -1166,12 +1170,13 @@ Table comparisons_table(const TrialTable& t) {
 const std::vector<SummaryTableDef>& summary_tables() {
   static const std::vector<SummaryTableDef> defs = {
       {"theorem47",
-       {"cond_47", "converged", "status", "decay_rate", "t_end", "in_theorem_scope", "dt_gain",
-        "trial", "Vc_increase_ratio", "cond_49", "cond_49_true", "cond_49_sum", "cond_49_sum_true"},
+       {"cond_47", "converged", "status", "decay_rate", "censored", "t_end", "in_theorem_scope",
+        "dt_gain", "trial", "Vc_increase_ratio", "cond_49", "cond_49_true", "cond_49_sum",
+        "cond_49_sum_true"},
        theorem47_table},
-      {"overall", {"converged", "status", "decay_rate", "t_end"}, overall_table},
+      {"overall", {"converged", "status", "decay_rate", "censored", "t_end"}, overall_table},
       {"status", {"status"}, status_table},
-      {"timeouts", {"status", "decay_rate", "t_end", "frac_inside"}, timeouts_table},
+      {"timeouts", {"status", "decay_rate", "censored", "t_end", "frac_inside"}, timeouts_table},
       {"noise_floor", {"status", "frac_inside"}, noise_floor_table},  // (sensitivity.hpp)
       {"bad_frames", {"frames_rejected", "max_rejected_run", "status"}, bad_frames_table},
       {"conditions_bounds",
@@ -1207,9 +1212,11 @@ const std::vector<SummaryTableDef>& summary_tables() {
       {"by", {"converged"}, by_table},
       {"margins", margin_columns(), margins_table},
       {"times", {"t_conv", "t_end", "decay_rate", "converged"}, times_table},
-      {"settling", {"converged", "status", "t_conv", "t_end", "decay_rate"}, settling_table},
+      {"settling",
+       {"converged", "status", "t_conv", "t_end", "decay_rate", "censored"},
+       settling_table},
       {"settling_curve",
-       {"converged", "status", "t_conv", "t_end", "decay_rate"},
+       {"converged", "status", "t_conv", "t_end", "decay_rate", "censored"},
        settling_curve_table},
       {"steady_state",
        {"frac_inside", "ss_angle_deg_p95", "ss_angle_deg_rms", "ss_e_p95", "ss_e_rms", "ss_e_bias",
@@ -1224,7 +1231,7 @@ const std::vector<SummaryTableDef>& summary_tables() {
        boundary_table},
       {"theorem1",
        {"converged", "status", "cond_49", "cond_49_true", "cond_49_sum", "cond_49_sum_true",
-        "dt_gain", "trial", "decay_rate", "t_end", "in_theorem_scope", "cond_47",
+        "dt_gain", "trial", "decay_rate", "censored", "t_end", "in_theorem_scope", "cond_47",
         "Vc_increase_ratio"},
        theorem1_table},
       {"local_stability",
