@@ -99,8 +99,11 @@ inline void observe_lanes(const StepLanesSetup& S, StepLanes<K>& s, int (&stop)[
   using Mask = MaskLane<K>;
   L(&R)[9] = s.pose.R;
   L(&xf)[3] = s.pose.x;
-  int(&status)[K] = stop;
+  int status[K];  // (stop at the end: a local array the stores to s cannot alias)
   for (int l = 0; l < K; ++l) status[l] = -1;
+  const auto finish = [&] {
+    for (int l = 0; l < K; ++l) stop[l] = status[l];
+  };
   auto end = [&](const Mask& m, Status st) {  // the first status a lane meets is its own
     for (int l = 0; l < K; ++l)
       if (m[l] && status[l] < 0) status[l] = static_cast<int>(st);
@@ -158,6 +161,10 @@ inline void observe_lanes(const StepLanesSetup& S, StepLanes<K>& s, int (&stop)[
   for (int i = 0; i < 4; ++i) {
     normalise_pixel_of(s.Ai, unit_z, vu[i], vv[i], vz[i], yu[0][i], yv[0][i]);
     normalise_pixel_of(s.Ai, unit_z, pu[i], pv[i], pz[i], yu[1][i], yv[1][i]);
+  }
+  // (a loop of its own: zipped in the loop above, GCC 12 built each pair through the stack
+  // from two 8-byte stores, a failed store-to-load forwarding each: BM_LanesStep<2> 1.31x)
+  for (int i = 0; i < 4; ++i) {
     zip_lanes<K>(yu[0][i], yu[1][i], H.u[i]);
     zip_lanes<K>(yv[0][i], yv[1][i], H.v[i]);
   }
@@ -244,6 +251,7 @@ inline void observe_lanes(const StepLanesSetup& S, StepLanes<K>& s, int (&stop)[
     s.pose.w[i] = good ? w[i] : s.pose.w[i];
     s.pose.v[i] = good ? v[i] : s.pose.v[i];
   }
+  finish();
 }
 
 /// advance() for every lane.
