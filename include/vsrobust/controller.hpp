@@ -29,16 +29,12 @@ struct Gains {
   double k_v2 = 3;     // K_v2 (41), m/s
 };
 
-/// (42)
-inline Vector3d translation_error_estimate(double z_ratio, const Vector3d& m_hat_1,
-                                           const Vector3d& m_hat_1_star) {
-  return z_ratio * m_hat_1 - m_hat_1_star;
-}
+/// (42): e_hat = (z1/z1*) m_hat_1 - m_hat_1*.
+Vector3d translation_error_estimate(double z_ratio, const Vector3d& m_hat_1,
+                                    const Vector3d& m_hat_1_star);
 
-/// (38)
-inline Vector3d angular_velocity(const Gains& g, const Vector3d& q_hat_v) {
-  return -g.k_omega * q_hat_v;
-}
+/// (38): omega_c = -K_omega q_hat_v.
+Vector3d angular_velocity(const Gains& g, const Vector3d& q_hat_v);
 
 /// The uncalibrated axis-angle law of [21] (Malis & Chaumette 2002): omega_c = -K_omega
 /// theta_hat u_hat, theta_hat in [0, pi] the angle of R_hat (from its trace), u_hat its axis.
@@ -48,10 +44,8 @@ inline Vector3d angular_velocity_axis_angle(const Gains& g, double theta_hat,
   return -g.k_omega * theta_hat * u_hat;
 }
 
-/// (41)
-inline Vector3d linear_velocity(const Gains& g, const Vector3d& e_hat) {
-  return (g.k_v1 + g.k_v2) * e_hat;
-}
+/// (41): v_c = (K_v1 + K_v2) e_hat.
+Vector3d linear_velocity(const Gains& g, const Vector3d& e_hat);
 
 /// theta u of a 3x3 matrix as ViSP's vpThetaUVector::buildFrom(const vpRotationMatrix&) computes
 /// it (v3.7, with the near-pi fix of issue #371), in ViSP's convention R = exp([theta u]x):

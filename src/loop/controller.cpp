@@ -9,9 +9,33 @@
 #include <stdexcept>
 
 #include "maths/elementary.hpp"
+#include "maths/step_kernel.hpp"
 #include "vsrobust/controller_decomposed.hpp"
 
 namespace vsrobust {
+
+// The paper's law: step_kernel.hpp's arithmetic, the same the loop and its lanes run.
+Vector3d translation_error_estimate(double z_ratio, const Vector3d& m_hat_1,
+                                    const Vector3d& m_hat_1_star) {
+  const double ms[3] = {m_hat_1_star.x(), m_hat_1_star.y(), m_hat_1_star.z()};
+  double e[3];
+  translation_error_estimate_of(z_ratio, m_hat_1.x(), m_hat_1.y(), m_hat_1.z(), ms, e);  // (42)
+  return Vector3d(e[0], e[1], e[2]);
+}
+
+Vector3d angular_velocity(const Gains& g, const Vector3d& q_hat_v) {
+  const double q[3] = {q_hat_v.x(), q_hat_v.y(), q_hat_v.z()};
+  double w[3];
+  angular_velocity_of(-g.k_omega, q, w);  // (38)
+  return Vector3d(w[0], w[1], w[2]);
+}
+
+Vector3d linear_velocity(const Gains& g, const Vector3d& e_hat) {
+  const double e[3] = {e_hat.x(), e_hat.y(), e_hat.z()};
+  double v[3];
+  linear_velocity_of(g.k_v1 + g.k_v2, e, v);  // (41)
+  return Vector3d(v[0], v[1], v[2]);
+}
 
 Vector3d theta_u_visp(const Eigen::Matrix3d& R) {
   constexpr double kMinimum = 1e-4;     // vpThetaUVector::minimum

@@ -237,10 +237,12 @@ inline void observe_lanes(const StepLanesSetup& S, StepLanes<K>& s, int (&stop)[
   L u[3];
   choose_axis_of(up, qh.sign_strength, S.continuity, S.initial_plus, first, good, s.u_prev, u);
   const L ud = (u[0] * up[0] + u[1] * up[1]) + u[2] * up[2];
-  L w[3], v[3];
-  angular_velocity_of(s.minus_k_omega, half_chord, u, w);
-  linear_velocity_of(s.k_v, z_ratio, mh1[0], mh1[1], 1.0, s.m_hat_1_star, v);
-  for (int i = 0; i < 3; ++i) s.q_hat[1 + i] = good ? half_chord * u[i] : s.q_hat[1 + i];
+  L q_hat_v[3], e_hat[3], w[3], v[3];
+  for (int i = 0; i < 3; ++i) q_hat_v[i] = half_chord * u[i];  // (29)
+  angular_velocity_of(s.minus_k_omega, q_hat_v, w);
+  translation_error_estimate_of(z_ratio, mh1[0], mh1[1], 1.0, s.m_hat_1_star, e_hat);
+  linear_velocity_of(s.k_v, e_hat, v);
+  for (int i = 0; i < 3; ++i) s.q_hat[1 + i] = good ? q_hat_v[i] : s.q_hat[1 + i];
   s.q_hat[0] = good ? qh.q0 : s.q_hat[0];
   s.sign_strength = good ? qh.sign_strength : s.sign_strength;
   end(good & (not_finite(w) | not_finite(v)), Status::numerical);

@@ -229,21 +229,15 @@ Twist control_commands(const ControlLaw& law, const ControlInput& in) {
   Twist t;
   if (law.omega) {
     t.omega = law.omega(in);
-  } else {  // (38) with q_hat_v of (29) (step_kernel.hpp, the lanes' code)
-    const double u[3] = {in.u_hat.x(), in.u_hat.y(), in.u_hat.z()};
-    double w[3];
-    angular_velocity_of(-in.gains.k_omega, in.q_hat.half_chord, u, w);
-    t.omega = Vector3d(w[0], w[1], w[2]);
+  } else {  // (38) with q_hat_v of (29)
+    t.omega = angular_velocity(in.gains, in.q_hat_v());
   }
   const Measurement& m = in.measurement;
   if (law.v) {
     t.v = law.v(in);
   } else {  // (41), (42)
-    const double ms[3] = {m.m_hat_1_star.x(), m.m_hat_1_star.y(), m.m_hat_1_star.z()};
-    double v[3];
-    linear_velocity_of(in.gains.k_v1 + in.gains.k_v2, m.z_ratio, m.m_hat_1.x(), m.m_hat_1.y(),
-                       m.m_hat_1.z(), ms, v);
-    t.v = Vector3d(v[0], v[1], v[2]);
+    t.v =
+        linear_velocity(in.gains, translation_error_estimate(m.z_ratio, m.m_hat_1, m.m_hat_1_star));
   }
   return t;
 }

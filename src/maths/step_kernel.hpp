@@ -931,19 +931,23 @@ inline void choose_axis_of(const T (&u_plus)[3], const T& strength, bool continu
   for (int i = 0; i < 3; ++i) u_prev[i] = keep ? u[i] : u_prev[i];
 }
 
-/// omega_c = -K_omega q_hat_v (38), q_hat_v = ||q_hat_v|| u_hat (29).
+/// omega_c = -K_omega q_hat_v (38) (q_hat_v = ||q_hat_v|| u_hat (29): the caller's product).
 template <class T>
-inline void angular_velocity_of(const T& minus_k_omega, const T& half_chord, const T (&u)[3],
-                                T (&w)[3]) {
-  for (int i = 0; i < 3; ++i) w[i] = minus_k_omega * (half_chord * u[i]);
+inline void angular_velocity_of(const T& minus_k_omega, const T (&q_hat_v)[3], T (&w)[3]) {
+  for (int i = 0; i < 3; ++i) w[i] = minus_k_omega * q_hat_v[i];  // (38)
 }
-/// v_c = (K_v1 + K_v2) e_hat (41), e_hat = (z1/z1*) m_hat_1 - m_hat_1* (42).
+/// e_hat = (z1/z1*) m_hat_1 - m_hat_1* (42).
 template <class T, class TZ, class TS>
-inline void linear_velocity_of(const T& k_v, const T& z_ratio, const T& m1x, const T& m1y,
-                               const TZ& m1z, const TS (&m_hat_1_star)[3], T (&v)[3]) {
-  v[0] = k_v * (z_ratio * m1x - m_hat_1_star[0]);
-  v[1] = k_v * (z_ratio * m1y - m_hat_1_star[1]);
-  v[2] = k_v * (z_ratio * m1z - m_hat_1_star[2]);
+inline void translation_error_estimate_of(const T& z_ratio, const T& m1x, const T& m1y,
+                                          const TZ& m1z, const TS (&m_hat_1_star)[3], T (&e)[3]) {
+  e[0] = z_ratio * m1x - m_hat_1_star[0];  // (42)
+  e[1] = z_ratio * m1y - m_hat_1_star[1];
+  e[2] = z_ratio * m1z - m_hat_1_star[2];
+}
+/// v_c = (K_v1 + K_v2) e_hat (41).
+template <class T>
+inline void linear_velocity_of(const T& k_v, const T (&e_hat)[3], T (&v)[3]) {
+  for (int i = 0; i < 3; ++i) v[i] = k_v * e_hat[i];  // (41)
 }
 
 /// Saturation by uniform scaling of the twist (direction kept): |v| <= v_max, |w| <= omega_max
