@@ -76,7 +76,8 @@ struct TrialSpec {
 // (alpha_hat / alpha log-uniform in [0.1, 10], beta the same scale) with a principal point and
 // skew error, the gains, and the paper's initial pose turned and moved (some far enough to
 // leave the image or come too close).
-TrialSpec draw_trial(std::mt19937_64& g, const SimulationOptions& o, const LoopEffects& fx) {
+TrialSpec draw_trial(std::mt19937_64& g, const SimulationOptions& o, const LoopEffects& fx,
+                     std::uint64_t id = 0) {
   std::uniform_real_distribution<double> u(-1.0, 1.0), gain(0.5, 6.0);
   const Scene scene = paper_scene();
   Intrinsics k = intrinsics_of(scene.A);
@@ -89,7 +90,7 @@ TrialSpec draw_trial(std::mt19937_64& g, const SimulationOptions& o, const LoopE
   const Matrix3d A_hat = calibration_matrix(k);
   TrialSpec t;
   t.L = make_loop_setup(scene, A_hat, Gains{gain(g), gain(g), gain(g)}, o, fx,
-                        ControllerKind::quaternion, NoiseKey{1, 0});
+                        ControllerKind::quaternion, NoiseKey{1, id});
   const RelativePose p0 = relative_pose(paper_initial_camera(), scene.desired);
   const double turn = std::uniform_real_distribution<double>(0.0, 2.6)(g);
   t.pose.R = so3_exp(turn * random_unit(g)) * p0.R;
@@ -175,6 +176,7 @@ struct OptionSet {
   const char* name;
   SimulationOptions o;
   LoopEffects fx;
+  void (*per_trial)(int i, LoopEffects& fx) = nullptr;  // what a sweep samples per trial
 };
 
 std::vector<OptionSet> option_sets() {
@@ -200,6 +202,33 @@ std::vector<OptionSet> option_sets() {
   d.o.degenerate_tol = 0.05;
   d.o.diverge_e = 3.0;
   sets.push_back(d);
+  // The camera of a real loop (corrupt_pixels, the frame ring): pixel noise drawn per trial
+  // (its own counters), some trials without; a 30 Hz camera (a frame every 17th period at
+  // dt = 2 ms) with 0 to 3 frames of latency; quantization to whole pixels after the noise.
+  OptionSet e{"pixel noise 0 to 1 px, bad frames zero", {}, {}};
+  e.o.bad_frame = BadFramePolicy::zero;
+  e.per_trial = [](int i, LoopEffects& fx) { fx.pixel_noise_px = 0.25 * (i % 5); };
+  sets.push_back(e);
+  OptionSet f{
+      "30 Hz camera, latency 0 to 3 frames, 0.5 px noise, extrinsic error, continuity", {}, {}};
+  f.o.sign = SignPolicy::continuity;
+  f.fx.frame_rate_hz = 30;
+  f.fx.pixel_noise_px = 0.5;
+  f.per_trial = [](int i, LoopEffects& fx) {
+    fx.latency_frames = i % 4;
+    if (i % 3 != 0) {  // (a third of the trials without: an exact extrinsic in the same lanes)
+      fx.extrinsic_R =
+          Eigen::AngleAxisd(0.035, Vector3d(1.0, i, 2.0).normalized()).toRotationMatrix();
+      fx.extrinsic_t = Vector3d(0.01 * (i % 2), -0.02, 0.005);
+    }
+  };
+  sets.push_back(f);
+  OptionSet q{"quantized pixels, 100 Hz, latency 2, noise 0 or 0.3 px", {}, {}};
+  q.o.pixel_quantization = true;
+  q.fx.frame_rate_hz = 100;
+  q.fx.latency_frames = 2;
+  q.per_trial = [](int i, LoopEffects& fx) { fx.pixel_noise_px = i % 2 ? 0.3 : 0.0; };
+  sets.push_back(q);
   for (OptionSet& s : sets) {
     s.o.measurement = MeasurementMode::image;
     s.o.dt = 0.002;
@@ -216,7 +245,11 @@ TEST_CASE("step_lanes: every lane is observe() + advance() to the bit, step by s
   std::map<int, long> rejections;
   for (const OptionSet& set : option_sets()) {
     std::vector<TrialSpec> trials;
-    for (int i = 0; i < 24; ++i) trials.push_back(draw_trial(g, set.o, set.fx));
+    for (int i = 0; i < 24; ++i) {
+      LoopEffects fx = set.fx;
+      if (set.per_trial) set.per_trial(i, fx);
+      trials.push_back(draw_trial(g, set.o, fx, static_cast<std::uint64_t>(i)));
+    }
     for (const TrialSpec& t : trials) REQUIRE(lanes_pack::fast_path(t.L));
     INFO("option set: " << set.name);
     Counts c1, c2, c4, c4a;
@@ -282,6 +315,17 @@ TEST_CASE("fast_path: default-deny, every loop option the lanes do not implement
     fx = {};
     fx.frame_rate_hz = 1000;  // dt = 1 ms: a frame every period
     CHECK(lanes_pack::fast_path(setup({}, fx)));
+    // the camera of a real loop: noise, a 30 Hz camera, latency, quantization
+    fx.pixel_noise_px = 0.5;
+    fx.frame_rate_hz = 30;
+    fx.latency_frames = kMaxLatencyFrames;
+    o = {};
+    o.pixel_quantization = true;
+    CHECK(lanes_pack::fast_path(setup(o, fx)));
+    // an extrinsic error
+    fx.extrinsic_R = Eigen::AngleAxisd(1e-3, Vector3d::UnitX()).toRotationMatrix();
+    fx.extrinsic_t = Vector3d(0, 0, 1e-3);
+    CHECK(lanes_pack::fast_path(setup(o, fx)));
   }
   auto off_with = [&](auto change) {
     LoopEffects fx;
@@ -289,15 +333,6 @@ TEST_CASE("fast_path: default-deny, every loop option the lanes do not implement
     change(o, fx);
     return !lanes_pack::fast_path(setup(o, fx));
   };
-  CHECK(off_with([](SimulationOptions&, LoopEffects& fx) { fx.pixel_noise_px = 0.1; }));
-  CHECK(off_with([](SimulationOptions& o, LoopEffects&) { o.pixel_quantization = true; }));
-  CHECK(off_with([](SimulationOptions&, LoopEffects& fx) { fx.latency_frames = 1; }));
-  CHECK(off_with([](SimulationOptions&, LoopEffects& fx) { fx.frame_rate_hz = 30; }));
-  CHECK(
-      off_with([](SimulationOptions&, LoopEffects& fx) { fx.extrinsic_t = Vector3d(0, 0, 1e-3); }));
-  CHECK(off_with([](SimulationOptions&, LoopEffects& fx) {
-    fx.extrinsic_R = Eigen::AngleAxisd(1e-3, Vector3d::UnitX()).toRotationMatrix();
-  }));
   CHECK(off_with([](SimulationOptions&, LoopEffects& fx) { fx.lens.k1 = -0.1; }));
   CHECK(off_with([](SimulationOptions&, LoopEffects& fx) { fx.lens.p2 = 1e-4; }));
   CHECK(off_with([](SimulationOptions&, LoopEffects& fx) { fx.lens_hat.k2 = 0.01; }));
@@ -375,7 +410,8 @@ TEST_CASE("simulate_lanes: every result is simulate()'s to the bit, whatever it 
           "[lanes]") {
   // Each option set's trials through simulate_lanes (so its policies run in lanes: fov fail,
   // bad frames zeroed or failing, continuity, saturation), mixed with trials off the fast path
-  // (noise, latency: run one by one) and with per-trial options the lanes do not share (stop on
+  // (a robot's lag, a lens: run one by one), with per-trial camera effects (noise, latency,
+  // frame rate, in the lanes) and with per-trial options the lanes do not share (stop on
   // convergence or not, practical convergence); runs of 2 s, some ending early.
   std::mt19937_64 g(7);
   std::map<int, int> statuses;
@@ -389,8 +425,11 @@ TEST_CASE("simulate_lanes: every result is simulate()'s to the bit, whatever it 
       if (i % 5 == 3) set.o.convergence = Convergence::practical;
       if (i % 6 == 5) set.fx.pixel_noise_px = 0.05;
       if (i % 7 == 6) set.fx.latency_frames = 1;
+      if (i % 4 == 2) set.fx.frame_rate_hz = 60;
+      if (i % 9 == 4) set.fx.robot.time_constant_s = 0.02;        // (off the fast path)
+      if (i % 9 == 7) set.fx.lens.k1 = -0.05;                     // (off the fast path)
       if (i % 3 == 1 && set.fx.v_max > 0.0) set.fx.v_max *= 0.5;  // (per trial, in the lanes)
-      trials.push_back(draw_trial(g, set.o, set.fx));
+      trials.push_back(draw_trial(g, set.o, set.fx, static_cast<std::uint64_t>(i)));
     }
     std::vector<const LoopSetup*> setups;
     std::vector<RelativePose> poses;

@@ -106,26 +106,26 @@ inline bool fast_path(const vsrobust::LoopSetup& L) {
   // Taken whatever their value: in StepLanesSetup (A, x_star, reg, m_v_star, m1_star, z1_star,
   // width, height, diverge_e2, depth_ratio_min, dt, sign, initial_branch, fov, depth_min_m,
   // degenerate_tol, bad_frame, max_rejected_frames, depth_ratio_max, similarity_tol,
-  // regulated); per lane in StepLanes (A_hat_inv, A_hat_inv_affine, targets, vanishing,
-  // m_hat_1_star, k_omega, k_v1, k_v2, v_max, omega_max); read by each lane's RunRecorder only
+  // regulated, pixel_quantization); per lane in StepLanes (A_hat_inv, A_hat_inv_affine,
+  // targets, vanishing, m_hat_1_star, k_omega, k_v1, k_v2, v_max, omega_max, pixel_noise_px,
+  // noise, frame_period_steps, latency_frames, extrinsic_R, extrinsic_t, extrinsic_exact);
+  // read by each lane's RunRecorder only
   // (A_tilde, A_tilde_inv, p_star, vp_allowance, lyap_weight, controller, t_max, the
   // tolerances, dwell_s, stop_on_convergence, convergence, steady_window_s, diverge_e); read
   // before the loop only (A_hat, gains, m_hat_star, m_hat_v_star, dlt_targets, dlt_vanishing,
   // axis_angle_k_omega, homography, vanishing_homography, desired_image: in view and
   // law_gains); read by the image-based laws only, which the lanes do not run (z_star,
-  // n_star_over_d_star, laws); unread without pixel noise (noise); through another field
-  // (frame_rate_hz: frame_period_steps; extrinsic_R, extrinsic_t: extrinsic_exact; robot_exact:
+  // n_star_over_d_star, laws); through another field
+  // (frame_rate_hz: frame_period_steps; robot_exact:
   // robot; vanishing_distance_m: x_v_star); read by measurement "rendered" only, which the
   // lanes do not take (O, desired, render). The others, with the values the lanes implement:
   return measurement == MeasurementMode::image && x_star.size() == 4 &&
          m_v_star.size() == 4 &&  // the paper's 4 + 4 points
          x_v_star.empty() &&  // vanishing points at infinity (vanishing_distance_m: no parallax)
          targets_method == HomographyMethod::minimal &&
-         vanishing_method == HomographyMethod::minimal &&          // the four-point homographies
-         no_lens(lens) && no_lens(lens_hat) &&                     // the pinhole camera
-         pixel_noise_px == 0.0 && !pixel_quantization &&           // exact pixels
-         latency_frames == 0 && frame_period_steps == 1 &&         // a fresh frame every period
-         extrinsic_exact &&                                        // no extrinsic error
+         vanishing_method == HomographyMethod::minimal &&  // the four-point homographies
+         no_lens(lens) && no_lens(lens_hat) &&             // the pinhole camera
+         latency_frames >= 0 && latency_frames <= kMaxLatencyFrames &&  // the ring's frames
          robot.ideal() &&                                          // the command applied exactly
          law != nullptr && !law->omega && !law->v && !law->twist;  // (38) and (41)
 }
@@ -158,6 +158,7 @@ inline StepLanesSetup step_lanes_setup(const vsrobust::LoopSetup& L) {
   S.max_rejected_frames = o.max_rejected_frames;
   S.continuity = o.sign == SignPolicy::continuity;
   S.initial_plus = o.initial_branch == Branch::plus;
+  S.quantize = o.pixel_quantization;
   S.dt = o.dt;
   return S;
 }
@@ -180,6 +181,26 @@ inline void put_trial(StepLanes<K>& s, int l, const vsrobust::LoopSetup& L,
   s.k_v[l] = L.law_gains.k_v1 + L.law_gains.k_v2;
   s.v_max[l] = L.effects.v_max;
   s.omega_max[l] = L.effects.omega_max;
+  s.sigma[l] = L.effects.pixel_noise_px;
+  s.noise_seed[l] = L.noise.seed;
+  s.noise_trial[l] = L.noise.trial;
+  s.period[l] = L.frame_period_steps;
+  s.latency[l] = L.effects.latency_frames;
+  for (int k = 0; k < 9; ++k) s.R_e[k][l] = L.effects.extrinsic_R(k / 3, k % 3);
+  for (int i = 0; i < 3; ++i) s.t_e[i][l] = L.effects.extrinsic_t(i);
+  s.extrinsic[l] = L.extrinsic_exact ? 0 : -1;
+  for (std::size_t f = 0; f < vsrobust::kFrameRing; ++f) {  // (a snapshot not yet taken: zeros)
+    const vsrobust::Snapshot& x_f = x.frames[f];
+    FrameLanes<K>& r = s.ring[f];
+    const bool taken = x_f.p.size() == 4 && x_f.p_v.size() == 4;
+    for (int i = 0; i < 4; ++i) {
+      r.pu[i][l] = taken ? x_f.p[i](0) : 0.0, r.pv[i][l] = taken ? x_f.p[i](1) : 0.0;
+      r.pz[i][l] = taken ? x_f.p[i](2) : 0.0;
+      r.vu[i][l] = taken ? x_f.p_v[i](0) : 0.0, r.vv[i][l] = taken ? x_f.p_v[i](1) : 0.0;
+      r.vz[i][l] = taken ? x_f.p_v[i](2) : 0.0;
+    }
+    r.at_infinity[l] = x_f.at_infinity ? -1 : 0;
+  }
   for (int k = 0; k < 9; ++k) s.pose.R[k][l] = x.R(k / 3, k % 3);
   for (int i = 0; i < 3; ++i) {
     s.pose.x[i][l] = x.x_f(i);
@@ -208,8 +229,8 @@ inline void put_trial(StepLanes<K>& s, int l, const vsrobust::LoopSetup& L,
   s.vanishing_outside[l] = x.vanishing_outside;
 }
 
-/// Lane l of s into a LoopState, in place (the fields step_lanes keeps; the frame ring is not
-/// used).
+/// Lane l of s into a LoopState, in place (the fields step_lanes keeps, but for the ring of
+/// frames, which only the next steps read).
 template <int K>
 inline void read_state(const StepLanes<K>& s, int l, vsrobust::LoopState& x) {
   for (int k = 0; k < 9; ++k) x.R(k / 3, k % 3) = s.pose.R[k][l];

@@ -41,7 +41,17 @@ struct StepLanesSetup {
   int bad_frame;  // vsrobust::BadFramePolicy
   int max_rejected_frames;
   bool continuity, initial_plus;  // the sign policy
+  bool quantize;                  // pixels rounded to whole pixels (pixel_quantization)
   double dt;
+};
+
+/// One camera frame of K trials, as the scalar loop's ring keeps it (Snapshot): the target
+/// pixels (pu, pv, pz) and the vanishing pixels (vu, vv, vz) after the noise and quantization,
+/// and where a vanishing point lay at infinity.
+template <int K>
+struct FrameLanes {
+  Lane<K> pu[4], pv[4], pz[4], vu[4], vv[4], vz[4];
+  MaskLane<K> at_infinity;
 };
 
 /// K loop states, one trial a lane: the pose and commands (PoseLanes), what a step observes,
@@ -61,6 +71,17 @@ struct alignas(8 * K) StepLanes {
   Lane<K> q_cont[4], u_prev[3];
   Lane<K> q[4], q_hat[4], e[3], V, Vp, sign_strength;
   Lane<K> pixels[8];  // the true target pixels (u_i, v_i)
+  // the camera, per trial: the pixel noise's sigma (0: none), and the last frames for the
+  // latency (the scalar loop's LoopState::frames, slot frame % kFrameRing)
+  Lane<K> sigma;
+  FrameLanes<K> ring[vsrobust::kFrameRing];
+  // the extrinsic error (R_e row-major, t_e) and where it is not exact (LoopSetup's
+  // extrinsic_exact false: the command turned into the camera's twist before the move)
+  Lane<K> R_e[9], t_e[3];
+  MaskLane<K> extrinsic;
+  std::uint64_t noise_seed[K], noise_trial[K];  // NoiseKey
+  std::uint64_t period[K];                      // control periods a frame (frame_period_steps)
+  int latency[K];                               // latency_frames
   std::uint64_t k[K];
   int branch[K], rejected[K];  // rejected: -1 none, else a vsrobust::Rejection
   std::uint64_t frames_rejected[K];
@@ -115,22 +136,21 @@ inline void observe_lanes(const StepLanesSetup& S, StepLanes<K>& s, int (&stop)[
   // The true geometry: the 4 + 4 points and their divisions.
   ProjectedFour<L> P;
   project_four_of(S.A, R, xf, S.x_star, S.m_v_star, P);
-  const L(&pu)[4] = P.pu, (&pv)[4] = P.pv, (&pz)[4] = P.pz;
-  const L(&vu)[4] = P.vu, (&vv)[4] = P.vv, (&vz)[4] = P.vz;
   Mask in_front = ~Mask{}, outside{}, at_infinity{};
   for (int i = 0; i < 4; ++i) {
     in_front = in_front & (P.hz[i] > S.depth_min);
     // (the scalar loop stops at the first point too close: only the lanes still in front
     // count the rest, as it does)
-    outside = outside | and_not(in_front, in_image_of(pu[i], pv[i], S.width, S.height));
+    outside = outside | and_not(in_front, in_image_of(P.pu[i], P.pv[i], S.width, S.height));
     at_infinity = at_infinity | (in_front & at_infinity_of(P.wx[i], P.wy[i], P.wz[i]));
-    s.pixels[2 * i] = in_front ? pu[i] : s.pixels[2 * i];
-    s.pixels[2 * i + 1] = in_front ? pv[i] : s.pixels[2 * i + 1];
+    s.pixels[2 * i] = in_front ? P.pu[i] : s.pixels[2 * i];
+    s.pixels[2 * i + 1] = in_front ? P.pv[i] : s.pixels[2 * i + 1];
   }
   end(~in_front, Status::depth);
   Mask vp_outside{};
   for (int i = 0; i < 4; ++i)
-    vp_outside = vp_outside | neither(at_infinity, in_image_of(vu[i], vv[i], S.width, S.height));
+    vp_outside =
+        vp_outside | neither(at_infinity, in_image_of(P.vu[i], P.vv[i], S.width, S.height));
   for (int l = 0; l < K; ++l)
     if (status[l] < 0) {
       s.targets_outside[l] = outside[l];
@@ -151,6 +171,63 @@ inline void observe_lanes(const StepLanesSetup& S, StepLanes<K>& s, int (&stop)[
     end(bad_e & finite, Status::diverged);
     end(bad_e, Status::numerical);
   }
+
+  // The camera's frame, every period-th step of a lane (between frames the lane holds its
+  // command; s.rejected is reset either way), its pixel noise (four draws of two pixels: the
+  // targets 0-1, 2-3, the vanishing points 0-1, 2-3) and quantization, and with latency the
+  // frame of latency frames ago from the lane's ring (before there is one, the command is zero).
+  Mask take{};
+  std::uint64_t frame[K] = {};
+  for (int l = 0; l < K; ++l) {
+    if (status[l] >= 0) continue;
+    s.rejected[l] = -1;
+    const std::uint64_t period = s.period[l];
+    if (period != 1 && s.k[l] % period != 0) continue;
+    frame[l] = period == 1 ? s.k[l] : s.k[l] / period;
+    take[l] = -1;
+  }
+  if (!any_lane(take)) return finish();
+  L(&pu)[4] = P.pu, (&pv)[4] = P.pv, (&pz)[4] = P.pz;
+  L(&vu)[4] = P.vu, (&vv)[4] = P.vv, (&vz)[4] = P.vz;
+  Mask seen_at_infinity = at_infinity;
+  for (int l = 0; l < K; ++l) {
+    if (!take[l]) continue;
+    if (s.sigma[l] > 0.0)
+      for (int j = 0; j < 4; ++j) {
+        L(&u)[4] = j < 2 ? pu : vu;
+        L(&v)[4] = j < 2 ? pv : vv;
+        const int i = 2 * (j % 2);
+        double a[2] = {u[i][l], v[i][l]}, b[2] = {u[i + 1][l], v[i + 1][l]};
+        pixel_noise_draw(s.noise_seed[l], s.noise_trial[l], s.k[l], 4, j, s.sigma[l], a, b);
+        u[i][l] = a[0], v[i][l] = a[1], u[i + 1][l] = b[0], v[i + 1][l] = b[1];
+      }
+    if (S.quantize)
+      for (int i = 0; i < 4; ++i) {
+        pu[i][l] = quantized(pu[i][l]), pv[i][l] = quantized(pv[i][l]);
+        vu[i][l] = quantized(vu[i][l]), vv[i][l] = quantized(vv[i][l]);
+      }
+    const int latency = s.latency[l];
+    if (latency == 0) continue;
+    FrameLanes<K>& now = s.ring[frame[l] % vsrobust::kFrameRing];
+    for (int i = 0; i < 4; ++i) {
+      now.pu[i][l] = pu[i][l], now.pv[i][l] = pv[i][l], now.pz[i][l] = pz[i][l];
+      now.vu[i][l] = vu[i][l], now.vv[i][l] = vv[i][l], now.vz[i][l] = vz[i][l];
+    }
+    now.at_infinity[l] = at_infinity[l];
+    const auto lag = static_cast<std::uint64_t>(latency);
+    if (frame[l] < lag) {  // no image old enough yet: wait, with a zero command
+      take[l] = 0;
+      for (int i = 0; i < 3; ++i) s.pose.v[i][l] = s.pose.w[i][l] = 0.0;
+      continue;
+    }
+    const FrameLanes<K>& seen = s.ring[(frame[l] - lag) % vsrobust::kFrameRing];
+    for (int i = 0; i < 4; ++i) {
+      pu[i][l] = seen.pu[i][l], pv[i][l] = seen.pv[i][l], pz[i][l] = seen.pz[i][l];
+      vu[i][l] = seen.vu[i][l], vv[i][l] = seen.vv[i][l], vz[i][l] = seen.vz[i][l];
+    }
+    seen_at_infinity[l] = seen.at_infinity[l];
+  }
+  if (!any_lane(take)) return finish();
 
   // measure_image: m_hat = A_hat^-1 p on both sets (lane 2 t of the pair: trial t's vanishing
   // points, lane 2 t + 1 its target points).
@@ -191,7 +268,7 @@ inline void observe_lanes(const StepLanesSetup& S, StepLanes<K>& s, int (&stop)[
       if (m[l] && why[l] < 0) why[l] = static_cast<int>(r);
     bad = bad | m;
   };
-  reject(at_infinity, Rejection::degenerate);
+  reject(seen_at_infinity, Rejection::degenerate);
   const RHatMinusI<L> N = r_hat_minus_identity(Rh);
   const L defect = similarity_defect_of(N);
   const FrameTests<L> f = frame_tests_of(cond, Rh, z_ratio, defect, S.degenerate_tol,
@@ -208,8 +285,7 @@ inline void observe_lanes(const StepLanesSetup& S, StepLanes<K>& s, int (&stop)[
   const bool zero = S.bad_frame == static_cast<int>(vsrobust::BadFramePolicy::zero);
   Mask good{};
   for (int l = 0; l < K; ++l) {
-    if (status[l] >= 0) continue;
-    s.rejected[l] = -1;
+    if (status[l] >= 0 || !take[l]) continue;
     if (!bad[l]) {
       good[l] = -1;
       s.rejected_run[l] = 0;
@@ -259,7 +335,17 @@ inline void observe_lanes(const StepLanesSetup& S, StepLanes<K>& s, int (&stop)[
 /// advance() for every lane.
 template <int K>
 inline void advance_lanes(StepLanes<K>& s, double dt) {
-  pose_update_zoh_lanes<K>(s.pose, dt);
+  if (any_lane(s.extrinsic)) {  // (advance: the twist of the camera, where it is not the command)
+    Lane<K> v[3], w[3];
+    extrinsic_twist_of(s.R_e, s.t_e, s.pose.v, s.pose.w, v, w);
+    for (int i = 0; i < 3; ++i) {
+      v[i] = s.extrinsic ? v[i] : s.pose.v[i];
+      w[i] = s.extrinsic ? w[i] : s.pose.w[i];
+    }
+    pose_update_zoh_of<3, 1>(s.pose.R, s.pose.x, v, w, dt);
+  } else {
+    pose_update_zoh_lanes<K>(s.pose, dt);
+  }
   for (int l = 0; l < K; ++l) ++s.k[l];
 }
 

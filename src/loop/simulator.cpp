@@ -190,26 +190,19 @@ void corrupt_pixels(PixelSet& p, PixelSet& p_v, double sigma_px, bool quantize,
   if (sigma_px > 0.0) {
     // Four normals per draw: draw j covers the pixels 2j, 2j + 1 of the targets (j < J) or of
     // the vanishing points (j >= J), J = ceil(N/2); the counter is D step + j (header). An odd
-    // set leaves the last two normals of its last draw unused.
+    // set leaves the last two normals of its last draw unused. (step_kernel.hpp, the lanes'
+    // code)
     const int J = (p.size() + 1) / 2, D = J + (p_v.size() + 1) / 2;
     for (int j = 0; j < D; ++j) {
-      const auto n = normal4(noise.seed, noise.trial, Stream::kPixelNoise,
-                             step * static_cast<std::uint64_t>(D) + static_cast<std::uint64_t>(j));
       PixelSet& set = j < J ? p : p_v;
       const int i = 2 * (j < J ? j : j - J);
-      Vector3d& a = set[i];
-      a.x() += sigma_px * n[0];
-      a.y() += sigma_px * n[1];
-      if (i + 1 < set.size()) {
-        Vector3d& b = set[i + 1];
-        b.x() += sigma_px * n[2];
-        b.y() += sigma_px * n[3];
-      }
+      pixel_noise_draw(noise.seed, noise.trial, step, D, j, sigma_px, set[i].data(),
+                       i + 1 < set.size() ? set[i + 1].data() : nullptr);
     }
   }
   if (quantize) {
-    for (auto& x : p) x.head<2>() = x.head<2>().array().round();
-    for (auto& x : p_v) x.head<2>() = x.head<2>().array().round();
+    for (auto& x : p) x.x() = quantized(x.x()), x.y() = quantized(x.y());
+    for (auto& x : p_v) x.x() = quantized(x.x()), x.y() = quantized(x.y());
   }
 }
 
@@ -492,9 +485,13 @@ void advance(const LoopSetup& L, LoopState& s) {
     if (L.extrinsic_exact) {
       pose_update_zoh(s.R, s.x_f, v_c, omega_c, L.options.dt);
     } else {
-      const Vector3d w = fx.extrinsic_R * omega_c;
-      const Vector3d v = fx.extrinsic_R * v_c + fx.extrinsic_t.cross(w);
-      pose_update_zoh(s.R, s.x_f, v, w, L.options.dt);
+      // (step_kernel.hpp, the lanes' code)
+      const double vc[3] = {v_c.x(), v_c.y(), v_c.z()},
+                   wc[3] = {omega_c.x(), omega_c.y(), omega_c.z()};
+      double v[3], w[3];
+      extrinsic_twist_of(fx.extrinsic_R, fx.extrinsic_t, vc, wc, v, w);
+      pose_update_zoh(s.R, s.x_f, Vector3d(v[0], v[1], v[2]), Vector3d(w[0], w[1], w[2]),
+                      L.options.dt);
     }
   };
   if (L.robot_exact) {

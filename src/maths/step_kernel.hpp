@@ -17,9 +17,12 @@
 #pragma once
 
 #include <cstddef>
+#include <cstdint>
+#include <cstring>
 #include <type_traits>
 
 #include "maths/elementary.hpp"
+#include "vsrobust/random.hpp"
 
 // Lane vectors wider than the baseline's registers are passed between these functions by value
 // (all internal and inlined: no call between two instruction sets sees them), which GCC warns
@@ -346,6 +349,32 @@ inline void normalise_pixel_of(const TA (&Ai)[9], const M& unit_z, const T& px, 
 }
 
 // ---------------------------------------------------------------------------------------------
+// The camera's frame: pixel noise and quantization (src/loop/simulator.cpp, corrupt_pixels).
+
+/// Draw j of the pixel noise of the frame taken at step k, D draws a frame: four standard
+/// normals (normal4 on the stream kPixelNoise at the counter D k + j) for two pixels, a = (x, y)
+/// and b (null: a set's odd last pixel, the draw's last two normals unused): x += sigma n0,
+/// y += sigma n1, and b's coordinates the same with n2, n3. Doubles only: the lanes draw lane by
+/// lane (the counters are per trial).
+inline void pixel_noise_draw(std::uint64_t seed, std::uint64_t trial, std::uint64_t k, int D, int j,
+                             double sigma, double* a, double* b) {
+  const std::array<double, 4> draw =
+      vsrobust::normal4(seed, trial, vsrobust::Stream::kPixelNoise,
+                        k * static_cast<std::uint64_t>(D) + static_cast<std::uint64_t>(j));
+  double n[4];
+  std::memcpy(n, &draw, sizeof n);  // (no inline library function: the AVX2 object calls this)
+  a[0] += sigma * n[0];
+  a[1] += sigma * n[1];
+  if (b) {
+    b[0] += sigma * n[2];
+    b[1] += sigma * n[3];
+  }
+}
+
+/// A pixel coordinate rounded to a whole pixel (halfway cases away from zero: std::round).
+inline double quantized(double x) { return __builtin_round(x); }
+
+// ---------------------------------------------------------------------------------------------
 // The four-point homography pair (include/vsrobust/homography.hpp, homography_4pt_pair).
 
 /// The projective basis of four points y_i ~ (u_i, v_i, 1) about their centroid, per lane: the
@@ -592,6 +621,21 @@ inline void se3_exp_of(const T (&v)[3], const T (&w)[3], T (&S)[3][3], T (&t)[3]
   T A, B, C;
   exp_coefficients_of((w[0] * w[0] + w[1] * w[1]) + w[2] * w[2], A, B, C);
   se3_exp_from(A, B, C, w, v, S, t);
+}
+
+/// The camera's twist (v, w) from the command (v_c, w_c) computed in the frame the controller
+/// believes is the camera, with an extrinsic error (R_e, t_e) between the two (advance,
+/// src/loop/simulator.cpp): w = R_e w_c, v = R_e v_c + t_e x w (R_e row-major or an Eigen
+/// matrix, read in place).
+template <class TR, class TT, class T>
+inline void extrinsic_twist_of(const TR& R_e, const TT& t_e, const T (&v_c)[3], const T (&w_c)[3],
+                               T (&v)[3], T (&w)[3]) {
+  T rv[3];
+  mat_vec(R_e, w_c[0], w_c[1], w_c[2], w);
+  mat_vec(R_e, v_c[0], v_c[1], v_c[2], rv);
+  v[0] = rv[0] + (t_e[1] * w[2] - t_e[2] * w[1]);
+  v[1] = rv[1] + (t_e[2] * w[0] - t_e[0] * w[2]);
+  v[2] = rv[2] + (t_e[0] * w[1] - t_e[1] * w[0]);
 }
 
 /// (R, x) <- (S R, S x + t), R(i, j) at R[RS i + CS j] (row-major: RS = 3, CS = 1; Eigen's

@@ -181,13 +181,22 @@ struct StepBatch {
   StepLanes<K> lanes;
 };
 
+// real_loop: the camera of bench_loop.cpp's BM_StepImageRealLoop (30 Hz, one frame of latency,
+// 0.5 px noise quantized), else every period a noise-free frame.
 template <int K>
-void step_batch(StepBatch<K>& b) {
+void step_batch(StepBatch<K>& b, bool real_loop) {
   SimulationOptions o;
   o.measurement = MeasurementMode::image;
+  LoopEffects fx;
+  if (real_loop) {
+    o.pixel_quantization = true;
+    fx.frame_rate_hz = 30;
+    fx.latency_frames = 1;
+    fx.pixel_noise_px = 0.5;
+  }
   const Scene scene = paper_scene();
   const Vector3d g = paper_gains(1);
-  b.L = make_loop_setup(scene, paper_A_hat(1), Gains{g(0), g(1), g(2)}, o, {},
+  b.L = make_loop_setup(scene, paper_A_hat(1), Gains{g(0), g(1), g(2)}, o, fx,
                         ControllerKind::quaternion, NoiseKey{2010, 0});
   b.s0 = initial_state(b.L, relative_pose(paper_initial_camera(), scene.desired));
   b.S = lanes_pack::step_lanes_setup(b.L);
@@ -202,9 +211,9 @@ void step_batch(StepBatch<K>& b) {
 }
 
 template <int K, class Step>
-void run_step_lanes(benchmark::State& state, Step step) {
+void run_step_lanes(benchmark::State& state, Step step, bool real_loop = false) {
   auto b = std::make_unique<StepBatch<K>>();
-  step_batch(*b);
+  step_batch(*b, real_loop);
   std::int64_t resets = 0;
   for (auto _ : state) {
     int stop[K];
@@ -233,6 +242,22 @@ void BM_LanesStepAvx2(benchmark::State& state) {
     step_lanes4_avx2(&S, &s, stop);
   });
 }
+template <int K>
+void BM_LanesStepRealLoop(benchmark::State& state) {
+  run_step_lanes<K>(
+      state,
+      [](const StepLanesSetup& S, StepLanes<K>& s, int(&stop)[K]) { step_lanes<K>(S, s, stop); },
+      true);
+}
+BENCHMARK_TEMPLATE(BM_LanesStepRealLoop, 2);
+void BM_LanesStepRealLoopAvx2(benchmark::State& state) {
+  run_step_lanes<4>(
+      state,
+      [](const StepLanesSetup& S, StepLanes<4>& s, int(&stop)[4]) {
+        step_lanes4_avx2(&S, &s, stop);
+      },
+      true);
+}
 
 // The AVX2 ones only where the processor has AVX2.
 const bool kAvx2 = [] {
@@ -251,6 +276,7 @@ const bool kAvx2 = [] {
     benchmark::RegisterBenchmark("BM_LanesHomographyPairAvx2/4",
                                  BM_LanesHomographyPair<4, homography_4pt_pair_lanes4_avx2>);
     benchmark::RegisterBenchmark("BM_LanesStepAvx2/4", BM_LanesStepAvx2);
+    benchmark::RegisterBenchmark("BM_LanesStepRealLoopAvx2/4", BM_LanesStepRealLoopAvx2);
   }
   return true;
 }();

@@ -106,6 +106,21 @@ void BM_StepImageNoise(benchmark::State& state) {
 }
 BENCHMARK(BM_StepImageNoise);
 
+// The camera of noise-sweep.json and lab-real-loop.json: 30 Hz (a frame every 33rd period at
+// dt = 1 ms), one frame of latency, 0.5 px noise quantized to whole pixels (bench_lanes.cpp's
+// BM_LanesStepRealLoop steps the same loop in lanes).
+void BM_StepImageRealLoop(benchmark::State& state) {
+  SimulationOptions o;
+  o.measurement = MeasurementMode::image;
+  o.pixel_quantization = true;
+  LoopEffects fx;
+  fx.frame_rate_hz = 30;
+  fx.latency_frames = 1;
+  fx.pixel_noise_px = 0.5;
+  run_steps(state, o, fx);
+}
+BENCHMARK(BM_StepImageRealLoop);
+
 // One whole simulate() of paper simulation 1: 20 s at dt = 1 ms, run to t_max (20000 steps).
 void BM_PaperRun(benchmark::State& state) {
   SimulationOptions o;
