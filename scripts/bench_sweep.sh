@@ -1,9 +1,12 @@
 #!/usr/bin/env bash
-# Sweep timing: trials/s of `vsrobust run experiments/order-of-magnitude.json` with 1 and 2
-# OpenMP threads, the 2-thread speed-up, and the peak resident set size at 10 000 and
-# 100 000 trials. Prints a Markdown table at the end.
+# Sweep timing: trials/s of `vsrobust run experiments/order-of-magnitude.json` (or another
+# experiment file) with 1 and 2 OpenMP threads, the 2-thread speed-up, and the peak resident set
+# size at 10 000 and 100 000 trials. Prints a Markdown table at the end.
 #
-# Usage: scripts/bench_sweep.sh [--trials N] [--no-build] [--baseline COMMIT [--rounds R]]
+# Usage: scripts/bench_sweep.sh [--experiment FILE] [--trials N] [--no-build]
+#                               [--baseline COMMIT [--rounds R]]
+#   --experiment FILE
+#                the experiment file swept (default experiments/order-of-magnitude.json).
 #   --trials N   trials of the two timing runs (default 10000; e.g. 1000 for a quick check).
 #                The RSS runs always use 10 000 and 100 000 trials.
 #   --no-build   do not call scripts/build.sh (use the binary already in BUILD_DIR).
@@ -43,6 +46,9 @@ while [[ $# -gt 0 ]]; do
       [[ "$TRIALS" =~ ^[1-9][0-9]*$ ]] || { echo "bench_sweep.sh: --trials needs a positive integer" >&2; exit 2; }
       shift ;;
     --no-build) BUILD=0; shift ;;
+    --experiment)
+      [[ $# -ge 2 && -f "$2" ]] || { echo "bench_sweep.sh: --experiment needs an experiment file" >&2; exit 2; }
+      EXPERIMENT="$(cd "$(dirname "$2")" && pwd)/$(basename "$2")"; shift 2 ;;
     --baseline)
       [[ $# -ge 2 ]] || { echo "bench_sweep.sh: --baseline needs a commit" >&2; exit 2; }
       BASELINE="$2"; shift 2 ;;
@@ -175,7 +181,7 @@ if [[ -n "$BASELINE" ]]; then
     list() { "$1" --benchmark_list_tests 2>/dev/null | sort -u; }
     COMMON=$(comm -12 <(list "$BASE_BENCH") <(list "$THIS_BENCH") | grep -E '^BM_(Step|Homography|Measure|Estimate|Project|Pose|Se3|Quaternion|Rank|Stage|PaperRun)' || true)
     if [[ -n "$COMMON" ]]; then
-      FILTER="^($(paste -sd'|' <<<"$COMMON" | sed 's/[][()/]/\\&/g'))\$"
+      FILTER="^($(paste -sd'|' <<<"$COMMON" | sed 's/[][()]/\\&/g'))\$"
       # This build's whole step in lanes (BM_LanesStep*, K trials an iteration), in the same
       # rounds: its CPU time per trial-step (1 / items a second) against the base's BM_StepImage.
       LANES=$(list "$THIS_BENCH" | grep -E '^BM_LanesStep' || true)

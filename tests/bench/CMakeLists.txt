@@ -6,8 +6,9 @@ add_executable(vsrobust_bench bench_loop.cpp)
 if(TARGET vsrobust_lanes_avx2)
   # bench_lanes.cpp: the lane-wise code (src/loop/lanes*.hpp) as the library compiles its own (its
   # AVX2 entry points are in the library)
-  target_sources(vsrobust_bench PRIVATE bench_lanes.cpp)
-  set_source_files_properties(bench_lanes.cpp PROPERTIES COMPILE_OPTIONS "-fno-math-errno;-Wno-psabi")
+  target_sources(vsrobust_bench PRIVATE bench_lanes.cpp bench_peak.cpp)
+  set_source_files_properties(bench_lanes.cpp bench_peak.cpp PROPERTIES COMPILE_OPTIONS
+                              "-fno-math-errno;-Wno-psabi")
 endif()
 target_link_libraries(vsrobust_bench PRIVATE vsrobust_core benchmark::benchmark vsrobust_warnings)
 target_include_directories(vsrobust_bench PRIVATE ${PROJECT_SOURCE_DIR}/src)

@@ -16,6 +16,19 @@ classes of the second table overlap; the first table puts each instruction in on
 third splits the floating-point arithmetic and the divisions and square roots into scalar (sd)
 and two-lane (pd) instructions: how much of the step already fills SSE2's two lanes.
 Per step = count / steps (20 001 observe() calls in vsrobust_profile's one paper-1 run).
+The fourth counts element operations (docs/performance.md, "The step against the core's
+peak"): each arithmetic instruction times its lanes (sd 1, pd on xmm 2, on ymm 4), split into
+the flops (add, sub, mul; an FMA two), divisions, square roots and the other floating-point
+operations (comparisons, logic, min, max, conversions, rounding).
+
+The lane step, one trial-step = one lane of one call of step_lanes4_avx2:
+
+  valgrind --tool=callgrind --dump-instr=yes --collect-atstart=no \
+      --toggle-collect='step_lanes4_avx2*' --callgrind-out-file=cg.out \
+      BUILD/tests/bench/vsrobust_bench --benchmark_filter='BM_LanesStepAvx2/4$' \
+      --benchmark_min_time=0.2
+  /usr/bin/python3 tests/bench/instruction_mix.py cg.out BUILD/tests/bench/vsrobust_bench \
+      --steps 4*ITERATIONS   (the iterations the benchmark printed, times its 4 lanes)
 """
 import collections
 import os
@@ -100,17 +113,41 @@ def classify(mn, ops_text):
     return kind, load, store
 
 
+FLOP = re.compile(r"^v?(add|sub|mul)(sd|pd)$")
+FMA = re.compile(r"^vf(n?)m(add|sub)[0-9]{3}(sd|pd)$")
+
+
+def elements(mn, ops_text):
+    """The lanes an arithmetic instruction on doubles works on."""
+    if mn.endswith("sd"):
+        return 1
+    return 4 if "%ymm" in ops_text else 2
+
+
+def element_kind(mn):
+    if FMA.match(mn):
+        return "flops (FMA: two each)"
+    if FLOP.match(mn):
+        return "flops (add, sub, mul)"
+    if re.match(r"^v?div(sd|pd)$", mn):
+        return "divisions"
+    if re.match(r"^v?sqrt(sd|pd)$", mn):
+        return "square roots"
+    return "other floating point (compare, logic, min, max, convert, round)"
+
+
 def main():
     args = [a for a in sys.argv[1:] if not a.startswith("--")]
     steps = 20001
     if "--steps" in sys.argv:
-        steps = int(sys.argv[sys.argv.index("--steps") + 1])
+        steps = int(eval(sys.argv[sys.argv.index("--steps") + 1], {"__builtins__": {}}))
     cg, binary = args[0], args[1]
     self_cost, _calls = parse_callgrind(cg)
     ins = disassemble(binary)
     target = os.path.realpath(binary)
     kinds = collections.Counter()
     widths = collections.Counter()  # floating point by width: scalar (sd) or two lanes (pd)
+    element_ops = collections.Counter()  # element operations by kind
     loads = stores = total = other_objects = 0
     for (ob, addr), cost in self_cost.items():
         if ob is None or os.path.realpath(ob) != target:
@@ -122,6 +159,10 @@ def main():
         kinds[kind] += cost
         if kind in ("fp arithmetic", "div/sqrt") and ins[addr][0][-2:] in ("sd", "pd"):
             widths[(kind, "scalar" if ins[addr][0].endswith("sd") else "two lanes")] += cost
+        if ins[addr][0][-2:] in ("sd", "pd") and (kind in ("fp arithmetic", "div/sqrt")
+                                                  or FMA.match(ins[addr][0])):
+            n = elements(*ins[addr]) * (2 if FMA.match(ins[addr][0]) else 1)
+            element_ops[element_kind(ins[addr][0])] += cost * n
         loads += cost * load
         stores += cost * store
         total += cost
@@ -141,6 +182,11 @@ def main():
     print(f"|---|---:|")
     for (k, w), v in sorted(widths.items()):
         print(f"| {k}, {w} | {v / steps:.0f} |")
+    print()
+    print(f"| element operations (lanes of each instruction) | per step |")
+    print(f"|---|---:|")
+    for k, v in sorted(element_ops.items()):
+        print(f"| {k} | {v / steps:.1f} |")
 
 
 if __name__ == "__main__":
