@@ -90,6 +90,13 @@ add_test(NAME crash_consistency
   COMMAND ${CMAKE_COMMAND} -E env VSROBUST=$<TARGET_FILE:vsrobust> PYTHON=${Python3_EXECUTABLE}
           KILL_SHIM=$<TARGET_FILE:vsrobust_kill_at_write>
           bash ${PROJECT_SOURCE_DIR}/tests/crash_test.sh ${PROJECT_SOURCE_DIR})
+# SIGINT and SIGTERM to scripts/mpirun_sweep.sh under mpirun -np 2: exit 130, the committed rows
+# kept (docs/mpi.md, "Interrupting"; skipped without mpirun, and as root without
+# VSROBUST_PRIVILEGED_TESTS=1).
+add_test(NAME mpi_interrupt
+  COMMAND ${CMAKE_COMMAND} -E env VSROBUST=$<TARGET_FILE:vsrobust> PYTHON=${Python3_EXECUTABLE}
+          bash ${PROJECT_SOURCE_DIR}/tests/mpi_interrupt_test.sh ${PROJECT_SOURCE_DIR})
+set_tests_properties(mpi_interrupt PROPERTIES SKIP_RETURN_CODE 77)
 # Random bit flips of a small results file (tests/fuzz/bitflip.py, issue 28): each copy is
 # refused with a message or reads as the original; no crash, no silent change (a few seconds).
 add_test(NAME bitflip_results

@@ -545,20 +545,7 @@ for k in a["trials"]:
     assert a["trials"][k][:].tobytes() == b["trials"][k][:].tobytes(), k
 PYEOF
   fi
-  # SIGTERM to scripts/mpirun_sweep.sh (docs/mpi.md, "Interrupting"): every rank is asked to
-  # stop (SIGUSR1, which mpirun forwards), the sweep commits what it has, and the exit code is
-  # the sweep's 130, not mpirun's own 1. (SIGINT is not sent here: a script started in the
-  # background by a script ignores it.)
-  "$SRC/scripts/mpirun_sweep.sh" "${MPIRUN[@]:1}" -np 2 "$V" run "$SWEEP" -o "$T/mint.h5" --trials 20000 \
-    --set simulation.t_max=2 --quiet --threads 1 --block 256 >"$T/mint.out" 2>&1 &
-  pid=$!
-  for _ in $(seq 200); do [ -e "$T/mint.h5" ] && break; sleep 0.05; done
-  kill -TERM "$pid"
-  wait "$pid"
-  rc=$?
-  [ "$rc" -eq 130 ] && grep -q -- "--resume" "$T/mint.out" && ok || bad "SIGTERM to mpirun_sweep.sh: exit $rc (want 130): $(cat "$T/mint.out")"
-  "$PY" -c "import h5py; f=h5py.File('$T/mint.h5','r'); n=int(f.attrs['rows_committed']); assert f.attrs['complete']==0 and 0 < n < 20000, n" && ok || bad "SIGTERM to mpirun_sweep.sh: rows not kept"
-  expect 0 "resumable: yes" -- "$V" check "$T/mint.h5"
+  # (SIGINT and SIGTERM to scripts/mpirun_sweep.sh: ctest mpi_interrupt.)
 fi
 
 # A full disk: a clear error, exit 1, the committed rows intact (needs a tmpfs mount: root,

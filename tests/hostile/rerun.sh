@@ -32,14 +32,26 @@ printf '%-4s| %-58s| %-44s| %-15s| %s\n' case "what was tried" expected outcome 
 FAST2='{"name":"fast2","trials":20000,"seed":5,"sampler":"random","calibration":{"alpha_scale":{"dist":"loguniform","min":0.5,"max":2}},"gains":{"k_v1":{"dist":"loguniform","min":1,"max":100}},"simulation":{"t_max":0.02,"dt":0.001},"record":{"trajectories":3,"every":1}}'
 echo "$FAST2" > "$T/fast2.json"
 
-# 1. A crash or a full disk in the index-growth window.
-rc=$( (ulimit -f 11800; runc "$V" run "$T/fast2.json" -o "$T/u.h5" --trials 70000 --quiet) )
-msg="$(first_error)"
-crc=$(runc "$V" check "$T/u.h5")
-rrc=$(runc "$V" run "$T/fast2.json" -o "$T/u.h5" --trials 70000 --quiet --resume)
-n=$("$PY" -c "import h5py,sys; f=h5py.File(sys.argv[1],'r',locking=False); print(int(f.attrs['rows_committed']), int(f.attrs['complete']))" "$T/u.h5" 2>/dev/null)
-judge 1.1 "fast2, 70 000 trials under ulimit -f 11800; check; --resume" "exit 1 named; check 0; resume 0, 70000 rows" "exit $rc ($msg); check $crc; resume $rrc; rows, complete: $n" \
-  $([ "$rc" = 1 ] && [[ "$msg" == *"File too large"* ]] && [ "$crc" = 0 ] && [ "$rrc" = 0 ] && [ "$n" = "70000 1" ]; echo $?)
+# 1. A crash or a full disk in the index-growth window. The issue's limit, 11 800 KiB, fell in
+# the window (trials 65 536..66 559) of its build; rows are larger since (the columns of formats
+# 5 to 7 and the block hashes: ~204 bytes a row, against ~184), and it now falls at trials
+# 58 368..59 391, before the window. So the limit is set from the file itself: the size of a
+# 65 536-trial file plus half a block (1.1), and the issue's figure is kept as 1.1b.
+"$V" run "$T/fast2.json" -o "$T/w64.h5" --trials 65536 --quiet 2>/dev/null
+"$V" run "$T/fast2.json" -o "$T/w65.h5" --trials 66560 --quiet 2>/dev/null
+kb=$(( ($(stat -c %s "$T/w64.h5") + $(stat -c %s "$T/w65.h5")) / 2 / 1024 ))
+rm -f "$T/w64.h5" "$T/w65.h5"
+for c in "1.1 $kb 65536" "1.1b 11800 58368"; do
+  set -- $c
+  rm -f "$T/u.h5"
+  rc=$( (ulimit -f "$2"; runc "$V" run "$T/fast2.json" -o "$T/u.h5" --trials 70000 --quiet) )
+  msg="$(first_error)"
+  crc=$(runc "$V" check "$T/u.h5")
+  rrc=$(runc "$V" run "$T/fast2.json" -o "$T/u.h5" --trials 70000 --quiet --resume)
+  n=$("$PY" -c "import h5py,sys; f=h5py.File(sys.argv[1],'r',locking=False); print(int(f.attrs['rows_committed']), int(f.attrs['complete']))" "$T/u.h5" 2>/dev/null)
+  judge "$1" "fast2, 70 000 trials under ulimit -f $2; check; --resume" "exit 1, trials $3.. named; check 0; resume 0, 70000 rows" "exit $rc ($msg); check $crc; resume $rrc; rows, complete: $n" \
+    $([ "$rc" = 1 ] && [[ "$msg" == *"writing trials $3..$(($3 + 1023)) failed (File too large)"* ]] && [ "$crc" = 0 ] && [ "$rrc" = 0 ] && [ "$n" = "70000 1" ]; echo $?)
+done
 if [ "$(id -u)" -eq 0 ] && mkdir -p "$T/mnt" && mount -t tmpfs -o size=8m tmpfs "$T/mnt" 2>/dev/null; then
   # (--max-disk above the tmpfs: past the bound before work, to the full disk itself)
   rc=$(runc "$V" run "$T/fast2.json" -o "$T/mnt/s.h5" --block 16 --quiet --max-disk 1GB)
@@ -140,8 +152,10 @@ MPIRUN=(mpirun --oversubscribe)
 # Bare mpirun exits 1 on SIGTERM or SIGINT whatever the ranks return (OpenMPI's handler,
 # docs/mpi.md "Interrupting"); scripts/mpirun_sweep.sh turns them into SIGUSR1, which it forwards.
 # (A background job of a script starts with SIGINT ignored, which a shell cannot undo: dfl
-# starts the command with SIGINT at its default, as at a terminal.)
-dfl() { "$PY" -c 'import os, signal, sys; signal.signal(signal.SIGINT, signal.SIG_DFL); os.execvp(sys.argv[1], sys.argv[1:])' "$@"; }
+# starts the command with SIGINT at its default, as at a terminal. Its `exec` makes the pid of
+# the job the command's: without it the signal went to the subshell running dfl, which ignores
+# SIGINT, so the sweep ran to its end, and which SIGTERM killed alone, the sweep running on.)
+dfl() { exec "$PY" -c 'import os, signal, sys; signal.signal(signal.SIGINT, signal.SIG_DFL); os.execvp(sys.argv[1], sys.argv[1:])' "$@"; }
 if command -v mpirun >/dev/null && "$V" --version | grep -q "MPI runner: yes"; then
   id=5
   for how in mpirun mpirun_sweep.sh; do
