@@ -257,6 +257,62 @@ TEST_CASE("results: rows written in blocks read back exactly, rows_committed, co
   CHECK_FALSE(fs::exists(path.path() + ".tmp"));
 }
 
+// docs/results.md, "Crash consistency": a resume copies whole blocks and carries the committed
+// rows of a partial last block (a sweep stopped inside a block) to its first block, which it
+// writes whole, once; its file takes the old one's place only then. Before, it put a copy
+// with the partial chunk in place and rewrote that chunk, committed rows in it, to fill it up.
+TEST_CASE(
+    "results: a resume after a partial block writes that block once, whole, and replaces "
+    "the old file only then",
+    "[results][resume]") {
+  const TempFile path("partial.h5");
+  write_file(path, 6);  // blocks of 4: rows 4 and 5 are a partial block
+  const std::string before = bytes_of(path);
+  {
+    ResultsWriter w = ResultsWriter::resume(path, config(10), 4);
+    CHECK(w.rows_committed() == 6);
+    CHECK(bytes_of(path) == before);  // rows 4 and 5 are not written yet: the old file stays
+  }
+  CHECK(bytes_of(path) == before);  // a resume that added nothing changed nothing
+  CHECK_FALSE(fs::exists(path.path() + ".tmp"));
+  {
+    ResultsWriter w = ResultsWriter::resume(path, config(10), 4);
+    w.append({row(6), row(7)});  // rows 4..7: the block whole
+    CHECK(bytes_of(path) != before);
+    CHECK(ResultsReader(path).rows() == 8);
+    w.append({row(8), row(9)});
+    w.set_complete();
+  }
+  const ResultsReader r(path);
+  CHECK(r.complete());
+  const std::vector<double> k_v1 = r.column("k_v1"), trial = r.column("trial");
+  REQUIRE(k_v1.size() == 10);
+  for (std::size_t k = 0; k < 10; ++k) {
+    CHECK(k_v1[k] == row(static_cast<std::int64_t>(k)).in.gains.k_v1);
+    CHECK(trial[k] == static_cast<double>(k));
+  }
+  // Every chunk read, its checksum and block hash checked: 3 chunks of 4, 4 and 2 rows.
+  CHECK(r.verify().chunks == 3 * static_cast<std::int64_t>(trial_columns().size()));
+}
+
+TEST_CASE(
+    "results: a resume of a file whose rows are all committed, the last block partial, "
+    "writes that block when it completes the file",
+    "[results][resume]") {
+  const TempFile path("partial_end.h5");
+  write_file(path, 10);  // not complete; rows 8 and 9 are the last, partial, block
+  {
+    ResultsWriter w = ResultsWriter::resume(path, config(10), 4);
+    CHECK(w.rows_committed() == 10);
+    w.set_complete();
+  }
+  const ResultsReader r(path);
+  CHECK(r.complete());
+  CHECK(r.rows() == 10);
+  CHECK(r.column("k_v1")[9] == row(9).in.gains.k_v1);
+  CHECK_FALSE(fs::exists(path.path() + ".tmp"));
+}
+
 TEST_CASE(
     "results: config_hash covers the sampling scheme and the control laws' versions (resume key)",
     "[results][resume]") {

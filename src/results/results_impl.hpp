@@ -24,8 +24,9 @@ struct detail::ReaderState {
   /// freshly opened file (the writer may have been half-way through updating metadata).
   template <class F>
   auto retrying(F f) const -> decltype(f());
-  /// Copy /trajectories/<k> (and <k>_<controller>) for k < below into another open file.
-  void copy_trajectories(hid_t destination, std::int64_t below) const;
+  /// Copy the trajectories of the committed trials (/trajectories/<k> and <k>_<controller>, k
+  /// below rows_committed / controllers) into another open file.
+  void copy_trajectories(hid_t destination) const;
 };
 
 /// Open and validate a results file against a schema (ResultsReader uses the build's).

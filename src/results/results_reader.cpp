@@ -198,6 +198,14 @@ std::optional<long long> trajectory_trial(const std::string& name) {
   return k;
 }
 
+// A trajectory of a trial beyond the committed rows: written ahead of its block's commit, and
+// possibly cut by a kill (a link to a group whose header never reached the disk). Not trusted,
+// as the rows beyond rows_committed are not: readers skip it and a resume drops it.
+bool uncommitted(const schema::FileFacts& facts, const std::string& name) {
+  const auto k = trajectory_trial(name);
+  return k && *k >= facts.rows_committed / std::max<std::int64_t>(1, facts.controllers);
+}
+
 // Read every dataset of /trajectories/<name>, checking the group and each dataset's storage, type,
 // size and checksum (FileError naming the first that fails); each is handed to `take`. Returns
 // how many were read. `seen`: the datasets' addresses so far (each trajectory dataset its own).
@@ -287,6 +295,7 @@ VerifyReport ResultsReader::verify() const {
     hsize_t file_size = 0;
     H5Fget_filesize(r.file.get(), &file_size);
     for (const std::string& name : h5::link_names(g.get())) {
+      if (uncommitted(r.facts, name)) continue;
       ++out.trajectories;
       out.trajectory_datasets += static_cast<std::int64_t>(
           read_trajectory_group(r, name, file_size, seen, [](TrajectoryDataset&&) {}));
@@ -316,7 +325,7 @@ std::vector<std::string> ResultsReader::trajectory_names() const {
     const h5::Handle g(H5Gopen2(r.file.get(), schema::kTrajectories, H5P_DEFAULT));
     if (!g.valid()) throw FileError(r.path + ": " + schema::kTrajectories + ": not a group");
     for (const std::string& name : h5::link_names(g.get()))
-      if (trajectory_trial(name)) names.push_back(name);
+      if (trajectory_trial(name) && !uncommitted(r.facts, name)) names.push_back(name);
     return names;
   });
 }
@@ -345,7 +354,7 @@ std::optional<std::string> resume_refusal(const ResultsReader& r) {
   return std::nullopt;
 }
 
-void detail::ReaderState::copy_trajectories(hid_t destination, std::int64_t below) const {
+void detail::ReaderState::copy_trajectories(hid_t destination) const {
   if (H5Lexists(file.get(), schema::kTrajectories, H5P_DEFAULT) <= 0) return;
   std::vector<std::string> names;
   {
@@ -353,8 +362,7 @@ void detail::ReaderState::copy_trajectories(hid_t destination, std::int64_t belo
     names = h5::link_names(g.get());
   }
   for (const auto& name : names) {
-    const auto k = trajectory_trial(name);
-    if (!k || *k >= below) continue;
+    if (!trajectory_trial(name) || uncommitted(facts, name)) continue;
     const std::string p = std::string(schema::kTrajectories) + "/" + name;
     errno = 0;
     if (H5Ocopy(file.get(), p.c_str(), destination, p.c_str(), H5P_DEFAULT, H5P_DEFAULT) < 0)

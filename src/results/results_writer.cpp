@@ -26,6 +26,11 @@ struct detail::WriterState {
   bool defer_rename = false;  // resume: rename once every committed row is copied
   bool failed = false;        // a write failed: nothing more is written to the file
   std::int64_t committed = 0;
+  // resume: the committed rows of the old file's partial last block, not yet written here. They
+  // are written with the first rows that follow them, as one whole block (or by set_complete),
+  // so that no chunk holding committed rows is ever written twice; until then the old file
+  // stays in place (docs/results.md, "Crash consistency").
+  std::vector<TrialRow> carried;
   hsize_t chunk = 1024;
   results_hash::Running hashes;  // block hashes (results_hash.hpp)
 
@@ -199,7 +204,9 @@ ResultsWriter::ResultsWriter(std::unique_ptr<detail::WriterState> impl) : impl_(
 ResultsWriter::ResultsWriter(ResultsWriter&&) noexcept = default;
 ResultsWriter::~ResultsWriter() = default;
 
-std::int64_t ResultsWriter::rows_committed() const { return impl_->committed; }
+std::int64_t ResultsWriter::rows_committed() const {
+  return impl_->committed + static_cast<std::int64_t>(impl_->carried.size());
+}
 
 ResultsWriter ResultsWriter::create(const std::string& path, const std::string& config_json,
                                     std::uint64_t seed, std::int64_t trials, bool force,
@@ -244,23 +251,29 @@ ResultsWriter ResultsWriter::resume(const std::string& path, const std::string& 
     ResultsWriter copy(new_file(std::move(lock), path, config_json, old.seed(), old.trials(),
                                 block_rows, provenance, extent));
     copy.impl_->defer_rename = true;  // the old file stays until every committed row is copied
-    for (std::int64_t first = 0; first < committed; first += block_rows)
+    // Whole blocks are copied; the rows of a partial last block (a sweep stopped inside a
+    // block) are carried to the first append, which writes them with the rows that complete
+    // their block: their chunk is written once, whole.
+    const std::int64_t whole = committed - committed % std::max<std::int64_t>(1, block_rows);
+    for (std::int64_t first = 0; first < whole; first += block_rows)
       copy.append(old.read_rows(first, block_rows));
-    old.impl_->copy_trajectories(copy.impl_->file.get(), committed);
+    copy.impl_->carried = old.read_rows(whole, committed - whole);
+    old.impl_->copy_trajectories(copy.impl_->file.get());
     fresh = std::move(copy.impl_);
   }
   naming(path, [&] {
     fresh->flush();
-    fresh->defer_rename = false;
+    fresh->defer_rename = !fresh->carried.empty();  // in place once the carried rows are
     fresh->put_in_place();
   });
   return ResultsWriter(std::move(fresh));
 }
 
-void ResultsWriter::append(const std::vector<TrialRow>& rows) {
+namespace {
+// Write rows [committed, committed + rows.size()) and commit them.
+void write_rows(detail::WriterState& w, const std::vector<TrialRow>& rows) {
   if (rows.empty()) return;
   const h5::QuietErrors quiet;
-  detail::WriterState& w = *impl_;
   const hsize_t start = static_cast<hsize_t>(w.committed), count = rows.size();
   const hsize_t total = start + count;
   const auto& cols = trial_columns();
@@ -324,6 +337,26 @@ void ResultsWriter::append(const std::vector<TrialRow>& rows) {
   } catch (const WriteError& e) {
     throw fail(e.what());
   }
+}
+
+// The carried rows (WriterState::carried) and the rows that follow them, as one block; then
+// the file takes the place of the old one, whose committed rows it now all holds.
+void write_carried(detail::WriterState& w, const std::vector<TrialRow>& rows) {
+  std::vector<TrialRow> block = std::move(w.carried);
+  w.carried.clear();
+  block.insert(block.end(), rows.begin(), rows.end());
+  write_rows(w, block);
+  writing(w, [&] {
+    w.defer_rename = false;
+    w.put_in_place();
+  });
+}
+}  // namespace
+
+void ResultsWriter::append(const std::vector<TrialRow>& rows) {
+  if (rows.empty()) return;
+  if (impl_->carried.empty()) return write_rows(*impl_, rows);
+  write_carried(*impl_, rows);
 }
 
 namespace {
@@ -394,6 +427,7 @@ void ResultsWriter::set_text_attribute(const std::string& name, const std::strin
 }
 
 void ResultsWriter::set_complete() {
+  if (!impl_->carried.empty()) write_carried(*impl_, {});  // nothing followed them
   const h5::QuietErrors quiet;
   writing(*impl_, [&] {
     h5::write_scalar<std::int32_t>(impl_->file.get(), "complete", 1);
