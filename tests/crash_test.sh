@@ -89,6 +89,31 @@ recover() {
   mv "$f" "$T/done_$n.h5" && ok
 }
 
+# identical REF FILE...: every FILE complete, with /trials bitwise REF's (column digests as
+# tests/regression/digests.py computes them) and the same trajectories.
+identical() {
+  "$PY" - "$SRC" "$@" <<'PYEOF'
+import sys, h5py, numpy as np
+sys.path.insert(0, sys.argv[1] + "/tests/regression")
+from digests import column_digests
+ref = column_digests(sys.argv[2])
+with h5py.File(sys.argv[2], "r") as f:
+    rows = int(f.attrs["rows_committed"])
+    traj = {k: {d: f["trajectories"][k][d][()].tobytes() for d in f["trajectories"][k]} for k in f["trajectories"]}
+bad = 0
+for p in sys.argv[3:]:
+    with h5py.File(p, "r") as f:
+        if f.attrs["complete"] != 1 or int(f.attrs["rows_committed"]) != rows:
+            print(p, "not complete"); bad += 1; continue
+        got = {k: {d: f["trajectories"][k][d][()].tobytes() for d in f["trajectories"][k]} for k in f["trajectories"]}
+    moved = [c for c, h in column_digests(p).items() if ref.get(c) != h]
+    if moved or set(ref) != set(column_digests(p)) or got != traj:
+        print(p, "differs:", moved[:5], "trajectories differ" if got != traj else ""); bad += 1
+print(f"crash: {len(sys.argv) - 3} recovered files identical to the uninterrupted run" if not bad else f"crash: {bad} differ")
+sys.exit(1 if bad else 0)
+PYEOF
+}
+
 # SIGKILL at every STRIDE-th write across the window (a stride prime to the writes of a block,
 # so that the kills fall at every phase of a block: chunk writes, index nodes, object headers,
 # flush, commit marker) and at random writes over the whole sweep. CRASH_TORN=1 makes each kill
@@ -106,6 +131,77 @@ for k in "${points[@]}"; do
   rc=$?
   [ "$rc" -eq 137 ] || { bad "SIGKILL at write $k: exit $rc, want 137"; continue; }
   recover "SIGKILL at write $k" "$f"
+done
+
+# Torn writes, bounded: a kill that cuts a write at a page boundary (the kernel copies a long
+# write page by page, and SIGKILL can stop it between two pages), at CRASH_TORN_KILLS writes
+# that span a page boundary, spread across the window; /trials only (no trajectories: a cut
+# write of /trajectories' symbol-table node, whose entries are sorted by name, can lose
+# committed trajectories; docs/results.md). What such a kill may do: a cut rewrite of a
+# column's index node (its header counts the new entry, the rest of the node is old) hides the
+# chunk of the last committed block. So after each kill, `check` either finds the file sound
+# (and --resume completes it, identical to an uninterrupted run) or refuses it naming rows of
+# the last committed block only, every row before that block reading back as written.
+TEXP="$T/torn.json"
+sed -e "s/\"trajectories\":${CRASH_TRAJECTORIES:-80}/\"trajectories\":0/" "$EXP" > "$TEXP"
+trun() { "$V" run "$TEXP" "${ARGS[@]}" "$@" 2>/dev/null; }
+trun -o "$T/tfull.h5" || bad "uninterrupted run (torn writes)"
+spanning() { rm -f "$T/count.h5"; VSROBUST_COUNT_TORN="$T/count" LD_PRELOAD="$SHIM" trun --trials "$1" -o "$T/count.h5"; cat "$T/count"; }
+tfirst=$(spanning 60)
+tlast=$(spanning 70)
+tkills=${CRASH_TORN_KILLS:-6}
+tdone=() tsound=0 tconfined=0
+for ((i = 0; i < tkills; ++i)); do
+  k=$((tfirst + i * (tlast - tfirst) / tkills))
+  f="$T/t$i.h5"
+  rm -f "$f" "$f.tmp" "$f.lock"
+  { VSROBUST_KILL_AT_TORN=$k LD_PRELOAD="$SHIM" trun -o "$f"; } 2>/dev/null
+  rc=$?
+  [ "$rc" -eq 137 ] || { bad "torn write $k: exit $rc, want 137"; continue; }
+  out="$("$V" check "$f" 2>&1)"
+  rc=$?
+  if [ "$rc" -eq 0 ]; then
+    trun -o "$f" --resume && tdone+=("$f") && tsound=$((tsound + 1)) && ok || bad "torn write $k: --resume failed"
+  elif [ "$rc" -eq 2 ] && "$PY" - "$T/tfull.h5" "$f" "$out" <<'PYEOF'; then
+import re, sys, h5py
+ref, f = h5py.File(sys.argv[1], "r"), h5py.File(sys.argv[2], "r", locking=False)
+n = int(f.attrs["rows_committed"])
+m = re.search(r": /trials/\w+ rows (\d+)\.\.(\d+): ", sys.argv[3])
+assert m and int(m.group(1)) == int(m.group(2)) == n - 1, ("not the last committed block", n, sys.argv[3])
+for c in ref["trials"]:
+    assert f["trials"][c][: n - 1].tobytes() == ref["trials"][c][: n - 1].tobytes(), c
+PYEOF
+    tconfined=$((tconfined + 1))
+    ok
+  else
+    bad "torn write $k: check exit $rc, the damage not confined to the last committed block: $out"
+  fi
+done
+[ "${#tdone[@]}" -gt 0 ] && { identical "$T/tfull.h5" "${tdone[@]}" || bad "torn writes: a recovered file differs"; }
+echo "crash: $tkills torn writes (of $tfirst..$tlast spanning a page): $tsound sound and resumed, $tconfined refused with the damage confined to the last committed block"
+
+# A resume after a partial block (a sweep stopped inside a block: a second Ctrl-C, or a kill with
+# another --block): here 5 rows committed in blocks of 1, resumed in blocks of 8. The resume
+# never writes a chunk twice once it holds committed rows: it carries the 5 rows to its first
+# block and puts its file in place only once that whole block is committed. So a kill at any
+# write of the resume leaves at OUT.h5 either the old file, bitwise, or a file committed to a
+# multiple of 8 rows; before, the resume put its copy (5 rows) in place and then rewrote that
+# chunk to add rows 5..7 (kills at writes 743..1061, every 53rd from 1 to 1591, left that copy in place).
+rm -f "$T/p0.h5"
+{ VSROBUST_KILL_AT_WRITE=$(($(writes 5) + 10)) LD_PRELOAD="$SHIM" run -o "$T/p0.h5"; } 2>/dev/null
+"$PY" -c "import h5py,sys; assert int(h5py.File(sys.argv[1],'r').attrs['rows_committed']) == 5" "$T/p0.h5" ||
+  bad "partial block: the killed sweep did not leave 5 rows committed"
+rm -f "$T/p0.h5.lock" "$T/p0.h5.tmp"
+sum0="$(md5sum < "$T/p0.h5")"
+for ((k = 1; k <= 1100; k += 137)); do
+  f="$T/p.h5"
+  rm -f "$f.tmp" "$f.lock"
+  cp "$T/p0.h5" "$f"
+  { VSROBUST_KILL_AT_WRITE=$k VSROBUST_KILL_TORN=$TORN LD_PRELOAD="$SHIM" "$V" run "$EXP" --block 8 --threads 1 --quiet -o "$f" --resume; } 2>/dev/null
+  [ "$(md5sum < "$f")" = "$sum0" ] ||
+    "$PY" -c "import h5py,sys; n = int(h5py.File(sys.argv[1],'r').attrs['rows_committed']); sys.exit(n % 8 != 0)" "$f" ||
+    { bad "a resume after a partial block, killed at write $k: OUT.h5 holds a partial block being rewritten"; continue; }
+  recover "a resume after a partial block, SIGKILL at write $k" "$f"
 done
 
 # SIGXFSZ: the file size limit at sizes across the window (the sizes of sweeps of 60..70 trials).
@@ -141,26 +237,40 @@ else
   done
 fi
 
-# Every completed file: complete, and /trials bitwise identical to the uninterrupted run's
-# (column digests as tests/regression/digests.py computes them), trajectories included.
-"$PY" - "$SRC" "$T/full.h5" "$T"/done_*.h5 <<'PYEOF' || bad "a recovered file differs from the uninterrupted run"
-import sys, h5py, numpy as np
-sys.path.insert(0, sys.argv[1] + "/tests/regression")
-from digests import column_digests
-ref = column_digests(sys.argv[2])
-with h5py.File(sys.argv[2], "r") as f:
-    traj = {k: {d: f["trajectories"][k][d][()].tobytes() for d in f["trajectories"][k]} for k in f["trajectories"]}
-bad = 0
-for p in sys.argv[3:]:
-    with h5py.File(p, "r") as f:
-        if f.attrs["complete"] != 1 or int(f.attrs["rows_committed"]) != 80:
-            print(p, "not complete"); bad += 1; continue
-        got = {k: {d: f["trajectories"][k][d][()].tobytes() for d in f["trajectories"][k]} for k in f["trajectories"]}
-    moved = [c for c, h in column_digests(p).items() if ref.get(c) != h]
-    if moved or set(ref) != set(column_digests(p)) or got != traj:
-        print(p, "differs:", moved[:5], "trajectories differ" if got != traj else ""); bad += 1
-print(f"crash: {len(sys.argv) - 3} recovered files identical to the uninterrupted run" if not bad else f"crash: {bad} differ")
-sys.exit(1 if bad else 0)
-PYEOF
+
+# The window in the default blocks of 1024 (issue 28's reproduction: its index split at trials
+# 65 536..66 559): a file size limit that falls inside block 64's writes. (The issue's own limit,
+# 11 800 KiB, now falls at trials 58 368..59 391: the columns of formats 5 to 7 and the block
+# hashes made a row ~20 bytes larger; docs/results.md.) The limit is set from the file itself:
+# half-way through the bytes of block 64's chunks in the uninterrupted file (chunks are
+# appended in order), so that it falls inside block 64 whatever a row takes. Light trials
+# (2 steps): the writing is what is tested; 66 blocks, so that each column's index is the
+# sized one of a sweep of more than 64 blocks.
+WEXP="$T/window.json"
+sed -e 's/"trials":80/"trials":67584/' -e 's/"t_max":0.02/"t_max":0.002/' \
+  -e "s/\"trajectories\":${CRASH_TRAJECTORIES:-80}/\"trajectories\":3/" "$EXP" > "$WEXP"
+wrun() { "$V" run "$WEXP" --threads 2 --quiet "$@" 2>/dev/null; }
+wrun -o "$T/wfull.h5" || bad "uninterrupted run (blocks of 1024)"
+kb=$("$PY" -c "
+import h5py, sys
+f = h5py.File(sys.argv[1], 'r')
+chunks = [f['trials'][c].id.get_chunk_info_by_coord((65536,)) for c in f['trials']]
+print((min(i.byte_offset for i in chunks) + max(i.byte_offset + i.size for i in chunks)) // 2 // 1024)" "$T/wfull.h5")
+f="$T/w.h5"
+(ulimit -f "$kb"; exec "$V" run "$WEXP" --threads 2 --quiet -o "$f" 2>"$T/err")
+rc=$?
+if ! grep -qF "writing trials 65536..66559 failed (File too large); the 65536 rows committed before are intact" "$T/err" || [ "$rc" -ne 1 ]; then
+  bad "blocks of 1024, ulimit -f $kb: exit $rc (want 1, in block 64): $(grep -v bounds "$T/err" | tail -1)"
+elif ! out="$("$V" check "$f" 2>&1)" || ! grep -q "rows committed: 65536 of 67584" <<<"$out"; then
+  bad "blocks of 1024, ulimit -f $kb: check: $out"
+elif ! wrun -o "$f" --resume; then
+  bad "blocks of 1024, ulimit -f $kb: --resume failed"
+else
+  identical "$T/wfull.h5" "$f" && ok || bad "blocks of 1024: the recovered file differs from the uninterrupted run"
+fi
+
+# Every completed file: complete, and /trials bitwise identical to the uninterrupted run's,
+# trajectories included.
+identical "$T/full.h5" "$T"/done_*.h5 || bad "a recovered file differs from the uninterrupted run"
 echo "crash: $n kills, $pass passed, $fail failed"
 [ "$fail" -eq 0 ] && [ "$n" -gt 0 ]

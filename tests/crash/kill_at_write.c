@@ -9,6 +9,9 @@
 //                              it, between the pages the kernel copies (a write within one page
 //                              cannot be cut: it is not made at all)
 //   VSROBUST_COUNT_WRITES=F    at exit, the number of such pwrites is written to the file F
+//   VSROBUST_KILL_AT_TORN=N    the Nth of those pwrites that spans a page boundary (the writes
+//                              a kill can cut) is made up to its first page boundary, then the
+//                              kill (VSROBUST_COUNT_TORN=F: at exit, their number, to F)
 //   VSROBUST_FAULT_AT_READ=S   the first pread() of a file not named *.lock raises signal S
 //                              instead: a fault inside the HDF5 library while it reads (HDF5's
 //                              sec2 driver reads with pread), as a damaged file can cause one
@@ -23,7 +26,7 @@
 typedef ssize_t (*pwrite_fn)(int, const void*, size_t, off_t);
 typedef ssize_t (*pread_fn)(int, void*, size_t, off_t);
 
-static long writes = 0;
+static long writes = 0, spanning = 0;
 
 static int is_lock_file(int fd) {
   char link[64], target[4096];
@@ -34,13 +37,18 @@ static int is_lock_file(int fd) {
   return n >= 5 && strcmp(target + n - 5, ".lock") == 0;
 }
 
-static void report(void) {
-  const char* out = getenv("VSROBUST_COUNT_WRITES");
+static void write_count(const char* var, long n) {
+  const char* out = getenv(var);
   if (!out) return;
   FILE* f = fopen(out, "w");
   if (!f) return;
-  fprintf(f, "%ld\n", writes);
+  fprintf(f, "%ld\n", n);
   fclose(f);
+}
+
+static void report(void) {
+  write_count("VSROBUST_COUNT_WRITES", writes);
+  write_count("VSROBUST_COUNT_TORN", spanning);
 }
 
 __attribute__((constructor)) static void init(void) { atexit(report); }
@@ -50,12 +58,18 @@ ssize_t pwrite(int fd, const void* buf, size_t count, off_t offset) {
   if (!real) real = (pwrite_fn)dlsym(RTLD_NEXT, "pwrite");
   if (is_lock_file(fd)) return real(fd, buf, count, offset);
   ++writes;
+  const off_t page = 4096, boundary = (offset / page + 1) * page;
+  const int spans = boundary < offset + (off_t)count;
+  spanning += spans;
   const char* at = getenv("VSROBUST_KILL_AT_WRITE");
+  const char* at_torn = getenv("VSROBUST_KILL_AT_TORN");
+  if (at_torn && spans && atol(at_torn) == spanning) {
+    real(fd, buf, (size_t)(boundary - offset), offset);
+    kill(getpid(), SIGKILL);
+  }
   if (at && atol(at) == writes) {
     const char* torn = getenv("VSROBUST_KILL_TORN");
-    const off_t page = 4096, boundary = (offset / page + 1) * page;
-    if (torn && strcmp(torn, "1") == 0 && boundary < offset + (off_t)count)
-      real(fd, buf, (size_t)(boundary - offset), offset);
+    if (torn && strcmp(torn, "1") == 0 && spans) real(fd, buf, (size_t)(boundary - offset), offset);
     kill(getpid(), SIGKILL);
   }
   return real(fd, buf, count, offset);
