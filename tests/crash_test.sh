@@ -146,9 +146,12 @@ TEXP="$T/torn.json"
 sed -e "s/\"trajectories\":${CRASH_TRAJECTORIES:-80}/\"trajectories\":0/" "$EXP" > "$TEXP"
 trun() { "$V" run "$TEXP" "${ARGS[@]}" "$@" 2>/dev/null; }
 trun -o "$T/tfull.h5" || bad "uninterrupted run (torn writes)"
-spanning() { rm -f "$T/count.h5"; VSROBUST_COUNT_TORN="$T/count" LD_PRELOAD="$SHIM" trun --trials "$1" -o "$T/count.h5"; cat "$T/count"; }
-tfirst=$(spanning 60)
-tlast=$(spanning 70)
+# (The writes that span a page, counted in the whole sweep: a shorter one, --trials 60, has a
+# smaller index node, so fewer of them. The window is then trials 60..70 in proportion.)
+rm -f "$T/count.h5"
+VSROBUST_COUNT_TORN="$T/count" LD_PRELOAD="$SHIM" trun -o "$T/count.h5"
+tfirst=$(($(cat "$T/count") * 60 / 80))
+tlast=$(($(cat "$T/count") * 70 / 80))
 tkills=${CRASH_TORN_KILLS:-6}
 tdone=() tsound=0 tconfined=0
 for ((i = 0; i < tkills; ++i)); do

@@ -198,12 +198,13 @@ std::optional<long long> trajectory_trial(const std::string& name) {
   return k;
 }
 
-// A trajectory of a trial beyond the committed rows: written ahead of its block's commit, and
-// possibly cut by a kill (a link to a group whose header never reached the disk). Not trusted,
-// as the rows beyond rows_committed are not: readers skip it and a resume drops it.
+// A trajectory of a trial beyond the committed rows (a sweep writes trials in order, so beyond
+// the largest committed trial): written ahead of its block's commit, and possibly cut by a kill
+// (a link to a group whose header never reached the disk). Not trusted, as the rows beyond
+// rows_committed are not: readers skip it and a resume drops it.
 bool uncommitted(const schema::FileFacts& facts, const std::string& name) {
   const auto k = trajectory_trial(name);
-  return k && *k >= facts.rows_committed / std::max<std::int64_t>(1, facts.controllers);
+  return k && *k > facts.last_trial;
 }
 
 // Read every dataset of /trajectories/<name>, checking the group and each dataset's storage, type,

@@ -85,6 +85,7 @@ struct FileFacts {
   std::vector<bool> present;  // per column of the schema's table: the file's version has it
   std::int64_t rows_committed = 0, rows = 0;  // rows = the shortest column
   std::int64_t trials = 0, controllers = 1;
+  std::int64_t last_trial = -1;  // the largest trial of the committed rows (-1: none)
   std::uint64_t seed = 0;
   bool complete = false;
   std::string config;

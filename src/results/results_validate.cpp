@@ -331,6 +331,8 @@ std::vector<std::string> validate(hid_t f, const std::string& path, const Schema
   const int converged = column_index("converged") >= 0
                             ? index[static_cast<std::size_t>(column_index("converged"))]
                             : -1;
+  const int trial =
+      column_index("trial") >= 0 ? index[static_cast<std::size_t>(column_index("trial"))] : -1;
   std::int64_t mismatch_row = -1, mismatches = 0;
   std::string mismatch;
   std::vector<std::vector<double>> piece(rules.size());
@@ -351,6 +353,10 @@ std::vector<std::string> validate(hid_t f, const std::string& path, const Schema
           }
         }
       }
+      if (trial >= 0)
+        for (const double k : piece[static_cast<std::size_t>(trial)])
+          if (k > static_cast<double>(facts.last_trial) && k < 9e18)  // (9e18: refused above)
+            facts.last_trial = static_cast<std::int64_t>(k);
       if (status >= 0 && converged >= 0)  // converged is "status == converged"
         for (std::int64_t j = 0; j < n; ++j) {
           const double s = piece[static_cast<std::size_t>(status)][static_cast<std::size_t>(j)];
