@@ -10,6 +10,8 @@
 #   EFBIG    the file size limit (ulimit -f) set at sizes across the window (the program
 #            ignores SIGXFSZ: exit 1 with the message);
 #   ENOSPC   a small tmpfs, only with VSROBUST_PRIVILEGED_TESTS=1 (it mounts: root).
+# And: SIGKILL while a resume continues a partial block; a torn write (cut at a page boundary,
+# bounded: what it may damage is checked); EFBIG inside block 64 of the default blocks of 1024.
 # Usage: VSROBUST=path/to/vsrobust PYTHON=python3 KILL_SHIM=path/to/kill_at_write.so \
 #        crash_test.sh SOURCE_DIR
 set -u
@@ -221,6 +223,14 @@ for ((kb = lo; kb <= hi; kb += step)); do
   [ "$rc" -eq 1 ] && grep -qE "failed \(File too large\); (the [0-9]+ rows committed before are intact|nothing was committed)" "$T/err" || { bad "ulimit -f $kb: exit $rc (want 1): $(tail -1 "$T/err")"; continue; }
   recover "SIGXFSZ at $kb KiB" "$f"
 done
+
+# A write error before the first commit (ulimit -f 8: the file's first flush fails): exit 1 with
+# the message, no crash at exit (it segfaulted, 139), no OUT.h5 (issue 28, 7).
+rm -f "$T/early.h5" "$T/early.h5.tmp"
+(ulimit -f 8; exec "$V" run "$EXP" "${ARGS[@]}" -o "$T/early.h5" 2>"$T/err")
+rc=$?
+[ "$rc" -eq 1 ] && grep -q "^vsrobust: error: $T/early.h5: .*failed (File too large)" "$T/err" && [ ! -e "$T/early.h5" ] && ok ||
+  bad "ulimit -f 8: exit $rc (want 1), $(grep -v bounds "$T/err" | tail -1)"
 
 # ENOSPC: a tmpfs of a size across the window; the sweep stops with exit 1, the file (copied
 # out of the full filesystem) is checked and resumed.

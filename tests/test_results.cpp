@@ -257,6 +257,21 @@ TEST_CASE("results: rows written in blocks read back exactly, rows_committed, co
   CHECK_FALSE(fs::exists(path.path() + ".tmp"));
 }
 
+// Issue 28, 6: a results file whose `config` is nested 29 000 levels deep (58 000 bytes, within
+// an attribute's 59 999) crashed the reader's JSON parser; it is refused by the nesting limit
+// of every JSON text (docs/cli.md), before anything is parsed that deep.
+TEST_CASE("results: a stored config nested deeper than the JSON limit is refused, not parsed",
+          "[results]") {
+  const TempFile path("deep_config.h5");
+  write_file(path, 4, true);
+  const std::size_t n = 29000;
+  tamper(path,
+         [&](hid_t f) { h5::write_text(f, "config", std::string(n, '[') + std::string(n, ']')); });
+  CHECK_THROWS_WITH(ResultsReader(path),
+                    Contains(path.path() + ": attribute config: not JSON (config: /0/0/") &&
+                        Contains(": nested deeper than the 64 levels"));
+}
+
 // docs/results.md, "Crash consistency": a resume copies whole blocks and carries the committed
 // rows of a partial last block (a sweep stopped inside a block) to its first block, which it
 // writes whole, once; its file takes the old one's place only then. Before, it put a copy
