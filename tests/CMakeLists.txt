@@ -36,7 +36,8 @@ add_executable(vsrobust_tests
   test_rendered.cpp
   test_lanes.cpp
   test_lanes_step.cpp
-  test_worst.cpp)
+  test_worst.cpp
+  test_gain_protocol.cpp)
 # Catch2's own runner (CATCH_CONFIG_MAIN), not code under test: unoptimised, without debug
 # information or sanitizers, in every build. It is the suite's most expensive file to compile
 # (13 s in Release, 39 s of CPU under ASan at -O1; 6 s like this) and its speed does not matter.

@@ -45,6 +45,9 @@ constexpr double kCancellation =
 constexpr double kFloorReached = 1e-20;  // V below this: a run is at its round-off floor (~1e-27)
 constexpr double kBoxSearch =
     1e-6;  // DIRECT-L then BOBYQA on a smooth closed form of one or two parameters: its extreme
+constexpr double kMatchedDecayFit =
+    0.08;  // kDecayFit where a law's two slowest modes are within ~20% (homography_2d's split
+           // pair, ibvs): the last quarter's slope still mixes them
 constexpr double kLinearisedDecay =
     0.02;  // decay_rate of a run from 3 deg vs another's: higher-order terms and the log fit
 constexpr double kNoiseFloorP95 =

@@ -7,6 +7,7 @@
 // Jacobian. No second implementation of the loop: every law, lens, N points and option the
 // loop has is covered because the map is the loop's step.
 #include <complex>
+#include <functional>
 #include <cstdint>
 #include <limits>
 #include <optional>
@@ -77,5 +78,32 @@ struct LocalStability {
 /// map itself (ray_iterations), with central differences of step `step`.
 LocalStability local_stability(const LoopSetup& setup, double step = kLocalStabilityStep,
                                double amplitude = kLocalStabilityAmplitude);
+
+}  // namespace vsrobust
+
+namespace vsrobust {
+
+/// match_decay_rate stops when the decay rate is the target's to this (relative).
+constexpr double kGainMatchTolerance = 1e-5;
+/// At most this many evaluations of local_stability.
+constexpr int kGainMatchEvaluations = 12;
+
+/// The gain scale of simulation.gain_protocol = "matched_local" (docs/laws.md).
+struct GainMatch {
+  double scale = 1;  // the factor on all three gains (1 where no factor matches)
+  double decay_rate = std::numeric_limits<double>::quiet_NaN();  // decay_rate_local at scale
+  int evaluations = 0;                                           // local_stability calls spent
+  bool matched = false;  // |decay_rate / target - 1| <= kGainMatchTolerance
+};
+
+/// The factor c on a law's gains at which its loop, linearised at the goal (local_stability),
+/// has the decay rate `target` (1/s): setup_at(c) is the loop with the gains c K_omega, c K_v1,
+/// c K_v2. In continuous time every eigenvalue of a linear loop scales with c, so c = target /
+/// rate(1); the sampled loop (hold, frame period, latency) bends that line, so c is refined by
+/// the secant on (ln c, ln rate) from c = 1 and the first guess. Where rate(1) is not positive
+/// or finite, or no c within kGainMatchEvaluations reaches the target (a sampled loop's rate
+/// peaks at some gain and falls beyond it), the best c found is returned with matched = false
+/// (c = 1 if no evaluation had a positive rate).
+GainMatch match_decay_rate(const std::function<LoopSetup(double scale)>& setup_at, double target);
 
 }  // namespace vsrobust

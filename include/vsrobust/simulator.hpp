@@ -65,6 +65,14 @@ VSROBUST_ENUM(Rejection, VSROBUST_REJECTIONS)
 #define VSROBUST_AXIS_ANGLE_GAINS(X) X(matched) X(same) X(matched_local)
 VSROBUST_ENUM(AxisAngleGain, VSROBUST_AXIS_ANGLE_GAINS)
 
+/// The gain protocol of the laws (experiment key simulation.gain_protocol, docs/laws.md):
+/// "shared" runs every law at its fixed mapping of the experiment's K_omega, K_v1, K_v2 (with
+/// axis_angle_k_omega); "matched_local" scales all three of a law's gains, per trial, by the one
+/// factor at which its loop linearised at the goal decays as fast as the quaternion law's on the
+/// same trial (decay_rate_local; match_decay_rate in local_stability.hpp).
+#define VSROBUST_GAIN_PROTOCOLS(X) X(shared) X(matched_local)
+VSROBUST_ENUM(GainProtocol, VSROBUST_GAIN_PROTOCOLS)
+
 /// Outcome of one closed loop; the codes (the order of the list) are stored in the results
 /// file, with the names in the attribute `names`.
 ///   converged   ||q_v|| < tol_qv and ||e|| < tol_e held for dwell_s
@@ -119,6 +127,7 @@ struct SimulationOptions {
   double depth_ratio_max = 10;   // z1/z1* outside [1/depth_ratio_max, depth_ratio_max]: rejected
   double similarity_tol = 0.5;  // the similarity defect above which R_hat is no rotation's likeness
   AxisAngleGain axis_angle_k_omega = AxisAngleGain::matched;
+  GainProtocol gain_protocol = GainProtocol::shared;
   // The homography estimators (image mode): from the target points (H_hat, hence z1/z1*) and
   // from the vanishing points (R_hat). Experiments default them by the counts: minimal for 4,
   // dlt above (default_homography_method).

@@ -48,13 +48,18 @@ struct BoundaryEdges {
 
 /// The loop of trial inputs `in` under `controller` (the calibrated ideal measures with the true A,
 /// A_tilde = I, and corrects the true lens): what simulate() runs and local_stability() linearises.
-LoopSetup trial_setup(const Experiment& e, const TrialInputs& in, ControllerKind controller);
+/// Under simulation.gain_protocol = "matched_local" a law other than the paper's runs at its
+/// gains times the factor of match_decay_rate (the quaternion law's decay_rate_local on the same
+/// trial as its target), written to *gain_scale when given (1 otherwise).
+LoopSetup trial_setup(const Experiment& e, const TrialInputs& in, ControllerKind controller,
+                      double* gain_scale = nullptr);
 
 /// The loop linearised at its equilibrium over one camera frame (local_stability.hpp), noise
 /// off: NaN where the trial did not run or the map could not be evaluated.
 struct LocalColumns {
   double rho = std::numeric_limits<double>::quiet_NaN();         // spectral radius
   double decay_rate = std::numeric_limits<double>::quiet_NaN();  // -2 ln(rho) / T, 1/s
+  double gain_scale = std::numeric_limits<double>::quiet_NaN();  // on the gains (gain_protocol)
 };
 
 /// The parallax of vanishing features at a finite distance (scene.vanishing_distance_m) at the

@@ -682,6 +682,13 @@ void fields(A& a, SimulationKeys& s) {
             "(so K_omega / 2 again) and N = M, column i vee of the skew part of A_tilde [e_i]x "
             "A_tilde^-1, for the theta u laws (docs/theory.md, \"A fair theta u baseline\")"},
            o.axis_angle_k_omega);
+  a.choice({"gain_protocol", "",
+            "the gains each law runs at: \"shared\" at its fixed mapping of K_omega, K_v1, K_v2 "
+            "(with axis_angle_k_omega); \"matched_local\" per trial at that mapping times the one "
+            "factor on all three gains at which the law's loop, linearised at the goal "
+            "(decay_rate_local), decays as fast as the quaternion law's on the same trial (the "
+            "column gain_scale; docs/laws.md, \"The gain protocol\")"},
+           o.gain_protocol);
   a.integer({"max_rejected_frames", "1",
              "more consecutive rejected frames than this end the trial with status lost (30: a "
              "second at 30 Hz)",

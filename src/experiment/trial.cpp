@@ -276,6 +276,9 @@ namespace vsrobust {
   X(decay_rate_local, "1/s", f64,                                                                  \
     "decay rate of V that rho_local predicts, -2 ln(rho_local) / frame period (cf. decay_rate)",   \
     local.decay_rate, 5)                                                                           \
+  X(gain_scale, "1", f64,                                                                          \
+    "the factor on the law's K_omega, K_v1, K_v2 (simulation.gain_protocol; 1: shared)",           \
+    local.gain_scale, 8)                                                                           \
   X(parallax_R_hat_bias, "1", f64,                                                                 \
     "||R_hat - R_hat_inf||_F at the initial pose without noise: the vanishing features' parallax " \
     "(R_hat_inf: exact directions; 0 at infinite distance)",                                       \
@@ -438,9 +441,9 @@ bool start_row(const Experiment& e, const TrialInputs& in, ControllerKind contro
 }
 
 // The trial's loop linearised at its equilibrium (noise off): the row's rho_local columns.
-LocalColumns local_columns(const LoopSetup& L) {
+LocalColumns local_columns(const LoopSetup& L, double gain_scale) {
   const LocalStability ls = local_stability(L);
-  return {ls.rho, ls.decay_rate};
+  return {ls.rho, ls.decay_rate, gain_scale};
 }
 
 // The parallax columns: the noise-free frame at the initial pose measured with the landmarks
@@ -458,21 +461,36 @@ ParallaxColumns parallax_columns(const LoopSetup& L, const RelativePose& pose) {
 }
 }  // namespace
 
-LoopSetup trial_setup(const Experiment& e, const TrialInputs& in, ControllerKind controller) {
-  const bool calibrated = control_law(controller).calibrated;
-  const Matrix3d& A_hat = calibrated ? in.A : in.A_hat;
-  LoopEffects fx = in.effects;
-  if (calibrated) fx.lens_hat = fx.lens;
-  return make_loop_setup(trial_scene(e, in), A_hat, in.gains, e.simulation, fx, controller,
-                         NoiseKey{e.seed, static_cast<std::uint64_t>(in.stream)});
+LoopSetup trial_setup(const Experiment& e, const TrialInputs& in, ControllerKind controller,
+                      double* gain_scale) {
+  const Scene scene = trial_scene(e, in);
+  const auto setup = [&](ControllerKind law, double scale) {
+    const bool calibrated = control_law(law).calibrated;
+    const Matrix3d& A_hat = calibrated ? in.A : in.A_hat;
+    LoopEffects fx = in.effects;
+    if (calibrated) fx.lens_hat = fx.lens;
+    const Gains g{scale * in.gains.k_omega, scale * in.gains.k_v1, scale * in.gains.k_v2};
+    return make_loop_setup(scene, A_hat, g, e.simulation, fx, law,
+                           NoiseKey{e.seed, static_cast<std::uint64_t>(in.stream)});
+  };
+  double scale = 1;
+  if (e.simulation.gain_protocol == GainProtocol::matched_local &&
+      !control_law(controller).paper_law) {
+    // The quaternion law's rate on this trial is the target (docs/laws.md, "The gain protocol").
+    const double target = local_stability(setup(ControllerKind::quaternion, 1.0)).decay_rate;
+    scale = match_decay_rate([&](double c) { return setup(controller, c); }, target).scale;
+  }
+  if (gain_scale != nullptr) *gain_scale = scale;
+  return setup(controller, scale);
 }
 
 TrialRow simulate_trial(const Experiment& e, const TrialInputs& in, ControllerKind controller,
                         Trajectory* trajectory) {
   TrialRow row;
   if (!start_row(e, in, controller, row)) return row;
-  const LoopSetup L = trial_setup(e, in, controller);
-  row.local = local_columns(L);
+  double scale = 1;
+  const LoopSetup L = trial_setup(e, in, controller, &scale);
+  row.local = local_columns(L, scale);
   row.parallax = parallax_columns(L, in.pose);
   row.run = simulate(L, in.pose, trajectory, e.record.every);
   row.in_theorem_scope = in_theorem_scope(e, row);
@@ -504,8 +522,9 @@ class RowSource : public detail::LaneSource {
       const ControllerKind c = e_.controllers[static_cast<std::size_t>(j % nc_)];
       if (!start_row(e_, in, c, rows_[j])) continue;
       auto& slot = live_[j];
-      slot = std::make_unique<LoopSetup>(trial_setup(e_, in, c));
-      rows_[j].local = local_columns(*slot);
+      double scale = 1;
+      slot = std::make_unique<LoopSetup>(trial_setup(e_, in, c, &scale));
+      rows_[j].local = local_columns(*slot, scale);
       rows_[j].parallax = parallax_columns(*slot, in.pose);
       setup = slot.get();
       pose = in.pose;

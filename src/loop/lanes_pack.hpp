@@ -90,8 +90,9 @@ inline bool fast_path(const vsrobust::LoopSetup& L) {
                                 tol_angle_deg, tol_pixel_px, dwell_s, stop_on_convergence,
                                 convergence, steady_window_s, fov, depth_min_m, diverge_e,
                                 degenerate_tol, pixel_quantization, bad_frame, max_rejected_frames,
-                                depth_ratio_max, similarity_tol, axis_angle_k_omega, homography,
-                                vanishing_homography, desired_image, laws, render] = options;
+                                depth_ratio_max, similarity_tol, axis_angle_k_omega, gain_protocol,
+                                homography, vanishing_homography, desired_image, laws, render] =
+      options;
   [[maybe_unused]] const auto& [pixel_noise_px, frame_rate_hz, latency_frames, v_max, omega_max,
                                 extrinsic_R, extrinsic_t, lens, lens_hat, robot,
                                 vanishing_distance_m] = effects;
@@ -113,7 +114,7 @@ inline bool fast_path(const vsrobust::LoopSetup& L) {
   // (A_tilde, A_tilde_inv, p_star, vp_allowance, lyap_weight, controller, t_max, the
   // tolerances, dwell_s, stop_on_convergence, convergence, steady_window_s, diverge_e); read
   // before the loop only (A_hat, gains, m_hat_star, m_hat_v_star, dlt_targets, dlt_vanishing,
-  // axis_angle_k_omega, homography, vanishing_homography, desired_image: in view and
+  // axis_angle_k_omega, gain_protocol, homography, vanishing_homography, desired_image: in view and
   // law_gains); read by the image-based laws only, which the lanes do not run (z_star,
   // n_star_over_d_star, laws); through another field
   // (frame_rate_hz: frame_period_steps; robot_exact:

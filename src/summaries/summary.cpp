@@ -986,6 +986,27 @@ Table local_stability_table(const TrialTable& t, const SummaryOptions&) {
   return tab;
 }
 
+// The gain protocol (simulation.gain_protocol = "matched_local"): the factors on a law's gains
+// and the decay rates they give, where some factor is not 1.
+Table gains_table(const TrialTable& t, const SummaryOptions&) {
+  if (!t.has("gain_scale")) return {};
+  const std::vector<double>& scale = t["gain_scale"];
+  if (std::none_of(scale.begin(), scale.end(),
+                   [](double c) { return std::isfinite(c) && c != 1.0; }))
+    return {};
+  Table tab;
+  tab.id = "gains";
+  tab.title =
+      "Gains matched at the goal (simulation.gain_protocol = \"matched_local\"): K_omega, K_v1, "
+      "K_v2 times gain_scale, so that decay_rate_local is the quaternion law's on the trial "
+      "(quantiles)";
+  tab.key_columns = 1;
+  tab.columns = quantile_columns({{"quantity", "quantity", ""}});
+  for (const std::string c : {"gain_scale", "decay_rate_local"})
+    if (t.has(c)) tab.add_row(quantile_cells({Cell::text(c)}, quantiles_of(t[c])));
+  return tab;
+}
+
 // The trials that disagree with rho_local (bugs), as the Theorem 1 flags: the notes in Markdown,
 // the counts and trial lists in the other formats.
 Table local_stability_bugs_table(const TrialTable& t, const SummaryOptions&) {
@@ -1237,6 +1258,7 @@ const std::vector<SummaryTableDef>& summary_tables() {
       {"local_stability",
        {"rho_local", "status", "trial", "init_angle_deg", "init_translation_m", "z1_star"},
        local_stability_table},
+      {"gains", {"gain_scale", "decay_rate_local"}, gains_table},
       {"local_stability_bugs",
        {"rho_local", "status", "trial", "init_angle_deg", "init_translation_m", "z1_star"},
        local_stability_bugs_table},

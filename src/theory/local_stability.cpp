@@ -305,3 +305,46 @@ LocalStability local_stability(const LoopSetup& setup, double h, double s) {
 }
 
 }  // namespace vsrobust
+
+namespace vsrobust {
+
+GainMatch match_decay_rate(const std::function<LoopSetup(double)>& setup_at, double target) {
+  GainMatch best;
+  if (!(target > 0) || !std::isfinite(target)) return best;
+  // g(x) = ln(rate(e^x) / target); the secant on it from x = 0 and the continuous-time guess.
+  const auto g = [&](double x, double& rate) {
+    ++best.evaluations;
+    rate = local_stability(setup_at(std::exp(x))).decay_rate;
+    return rate > 0 && std::isfinite(rate) ? std::log(rate / target)
+                                           : std::numeric_limits<double>::quiet_NaN();
+  };
+  double best_error = std::numeric_limits<double>::infinity();
+  const auto keep = [&](double x, double y, double rate) {
+    if (std::isfinite(y) && std::abs(y) < best_error) {
+      best_error = std::abs(y);
+      best.scale = std::exp(x);
+      best.decay_rate = rate;
+    }
+  };
+  double rate = 0;
+  double x0 = 0, y0 = g(x0, rate);
+  keep(x0, y0, rate);
+  if (!std::isfinite(y0)) return best;
+  double x1 = -y0, y1 = g(x1, rate);  // rate proportional to the gain: c = target / rate(1)
+  keep(x1, y1, rate);
+  while (std::isfinite(y1) && std::abs(y1) > kGainMatchTolerance &&
+         best.evaluations < kGainMatchEvaluations) {
+    const double slope = (y1 - y0) / (x1 - x0);
+    if (!(slope > 0)) break;  // past the rate's peak: no secant step towards the target
+    const double x2 = x1 - y1 / slope;
+    x0 = x1;
+    y0 = y1;
+    x1 = x2;
+    y1 = g(x1, rate);
+    keep(x1, y1, rate);
+  }
+  best.matched = best_error <= kGainMatchTolerance;
+  return best;
+}
+
+}  // namespace vsrobust
