@@ -314,15 +314,15 @@ GainMatch match_decay_rate(const std::function<LoopSetup(double)>& setup_at, dou
   // g(x) = ln(rate(e^x) / target); the secant on it from x = 0 and the continuous-time guess.
   const auto g = [&](double x, double& rate) {
     ++best.evaluations;
-    rate = local_stability(setup_at(std::exp(x))).decay_rate;
-    return rate > 0 && std::isfinite(rate) ? std::log(rate / target)
+    rate = local_stability(setup_at(elementary::exp(x))).decay_rate;
+    return rate > 0 && std::isfinite(rate) ? elementary::log(rate / target)
                                            : std::numeric_limits<double>::quiet_NaN();
   };
   double best_error = std::numeric_limits<double>::infinity();
   const auto keep = [&](double x, double y, double rate) {
     if (std::isfinite(y) && std::abs(y) < best_error) {
       best_error = std::abs(y);
-      best.scale = std::exp(x);
+      best.scale = elementary::exp(x);
       best.decay_rate = rate;
     }
   };
@@ -330,6 +330,8 @@ GainMatch match_decay_rate(const std::function<LoopSetup(double)>& setup_at, dou
   double x0 = 0, y0 = g(x0, rate);
   keep(x0, y0, rate);
   if (!std::isfinite(y0)) return best;
+  best.matched = std::abs(y0) <= kGainMatchTolerance;
+  if (best.matched) return best;      // at the target already (c = 1)
   double x1 = -y0, y1 = g(x1, rate);  // rate proportional to the gain: c = target / rate(1)
   keep(x1, y1, rate);
   while (std::isfinite(y1) && std::abs(y1) > kGainMatchTolerance &&
