@@ -1,6 +1,6 @@
 // The processor's floating-point peak with AVX2's four doubles, the bound docs/performance.md
-// sets the lane step against ("The step against the core's peak"): independent chains of one
-// operation, enough of them to cover its latency, so that each measures the throughput of the
+// sets the lane step against ("The lane step against the AVX2 peak rates"): independent chains of
+// one operation, enough of them to cover its latency, so that each measures the throughput of the
 // execution units alone. Counters: element operations a second (a fused multiply-add counts
 // two flops, each lane of a vector one element). Registered only where the processor has AVX2
 // and FMA; compiled for them by target attributes, whatever the build's flags.

@@ -28,7 +28,9 @@ The lane step, one trial-step = one lane of one call of step_lanes4_avx2:
       BUILD/tests/bench/vsrobust_bench --benchmark_filter='BM_LanesStepAvx2/4$' \
       --benchmark_min_time=0.2
   /usr/bin/python3 tests/bench/instruction_mix.py cg.out BUILD/tests/bench/vsrobust_bench \
-      --steps 4*ITERATIONS   (the iterations the benchmark printed, times its 4 lanes)
+      --steps 4*CALLS   (callgrind counts every run Google Benchmark makes while it picks the
+                          iteration count, 1 + 10 + 100 + ... + the printed iterations: take the
+                          calls of the toggled function from the profile, times its 4 lanes)
 """
 import collections
 import os
