@@ -30,6 +30,7 @@ add_executable(vsrobust_tests
   test_sweep.cpp
   test_sensitivity.cpp
   test_targets.cpp
+  test_outliers.cpp
   test_parallax.cpp
   test_lens.cpp
   test_calibration_file.cpp

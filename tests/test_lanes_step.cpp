@@ -333,6 +333,7 @@ TEST_CASE("fast_path: default-deny, every loop option the lanes do not implement
     change(o, fx);
     return !lanes_pack::fast_path(setup(o, fx));
   };
+  CHECK(off_with([](SimulationOptions&, LoopEffects& fx) { fx.outlier_rate = 0.01; }));
   CHECK(off_with([](SimulationOptions&, LoopEffects& fx) { fx.lens.k1 = -0.1; }));
   CHECK(off_with([](SimulationOptions&, LoopEffects& fx) { fx.lens.p2 = 1e-4; }));
   CHECK(off_with([](SimulationOptions&, LoopEffects& fx) { fx.lens_hat.k2 = 0.01; }));

@@ -15,8 +15,10 @@ using PixelSet = Points;  // homogeneous pixels [u, v, 1], N >= 4 of them (fixed
 /// How a homography is estimated from its point pairs (simulation.homography,
 /// simulation.vanishing_homography): "minimal", the closed-form solution through exactly four
 /// pairs (homography_4pt, the paper's case); "dlt", the normalised DLT over all pairs
-/// (homography_dlt_n), the least-squares estimate of a practitioner's whole target.
-#define VSROBUST_HOMOGRAPHY_METHODS(X) X(minimal) X(dlt)
+/// (homography_dlt_n), the least-squares estimate of a practitioner's whole target; "ransac",
+/// the DLT over the consensus set of minimal fits (homography_ransac: robust to gross errors,
+/// simulation.outliers; N >= 5).
+#define VSROBUST_HOMOGRAPHY_METHODS(X) X(minimal) X(dlt) X(ransac)
 VSROBUST_ENUM(HomographyMethod, VSROBUST_HOMOGRAPHY_METHODS)
 
 /// The default method for a set of n points: minimal for four (every earlier result), dlt above.
@@ -39,6 +41,9 @@ struct DesiredView {
   HomographyMethod targets_method = HomographyMethod::minimal,
                    vanishing_method = HomographyMethod::minimal;
   int regulated = 0;  // the index of the point whose m_hat_1 (8) the controller regulates
+  // ransac: its options, A_hat's pixel scale and the subsets' key (set: 0 the vanishing points,
+  // 1 the target points; the seed and trial are the loop's, make_loop_setup)
+  RansacSetup ransac;
 };
 
 /// The desired view for N target and M vanishing pixels; `minimal` needs exactly four of its
@@ -47,7 +52,7 @@ DesiredView make_desired_view(const Matrix3d& A_hat, const PixelSet& p_star,
                               const PixelSet& p_v_star,
                               HomographyMethod targets = HomographyMethod::minimal,
                               HomographyMethod vanishing = HomographyMethod::minimal,
-                              int regulated = 0);
+                              int regulated = 0, const RansacOptions& ransac = {});
 
 struct Measurement {
   Matrix3d R_hat;      // (14), scaled to det 1

@@ -147,6 +147,12 @@ struct LoopEffectsSpec {
   Distribution latency_frames = Distribution::fixed(0);  // frames (integers, <= 15)
   Distribution v_max = Distribution::fixed(0);           // m/s; 0: no saturation
   Distribution omega_max = Distribution::fixed(0);       // rad/s; 0: no saturation
+  // Gross pixel errors ("simulation.outliers"): per frame and pixel, with probability rate, a
+  // displacement of magnitude_px in a uniform direction; rate 0: none.
+  struct Outliers {
+    Distribution rate = Distribution::fixed(0);           // 1, in [0, 1]
+    Distribution magnitude_px = Distribution::fixed(20);  // px, >= 0
+  } outliers;
 };
 
 /// The camera-to-effector calibration error (experiment key "extrinsic").

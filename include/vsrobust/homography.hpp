@@ -22,6 +22,7 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <cstdint>
 #include <limits>
 
 #include "vsrobust/fixed_vector.hpp"
@@ -337,5 +338,43 @@ HomographyEstimate homography_dlt_n(const FixedVector<Vector3d, Cap>& x,
                                     const FixedVector<Vector3d, Cap>& y) {
   return homography_dlt_n(prepare_dlt_source(x), dehomogenise(y));
 }
+
+/// RANSAC's settings (experiment key simulation.ransac).
+struct RansacOptions {
+  double threshold_px = 3.0;  // a pair is an inlier when its transfer error is below this, px
+  int iterations = 100;       // the minimal subsets tried per homography and frame
+};
+
+/// What a RANSAC fit needs besides its pairs: the options, the map from a displacement of the
+/// normalised y side to pixels (the upper-left 2 x 2 of A_hat: the loop's y = A_hat^-1 p) and
+/// the counter-based key of its subsets (the trial's seed and index; set tells a trial's
+/// homographies apart).
+struct RansacSetup {
+  RansacOptions options;
+  Eigen::Matrix2d to_pixels = Eigen::Matrix2d::Identity();
+  std::uint64_t seed = 0, trial = 0, set = 0;
+};
+
+/// A RANSAC fit's diagnostics.
+struct RansacOutcome {
+  int inliers = 0;  // the consensus set's size (0: no subset gave a homography)
+  int subsets = 0;  // subsets that gave a homography (the others had three collinear points)
+  FixedVector<bool, kMaxPoints> inlier;  // per pair: in the consensus set
+};
+
+/// The homography y_i ~ G x_i robust to gross errors in the y_i (Fischler & Bolles 1981;
+/// Hartley & Zisserman, Alg. 4.4): options.iterations minimal subsets of four distinct pairs,
+/// drawn by the counter-based generator (Stream::kRansac, counter set iterations + iteration:
+/// the same subsets every frame of a trial, drawn independently of the pixels), each fitted
+/// through its four pairs (homography_4pt); a pair is an inlier of a fit when its transfer error
+/// ||to_pixels (y_i - G x_i / z)|| is below threshold_px; the largest consensus set wins (ties:
+/// the smaller sum of squared inlier errors, then the earlier subset) and the estimate is the
+/// normalised DLT over it (homography_dlt_n). Subsets with three collinear points (conditioning
+/// below 1e-9) are skipped; when none gives a homography the estimate is NaN (the loop's frame
+/// is then rejected as degenerate). N >= 5 pairs (with four every subset is the whole set).
+/// When every pair is an inlier the estimate is homography_dlt_n over all pairs, to the bit.
+HomographyEstimate homography_ransac(const FixedVector<Vector3d, kMaxPoints>& x, const PlanarSet& y,
+                                     const RansacSetup& r,
+                                     RansacOutcome* outcome = nullptr);  // src/maths/homography.cpp
 
 }  // namespace vsrobust

@@ -15,6 +15,8 @@ enum class Stream : std::uint64_t {
   kBoundary = 4,     // the direction of a boundary search
   kExtrinsic = 5,    // the axis of the extrinsic rotation error and the lever-arm direction
   kRenderNoise = 6,  // rendered frames' sensor noise, counter = frame (W H / 4) + pixel / 4
+  kOutliers = 7,     // gross pixel errors (simulation.outliers), counter = step (N + M) + pixel
+  kRansac = 8,       // RANSAC's minimal subsets, counter = set iterations + iteration
 };
 
 /// Four uniforms in (0, 1) (53-bit, never 0 or 1) for (seed, trial, stream, counter).

@@ -133,6 +133,7 @@ struct SimulationOptions {
   // dlt above (default_homography_method).
   HomographyMethod homography = HomographyMethod::minimal;
   HomographyMethod vanishing_homography = HomographyMethod::minimal;
+  RansacOptions ransac;  // homography "ransac": its threshold and iterations (simulation.ransac)
   DesiredImage desired_image = DesiredImage::taught;  // experiment key scene.desired_image
   LawOptions laws;       // the built-in laws' settings (experiment key "ibvs")
   RenderOptions render;  // experiment key render (rendered only)
@@ -153,6 +154,9 @@ struct LoopEffects {
   // The vanishing features' distance from the desired camera centre, m (scene.
   // vanishing_distance_m): infinity, exact directions; finite, landmarks with parallax.
   double vanishing_distance_m = std::numeric_limits<double>::infinity();
+  // Gross pixel errors (simulation.outliers): in each frame each target and vanishing pixel is,
+  // with probability outlier_rate, displaced by outlier_magnitude_px in a uniform direction.
+  double outlier_rate = 0, outlier_magnitude_px = 0;
 };
 
 constexpr int kMaxLatencyFrames = 15;
@@ -273,7 +277,8 @@ struct LoopState {
   std::optional<Rejection> rejected;  // this step's frame was rejected (bad_frame hold or zero)
   std::uint64_t frames_rejected = 0;  // frames rejected so far
   int rejected_run = 0, max_rejected_run = 0;  // consecutive rejected frames: now, and the longest
-  std::array<Snapshot, kFrameRing> frames;     // the last frames, for latency (latency_frames > 0)
+  std::uint64_t outliers = 0;  // pixels displaced by gross errors so far (effects.outlier_rate)
+  std::array<Snapshot, kFrameRing> frames;  // the last frames, for latency (latency_frames > 0)
   // measurement rendered: the detector's last detections (its seeds at the next frame)
   PixelSet detected_p, detected_p_v;
   bool tracking = false;  // the last frame's detection succeeded (else: search the whole frame)
@@ -323,6 +328,14 @@ inline double lyapunov_V(const Vector4d& q, const Vector3d& e, Branch branch) {
 /// normals) covers target pixels 2j, 2j + 1 for j < ceil(N/2), then vanishing pixels alike;
 /// its counter is step D + j with D = ceil(N/2) + ceil(M/2) (for the paper's 4 + 4: 4 step + j,
 /// as before N was a parameter).
+/// Gross errors of one frame (simulation.outliers): each of the N target and M vanishing pixels
+/// is, with probability rate, displaced by magnitude_px in a uniform direction. Pixel i (the
+/// targets first, then the vanishing points) draws one uniform4 of (noise key, Stream::
+/// kOutliers, counter step (N + M) + i): u0 < rate makes it an outlier, 2 pi u1 its direction.
+/// Returns the number displaced; rate = 0 leaves the pixels as they are and draws nothing.
+int add_outliers(PixelSet& p, PixelSet& p_v, double rate, double magnitude_px,
+                 const NoiseKey& noise, std::uint64_t step);
+
 void corrupt_pixels(PixelSet& p, PixelSet& p_v, double sigma_px, bool quantize,
                     const NoiseKey& noise, std::uint64_t step);
 
@@ -545,6 +558,7 @@ struct RunResult {
   std::uint64_t steps = 0;
   std::uint64_t frames_rejected = 0;  // frames whose measurement was rejected
   int max_rejected_run = 0;           // the longest run of consecutive rejected frames
+  std::uint64_t outliers = 0;         // pixels displaced by gross errors (simulation.outliers)
   double t_settle = std::numeric_limits<double>::quiet_NaN();  // practical: the state stays in the
                                                                // ball from here to t_max
   // The last exit from the 2 % band, ||q_v|| <= 0.02 ||q_v(0)|| and ||e|| <= 0.02 ||e(0)|| (a

@@ -538,6 +538,33 @@ void fields(A& a, Bounds& b) {
            b.m1_star_norm_max);
 }
 
+template <class A>
+void fields(A& a, LoopEffectsSpec::Outliers& x) {
+  a.distribution({"rate", "1",
+                  "the probability, in [0, 1], that a target or vanishing pixel of a frame is a "
+                  "gross error (a corner on the wrong edge, a mismatched feature), drawn anew for "
+                  "every pixel of every frame (a distribution: per trial)",
+                  between(0, 1)},
+                 x.rate);
+  a.distribution({"magnitude_px", "px",
+                  "the length of a gross error's displacement, in a uniformly random direction, "
+                  ">= 0 (a distribution: per trial)",
+                  kNonNegative},
+                 x.magnitude_px);
+}
+
+template <class A>
+void fields(A& a, RansacOptions& r) {
+  a.number({"threshold_px", "px",
+            "a point pair is an inlier of a minimal fit when its transfer error is below this, "
+            "in pixels of the estimate A_hat, > 0",
+            kPositive},
+           r.threshold_px);
+  a.integer({"iterations", "1", "minimal subsets of four pairs tried per homography and frame",
+             between(1, 100000)},
+            r.iterations);
+}
+
 /// "simulation" holds the fixed loop options and the loop effects that are distributions.
 struct SimulationKeys {
   SimulationOptions& o;
@@ -566,6 +593,13 @@ void fields(A& a, SimulationKeys& s) {
   a.flag({"pixel_quantization", "",
           "round measured pixels to whole pixels (after the noise); image mode only"},
          o.pixel_quantization);
+  // Written back only when gross errors are drawn (the configs of earlier files stay as they were).
+  a.only_if(s.fx.outliers.rate.sampled() || s.fx.outliers.rate.value > 0)
+      .object({"outliers", "",
+               "gross pixel errors (image mode only): in each frame each target and vanishing "
+               "pixel is, with probability rate, displaced by magnitude_px in a uniformly random "
+               "direction, before the Gaussian noise (docs/outliers.md); column outliers_drawn"},
+              s.fx.outliers);
   a.choice({"sign", "",
             "the sign of the rotation axis u_hat: \"resolved\" (from R_hat at every step) or "
             "\"continuity\" (the "
@@ -713,8 +747,9 @@ void fields(A& a, SimulationKeys& s) {
                "closed-form solution "
                "through exactly four points (the paper's; needs N = 4), or \"dlt\", the normalised "
                "DLT (Hartley's "
-               "conditioning) over all N points, a least-squares fit; default: minimal for N = 4, "
-               "dlt above"},
+               "conditioning) over all N points, a least-squares fit, or \"ransac\", the DLT over "
+               "the consensus set of minimal fits on random subsets of four (robust to gross "
+               "errors; needs N >= 5; key ransac); default: minimal for N = 4, dlt above"},
               o.homography);
   a.infer_default_if(o.vanishing_homography, default_homography_method(s.scene.m_v_star.size()),
                      true);
@@ -722,8 +757,13 @@ void fields(A& a, SimulationKeys& s) {
       .choice({"vanishing_homography", "",
                "the same for the homography of the M vanishing points, which gives R_hat (14): "
                "\"minimal\" (needs M = "
-               "4) or \"dlt\"; default: minimal for M = 4, dlt above"},
+               "4), \"dlt\" or \"ransac\" (needs M >= 5); default: minimal for M = 4, dlt above"},
               o.vanishing_homography);
+  a.only_if(o.homography == HomographyMethod::ransac ||
+            o.vanishing_homography == HomographyMethod::ransac)
+      .object({"ransac", "",
+               "the settings of homography \"ransac\" (read by it only; docs/outliers.md)"},
+              o.ransac);
   a.distribution(
       {"v_max", "m/s",
        "saturation of the linear velocity |v_c| (the twist is scaled uniformly); 0: none",

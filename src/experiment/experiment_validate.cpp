@@ -86,6 +86,11 @@ void validate(const Experiment& e) {
   if (o.measurement == MeasurementMode::oracle && (noise.sampled() || noise.value > 0))
     fail("/simulation/pixel_noise_px", decl::distribution_json(noise),
          "must be 0 with measurement \"oracle\" (noise applies to the image mode only)");
+  const Distribution& outlier_rate = e.effects.outliers.rate;
+  if (o.measurement != MeasurementMode::image && (outlier_rate.sampled() || outlier_rate.value > 0))
+    fail("/simulation/outliers/rate", decl::distribution_json(outlier_rate),
+         "must be 0 unless measurement is \"image\" (gross errors are drawn on the projected "
+         "pixels)");
   if (o.measurement == MeasurementMode::rendered) {
     if (!detail::rendered_available())
       fail("/simulation/measurement", "rendered",
@@ -256,6 +261,14 @@ void validate(const Experiment& e) {
     fail("/simulation/vanishing_homography", "minimal",
          "needs exactly 4 vanishing points (scene.vanishing has " + std::to_string(mv.size()) +
              "): use \"dlt\"");
+  if (o.homography == HomographyMethod::ransac && s.O.size() < 5)
+    fail("/simulation/homography", "ransac",
+         "needs at least 5 target points (scene.points has " + std::to_string(s.O.size()) +
+             "; with four every subset is the whole set): use \"minimal\"");
+  if (o.vanishing_homography == HomographyMethod::ransac && mv.size() < 5)
+    fail("/simulation/vanishing_homography", "ransac",
+         "needs at least 5 vanishing points (scene.vanishing has " + std::to_string(mv.size()) +
+             "; with four every subset is the whole set): use \"minimal\"");
 }
 
 std::vector<std::string> experiment_warnings(const Experiment& e) {

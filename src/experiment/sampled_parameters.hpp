@@ -94,7 +94,11 @@
   X(camera_skew, 39, "/calibration/camera/skew", calibration.camera.skew, from_file, inputs,       \
     A(0, 1), any_value)                                                                            \
   X(vanishing_distance_m, 40, "/scene/vanishing_distance_m", vanishing_distance_m, always, inputs, \
-    effects.vanishing_distance_m, infinite)
+    effects.vanishing_distance_m, infinite)                                                        \
+  X(outlier_rate, 41, "/simulation/outliers/rate", effects.outliers.rate, always, inputs,          \
+    effects.outlier_rate, zero)                                                                    \
+  X(outlier_magnitude_px, 42, "/simulation/outliers/magnitude_px", effects.outliers.magnitude_px,  \
+    always, inputs, effects.outlier_magnitude_px, any_value)
 
 namespace vsrobust {
 

@@ -18,12 +18,16 @@ std::array<Vector3d, 4> first_four(const PixelSet& p) { return {p[0], p[1], p[2]
 
 DesiredView make_desired_view(const Matrix3d& A_hat, const PixelSet& p_star,
                               const PixelSet& p_v_star, HomographyMethod targets,
-                              HomographyMethod vanishing, int regulated) {
+                              HomographyMethod vanishing, int regulated,
+                              const RansacOptions& ransac) {
   if ((targets == HomographyMethod::minimal && p_star.size() != 4) ||
       (vanishing == HomographyMethod::minimal && p_v_star.size() != 4))
     throw std::invalid_argument("the minimal homography needs exactly four points");
   if (p_star.size() < 4 || p_v_star.size() < 4)
     throw std::invalid_argument("a homography needs at least four points");
+  if ((targets == HomographyMethod::ransac && p_star.size() < 5) ||
+      (vanishing == HomographyMethod::ransac && p_v_star.size() < 5))
+    throw std::invalid_argument("RANSAC needs at least five points");
   if (regulated < 0 || regulated >= p_star.size())
     throw std::invalid_argument("regulated point out of range");
   DesiredView v;
@@ -43,6 +47,8 @@ DesiredView make_desired_view(const Matrix3d& A_hat, const PixelSet& p_star,
     v.vanishing = prepare_source(first_four(v.m_hat_v_star));
   else
     v.dlt_vanishing = prepare_dlt_source(v.m_hat_v_star);
+  v.ransac.options = ransac;
+  v.ransac.to_pixels = A_hat.topLeftCorner<2, 2>();  // d p = A_hat d m_hat (the last row e3')
   v.m_hat_1_star = v.m_hat_star[regulated] / v.m_hat_star[regulated].z();
   const Matrix3d& Ai = v.A_hat_inv;
   v.A_hat_inv_affine = Ai(1, 0) == 0.0 && Ai(2, 0) == 0.0 && Ai(2, 1) == 0.0 && Ai(2, 2) == 1.0;
@@ -111,9 +117,18 @@ void normalised_points(const DesiredView& view, const PixelSet& p, PlanarSet& y)
   }
 }
 
-HomographyEstimate estimate_set(HomographyMethod method, const HomographySource& minimal,
-                                const DltSource& dlt, const PlanarSet& y) {
-  if (method == HomographyMethod::dlt) return homography_dlt_n(dlt, y);
+// One set's homography by its method; set 0 the vanishing points, 1 the target points.
+HomographyEstimate estimate_set(const DesiredView& view, int set, const PlanarSet& y,
+                                RansacOutcome* outcome = nullptr) {
+  const HomographyMethod method = set == 0 ? view.vanishing_method : view.targets_method;
+  const HomographySource& minimal = set == 0 ? view.vanishing : view.targets;
+  if (method == HomographyMethod::dlt)
+    return homography_dlt_n(set == 0 ? view.dlt_vanishing : view.dlt_targets, y);
+  if (method == HomographyMethod::ransac) {
+    RansacSetup r = view.ransac;
+    r.set = static_cast<std::uint64_t>(set);
+    return homography_ransac(set == 0 ? view.m_hat_v_star : view.m_hat_star, y, r, outcome);
+  }
   PlanarPoints q;
   for (int i = 0; i < 4; ++i) {
     q.u[i] = y[i].x();
@@ -140,12 +155,18 @@ Measurement measure_image_impl(const DesiredView& view, const PixelSet& p, const
     PlanarSet yp, yv;
     normalised_points(view, p, yp);
     normalised_points(view, p_v, yv);
-    const HomographyEstimate hv =
-        estimate_set(view.vanishing_method, view.vanishing, view.dlt_vanishing, yv);
-    const HomographyEstimate hp =
-        estimate_set(view.targets_method, view.targets, view.dlt_targets, yp);
-    const Eigen::Vector2d& y1 = yp[view.regulated];
-    return measurement_from(view, hv, hp, Vector3d(y1.x(), y1.y(), 1.0), H_hat);
+    RansacOutcome ransac;
+    const HomographyEstimate hv = estimate_set(view, 0, yv);
+    const HomographyEstimate hp = estimate_set(view, 1, yp, &ransac);
+    Vector3d m_hat_1(yp[view.regulated].x(), yp[view.regulated].y(), 1.0);
+    if (view.targets_method == HomographyMethod::ransac && ransac.inliers > 0 &&
+        !ransac.inlier[view.regulated]) {
+      // The regulated point is not in the consensus set: its m_hat_1 (8) is the fit's transfer
+      // of its desired point, G m_hat_1*, dehomogenised.
+      const Vector3d g = hp.G * view.m_hat_1_star;
+      m_hat_1 = g / g.z();
+    }
+    return measurement_from(view, hv, hp, m_hat_1, H_hat);
   }
   // The paper's four and four with the minimal solution:
   // m_hat_i = A_hat^-1 p_i (8), dehomogenised: the homographies take y ~ (u, v, 1). Both point

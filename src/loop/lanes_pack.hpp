@@ -91,14 +91,15 @@ inline bool fast_path(const vsrobust::LoopSetup& L) {
                                 convergence, steady_window_s, fov, depth_min_m, diverge_e,
                                 degenerate_tol, pixel_quantization, bad_frame, max_rejected_frames,
                                 depth_ratio_max, similarity_tol, axis_angle_k_omega, gain_protocol,
-                                homography, vanishing_homography, desired_image, laws, render] =
+                                homography, vanishing_homography, ransac, desired_image, laws,
+                                render] =
       options;
   [[maybe_unused]] const auto& [pixel_noise_px, frame_rate_hz, latency_frames, v_max, omega_max,
                                 extrinsic_R, extrinsic_t, lens, lens_hat, robot,
-                                vanishing_distance_m] = effects;
+                                vanishing_distance_m, outlier_rate, outlier_magnitude_px] = effects;
   [[maybe_unused]] const auto& [A_hat_inv, m_hat_star, m_hat_v_star, m_hat_1_star, A_hat_inv_affine,
                                 targets, vanishing, dlt_targets, dlt_vanishing, targets_method,
-                                vanishing_method, regulated] = view;
+                                vanishing_method, regulated, ransac_setup] = view;
   [[maybe_unused]] const auto& [k_omega, k_v1, k_v2] = law_gains;  // (38), (41): all three
   const auto no_lens = [](const Lens& l) {
     const auto& [k1, k2, p1, p2] = l;
@@ -114,11 +115,12 @@ inline bool fast_path(const vsrobust::LoopSetup& L) {
   // (A_tilde, A_tilde_inv, p_star, vp_allowance, lyap_weight, controller, t_max, the
   // tolerances, dwell_s, stop_on_convergence, convergence, steady_window_s, diverge_e); read
   // before the loop only (A_hat, gains, m_hat_star, m_hat_v_star, dlt_targets, dlt_vanishing,
-  // axis_angle_k_omega, gain_protocol, homography, vanishing_homography, desired_image: in view and
-  // law_gains); read by the image-based laws only, which the lanes do not run (z_star,
-  // n_star_over_d_star, laws); through another field
+  // axis_angle_k_omega, gain_protocol, homography, vanishing_homography, ransac, desired_image:
+  // in view and law_gains); read by the image-based laws only, which the lanes do not run
+  // (z_star, n_star_over_d_star, laws); through another field
   // (frame_rate_hz: frame_period_steps; robot_exact:
-  // robot; vanishing_distance_m: x_v_star); read by measurement "rendered" only, which the
+  // robot; vanishing_distance_m: x_v_star; ransac_setup: targets_method and vanishing_method;
+  // outlier_magnitude_px: outlier_rate); read by measurement "rendered" only, which the
   // lanes do not take (O, desired, render). The others, with the values the lanes implement:
   return measurement == MeasurementMode::image && x_star.size() == 4 &&
          m_v_star.size() == 4 &&  // the paper's 4 + 4 points
@@ -126,6 +128,7 @@ inline bool fast_path(const vsrobust::LoopSetup& L) {
          targets_method == HomographyMethod::minimal &&
          vanishing_method == HomographyMethod::minimal &&  // the four-point homographies
          no_lens(lens) && no_lens(lens_hat) &&             // the pinhole camera
+         outlier_rate == 0.0 &&                            // no gross errors
          latency_frames >= 0 && latency_frames <= kMaxLatencyFrames &&  // the ring's frames
          robot.ideal() &&                                          // the command applied exactly
          law != nullptr && !law->omega && !law->v && !law->twist;  // (38) and (41)

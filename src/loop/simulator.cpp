@@ -87,7 +87,9 @@ LoopSetup make_loop_setup(const Scene& scene, const Matrix3d& A_hat, const Gains
       x = undistort_pixel(A_hat, effects.lens_hat, distort_pixel(scene.A, effects.lens, x));
   }
   L.view = make_desired_view(A_hat, p_star_seen, p_v_star, options.homography,
-                             options.vanishing_homography, L.reg);
+                             options.vanishing_homography, L.reg, options.ransac);
+  L.view.ransac.seed = noise.seed;  // RANSAC's subsets: the trial's own (homography_ransac)
+  L.view.ransac.trial = noise.trial;
   L.m1_star = normalise(L.x_star[L.reg]);
   L.z1_star = L.x_star[L.reg].z();
   // The target plane pi in F*: n*' x* = d* with n* = R2 e3 (the target points are z = 0 of I).
@@ -183,6 +185,24 @@ LoopState initial_state(const LoopSetup&, const RelativePose& pose) {
 
 double lyapunov_Vc(const Vector4d& q, const Vector3d& e, Branch branch, double c) {
   return lyapunov_of(q, e, branch == Branch::minus, c);  // (step_kernel.hpp)
+}
+
+int add_outliers(PixelSet& p, PixelSet& p_v, double rate, double magnitude_px,
+                 const NoiseKey& noise, std::uint64_t step) {
+  if (!(rate > 0.0)) return 0;
+  const std::uint64_t n = static_cast<std::uint64_t>(p.size() + p_v.size());
+  int count = 0;
+  for (int i = 0; i < p.size() + p_v.size(); ++i) {
+    const auto u = uniform4(noise.seed, noise.trial, Stream::kOutliers,
+                            step * n + static_cast<std::uint64_t>(i));
+    if (!(u[0] < rate)) continue;
+    Vector3d& x = i < p.size() ? p[i] : p_v[i - p.size()];
+    const double phi = 2.0 * kPi * u[1];
+    x.x() += magnitude_px * elementary::cos(phi);
+    x.y() += magnitude_px * elementary::sin(phi);
+    ++count;
+  }
+  return count;
 }
 
 void corrupt_pixels(PixelSet& p, PixelSet& p_v, double sigma_px, bool quantize,
@@ -347,6 +367,10 @@ std::optional<Status> observe(const LoopSetup& L, LoopState& s) {
   // it goes into the ring only when it is seen latency_frames frames later.
   const bool delayed = fx.latency_frames > 0;
   if (o.measurement == MeasurementMode::image) {
+    // Gross errors first, then the Gaussian noise and the rounding (docs/outliers.md).
+    if (fx.outlier_rate > 0.0)
+      s.outliers += static_cast<std::uint64_t>(
+          add_outliers(p, p_v, fx.outlier_rate, fx.outlier_magnitude_px, L.noise, s.k));
     if (fx.pixel_noise_px > 0.0 || o.pixel_quantization)
       corrupt_pixels(p, p_v, fx.pixel_noise_px, o.pixel_quantization, L.noise, s.k);
     // What the camera delivered (the trajectory's pixels_measured), before the undistortion.
@@ -793,6 +817,7 @@ bool RunRecorder::after_observe(const LoopState& s, std::optional<Status> stop) 
   r.steps = k;
   r.frames_rejected = s.frames_rejected;
   r.max_rejected_run = s.max_rejected_run;
+  r.outliers = s.outliers;
   // A step that stopped for fov still saw the whole image (s.q is not yet this step's then).
   if (!stop || *stop == Status::fov)
     path_.add(t, s.R, s.x_f, stop ? quaternion_from_rotation(s.R) : s.q, s.pixels,

@@ -5,6 +5,7 @@
 
 #include "maths/step_kernel.hpp"
 #include "vsrobust/homography.hpp"
+#include "vsrobust/random.hpp"
 
 namespace vsrobust {
 
@@ -85,6 +86,91 @@ HomographyEstimate homography_dlt_n(const DltSource& x, const PlanarSet& y) {
   h.conditioning = l(8) > 0 ? std::sqrt(std::max(0.0, l(1)) / l(8)) : 0.0;
   if (es.info() != Eigen::Success) h.conditioning = std::numeric_limits<double>::quiet_NaN();
   return h;
+}
+
+namespace {
+// Four distinct indices of [0, n) from four uniforms: index k is the floor(u_k (n - k))-th of
+// those not yet taken (sampling without replacement, one uniform4 a subset).
+std::array<int, 4> distinct_four(const std::array<double, 4>& u, int n) {
+  std::array<int, 4> idx{};
+  for (int k = 0; k < 4; ++k) {
+    int r = std::min(static_cast<int>(u[k] * (n - k)), n - k - 1);
+    // the r-th free index: step over the taken ones in increasing order
+    std::array<int, 4> taken = idx;
+    std::sort(taken.begin(), taken.begin() + k);
+    for (int j = 0; j < k; ++j)
+      if (taken[j] <= r) ++r;
+    idx[k] = r;
+  }
+  return idx;
+}
+}  // namespace
+
+HomographyEstimate homography_ransac(const FixedVector<Vector3d, kMaxPoints>& x, const PlanarSet& y,
+                                     const RansacSetup& r, RansacOutcome* outcome) {
+  const int n = y.size();
+  const int iterations = r.options.iterations;
+  const double thr2 = r.options.threshold_px * r.options.threshold_px;
+  FixedVector<Eigen::Vector2d, kMaxPoints> xd(n);  // the x side dehomogenised
+  for (int i = 0; i < n; ++i) xd[i] = x[i].head<2>() / x[i].z();
+  int best_count = 0, subsets = 0;
+  double best_cost = std::numeric_limits<double>::infinity();
+  FixedVector<bool, kMaxPoints> inlier(n), best(n);
+  for (int i = 0; i < n; ++i) best[i] = false;
+  for (int it = 0; it < iterations; ++it) {
+    const auto u =
+        uniform4(r.seed, r.trial, Stream::kRansac,
+                 r.set * static_cast<std::uint64_t>(iterations) + static_cast<std::uint64_t>(it));
+    const std::array<int, 4> s = distinct_four(u, n);
+    std::array<Vector3d, 4> xs;
+    PlanarPoints ys;
+    for (int k = 0; k < 4; ++k) {
+      xs[k] = x[s[k]];
+      ys.u[k] = y[s[k]].x();
+      ys.v[k] = y[s[k]].y();
+    }
+    const HomographySource src = prepare_source(xs);
+    if (!(src.conditioning > 1e-9)) continue;  // three of the four x collinear
+    const HomographyEstimate h = homography_4pt(src, ys);
+    if (!(h.conditioning > 1e-9) || !h.G.allFinite()) continue;  // three of the four y collinear
+    ++subsets;
+    int count = 0;
+    double cost = 0;
+    for (int i = 0; i < n; ++i) {
+      const Vector3d g = h.G * Vector3d(xd[i].x(), xd[i].y(), 1.0);
+      const Eigen::Vector2d d = r.to_pixels * (y[i] - g.head<2>() / g.z());
+      const double e2 = d.squaredNorm();
+      inlier[i] = e2 < thr2;  // (false for a NaN error)
+      if (inlier[i]) {
+        ++count;
+        cost += e2;
+      }
+    }
+    if (count > best_count || (count == best_count && count > 0 && cost < best_cost)) {
+      best_count = count;
+      best_cost = cost;
+      best = inlier;
+    }
+  }
+  if (outcome != nullptr) {
+    outcome->inliers = best_count;
+    outcome->subsets = subsets;
+    outcome->inlier = best;
+  }
+  if (best_count < 4) {
+    HomographyEstimate h;
+    h.G.setConstant(std::numeric_limits<double>::quiet_NaN());
+    h.det = h.conditioning = std::numeric_limits<double>::quiet_NaN();
+    return h;
+  }
+  FixedVector<Vector3d, kMaxPoints> x_in;
+  PlanarSet y_in;
+  for (int i = 0; i < n; ++i)
+    if (best[i]) {
+      x_in.push_back(x[i]);
+      y_in.push_back(y[i]);
+    }
+  return homography_dlt_n(prepare_dlt_source(x_in), y_in);
 }
 
 }  // namespace vsrobust
