@@ -56,8 +56,7 @@ PlanarSet image_of(const Matrix3d& G, const FixedVector<Vector3d, kMaxPoints>& x
 // camera's motion relative to a plane in front of it.
 Matrix3d random_homography(std::mt19937_64& g) {
   std::uniform_real_distribution<double> u(-1.0, 1.0);
-  const Matrix3d R =
-      Eigen::AngleAxisd(0.25 * std::abs(u(g)), random_unit(g)).toRotationMatrix();
+  const Matrix3d R = Eigen::AngleAxisd(0.25 * std::abs(u(g)), random_unit(g)).toRotationMatrix();
   const Vector3d t(0.1 * u(g), 0.1 * u(g), 0.1 * u(g));
   return R + t * Vector3d(0, 0, 1.0 / 0.6).transpose();  // (11), n* = e3, d* = 0.6 m
 }
@@ -171,8 +170,7 @@ TEST_CASE("add_outliers: none at rate 0, every pixel by magnitude_px at rate 1",
   for (int i = 0; i < p.size(); ++i) CHECK(p[i] == p0[i]);
   CHECK(add_outliers(p, p_v, 1.0, 20.0, key, 0) == p.size() + p_v.size());
   for (int i = 0; i < p.size(); ++i) CHECK(std::abs((p[i] - p0[i]).norm() - 20.0) < kMachine);
-  for (int i = 0; i < p_v.size(); ++i)
-    CHECK(std::abs((p_v[i] - p_v0[i]).norm() - 20.0) < kMachine);
+  for (int i = 0; i < p_v.size(); ++i) CHECK(std::abs((p_v[i] - p_v0[i]).norm() - 20.0) < kMachine);
 }
 
 TEST_CASE("add_outliers draws each pixel with probability rate, by its counter", "[outliers]") {
@@ -212,4 +210,39 @@ TEST_CASE("simulation.outliers and homography ransac: the errors name the rule",
         "/simulation/outliers/rate = 1.5: must be >= 0 and <= 1");
   CHECK(error_of(lab4 + R"("ransac": {"threshold_px": 0}}})") ==
         "/simulation/ransac/threshold_px = 0: must be > 0");
+}
+
+TEST_CASE(
+    "measure_image with ransac: an outlying regulated point's m_hat_1 (8) is the fit's transfer "
+    "of m_hat_1*",
+    "[outliers][estimator]") {
+  // The 3 x 3 grid seen through A_hat = A (f = 800 px): the desired pixels, and a frame moved by
+  // a homography, with the regulated point 0 displaced by kGrossPx.
+  Matrix3d A;
+  A << kFocalPx, 0, 320, 0, kFocalPx, 240, 0, 0, 1;
+  const FixedVector<Vector3d, kMaxPoints> x = grid_points();
+  PixelSet p_star, p_v_star;
+  for (const Vector3d& xi : x) p_star.push_back(A * xi);
+  for (int i = 0; i < 6; ++i)
+    p_v_star.push_back(A * Vector3d(0.2 * std::cos(i), 0.2 * std::sin(i), 1));
+  const DesiredView view = make_desired_view(A, p_star, p_v_star, HomographyMethod::ransac,
+                                             HomographyMethod::ransac, 0, RansacOptions{});
+  std::mt19937_64 g(35);
+  const Matrix3d G = random_homography(g);
+  PixelSet p, p_v;
+  for (const Vector3d& xi : x) {
+    const Vector3d h = A * G * xi;
+    p.push_back(h / h.z());
+  }
+  for (const Vector3d& pv : p_v_star) p_v.push_back(pv);  // no rotation: R_hat = I
+  const Vector3d p1_true = p[0];
+  p[0].x() += kGrossPx;
+  const Measurement m = measure_image(view, p, p_v);
+  // the true m_hat_1 = A^-1 p_1, which the displaced pixel misses by kGrossPx / f
+  const Vector3d m1_true = A.inverse() * p1_true;
+  CHECK((m.m_hat_1 - m1_true / m1_true.z()).norm() < kImageVsOracle);
+  DesiredView dlt = view;
+  dlt.targets_method = HomographyMethod::dlt;
+  const Measurement m_dlt = measure_image(dlt, p, p_v);
+  CHECK((m_dlt.m_hat_1 - m1_true / m1_true.z()).norm() > 0.5 * kGrossPx / kFocalPx);
 }

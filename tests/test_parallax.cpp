@@ -286,3 +286,22 @@ TEST_CASE(
     previous = error;
   }
 }
+
+TEST_CASE(
+    "rho_local is NaN for landmarks at or nearer than z1*: (29) is not differentiable at the "
+    "goal there",
+    "[parallax][trial]") {
+  for (double D : {0.3, 0.5, 1.0, 2.0}) {
+    const Experiment e = load_experiment_text(
+        experiment_text(R"(, "vanishing_distance_m": )" + std::to_string(D), kSquare), "t.json");
+    const TrialRow row = run_trial(e, TrialSampler(e), 0, nullptr, ControllerKind::quaternion);
+    INFO("D = " << D << ", z1* = " << row.cond.z1_star << ", rho_local = " << row.local.rho);
+    REQUIRE(row.run.status != Status::not_started);
+    if (D <= row.cond.z1_star) {
+      CHECK(std::isnan(row.local.rho));
+      CHECK(std::isnan(row.local.decay_rate));
+    } else {
+      CHECK(std::isfinite(row.local.rho));
+    }
+  }
+}

@@ -456,3 +456,20 @@ TEST_CASE("a sampled-parameter table with a slot out of place or a name twice is
   CHECK(check_parameter_table(twice) ==
         std::string("sampled parameter ") + table.front().name + " declared twice");
 }
+
+TEST_CASE(
+    "the paper's initial pose is checked with the trial's lens and landmarks (issue 32): a lens "
+    "that takes a feature out of the image is refused under fov = fail",
+    "[sampling][not_started]") {
+  const std::string lens = R"({"scene": {"distortion": {"k1": 10}}, "simulation": {"fov": )";
+  const Experiment fail = experiment(lens + R"("fail"}})");
+  CHECK_THROWS_WITH(check_initial_poses(fail, TrialSampler(fail)),
+                    "/initial_pose = \"paper\": a feature is outside the image at the initial pose "
+                    "(fov = \"fail\"): vanishing point 1 at pixel (180.3, 215.1), outside the 200 "
+                    "x 200 image");
+  const Experiment ignore = experiment(lens + R"("ignore"}})");
+  CHECK_NOTHROW(check_initial_poses(ignore, TrialSampler(ignore)));
+  // without the lens the paper's start sees every feature
+  const Experiment pinhole = experiment(R"({"simulation": {"fov": "fail"}})");
+  CHECK_NOTHROW(check_initial_poses(pinhole, TrialSampler(pinhole)));
+}

@@ -92,10 +92,13 @@ std::string fmt(double x) {
 int frames(const Experiment& e, double sigma, bool quantize, std::int64_t n, std::uint64_t seed,
            std::int64_t trial, bool at_initial, const std::string& format) {
   Matrix3d A_hat = e.scene.A;
+  Scene scene = e.scene;
   RelativePose pose;  // the goal
   if (trial >= 0) {
+    // The trial's sampled A_hat and its true camera (drawn around calibration.from's, say).
     const TrialInputs in = TrialSampler(e).sample(trial);
     A_hat = in.A_hat;
+    scene = trial_scene(e, in);
     if (at_initial) pose = in.pose;
   }
   // The loop's frame (probe_frame, the noise floor's): noise sigma, rounding if asked, no lens.
@@ -103,8 +106,8 @@ int frames(const Experiment& e, double sigma, bool quantize, std::int64_t n, std
   fx.pixel_noise_px = sigma;
   SimulationOptions o = e.simulation;
   o.pixel_quantization = quantize;
-  const LoopSetup L = make_loop_setup(e.scene, A_hat, Gains{}, o, fx, ControllerKind::quaternion,
-                                      NoiseKey{seed, 0});
+  const LoopSetup L =
+      make_loop_setup(scene, A_hat, Gains{}, o, fx, ControllerKind::quaternion, NoiseKey{seed, 0});
   std::vector<double> defect, z_ratio, angle_deg, e_hat, pixel;
   std::map<std::string, std::int64_t> rejected;
   for (const auto& name : enum_names<Rejection>()) rejected[name] = 0;

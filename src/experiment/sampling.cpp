@@ -386,16 +386,19 @@ RelativePose orbit_pose(const Scene& scene, const OrbitDraw& o, double tilt_dire
 }
 
 void check_initial_poses(const Experiment& e, const TrialSampler& sampler) {
+  const bool fail = e.simulation.fov == FovPolicy::fail;
   if (e.initial_pose.preset == PosePreset::paper) {
-    const RelativePose pose = relative_pose(paper_initial_camera(), e.scene.desired);
-    if (!all_features_visible(e.scene, pose, e.simulation.depth_min_m) &&
-        e.simulation.fov == FovPolicy::fail)
+    // The pose of every trial, seen as trial 0 sees it: its true camera, lens and landmarks.
+    const TrialInputs p = sampler.sample(0);
+    const auto why = start_problem(trial_scene(e, p), p.pose, e.simulation.depth_min_m,
+                                   p.effects.lens, true, p.effects.vanishing_distance_m);
+    if (why && fail)
       throw ConfigError(
           "/initial_pose = \"paper\": a feature is outside the image at the initial pose (fov = "
-          "\"fail\")");
+          "\"fail\"): " +
+          *why);
     return;
   }
-  const bool fail = e.simulation.fov == FovPolicy::fail;
   if (e.initial_pose.model == PoseModel::explicit_) {
     // Pose i is first run by trial i (with that trial's lens).
     const auto n = std::min<std::int64_t>(sampler.trials(),

@@ -271,7 +271,8 @@ namespace vsrobust {
   X(peak_omega, "rad/s", f64, "path: largest ||w_c|| commanded", run.path.peak_omega, 3)           \
   X(rho_local, "1", f64,                                                                           \
     "spectral radius of the noise-free loop linearised at its equilibrium over one camera frame "  \
-    "(hold, frame period, latency ring, measurement, law); < 1: locally stable",                   \
+    "(hold, frame period, latency ring, measurement, law); < 1: locally stable; NaN with "         \
+    "vanishing landmarks at a distance <= z1* (scene.vanishing_distance_m: not differentiable)",   \
     local.rho, 5)                                                                                  \
   X(decay_rate_local, "1/s", f64,                                                                  \
     "decay rate of V that rho_local predicts, -2 ln(rho_local) / frame period (cf. decay_rate)",   \
@@ -450,7 +451,16 @@ bool start_row(const Experiment& e, const TrialInputs& in, ControllerKind contro
 }
 
 // The trial's loop linearised at its equilibrium (noise off): the row's rho_local columns.
+// NaN for vanishing landmarks at or nearer than the regulated point (D <= z1*): the reading
+// (29) of an R_hat that the parallax makes unlike a rotation is not differentiable at the goal,
+// and the finite-difference Jacobian depends on its probe (docs/scenes.md, "Landmarks at a
+// finite distance").
 LocalColumns local_columns(const LoopSetup& L, double gain_scale) {
+  if (!L.x_v_star.empty() && L.effects.vanishing_distance_m <= L.z1_star) {
+    LocalColumns c;
+    c.gain_scale = gain_scale;
+    return c;
+  }
   const LocalStability ls = local_stability(L);
   return {ls.rho, ls.decay_rate, gain_scale};
 }

@@ -981,8 +981,8 @@ Table local_stability_table(const TrialTable& t, const SummaryOptions&) {
   }
   if (f.not_computed > 0)
     tab.notes.push_back({std::to_string(f.not_computed) +
-                         " trial(s) without rho_local (not run, or the linearisation found no "
-                         "equilibrium)."});
+                         " trial(s) without rho_local (not run, the linearisation found no "
+                         "equilibrium, or vanishing landmarks at a distance <= z1*)."});
   return tab;
 }
 
