@@ -300,13 +300,13 @@ namespace vsrobust {
     cond.target_plane_rms_rel, 7)                                                                  \
   X(outlier_rate, "1", f64,                                                                        \
     "probability that a pixel of a frame is a gross error (simulation.outliers.rate)",             \
-    in.effects.outlier_rate, 7)                                                                    \
+    in.effects.outlier_rate, 8)                                                                    \
   X(outlier_magnitude_px, "px", f64,                                                               \
     "length of a gross error's displacement (simulation.outliers.magnitude_px)",                   \
-    in.effects.outlier_magnitude_px, 7)                                                            \
+    in.effects.outlier_magnitude_px, 8)                                                            \
   X(outliers_drawn, "1", i64,                                                                      \
     "target and vanishing pixels displaced by gross errors over the run (simulation.outliers)",    \
-    run.outliers, 7)
+    run.outliers, 8)
 
 namespace {
 // Each sampled parameter's name (sampled_parameters.hpp) is a column (a compile error otherwise).
