@@ -23,7 +23,7 @@ Experiment lab_rendered(double sensor_noise, double blur_px) {
   e.simulation.render.blur_px = blur_px;
   e.simulation.fov = FovPolicy::ignore;  // (a frame with the board out of view is rejected)
   // The lab's four vanishing directions (+-160 px from the principal point): the board's twelve
-  // reach within 14 px of the image's edge, out of view at any tilt.
+  // reach within 21 px of the image's edge at the goal, out of view at a small tilt.
   e.scene.m_v_star.resize(4);
   for (int i = 0; i < 4; ++i)
     e.scene.m_v_star[i] = Vector3d(i % 3 == 0 ? 0.2 : -0.2, i < 2 ? 0.2 : -0.2, 1).normalized();
@@ -108,6 +108,28 @@ TEST_CASE("rendered: a board half out of view is a rejected frame (not_detected)
   REQUIRE_FALSE(observe(L, s).has_value());  // bad_frame hold: the loop goes on
   REQUIRE(s.rejected.has_value());
   CHECK(*s.rejected == Rejection::not_detected);
+}
+
+TEST_CASE("rendered: a blob on the board is no blob, the frame is rejected (not_detected)",
+          "[rendered]") {
+  if (!detail::rendered_available()) return;
+  // A vanishing direction whose blob lies on the board at the goal (a dark square's centre):
+  // its intensity centroid is pulled onto the dark squares, and its spread is the board's, not
+  // a blob's. The same blob on the paper beside the board is detected.
+  Experiment e = lab_rendered(2, 0.7);
+  const LoopSetup L0 = make_loop_setup(e.scene, e.scene.A, Gains{}, e.simulation);
+  const RelativePose goal = about_centre(L0, Vector3d(1, 0, 0), 0.0, Vector3d::Zero());
+  detail::BoardGrid g;
+  detail::board_grid(L0.O, g);
+  const Vector3d on_square =
+      L0.desired.R * Vector3d(g.x0 + 0.5 * g.square, g.y0 + 0.5 * g.square, 0) + L0.desired.t;
+  e.scene.m_v_star[0] = on_square.normalized();
+  CHECK_FALSE(detect_at(e, goal).found);
+  const Vector3d beside = L0.desired.R * Vector3d(g.x0 - 3 * g.square, g.y0, 0) + L0.desired.t;
+  e.scene.m_v_star[0] = beside.normalized();
+  const DetectorError d = detect_at(e, goal);
+  REQUIRE(d.found);
+  CHECK(d.blobs < kRenderedNoisyBlob);
 }
 
 TEST_CASE("rendered: rows are bitwise identical for 1 and 2 threads and across a resume",

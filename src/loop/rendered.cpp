@@ -80,10 +80,32 @@ double grey_of(int code, const BoardGrid& g) {
   return ((code % (g.nx + 1)) + (code / (g.nx + 1))) % 2 == 0 ? kDark : kLight;
 }
 
+// A blob is told from the board's squares by its spread, the weighted mean squared distance
+// of its weights from the centroid: a dark square or an edge in the disc (a blob tracked onto
+// the board, docs/rendered.md) spreads the weights over the disc (measured: 3.9 times a blob's
+// spread), the disc clipped by the image's edge narrows them. Within kBlobSpreadTol of the
+// spread of an isolated blob the detection is a blob; otherwise it fails.
+constexpr double kBlobSpreadTol = 0.5;
+
+// The spread of an isolated Gaussian blob of peak depth D and variance var (after the blur)
+// with the weights max(0, depth - threshold) (blob_centroid): with u = r^2 / (2 var) the weight
+// is D e^-u - t for u < u0 = ln(D / t), and the area element is proportional to du, so
+// spread = 2 var int u w du / int w du
+//        = 2 var (D (1 - e^-u0 (1 + u0)) - t u0^2 / 2) / (D (1 - e^-u0) - t u0)
+// (t = 0: 2 var). The disc of blob_centroid (radius 4 sqrt(var), u <= 8) holds the weights
+// whenever u0 <= 8, i.e. t >= D e^-8; below, the disc's cut is neglected (a relative 0.3%).
+double blob_spread(double D, double t, double var) {
+  if (!(t > 0)) return 2 * var;
+  const double u0 = elementary::log(D / t);
+  if (!(u0 > 0)) return 0;
+  const double e = elementary::exp(-u0);
+  return 2 * var * (D * (1 - e * (1 + u0)) - t * u0 * u0 / 2) / (D * (1 - e) - t * u0);
+}
+
 // Sub-pixel intensity centroid of a dark blob near seed (mean shift over a disc of radius r):
-// false when the disc leaves the image or holds no blob.
+// false when the disc leaves the image or holds no blob; spread: the weights' spread about c.
 bool blob_centroid(const cv::Mat_<unsigned char>& grey, double r, double threshold,
-                   Eigen::Vector2d& c) {
+                   Eigen::Vector2d& c, double& spread) {
   for (int it = 0; it < 10; ++it) {
     // (the disc clipped to the image: a blob at the edge is found, pulled inwards)
     if (!(c.x() >= -kHalf && c.y() >= -kHalf && c.x() <= grey.cols - kHalf &&
@@ -93,7 +115,7 @@ bool blob_centroid(const cv::Mat_<unsigned char>& grey, double r, double thresho
     const int x1 = std::min(grey.cols - 1, static_cast<int>(std::ceil(c.x() + r)));
     const int y0 = std::max(0, static_cast<int>(std::floor(c.y() - r)));
     const int y1 = std::min(grey.rows - 1, static_cast<int>(std::ceil(c.y() + r)));
-    double sw = 0, sx = 0, sy = 0;
+    double sw = 0, sx = 0, sy = 0, sr2 = 0;
     for (int y = y0; y <= y1; ++y)
       for (int x = x0; x <= x1; ++x) {
         const double dx = x - c.x(), dy = y - c.y();
@@ -102,9 +124,11 @@ bool blob_centroid(const cv::Mat_<unsigned char>& grey, double r, double thresho
         sw += w;
         sx += w * x;
         sy += w * y;
+        sr2 += w * (dx * dx + dy * dy);
       }
     if (!(sw > 0.1 * kBlobDepth)) return false;
     const Eigen::Vector2d next(sx / sw, sy / sw);
+    spread = sr2 / sw - (next - c).squaredNorm();  // about the new centroid
     const double moved = (next - c).norm();
     c = next;
     if (moved < 1e-3) break;
@@ -292,12 +316,16 @@ bool render_and_detect(const LoopSetup& L, LoopState& s, std::uint64_t frame, Pi
   // starts: its initialisation, as a click starts a dot tracker).
   PixelSet blobs(m);
   const double r_blob = 4 * std::sqrt(sb * sb + ro.blur_px * ro.blur_px);
+  const double spread_blob = blob_spread(kBlobDepth * sb * sb / (sb * sb + ro.blur_px * ro.blur_px),
+                                         3 * ro.sensor_noise, sb * sb + ro.blur_px * ro.blur_px);
   for (int k = 0; k < m && found; ++k) {
     Eigen::Vector2d c = (s.tracking && s.detected_p_v.size() == m ? s.detected_p_v[k].head<2>()
                                                                   : p_v[k].head<2>()) -
                         Eigen::Vector2d(kHalf, kHalf);
+    double spread = 0;
     found = std::isfinite(c.x()) && std::isfinite(c.y()) &&
-            blob_centroid(b.grey, r_blob, 3 * ro.sensor_noise, c);
+            blob_centroid(b.grey, r_blob, 3 * ro.sensor_noise, c, spread);
+    found = found && std::abs(spread / spread_blob - 1) <= kBlobSpreadTol;
     blobs[k] = Vector3d(c.x() + kHalf, c.y() + kHalf, 1.0);
   }
   s.tracking = found;
