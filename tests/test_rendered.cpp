@@ -4,6 +4,7 @@
 #include <catch2/catch.hpp>
 #include <atomic>
 #include <cstring>
+#include <functional>
 
 #include "loop/rendered.hpp"
 #include "test_util.hpp"
@@ -22,8 +23,8 @@ Experiment lab_rendered(double sensor_noise, double blur_px) {
   e.simulation.render.sensor_noise = sensor_noise;
   e.simulation.render.blur_px = blur_px;
   e.simulation.fov = FovPolicy::ignore;  // (a frame with the board out of view is rejected)
-  // The lab's four vanishing directions (+-160 px from the principal point): the board's twelve
   // reach within 21 px of the image's edge at the goal, out of view at a small tilt.
+  // reach within 14 px of the image's edge, out of view at any tilt.
   e.scene.m_v_star.resize(4);
   for (int i = 0; i < 4; ++i)
     e.scene.m_v_star[i] = Vector3d(i % 3 == 0 ? 0.2 : -0.2, i < 2 ? 0.2 : -0.2, 1).normalized();
@@ -61,6 +62,37 @@ DetectorError detect_at(const Experiment& e, const RelativePose& pose) {
   for (int i = 0; out.found && i < p_v.size(); ++i)
     out.blobs = std::max(out.blobs, (p_v[i] - p_v_true[i]).norm());
   return out;
+}
+
+// One frame at the pose, tracked: the last frame's detections were `seed` (the corners) and
+// the true blob pixels.
+DetectorError track_at(
+    const Experiment& e, const RelativePose& pose,
+    const std::function<Vector3d(const LoopSetup&, int, const PixelSet&)>& seed) {
+  const LoopSetup L = make_loop_setup(e.scene, e.scene.A, Gains{}, e.simulation);
+  LoopState s = initial_state(L, pose);
+  PixelSet p(L.x_star.size()), p_v(L.m_v_star.size());
+  for (int i = 0; i < p.size(); ++i) p[i] = project(L.A, s.R * L.x_star[i] + s.x_f);  // (6)
+  for (int i = 0; i < p_v.size(); ++i) p_v[i] = project(L.A, s.R * L.m_v_star[i]);
+  const PixelSet p_true = p, p_v_true = p_v;
+  s.tracking = true;
+  s.detected_p.resize(p.size());
+  for (int i = 0; i < p.size(); ++i) s.detected_p[i] = seed(L, i, p_true);
+  s.detected_p_v = p_v_true;
+  DetectorError out;
+  out.found = detail::render_and_detect(L, s, 0, p, p_v);
+  for (int i = 0; out.found && i < p.size(); ++i)
+    out.corners = std::max(out.corners, (p[i] - p_true[i]).norm());
+  return out;
+}
+
+// The index of the target point at the board's corner (col, row).
+int corner_at(const LoopSetup& L, int col, int row) {
+  detail::BoardGrid g;
+  detail::board_grid(L.O, g);
+  for (int i = 0; i < L.O.size(); ++i)
+    if (g.col[i] == col && g.row[i] == row) return i;
+  return -1;
 }
 
 }  // namespace
@@ -130,6 +162,34 @@ TEST_CASE("rendered: a blob on the board is no blob, the frame is rejected (not_
   const DetectorError d = detect_at(e, goal);
   REQUIRE(d.found);
   CHECK(d.blobs < kRenderedNoisyBlob);
+}
+
+TEST_CASE("rendered: a tracking jump onto neighbouring corners is rejected and re-detected (6)",
+          "[rendered]") {
+  if (!detail::rendered_available()) return;
+  // The board moved one corner spacing (about 20 px at the goal, 600 px/s at 30 Hz) since the
+  // last frame: seeded there, cornerSubPix converges on the neighbouring corners (and the
+  // last column on the board's edge). And the columns right of the middle seeded 3/4 of a
+  // spacing to the right (a fast turn): they converge on their neighbours. Either is
+  // rejected by the board's homography and pattern, and findChessboardCornersSB finds the
+  // corners again: to the sharp frame's accuracy.
+  const Experiment e = lab_rendered(0, 0);
+  const LoopSetup L = make_loop_setup(e.scene, e.scene.A, Gains{}, e.simulation);
+  const RelativePose goal = about_centre(L, Vector3d(1, 0, 0), 0.0, Vector3d::Zero());
+  const Vector3d spacing = project(L.A, L.x_star[corner_at(L, 1, 2)]) -
+                           project(L.A, L.x_star[corner_at(L, 0, 2)]);  // (6)
+  const DetectorError shifted = track_at(e, goal, [&](const LoopSetup&, int i, const PixelSet& p) {
+    return Vector3d(p[i] + spacing);
+  });
+  REQUIRE(shifted.found);
+  CHECK(shifted.corners < kRenderedCorner);
+  detail::BoardGrid g;
+  detail::board_grid(L.O, g);
+  const DetectorError part = track_at(e, goal, [&](const LoopSetup&, int i, const PixelSet& p) {
+    return g.col[i] >= 4 ? Vector3d(p[i] + 0.75 * spacing) : p[i];
+  });
+  REQUIRE(part.found);
+  CHECK(part.corners < kRenderedCorner);
 }
 
 TEST_CASE("rendered: rows are bitwise identical for 1 and 2 threads and across a resume",

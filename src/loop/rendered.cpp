@@ -11,6 +11,7 @@
 
 #include "maths/elementary.hpp"
 #include "loop/rendered.hpp"
+#include "vsrobust/homography.hpp"
 #include "vsrobust/random.hpp"
 
 namespace vsrobust::detail {
@@ -100,6 +101,49 @@ double blob_spread(double D, double t, double var) {
   if (!(u0 > 0)) return 0;
   const double e = elementary::exp(-u0);
   return 2 * var * (D * (1 - e * (1 + u0)) - t * u0 * u0 / 2) / (D * (1 - e) - t * u0);
+}
+
+// Tracking jumps (docs/rendered.md): cornerSubPix seeded by the last frame's detections can
+// converge on a neighbouring corner when the board moves fast. Two checks of the detections
+// against the board's homography G fitted to them (the board's points to the detections,
+// homography_dlt_n) reject such a board:
+// - one corner (or a few) on a neighbour: it is about a corner spacing off G, where the
+//   detector's own error (0.1 px) and a lens's departure from a homography are far below
+//   kJumpResidual times the smallest spacing of neighbouring corners;
+// - the whole board shifted by k spacings (G fits; the outer corners then sit on the board's
+//   edge against the paper): the square centres G (x, y) must show the board's pattern, dark
+//   or light as the board has it (an odd k swaps the two; an even one puts squares on paper).
+constexpr double kJumpResidual = 0.25;
+
+// The homography fitted to the detections p of the board's points x, and the largest distance
+// of a p_i to G x_i (infinite when not finite).
+double board_fit(const PixelSet& x, const PixelSet& p, Matrix3d& G) {
+  G = homography_dlt_n(x, p).G;
+  double worst = 0;
+  for (int i = 0; i < x.size(); ++i) {
+    const Vector3d h = G * x[i];
+    const double d = (h.head<2>() / h.z() - p[i].head<2>()).norm();
+    if (!(d <= worst)) worst = d;  // (a NaN too)
+  }
+  return std::isfinite(worst) ? worst : 1e300;
+}
+
+// Whether every square centre of the board seen through G (board (x, y, 1) -> OpenCV's pixel
+// coordinates) that lies in the image has the square's grey: below the mid-grey when dark.
+bool board_pattern_seen(const cv::Mat_<unsigned char>& grey, const BoardGrid& g,
+                        const Matrix3d& G) {
+  constexpr double kMidGrey = (kDark + kLight) / 2;
+  for (int r = 0; r <= g.ny; ++r)
+    for (int c = 0; c <= g.nx; ++c) {
+      const Vector3d h = G * Vector3d(g.x0 + (c - 0.5) * g.square, g.y0 + (r - 0.5) * g.square, 1);
+      const double u = h.x() / h.z(), v = h.y() / h.z();
+      if (!std::isfinite(u) || !std::isfinite(v)) return false;
+      const int i = static_cast<int>(std::lround(u)), j = static_cast<int>(std::lround(v));
+      if (i < 0 || j < 0 || i >= grey.cols || j >= grey.rows) continue;
+      const bool dark = grey_of(r * (g.nx + 1) + c, g) == kDark;
+      if ((grey(j, i) < kMidGrey) != dark) return false;
+    }
+  return true;
 }
 
 // Sub-pixel intensity centroid of a dark blob near seed (mean shift over a disc of radius r):
@@ -246,6 +290,8 @@ bool render_and_detect(const LoopSetup& L, LoopState& s, std::uint64_t frame, Pi
   // at the first frame and when tracking fails. The nearest of the board's symmetric orderings
   // to the last detections (the true pixels at the first frame) names the corners.
   const bool have_last = s.detected_p.size() == n;
+  PixelSet board_xy(n);
+  for (int i = 0; i < n; ++i) board_xy[i] = Vector3d(L.O[i].x(), L.O[i].y(), 1.0);
   std::vector<cv::Point2f> pts(static_cast<std::size_t>(n));
   const auto refine = [&](std::vector<cv::Point2f>& c) {
     // The window: a third of the smallest spacing of neighbouring corners (2..10 px).
@@ -275,7 +321,14 @@ bool render_and_detect(const LoopSetup& L, LoopState& s, std::uint64_t frame, Pi
       const cv::Point2f d = c[i] - seed[i];
       if (!inside(c[i]) || !(std::hypot(d.x, d.y) < w) || !std::isfinite(c[i].x)) return false;
     }
-    return true;
+    // A tracking jump: a corner converged on a neighbour is off the board's homography (the
+    // board's points to the detections, homography_dlt_n) by about a corner spacing.
+    PixelSet found_px(n);
+    for (int i = 0; i < n; ++i)
+      found_px[i] = Vector3d(c[static_cast<std::size_t>(i)].x, c[static_cast<std::size_t>(i)].y, 1);
+    Matrix3d G;
+    return board_fit(board_xy, found_px, G) <= kJumpResidual * d_min &&
+           board_pattern_seen(b.grey, g, G);
   };
   bool found = false;
   if (s.tracking) {
