@@ -170,7 +170,7 @@ TEST_CASE("rendered: a tracking jump onto neighbouring corners is rejected and r
   // The board moved one corner spacing (about 20 px at the goal, 600 px/s at 30 Hz) since the
   // last frame: seeded there, cornerSubPix converges on the neighbouring corners (and the
   // last column on the board's edge). And the columns right of the middle seeded 3/4 of a
-  // spacing to the right (a fast turn): they converge on their neighbours. Either is
+  // spacing to the right (a fast turn): they converge on their neighbours. Each is
   // rejected by the board's homography and pattern, and findChessboardCornersSB finds the
   // corners again: to the sharp frame's accuracy.
   const Experiment e = lab_rendered(0, 0);
@@ -190,6 +190,13 @@ TEST_CASE("rendered: a tracking jump onto neighbouring corners is rejected and r
   });
   REQUIRE(part.found);
   CHECK(part.corners < kRenderedCorner);
+  // Seeded 0.45 of a spacing off, beyond cornerSubPix's window: it stays at the seeds, a board
+  // the homography fits and whose square centres are still the right grey.
+  const DetectorError stale = track_at(e, goal, [&](const LoopSetup&, int i, const PixelSet& p) {
+    return Vector3d(p[i] + 0.45 * spacing);
+  });
+  REQUIRE(stale.found);
+  CHECK(stale.corners < kRenderedCorner);
 }
 
 TEST_CASE("rendered: rows are bitwise identical for 1 and 2 threads and across a resume",

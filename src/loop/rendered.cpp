@@ -68,13 +68,17 @@ Eigen::Vector2d to_pinhole(const LensMap& m, bool zero, double x, double y) {
 
 // Which square of the board (or -1: the light paper around it) the pinhole pixel u sees;
 // Ginv maps pixels to board coordinates (x, y, 1).
+// The square of the board (or -1) at the board point (x, y).
+int board_square(const BoardGrid& g, double x, double y) {
+  const double cx = std::floor((x - g.x0) / g.square) + 1;
+  const double cy = std::floor((y - g.y0) / g.square) + 1;
+  if (!(cx >= 0 && cx <= g.nx && cy >= 0 && cy <= g.ny)) return -1;
+  return static_cast<int>(cy) * (g.nx + 1) + static_cast<int>(cx);
+}
 int square_at(const Matrix3d& Ginv, const BoardGrid& g, const Eigen::Vector2d& u) {
   const Vector3d h = Ginv * Vector3d(u.x(), u.y(), 1.0);
   if (!(h.z() > 0)) return -1;
-  const double cx = std::floor((h.x() / h.z() - g.x0) / g.square) + 1;
-  const double cy = std::floor((h.y() / h.z() - g.y0) / g.square) + 1;
-  if (!(cx >= 0 && cx <= g.nx && cy >= 0 && cy <= g.ny)) return -1;
-  return static_cast<int>(cy) * (g.nx + 1) + static_cast<int>(cx);
+  return board_square(g, h.x() / h.z(), h.y() / h.z());
 }
 double grey_of(int code, const BoardGrid& g) {
   if (code < 0) return kLight;
@@ -110,9 +114,10 @@ double blob_spread(double D, double t, double var) {
 // - one corner (or a few) on a neighbour: it is about a corner spacing off G, where the
 //   detector's own error (0.1 px) and a lens's departure from a homography are far below
 //   kJumpResidual times the smallest spacing of neighbouring corners;
-// - the whole board shifted by k spacings (G fits; the outer corners then sit on the board's
-//   edge against the paper): the square centres G (x, y) must show the board's pattern, dark
-//   or light as the board has it (an odd k swaps the two; an even one puts squares on paper).
+// - the whole board off by more than a quarter of a square (G fits): shifted by k spacings (an
+//   odd k swaps dark and light around the corners; an even one puts the outer corners on the
+//   board's edge against the paper), or left where the last frame had it (seeds farther from
+//   the corners than cornerSubPix's window: it stays put); board_pattern_seen.
 constexpr double kJumpResidual = 0.25;
 
 // The homography fitted to the detections p of the board's points x, and the largest distance
@@ -128,21 +133,28 @@ double board_fit(const PixelSet& x, const PixelSet& p, Matrix3d& G) {
   return std::isfinite(worst) ? worst : 1e300;
 }
 
-// Whether every square centre of the board seen through G (board (x, y, 1) -> OpenCV's pixel
-// coordinates) that lies in the image has the square's grey: below the mid-grey when dark.
+// Whether the board seen through G (board (x, y, 1) -> OpenCV's pixel coordinates) shows the
+// board's pattern around every corner: the four points a quarter of a square diagonally from
+// the corner that lie in the image have their squares' grey (below the mid-grey when dark).
+// A board whose detections are off by more than a quarter of a square (shifted by whole
+// spacings, or left where the last frame had it) fails.
 bool board_pattern_seen(const cv::Mat_<unsigned char>& grey, const BoardGrid& g,
                         const Matrix3d& G) {
   constexpr double kMidGrey = (kDark + kLight) / 2;
-  for (int r = 0; r <= g.ny; ++r)
-    for (int c = 0; c <= g.nx; ++c) {
-      const Vector3d h = G * Vector3d(g.x0 + (c - 0.5) * g.square, g.y0 + (r - 0.5) * g.square, 1);
-      const double u = h.x() / h.z(), v = h.y() / h.z();
-      if (!std::isfinite(u) || !std::isfinite(v)) return false;
-      const int i = static_cast<int>(std::lround(u)), j = static_cast<int>(std::lround(v));
-      if (i < 0 || j < 0 || i >= grey.cols || j >= grey.rows) continue;
-      const bool dark = grey_of(r * (g.nx + 1) + c, g) == kDark;
-      if ((grey(j, i) < kMidGrey) != dark) return false;
-    }
+  const double q = g.square / 4;
+  for (int r = 0; r < g.ny; ++r)
+    for (int c = 0; c < g.nx; ++c)
+      for (int k = 0; k < 4; ++k) {
+        const double x = g.x0 + c * g.square + (k & 1 ? q : -q);
+        const double y = g.y0 + r * g.square + (k & 2 ? q : -q);
+        const Vector3d h = G * Vector3d(x, y, 1);
+        const double u = h.x() / h.z(), v = h.y() / h.z();
+        if (!std::isfinite(u) || !std::isfinite(v)) return false;
+        const long i = std::lround(u), j = std::lround(v);
+        if (i < 0 || j < 0 || i >= grey.cols || j >= grey.rows) continue;
+        const bool dark = grey_of(board_square(g, x, y), g) == kDark;
+        if ((grey(static_cast<int>(j), static_cast<int>(i)) < kMidGrey) != dark) return false;
+      }
   return true;
 }
 
