@@ -286,3 +286,4 @@ install(DIRECTORY docs/ DESTINATION ${CMAKE_INSTALL_DOCDIR} FILES_MATCHING PATTE
 # at the goal, the rotations that keep every feature in view); docs/real-loop.md uses it.
 add_executable(vsrobust_probe tools/probe.cpp)
 target_link_libraries(vsrobust_probe PRIVATE vsrobust_core CLI11::CLI11 vsrobust_warnings)
+target_include_directories(vsrobust_probe PRIVATE src)  # (loop/rendered.hpp: detect_frame)

@@ -50,17 +50,13 @@ struct DetectorError {
 // One frame at the pose, detected from scratch (findChessboardCornersSB, then cornerSubPix).
 DetectorError detect_at(const Experiment& e, const RelativePose& pose) {
   const LoopSetup L = make_loop_setup(e.scene, e.scene.A, Gains{}, e.simulation);
-  LoopState s = initial_state(L, pose);
-  PixelSet p(L.x_star.size()), p_v(L.m_v_star.size());
-  for (int i = 0; i < p.size(); ++i) p[i] = project(L.A, s.R * L.x_star[i] + s.x_f);  // (6)
-  for (int i = 0; i < p_v.size(); ++i) p_v[i] = project(L.A, s.R * L.m_v_star[i]);
-  const PixelSet p_true = p, p_v_true = p_v;
+  const DetectedFrame f = detect_frame(L, pose, 0, false);
   DetectorError out;
-  out.found = detail::render_and_detect(L, s, 0, p, p_v);
-  for (int i = 0; out.found && i < p.size(); ++i)
-    out.corners = std::max(out.corners, (p[i] - p_true[i]).norm());
-  for (int i = 0; out.found && i < p_v.size(); ++i)
-    out.blobs = std::max(out.blobs, (p_v[i] - p_v_true[i]).norm());
+  out.found = f.found;
+  for (int i = 0; out.found && i < f.p.size(); ++i)
+    out.corners = std::max(out.corners, (f.p[i] - f.p_true[i]).norm());  // (6)
+  for (int i = 0; out.found && i < f.p_v.size(); ++i)
+    out.blobs = std::max(out.blobs, (f.p_v[i] - f.p_v_true[i]).norm());
   return out;
 }
 

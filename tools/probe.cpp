@@ -22,6 +22,21 @@
 //     axes (and a random shift of --translation m) at each angle the share of draws accepted
 //     and the median |axis_z| of the accepted ones (the initial_pose "about_centre" model).
 //
+//   vsrobust_probe detector [EXPERIMENT] [--set K=V]... [--distances M,...] [--obliquities DEG,...]
+//                           [--blurs PX,...] [--frames N] [--seed S] [--search] [--format
+//                           text|json]
+//     Measurement "rendered" (docs/rendered.md): the detector's error against the true pixels
+//     (6), at the goal and on a grid of poses: the board's centre on the optical axis at each
+//     distance, the board turned by each obliquity about its x axis through its centre, each
+//     defocus blur (render.blur_px; the experiment's sensor noise), the blobs at their goal
+//     pixels (the directions turned with the camera). N frames a cell, the sensor
+//     noise of each its own (frame index); the detector tracks from the true pixels (a tracker
+//     at rest; --search: findChessboardCornersSB every frame). Per cell: the frames detected,
+//     the corners' per-coordinate RMS error (the sigma pixel_noise_px stands for), split into
+//     the part fixed over the frames (each corner's mean error: pixel locking, a bias no
+//     Gaussian of independent frames has) and the part that varies (each corner about its
+//     mean), the excess kurtosis of the varying part, the largest error, and the blobs' RMS.
+//
 // The experiment is read like `vsrobust run` reads it (file, --preset, --set); default --preset
 // lab. Exit 0, 2 on bad input.
 #include <CLI/CLI.hpp>
@@ -35,6 +50,7 @@
 #include <string>
 #include <vector>
 
+#include "loop/rendered.hpp"
 #include "vsrobust/error.hpp"
 #include "vsrobust/estimator.hpp"
 #include "vsrobust/experiment.hpp"
@@ -166,6 +182,137 @@ int frames(const Experiment& e, double sigma, bool quantize, std::int64_t n, std
   return 0;
 }
 
+// The detector's errors over a cell's frames: err[f][i] the detected minus the true pixel of
+// corner i in frame f (found frames only).
+json detector_cell(const std::vector<std::vector<Eigen::Vector2d>>& err,
+                   const std::vector<std::vector<Eigen::Vector2d>>& blob_err, std::int64_t frames) {
+  json c = {{"frames", frames}, {"detected", err.size()}};
+  const double nan = std::nan("");
+  if (err.empty()) {
+    for (const char* k : {"rms_px", "fixed_rms_px", "varying_rms_px", "varying_excess_kurtosis",
+                          "max_px", "blob_rms_px"})
+      c[k] = nan;
+    return c;
+  }
+  const std::size_t n = err.front().size(), F = err.size();
+  double total = 0, fixed = 0, varying = 0, m4 = 0, worst = 0;
+  for (std::size_t i = 0; i < n; ++i) {
+    Eigen::Vector2d mean = Eigen::Vector2d::Zero();
+    for (const auto& e : err) mean += e[i] / static_cast<double>(F);
+    fixed += mean.squaredNorm();
+    for (const auto& e : err) {
+      const Eigen::Vector2d d = e[i] - mean;
+      varying += d.squaredNorm();
+      m4 += std::pow(d.x(), 4) + std::pow(d.y(), 4);
+      total += e[i].squaredNorm();
+      worst = std::max(worst, e[i].norm());
+    }
+  }
+  const double coords = 2.0 * static_cast<double>(n * F);
+  const double var = varying / coords;
+  double blob = 0, blob_n = 0;
+  for (const auto& e : blob_err)
+    for (const auto& d : e) {
+      blob += d.squaredNorm();
+      blob_n += 2;
+    }
+  c["rms_px"] = std::sqrt(total / coords);
+  c["fixed_rms_px"] = std::sqrt(fixed / (2.0 * static_cast<double>(n)));
+  c["varying_rms_px"] = std::sqrt(var);
+  c["varying_excess_kurtosis"] = F > 1 && var > 0 ? m4 / coords / (var * var) - 3 : nan;
+  c["max_px"] = worst;
+  c["blob_rms_px"] = blob_n > 0 ? std::sqrt(blob / blob_n) : nan;
+  return c;
+}
+
+int detector(Experiment e, const std::vector<double>& distances,
+             const std::vector<double>& obliquities, const std::vector<double>& blurs,
+             std::int64_t n, std::uint64_t seed, bool search, const std::string& format) {
+  if (e.simulation.measurement != MeasurementMode::rendered)
+    throw ConfigError(
+        std::string("vsrobust_probe detector: the experiment's simulation.measurement is \"") +
+        name_of(e.simulation.measurement) + "\", not \"rendered\"");
+  std::uint64_t frame = 0;  // every frame its own sensor noise
+  const auto measure = [&](const RelativePose& pose, double blur) {
+    SimulationOptions o = e.simulation;
+    o.render.blur_px = blur;
+    // The blobs where they are at the goal (the directions turned with the camera), clear of
+    // the board and in the image whatever the board's pose.
+    Scene scene = e.scene;
+    for (auto& m : scene.m_v_star) m = pose.R.transpose() * m;
+    const LoopSetup L = make_loop_setup(scene, scene.A, Gains{}, o, LoopEffects{},
+                                        ControllerKind::quaternion, NoiseKey{seed, 0});
+    std::vector<std::vector<Eigen::Vector2d>> err, blob_err;
+    for (std::int64_t k = 0; k < n; ++k) {
+      const DetectedFrame f = detect_frame(L, pose, frame++, !search);
+      if (!f.found) continue;
+      std::vector<Eigen::Vector2d> d, b;
+      for (int i = 0; i < f.p.size(); ++i) d.push_back((f.p[i] - f.p_true[i]).head<2>());
+      for (int i = 0; i < f.p_v.size(); ++i) b.push_back((f.p_v[i] - f.p_v_true[i]).head<2>());
+      err.push_back(d);
+      blob_err.push_back(b);
+    }
+    return detector_cell(err, blob_err, n);
+  };
+  // The pose with the board's centre c on the optical axis at distance d, turned by theta
+  // about its x axis: board -> camera R_b = R_x(theta), t_b = (0, 0, d) - R_b c; relative to
+  // F* (the board at R*, t*): R = R_b R*', x_f = t_b - R t*.
+  const Matrix3d R_star = e.scene.desired.R;
+  const Vector3d t_star = e.scene.desired.t;
+  Vector3d c = Vector3d::Zero();
+  for (const auto& o : e.scene.O) c += o / static_cast<double>(e.scene.O.size());
+  const auto board_at = [&](double d, double theta_deg) {
+    const Matrix3d R_b = so3_exp(deg2rad(theta_deg) * Vector3d::UnitX());
+    RelativePose pose;
+    pose.R = R_b * R_star.transpose();
+    pose.x_f = Vector3d(0, 0, d) - R_b * c - pose.R * t_star;
+    return pose;
+  };
+  json goal = measure(RelativePose{}, e.simulation.render.blur_px);
+  goal["blur_px"] = e.simulation.render.blur_px;
+  json rows = json::array();
+  for (double d : distances)
+    for (double th : obliquities)
+      for (double b : blurs) {
+        json r = measure(board_at(d, th), b);
+        r["distance_m"] = d;
+        r["obliquity_deg"] = th;
+        r["blur_px"] = b;
+        rows.push_back(r);
+      }
+  json out = {
+      {"sensor_noise", e.simulation.render.sensor_noise},
+      {"frames_per_cell", n},
+      {"seed", seed},
+      {"seeded", search ? "search (findChessboardCornersSB)" : "tracked from the true pixels"},
+      {"goal", goal},
+      {"grid", rows}};
+  if (format == "json") {
+    std::cout << out.dump(1) << "\n";
+    return 0;
+  }
+  std::cout << "detector error against the true pixels (6): " << n
+            << " frames a cell, sensor noise " << e.simulation.render.sensor_noise
+            << " grey levels, " << out["seeded"].get<std::string>() << "\n\n"
+            << "| pose | distance (m) | obliquity (deg) | blur (px) | detected | rms (px) | fixed "
+               "rms | varying rms | varying excess kurtosis | max (px) | blob rms (px) |\n"
+            << "|:---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|\n";
+  const auto line = [&](const std::string& what, const json& r, const std::string& d,
+                        const std::string& th) {
+    std::cout << "| " << what << " | " << d << " | " << th << " | "
+              << fmt(r["blur_px"].get<double>()) << " | " << r["detected"].get<std::int64_t>()
+              << "/" << r["frames"].get<std::int64_t>() << " |";
+    for (const char* k : {"rms_px", "fixed_rms_px", "varying_rms_px", "varying_excess_kurtosis",
+                          "max_px", "blob_rms_px"})
+      std::cout << " " << fmt(r[k].get<double>()) << " |";
+    std::cout << "\n";
+  };
+  line("goal", goal, "-", "-");
+  for (const auto& r : rows)
+    line("grid", r, fmt(r["distance_m"].get<double>()), fmt(r["obliquity_deg"].get<double>()));
+  return 0;
+}
+
 /// Largest angle t in [0, 180] deg such that every rotation about `axis` by s in [0, t] keeps
 /// every feature visible (1/100 deg steps, then bisection to 1e-6 deg).
 double largest_visible_angle(const Scene& scene, const Vector3d& axis, double depth_min) {
@@ -286,6 +433,26 @@ int main(int argc, char** argv) {
   r->add_option("--seed", seed, "seed of the random axes (default 1)");
   r->add_option("--angles", angles, "rotation angles, deg (default 5,10,20,30,40)")->delimiter(',');
   r->add_option("--translation", translation, "shift in a random direction, m (default 0)");
+  std::vector<double> distances = {0.45, 0.6, 0.9}, obliquities = {0, 20, 40, 60},
+                      blurs = {0, 0.7, 1.5};
+  bool search = false;
+  std::int64_t cell_frames = 20;
+  CLI::App* d = app.add_subcommand(
+      "detector", "measurement rendered: the detector's error against distance, obliquity, blur");
+  common(d);
+  d->add_option("--distances", distances, "board distances, m (default 0.45,0.6,0.9)")
+      ->delimiter(',')
+      ->check(CLI::PositiveNumber);
+  d->add_option("--obliquities", obliquities,
+                "board turns about its x axis, deg (default 0,20,40,60)")
+      ->delimiter(',')
+      ->check(CLI::Range(-85.0, 85.0));
+  d->add_option("--blurs", blurs, "defocus blur sigmas, px (default 0,0.7,1.5)")
+      ->delimiter(',')
+      ->check(CLI::NonNegativeNumber);
+  d->add_option("--frames", cell_frames, "frames a cell (default 20)")->check(CLI::PositiveNumber);
+  d->add_option("--seed", seed, "sensor-noise seed (default 1)");
+  d->add_flag("--search", search, "search the board every frame (default: track from the truth)");
   CLI11_PARSE(app, argc, argv);
   try {
     const Experiment e = load(file, preset, sets);
@@ -293,6 +460,10 @@ int main(int argc, char** argv) {
       const bool q = quantize == "config" ? e.simulation.pixel_quantization : quantize == "on";
       if (at_initial && trial < 0) throw ConfigError("--at-initial needs --trial K");
       return frames(e, noise, q, n_frames, seed, trial, at_initial, format);
+    }
+    if (d->parsed()) {
+      // (a build without OpenCV: the loader has refused measurement "rendered")
+      return detector(e, distances, obliquities, blurs, cell_frames, seed, search, format);
     }
     return range(e, draws, seed, angles, translation, format);
   } catch (const InputError& err) {

@@ -37,3 +37,21 @@ bool render_and_detect(const LoopSetup& L, LoopState& s, std::uint64_t frame, Pi
                        PixelSet& p_v);
 
 }  // namespace vsrobust::detail
+
+namespace vsrobust {
+
+/// One frame of measurement "rendered" at `pose` (docs/rendered.md): drawn through the true A
+/// and lens with L.options.render's blur and sensor noise (the noise keyed by L.noise and
+/// `frame`), and detected. tracked: as a tracker at rest, cornerSubPix and the blob centroids
+/// seeded by the true pixels; otherwise from scratch (findChessboardCornersSB). p_true, p_v_true:
+/// the true (distorted) pixels, true_pixels; p, p_v: the detections (found: the detector did
+/// not fail). A build without OpenCV (whose loader refuses "rendered") throws std::logic_error.
+/// (src/loop/rendered_board.cpp; vsrobust_probe detector and the tests use it)
+struct DetectedFrame {
+  bool found = false;
+  PixelSet p_true, p_v_true, p, p_v;
+};
+DetectedFrame detect_frame(const LoopSetup& L, const RelativePose& pose, std::uint64_t frame,
+                           bool tracked);
+
+}  // namespace vsrobust

@@ -1,4 +1,5 @@
-// The checkerboard of measurement "rendered" (board_grid, rendered.hpp): compiled in every
+// The checkerboard of measurement "rendered" (board_grid, rendered.hpp) and one detected frame
+// at a pose (detect_frame, simulator.hpp: vsrobust_probe detector, the tests): compiled in every
 // build, so that the loader's message about a target that is no board is the same with and
 // without OpenCV.
 #include <algorithm>
@@ -69,3 +70,23 @@ std::string board_grid(const Points& O, BoardGrid& g) {
 }
 
 }  // namespace vsrobust::detail
+
+namespace vsrobust {
+
+DetectedFrame detect_frame(const LoopSetup& L, const RelativePose& pose, std::uint64_t frame,
+                           bool tracked) {
+  DetectedFrame f;
+  LoopState s = initial_state(L, pose);
+  true_pixels(L, pose, f.p_true, f.p_v_true);
+  f.p = f.p_true;
+  f.p_v = f.p_v_true;
+  if (tracked) {
+    s.tracking = true;
+    s.detected_p = f.p_true;
+    s.detected_p_v = f.p_v_true;
+  }
+  f.found = detail::render_and_detect(L, s, frame, f.p, f.p_v);
+  return f;
+}
+
+}  // namespace vsrobust
