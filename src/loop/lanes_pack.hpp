@@ -92,8 +92,7 @@ inline bool fast_path(const vsrobust::LoopSetup& L) {
                                 degenerate_tol, pixel_quantization, bad_frame, max_rejected_frames,
                                 depth_ratio_max, similarity_tol, axis_angle_k_omega, gain_protocol,
                                 homography, vanishing_homography, ransac, desired_image, laws,
-                                render] =
-      options;
+                                render] = options;
   [[maybe_unused]] const auto& [pixel_noise_px, frame_rate_hz, latency_frames, v_max, omega_max,
                                 extrinsic_R, extrinsic_t, lens, lens_hat, robot,
                                 vanishing_distance_m, outlier_rate, outlier_magnitude_px] = effects;
