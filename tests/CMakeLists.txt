@@ -48,6 +48,13 @@ set_source_files_properties(test_main.cpp PROPERTIES COMPILE_OPTIONS "-O0;-g0;-f
 set_source_files_properties(test_lanes.cpp PROPERTIES COMPILE_OPTIONS -fno-math-errno)
 # (-Wno-psabi: lanes_step.hpp passes four-double vectors between its inlined functions)
 set_source_files_properties(test_lanes_step.cpp PROPERTIES COMPILE_OPTIONS "-fno-math-errno;-Wno-psabi")
+# Catch2's, Eigen's and nlohmann's headers parsed once for the suite, not in each of its ~40
+# files (CI builds the suite twice, Release and ASan: docs/ci.md). The files above with their
+# own options, and the runner, parse them themselves.
+target_precompile_headers(vsrobust_tests PRIVATE <catch2/catch.hpp> <Eigen/Dense>
+                          <nlohmann/json.hpp>)
+set_source_files_properties(test_main.cpp test_lanes.cpp test_lanes_step.cpp
+                            PROPERTIES SKIP_PRECOMPILE_HEADERS ON)
 if(TARGET vsrobust_lanes_avx2)  # (its entry points are in the library)
   target_compile_definitions(vsrobust_tests PRIVATE VSROBUST_LANES_AVX2)
   # The AVX2 object defines nothing but its entry points: no weak copy of an inline function

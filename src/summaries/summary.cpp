@@ -575,7 +575,7 @@ Table timeouts_table(const TrialTable& t, const SummaryOptions&) {
                  {"decay_rate_median", "median decay_rate of those still decaying", "1/s"}};
   std::int64_t timeouts = 0;
   std::vector<double> decaying;  // the decay rates of the timeouts still decaying
-  const auto &status = t["status"], &rate = t["decay_rate"], &t_end = t["t_end"];
+  const auto &status = t["status"], &rate = t["decay_rate"];
   const bool has_window = t.has("frac_inside");
   for (std::size_t i = 0; i < t.rows(); ++i)  // asymptotic runs only: in a practical run V is noise
     if (static_cast<int>(status[i]) == static_cast<int>(Status::timeout) &&
