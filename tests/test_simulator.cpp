@@ -601,12 +601,12 @@ TEST_CASE("the decay rate of V: the slope of -ln V over the last quarter, in con
       fit.add(std::exp(k < n - n / 4 ? 2 - 0.7 * t : 1 - 1.5 * t));
     }
     INFO("samples " << n);
-    CHECK(fit.rate(dt) == Approx(1.5).epsilon(kEstimate));
+    CHECK(fit.fit(dt).rate == Approx(1.5).epsilon(kEstimate));
   }
   DecayFit one;
   one.start(1);
   one.add(1.0);
-  CHECK(std::isnan(one.rate(dt)));
+  CHECK(std::isnan(one.fit(dt).rate));
 }
 
 // A real measurement loop (SPEC §3): bad frames, no false resting point, practical convergence.

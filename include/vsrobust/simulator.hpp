@@ -393,11 +393,15 @@ class DecayFit {
   /// and only of the samples it reads (the last quarter): a log per step was a tenth of the
   /// bookkeeping's cost.
   void add(double V);
-  /// -slope over the last quarter of the samples added, 1/s (NaN with fewer than two).
-  double rate(double dt) const;
-  /// The RMS deviation of ln V from that fitted line over the same samples (in e-folds of V;
-  /// NaN where the slope is): how far V scatters about the decay rate() reads.
-  double scatter(double dt) const;
+  struct Fit {
+    double rate;     // -slope of ln V over the last quarter of the samples added, 1/s (NaN
+                     // with fewer than two)
+    double scatter;  // the RMS deviation of ln V from that line over the same samples (in
+                     // e-folds of V; NaN where the slope is): how far V scatters about it
+  };
+  /// The least-squares line of ln V over the last quarter: one pass for the sums, one for
+  /// the residuals.
+  Fit fit(double dt) const;
 
  private:
   struct Sums {  // the least-squares sums over the last quarter's samples j0 ...

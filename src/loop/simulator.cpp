@@ -609,19 +609,13 @@ DecayFit::Sums DecayFit::sums(double dt) const {
   return f;
 }
 
-double DecayFit::rate(double dt) const {
+DecayFit::Fit DecayFit::fit(double dt) const {
   const Sums f = sums(dt);
-  if (!f.fitted) return -kNaN;  // (negated like the slope: the file's NaN bits stay as they were)
+  // (-NaN where there is no fit: negated like the slope, the file's NaN bits stay as they were)
+  if (!f.fitted) return {-kNaN, kNaN};
   const double den = f.n * f.stt - f.st * f.st;
   const double slope = den > 0 ? (f.n * f.sty - f.st * f.sy) / den : kNaN;
-  return -slope;
-}
-
-double DecayFit::scatter(double dt) const {
-  const Sums f = sums(dt);
-  const double den = f.n * f.stt - f.st * f.st;
-  if (!f.fitted || !(den > 0)) return kNaN;
-  const double slope = (f.n * f.sty - f.st * f.sy) / den;
+  if (!(den > 0)) return {-slope, kNaN};
   const double intercept = (f.sy - slope * f.st) / f.n;
   double ss = 0;  // a second pass: the sums' cancellation would hide a noise-free run's rounding
   for (std::size_t j = f.j0; j < y_.size(); ++j) {
@@ -629,7 +623,7 @@ double DecayFit::scatter(double dt) const {
         elementary::log(std::max(y_[j], 1e-300)) - (intercept + slope * time_of(j, dt));
     ss += r * r;
   }
-  return std::sqrt(ss / f.n);
+  return {-slope, std::sqrt(ss / f.n)};
 }
 
 void SteadyWindow::start(std::uint64_t expected_frames) {
@@ -935,8 +929,9 @@ RunResult RunRecorder::finish(const LoopState& s) {
   r.max_qv_after_conv = std::sqrt(max_qv2_after_conv_);
   r.max_pixel_error = std::sqrt(max_pixel2_);
   if (trajectory_ && !recorded_last_) record(*trajectory_, s, r.t_end);
-  r.decay_rate = decay_.rate(o.dt);
-  r.decay_scatter = decay_.scatter(o.dt);
+  const DecayFit::Fit fit = decay_.fit(o.dt);
+  r.decay_rate = fit.rate;
+  r.decay_scatter = fit.scatter;
   r.censored = is_censored(r.status, r.decay_rate, r.t_end, noise_floor_ ? r.decay_scatter : kNaN);
   r.Vp_increase_ratio = r.max_Vp_increase / L_.vp_allowance;
   r.Vc_increase_ratio = r.max_Vc_increase / L_.vp_allowance;  // (NaN where (47) fails)
