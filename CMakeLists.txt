@@ -101,6 +101,15 @@ else()
   set(VSROBUST_RENDER_SOURCE src/loop/rendered_none.cpp)
 endif()
 
+# Eigen's EigenSolver, instantiated once (src/maths/eigenvalues.hpp: ~20 s of compile time),
+# in an object library that the no-allocation test and the fuzzers link as they are (it is not
+# called inside a control step).
+add_library(vsrobust_eigenvalues OBJECT src/maths/eigenvalues.cpp)
+target_include_directories(vsrobust_eigenvalues PRIVATE src)
+target_link_libraries(vsrobust_eigenvalues PRIVATE Eigen3::Eigen vsrobust_warnings)
+target_compile_features(vsrobust_eigenvalues PRIVATE cxx_std_17)
+set_target_properties(vsrobust_eigenvalues PROPERTIES POSITION_INDEPENDENT_CODE ON)
+
 # The closed loop alone (the maths layer): also compiled into the no-allocation test and the
 # fuzzer, with their own flags (and vsrobust_msun's objects).
 set(VSROBUST_LOOP_SOURCES
@@ -160,7 +169,7 @@ add_library(vsrobust_core STATIC
   src/loop/simulate_lanes.cpp
   src/studies/worst.cpp
   ${CMAKE_CURRENT_BINARY_DIR}/version.cpp
-  $<TARGET_OBJECTS:vsrobust_msun>)
+  $<TARGET_OBJECTS:vsrobust_msun> $<TARGET_OBJECTS:vsrobust_eigenvalues>)
 if(VSROBUST_LANES_AVX2)
   target_sources(vsrobust_core PRIVATE $<TARGET_OBJECTS:vsrobust_lanes_avx2>)
   set_source_files_properties(src/loop/simulate_lanes.cpp PROPERTIES COMPILE_DEFINITIONS VSROBUST_LANES_AVX2)
@@ -171,6 +180,12 @@ set_property(SOURCE src/loop/simulate_lanes.cpp APPEND PROPERTY COMPILE_OPTIONS 
 # the lanes stay the scalar step's.
 set_property(SOURCE src/maths/geometry.cpp src/maths/homography.cpp src/loop/estimator.cpp src/loop/simulator.cpp
   src/loop/controller.cpp src/loop/simulate_lanes.cpp APPEND PROPERTY COMPILE_OPTIONS -ffp-contract=off)
+# Eigen's, nlohmann's and the standard library's headers parsed once for the library, not in
+# each of its ~70 files (CI compiles the library three times: docs/ci.md). The code generated
+# does not change (the regression digests are bitwise); a file whose own options make GCC
+# refuse the precompiled header parses the headers itself.
+target_precompile_headers(vsrobust_core PRIVATE <Eigen/Dense> <nlohmann/json.hpp> <vector> <string>
+                          <optional>)
 add_library(vsrobust::vsrobust ALIAS vsrobust_core)
 # Installed as libvsrobust.a, imported as vsrobust::vsrobust. Position-independent so that
 # it can be linked into shared objects: the Python module, a user's plug-in.
@@ -230,6 +245,9 @@ add_executable(vsrobust src/cli/main.cpp src/cli/common.cpp src/cli/progress.cpp
   src/cli/cmd_worst.cpp)
 target_link_libraries(vsrobust PRIVATE vsrobust_core CLI11::CLI11 vsrobust_warnings)
 target_include_directories(vsrobust PRIVATE src)
+# CLI11 (header-only), JSON and Eigen parsed once for the command line's 13 files.
+target_precompile_headers(vsrobust PRIVATE <CLI/CLI.hpp> <nlohmann/json.hpp> <Eigen/Dense>
+                          <iostream>)
 
 # Python: one interpreter for the module and every test that runs Python (analysis/, h5py
 # checks); it must import numpy and h5py.

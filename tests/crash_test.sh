@@ -120,7 +120,9 @@ PYEOF
 # so that the kills fall at every phase of a block: chunk writes, index nodes, object headers,
 # flush, commit marker) and at random writes over the whole sweep. CRASH_TORN=1 makes each kill
 # cut its write at a page boundary instead (docs/results.md: what that can still damage).
-STRIDE=${CRASH_STRIDE:-241}
+# (523: 9 kills in the window, in 9 phases of a block; CRASH_STRIDE=241 for 18, at 1.7 times the
+# test's run time.)
+STRIDE=${CRASH_STRIDE:-523}
 TORN=${CRASH_TORN:-0}
 RANDOM=28
 points=()
@@ -214,7 +216,11 @@ size() { rm -f "$T/s.h5"; run --trials "$1" -o "$T/s.h5"; stat -c %s "$T/s.h5"; 
 lo=$(($(size 60) / 1024))
 hi=$(($(size 70) / 1024))
 step=$(((hi - lo) / 6 + 1))
-for ((kb = lo; kb <= hi; kb += step)); do
+# (4 of the 7 sizes spaced by step; CRASH_SIZES=all for the 7.)
+xstep=$([ "${CRASH_SIZES:-}" = all ] && echo "$step" || echo $((2 * step)))
+nx=0
+for ((kb = lo; kb <= hi; kb += xstep)); do
+  nx=$((nx + 1))
   f="$T/x.h5"
   rm -f "$f" "$f.tmp" "$f.lock"
   (ulimit -f "$kb"; exec "$V" run "$EXP" "${ARGS[@]}" -o "$f" 2>"$T/err")
@@ -223,6 +229,7 @@ for ((kb = lo; kb <= hi; kb += step)); do
   [ "$rc" -eq 1 ] && grep -qE "failed \(File too large\); (the [0-9]+ rows committed before are intact|nothing was committed)" "$T/err" || { bad "ulimit -f $kb: exit $rc (want 1): $(tail -1 "$T/err")"; continue; }
   recover "SIGXFSZ at $kb KiB" "$f"
 done
+echo "crash: $nx file size limits across the window ($lo..$hi KiB)"
 
 # A write error before the first commit (ulimit -f 8: the file's first flush fails): exit 1 with
 # the message, no crash at exit (it segfaulted, 139), no OUT.h5 (issue 28, 7).

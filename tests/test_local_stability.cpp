@@ -1,9 +1,9 @@
-#include <Eigen/Eigenvalues>
 #include <algorithm>
 #include <catch2/catch.hpp>
 #include <cmath>
 #include <vector>
 
+#include "maths/eigenvalues.hpp"
 #include "tolerances.hpp"
 #include "vsrobust/local_stability.hpp"
 #include "vsrobust/simulator.hpp"
@@ -23,7 +23,7 @@ double delay_root(double g, int L) {
   C(0, 0) = 1;
   C(0, L) -= g;
   for (int i = 1; i <= L; ++i) C(i, i - 1) = 1;
-  return C.eigenvalues().cwiseAbs().maxCoeff();
+  return eigenvalues(C).value().cwiseAbs().maxCoeff();  // (converged: a small companion matrix)
 }
 std::vector<double> sorted(std::vector<double> v) {
   std::sort(v.begin(), v.end());

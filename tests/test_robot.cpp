@@ -1,9 +1,9 @@
-#include <Eigen/Eigenvalues>
 #include <catch2/catch.hpp>
 #include <cmath>
 #include <limits>
 
 #include "test_util.hpp"
+#include "maths/eigenvalues.hpp"
 #include "tolerances.hpp"
 #include "vsrobust/experiment.hpp"
 #include "vsrobust/local_stability.hpp"
@@ -35,7 +35,7 @@ double lagged_delay_root(double g, int L, double T, double tau) {
   for (int j = 1; j <= L; ++j) M(j, j - 1) = 1;
   M(n - 1, L) += g * (1.0 - decay);
   M(n - 1, n - 1) = decay;
-  return M.eigenvalues().cwiseAbs().maxCoeff();
+  return eigenvalues(M).value().cwiseAbs().maxCoeff();  // (converged: a small dense matrix)
 }
 
 // The paper's scene with A_hat = A (A~ = I), a 30 Hz camera with one frame of latency, the

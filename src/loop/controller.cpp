@@ -1,6 +1,5 @@
 #include "vsrobust/controller.hpp"
 
-#include <Eigen/Eigenvalues>
 #include <Eigen/SVD>
 #include <cmath>
 #include <deque>
@@ -8,6 +7,7 @@
 #include <mutex>
 #include <stdexcept>
 
+#include "maths/eigenvalues.hpp"
 #include "maths/elementary.hpp"
 #include "maths/step_kernel.hpp"
 #include "vsrobust/controller_decomposed.hpp"
@@ -83,9 +83,7 @@ Vector3d vee_skew_part(const Eigen::Matrix3d& B) {
   return 0.5 * Vector3d(B(2, 1) - B(1, 2), B(0, 2) - B(2, 0), B(1, 0) - B(0, 1));
 }
 
-double min_real_eigenvalue(const Eigen::Matrix3d& N) {
-  return Eigen::EigenSolver<Eigen::Matrix3d>(N, false).eigenvalues().real().minCoeff();
-}
+double min_real_eigenvalue(const Eigen::Matrix3d& N) { return eigenvalues(N).real().minCoeff(); }
 
 Eigen::Matrix3d thetau_linearisation(const Eigen::Matrix3d& A_tilde) {
   const Eigen::Matrix3d A_tilde_inv = A_tilde.inverse();

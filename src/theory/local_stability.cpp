@@ -1,10 +1,10 @@
 #include "vsrobust/local_stability.hpp"
 
-#include <Eigen/Eigenvalues>
 #include <Eigen/LU>
 #include <algorithm>
 #include <cmath>
 
+#include "maths/eigenvalues.hpp"
 #include "maths/elementary.hpp"
 
 namespace vsrobust {
@@ -183,12 +183,11 @@ Eigen::Matrix<double, 6, 6> row_sum(const Eigen::MatrixXd& J, std::size_t slots)
 
 // The unit eigenvector of M's (real) eigenvalue closest to `target` (real part).
 Vector3d eigenvector_near(const Matrix3d& M, double target) {
-  const Eigen::EigenSolver<Matrix3d> es(M);
+  const EigenDecomposition3 es = eigen_decomposition(M);
   int best = 0;
   for (int i = 1; i < 3; ++i)
-    if (std::abs(es.eigenvalues()(i) - target) < std::abs(es.eigenvalues()(best) - target))
-      best = i;
-  Vector3d v = es.eigenvectors().col(best).real();
+    if (std::abs(es.values(i) - target) < std::abs(es.values(best) - target)) best = i;
+  Vector3d v = es.vectors.col(best).real();
   if (!(v.norm() > 0)) v = Vector3d::UnitX();
   return v.normalized();
 }
@@ -252,7 +251,7 @@ LocalStability local_stability(const LoopSetup& setup, double h, double s) {
   // is linearised at the rotation s v on that ray (the earlier frames on it too), with steps
   // h << s. The ray is refined on the map itself (a law or lens that moves it): the eigenvector
   // of the rotation block of d/dxi F(xi, ..., xi) nearest the ray's factor.
-  const auto a = Eigen::EigenSolver<Matrix3d>(L.A_tilde, false).eigenvalues();
+  const Eigen::Vector3cd a = eigenvalues(L.A_tilde);
   Vector3d v = eigenvector_near(L.A_tilde,
                                 std::min({a(0).real(), a(1).real(), a(2).real()}));  // the slowest
   // Refined while the image leaves the ray by less at each refinement (halving at least): with
@@ -290,10 +289,9 @@ LocalStability local_stability(const LoopSetup& setup, double h, double s) {
   }
   J = std::move(J_best);
   out.steps = F.steps();
-  const Eigen::EigenSolver<Eigen::MatrixXd> es(J, /*computeEigenvectors=*/false);
-  if (es.info() != Eigen::Success) return out;
-  const auto& ev = es.eigenvalues();
-  out.eigenvalues.assign(ev.data(), ev.data() + ev.size());
+  const std::optional<Eigen::VectorXcd> ev = eigenvalues(J);
+  if (!ev) return out;
+  out.eigenvalues.assign(ev->data(), ev->data() + ev->size());
   std::stable_sort(out.eigenvalues.begin(), out.eigenvalues.end(),
                    [](const std::complex<double>& a, const std::complex<double>& b) {
                      return std::abs(a) > std::abs(b);

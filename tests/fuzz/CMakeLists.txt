@@ -19,7 +19,7 @@ fuzz_objects(vsrobust_fuzz_loop ${fuzz_experiment_sources} ${fuzz_loop_sources})
 # The experiment loader and the sampler (with its sampled parameters' table) on the loop alone:
 # no results layer, no HDF5.
 add_executable(vsrobust_fuzz_experiment fuzz_experiment.cpp $<TARGET_OBJECTS:vsrobust_fuzz_loop>
-                                        $<TARGET_OBJECTS:vsrobust_msun>)
+                                        $<TARGET_OBJECTS:vsrobust_msun> $<TARGET_OBJECTS:vsrobust_eigenvalues>)
 target_include_directories(vsrobust_fuzz_experiment PRIVATE ${PROJECT_SOURCE_DIR}/include)
 target_include_directories(vsrobust_fuzz_experiment SYSTEM PRIVATE ${RANDOM123_INCLUDE_DIR})
 target_link_libraries(vsrobust_fuzz_experiment PRIVATE Eigen3::Eigen nlohmann_json::nlohmann_json
@@ -49,7 +49,7 @@ foreach(target vsrobust_fuzz_results vsrobust_fuzz_seed)
     set(link_flags -fsanitize=address,undefined)
   endif()
   target_sources(${target} PRIVATE $<TARGET_OBJECTS:vsrobust_fuzz_reader>
-                                   $<TARGET_OBJECTS:vsrobust_fuzz_loop> $<TARGET_OBJECTS:vsrobust_msun>)
+                                   $<TARGET_OBJECTS:vsrobust_fuzz_loop> $<TARGET_OBJECTS:vsrobust_msun> $<TARGET_OBJECTS:vsrobust_eigenvalues>)
   target_include_directories(${target} PRIVATE ${PROJECT_SOURCE_DIR}/include ${PROJECT_SOURCE_DIR}/src)
   target_link_libraries(${target} PRIVATE Eigen3::Eigen nlohmann_json::nlohmann_json OpenMP::OpenMP_CXX
                                           HDF5::HDF5 yaml-cpp vsrobust_render_deps)

@@ -60,6 +60,11 @@ def lyapunov_violations(path):
 NO_RENDERED = "needs a build with OpenCV"
 
 
+def is_rendered(experiment):
+    with open(experiment) as f:
+        return json.load(f).get("simulation", {}).get("measurement") == "rendered"
+
+
 def run(vsrobust, experiment, trials, out):
     """Run the prefix; False when this build cannot run the experiment (no OpenCV)."""
     p = subprocess.run([vsrobust, "run", experiment, "-o", out, "--trials", str(trials), "--quiet",
@@ -77,6 +82,9 @@ def main():
         return 2
     vsrobust, src = sys.argv[1], sys.argv[2]
     update = "--update" in sys.argv[3:]
+    # The lane-path variants (ctest regression_digests_lanes_*) check what the lanes compute:
+    # an experiment that never takes them is run once, by regression_digests.
+    lanes_only = os.environ.get("VSROBUST_LANES")
     ref_path = os.path.join(src, "tests", "regression", "digests.json")
     reference = {}
     if os.path.exists(ref_path):
@@ -91,6 +99,12 @@ def main():
             ref = reference.get(name, {})
             trials = ref.get("trials", PREFIX.get(name, DEFAULT_PREFIX))
             out = os.path.join(tmp, name + ".h5")
+            if lanes_only and is_rendered(os.path.join(exp_dir, name + ".json")):
+                print(f"{name}: skipped (VSROBUST_LANES={lanes_only}: rendered trials never take "
+                      "the lanes, lanes_pack.hpp's fast_path)")
+                if ref:
+                    new_ref[name] = ref
+                continue
             if not run(vsrobust, os.path.join(exp_dir, name + ".json"), trials, out):
                 print(f"{name}: skipped (measurement rendered: this build has no OpenCV)")
                 if ref:
