@@ -140,7 +140,8 @@ set(VSROBUST_EXPERIMENT_SOURCES
   src/experiment/experiment_codecs.cpp src/experiment/experiment_validate.cpp
   src/experiment/experiment_schema.cpp src/experiment/json_text.cpp src/experiment/presets.cpp
   src/experiment/did_you_mean.cpp src/experiment/sampling.cpp
-  src/experiment/sampled_parameters.cpp src/experiment/calibration_file.cpp)
+  src/experiment/sampled_parameters.cpp src/experiment/calibration_file.cpp
+  src/experiment/calibration_covariance.cpp)
 add_library(vsrobust_core STATIC
   ${VSROBUST_LOOP_SOURCES}
   ${VSROBUST_EXPERIMENT_SOURCES}

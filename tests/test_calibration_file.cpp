@@ -294,3 +294,162 @@ TEST_CASE("calibration.from's rules: errors name the key, the value and the rule
                     "/calibration/from = \"no-such-calibration.yaml\": cannot open " + dir +
                         "/no-such-calibration.yaml: No such file or directory");
 }
+
+namespace {
+// The shipped example with a covariance (experiments/from-calibration-covariance.json), its
+// calibration object patched by `extra`, the file read.
+json covariance_experiment(const std::string& extra = "{}") {
+  std::ifstream in(kSource + "/experiments/from-calibration-covariance.json");
+  json j = json::parse(in);
+  j["calibration"].merge_patch(json::parse(extra));
+  resolve_calibration_from(j, kSource + "/experiments");
+  return j;
+}
+// The same experiment without the covariance: the file's standard deviations, independently.
+json independent_experiment() {
+  json j = covariance_experiment();
+  j["calibration"].erase("covariance");
+  return j;
+}
+// A trial's true camera (7) and lens as kCalibrationParameters orders them.
+std::array<double, 9> true_camera(const TrialInputs& in) {
+  return {in.A(0, 0),         in.A(1, 1),         in.A(0, 2),         in.A(1, 2),        in.A(0, 1),
+          in.effects.lens.k1, in.effects.lens.k2, in.effects.lens.p1, in.effects.lens.p2};
+}
+std::string load_error(const json& j) {
+  try {
+    load_experiment(j);
+  } catch (const ConfigError& e) {
+    return e.what();
+  }
+  return "(no error)";
+}
+}  // namespace
+
+TEST_CASE(
+    "calibration.covariance: 20000 true cameras (7) drawn about the file's have the given "
+    "covariance, which independent draws miss",
+    "[calibration]") {
+  constexpr int kCovarianceDraws = 20000;
+  const Experiment e = load_experiment(covariance_experiment());
+  const CalibrationSpec::Covariance& cov = e.calibration.covariance;
+  const std::size_t n = cov.parameters.size();
+  REQUIRE(n == 8);  // fx, fy, cx, cy, k1, k2, p1, p2
+  // The same marginals drawn independently: the file's standard deviations are the square
+  // roots of the matrix's diagonal (1.74^2 = 3.0276, ...).
+  const Experiment independent = load_experiment(independent_experiment());
+  for (const Experiment* x : {&e, &independent}) {
+    const bool joint = x == &e;
+    INFO((joint ? "covariance" : "independent"));
+    const TrialSampler sampler(*x);
+    std::vector<double> sum(n, 0.0), sum2(n * n, 0.0);
+    for (int k = 0; k < kCovarianceDraws; ++k) {
+      const TrialInputs in = sampler.sample_at(k, sampler.unit_point(k), k, false);
+      REQUIRE(in.A_hat == kK);
+      REQUIRE(in.A(0, 1) == 0.0);  // skew: not named, the file's sd 0
+      const std::array<double, 9> c = true_camera(in);
+      for (std::size_t a = 0; a < n; ++a) {
+        sum[a] += c[static_cast<std::size_t>(cov.parameters[a])];
+        for (std::size_t b = 0; b < n; ++b)
+          sum2[a * n + b] += c[static_cast<std::size_t>(cov.parameters[a])] *
+                             c[static_cast<std::size_t>(cov.parameters[b])];
+      }
+    }
+    const double N = kCovarianceDraws;
+    const std::array<double, 9> nominals = {kK(0, 0), kK(1, 1), kK(0, 2), kK(1, 2), 0,
+                                            kLens.k1, kLens.k2, kLens.p1, kLens.p2};
+    int off = 0;  // entries outside kSampleCovarianceSigmas sampling errors
+    for (std::size_t a = 0; a < n; ++a) {
+      const double sd_a = std::sqrt(cov.matrix[a * n + a]);
+      const double nominal = nominals[static_cast<std::size_t>(cov.parameters[a])];
+      CHECK(std::abs(sum[a] / N - nominal) < kSampleCovarianceSigmas * sd_a / std::sqrt(N));
+      for (std::size_t b = 0; b < n; ++b) {
+        const double sigma = cov.matrix[a * n + b];
+        const double got = sum2[a * n + b] / N - (sum[a] / N) * (sum[b] / N);
+        const double error =
+            std::sqrt((cov.matrix[a * n + a] * cov.matrix[b * n + b] + sigma * sigma) / N);
+        if (joint) {
+          INFO(kCalibrationParameters[static_cast<std::size_t>(cov.parameters[a])]
+               << "-" << kCalibrationParameters[static_cast<std::size_t>(cov.parameters[b])]);
+          CHECK(std::abs(got - sigma) < kSampleCovarianceSigmas * error);
+        }
+        off += std::abs(got - sigma) >= kSampleCovarianceSigmas * error;
+      }
+    }
+    // Independent draws match the diagonal and miss the 8 correlated pairs (both triangles).
+    CHECK(off == (joint ? 0 : 16));
+  }
+}
+
+TEST_CASE(
+    "calibration.covariance: a diagonal covariance draws what calibration.std draws, and the "
+    "stored experiment draws the same cameras again",
+    "[calibration]") {
+  // diag(sd^2) with the file's sd: the correlation matrix is I, its square root I.
+  json diagonal = covariance_experiment();
+  json& m = diagonal["calibration"]["covariance"]["matrix"];
+  for (std::size_t i = 0; i < m.size(); ++i)
+    for (std::size_t j = 0; j < m.size(); ++j)
+      if (i != j) m[i][j] = 0;
+  const Experiment d = load_experiment(diagonal), s = load_experiment(independent_experiment());
+  const Experiment e = load_experiment(covariance_experiment());
+  const json stored = to_json(e);
+  CHECK(stored["calibration"]["covariance"] ==
+        covariance_experiment()["calibration"]["covariance"]);
+  const Experiment again = load_experiment(stored);
+  CHECK(to_json(again) == stored);
+  const TrialSampler a(d), b(s), c(e), c_again(again);
+  for (std::int64_t k = 0; k < 16; ++k) {
+    const std::array<double, 9> x = true_camera(a.sample(k)), y = true_camera(b.sample(k));
+    for (std::size_t i = 0; i < 9; ++i) CHECK(x[i] == Approx(y[i]).epsilon(kMachine));
+    CHECK(true_camera(c.sample(k)) == true_camera(c_again.sample(k)));
+  }
+}
+
+TEST_CASE(
+    "calibration.covariance's rules: errors name the entry, its value and the rule (a "
+    "covariance is symmetric, positive semi-definite, n x n)",
+    "[calibration]") {
+  auto with = [](const char* parameters, const char* matrix) {
+    return covariance_experiment(std::string(R"({"covariance": {"parameters": )") + parameters +
+                                 R"(, "matrix": )" + matrix + "}}");
+  };
+  // Every pair's correlation -0.6 is in [-1, 1], but the three together are not a covariance:
+  // the eigenvalue 1 - 2 (0.6) of the correlation matrix is negative.
+  CHECK(
+      load_error(
+          with(R"(["fx", "fy", "cx"])", "[[1, -0.6, -0.6], [-0.6, 1, -0.6], [-0.6, -0.6, 1]]")) ==
+      R"(/calibration/covariance/matrix = [[1.0,-0.6,-0.6],[-0.6,1.0,-0.6],[-0.6,-0.6,1.0]]: must be positive semi-definite: its correlation matrix has the eigenvalue -0.2 < -1e-06)");
+  CHECK(
+      load_error(with(R"(["fx", "fy"])", "[[4, 0.5], [0.4, 1]]")) ==
+      R"(/calibration/covariance/matrix/0/1 = 0.5: must equal /calibration/covariance/matrix/1/0 = 0.4 within 1e-06 sqrt(Sigma_ii Sigma_jj) = 2e-06 (a covariance matrix is symmetric))");
+  CHECK(
+      load_error(with(R"(["fx", "fy", "cx"])", "[[4, 0], [0, 1]]")) ==
+      R"(/calibration/covariance/matrix = [[4,0],[0,1]]: must be 3 x 3: a row for each of the 3 parameters ("fx", "fy", "cx"))");
+  CHECK(
+      load_error(with(R"(["fx", "fy"])", "[[4, 0], [0, 1, 0]]")) ==
+      R"(/calibration/covariance/matrix/1 = [0,1,0]: must have 2 entries: the matrix is 2 x 2, a column for each parameter)");
+  CHECK(load_error(with(R"(["fx", "fy"])", "[[4, 0], [0, -1]]")) ==
+        R"(/calibration/covariance/matrix/1/1 = -1: must be >= 0 (the variance of fy))");
+  CHECK(
+      load_error(with(R"(["fx", "skew"])", "[[4, 0.1], [0.1, 0]]")) ==
+      R"(/calibration/covariance/matrix/1/0 = 0.1: must be 0: the variance of skew is 0 (positive semi-definite: |Sigma_ij| <= sqrt(Sigma_ii Sigma_jj)))");
+  CHECK(
+      load_error(with(R"(["fx", "fz"])", "[[4, 0], [0, 1]]")) ==
+      R"(/calibration/covariance/parameters/1 = "fz": must be one of "fx", "fy", "cx", "cy", "skew", "k1", "k2", "p1", "p2"; did you mean one of "fx", "fy"?)");
+  CHECK(
+      load_error(with(R"(["fx", "fx"])", "[[4, 0], [0, 1]]")) ==
+      R"(/calibration/covariance/parameters/1 = "fx": is named twice (each parameter once: a row and a column of the matrix))");
+  CHECK(load_error(covariance_experiment(R"({"std": {"fx": 1}})")) ==
+        R"(/calibration/covariance: give either std or covariance, not both)");
+  CHECK(
+      load_error(covariance_experiment(R"({"camera": {"fx": 812}})")) ==
+      R"(/calibration/camera/fx = 812: must not be given with /calibration/covariance, which names fx (the file's value with sd std_scale sqrt(Sigma_fx): {"dist":"normal","max":822.8100000000001,"mean":812.37,"min":801.93,"sd":1.74}))");
+  json no_file = covariance_experiment();
+  no_file["calibration"].erase("from");
+  CHECK(
+      load_error(no_file) ==
+      R"(/calibration/covariance = {"matrix":[[3.0276,2.73476,0.0,0.0,-0.0030798,0.0102225,0...: needs /calibration/from (the calibration whose uncertainty it is))");
+  // A matrix within the tolerance of symmetric and PSD (rounded printing): accepted.
+  CHECK(load_error(with(R"(["fx", "fy"])", "[[1, 1], [1.0000001, 1]]")) == "(no error)");
+}

@@ -83,4 +83,8 @@ constexpr double kRenderedCorner =
 constexpr double kRenderedBlob = 0.01;        // px: a sharp blob's centroid: 0.0025 px measured
 constexpr double kRenderedNoisyCorner = 0.4;  // px: 4 grey levels, 1.5 px blur: 0.14 measured
 constexpr double kRenderedNoisyBlob = 0.2;    // px: the same: 0.054 px measured
+constexpr double kSampleCovarianceSigmas =
+    5.0;  // a sample covariance entry of n Gaussian draws against the true Sigma_ij, in units of
+          // its sampling error sqrt((Sigma_ii Sigma_jj + Sigma_ij^2) / n): exceeded with
+          // probability 6e-7 an entry, 2e-5 over a 9 x 9 matrix's 45 entries
 }  // namespace vsrobust::test

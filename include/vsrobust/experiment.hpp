@@ -98,6 +98,13 @@ struct CalibrationSpec {
   std::array<double, 9> std = {kNaN, kNaN, kNaN, kNaN, kNaN,
                                kNaN, kNaN, kNaN, kNaN};  // kCalibrationParameters; NaN: not given
   double std_scale = 1;                                  // every standard deviation times this
+  // calibration.covariance (instead of std): the covariance of the named parameters about the
+  // file's values, drawn jointly (docs/calibration.md, "Correlated uncertainties").
+  struct Covariance {
+    std::vector<int> parameters;  // indices into kCalibrationParameters, distinct
+    std::vector<double> matrix;   // n x n, row-major (px^2, px, 1 as the pair's units); as given
+    bool given() const { return !parameters.empty(); }
+  } covariance;
   struct TrueCamera {  // px; fixed NaN: not given (the default above)
     Distribution fx = Distribution::fixed(kNaN), fy = Distribution::fixed(kNaN),
                  cx = Distribution::fixed(kNaN), cy = Distribution::fixed(kNaN),

@@ -129,6 +129,10 @@ class TrialSampler {
   std::vector<std::size_t> grid_axes_;  // indices into dims_ of the values axes
   std::int64_t cells_ = 1;
   std::int64_t trials_ = 0;
+  // calibration.covariance: its parameters of positive variance and the square root of their
+  // correlation matrix (src/experiment/calibration_covariance.hpp); empty without one.
+  std::vector<int> joint_parameters_;
+  std::vector<double> joint_root_;
 };
 
 /// Fails with a ConfigError when an explicit initial pose (the paper's, or initial_pose.poses)

@@ -5,6 +5,7 @@
 #include <cmath>
 
 #include "experiment/did_you_mean.hpp"
+#include "experiment/calibration_covariance.hpp"
 #include "experiment/experiment_fields.hpp"
 
 namespace vsrobust {
@@ -345,12 +346,33 @@ void apply_calibration_file(Experiment& e) {
   if (c.mode != CalibrationMode::from) return;
   const CameraCalibration& f = c.file;
   std::array<double, 9> sd{};
+  std::array<bool, 9> joint{};  // named by calibration.covariance: sd = sqrt(Sigma_ii)
   for (std::size_t i = 0; i < sd.size(); ++i)
     sd[i] = c.std_scale * (c.std[i] == c.std[i] ? c.std[i] : f.has_std() ? f.std[i] : 0.0);
+  const std::size_t n = c.covariance.parameters.size();
+  for (std::size_t a = 0; a < n; ++a) {
+    const auto i = static_cast<std::size_t>(c.covariance.parameters[a]);
+    sd[i] = c.std_scale * std::sqrt(c.covariance.matrix[a * n + a]);
+    joint[i] = true;
+  }
+  // A distribution given for a parameter the covariance draws must be its marginal (as a
+  // stored experiment writes it out), else the two would disagree.
+  auto own = [&](Distribution& d, std::size_t i, double value, const std::string& key) {
+    if (joint[i] && !(distribution_json(d) == distribution_json(about(value, sd[i]))))
+      fail(key, distribution_json(d),
+           std::string("must not be given with /calibration/covariance, which names ") +
+               kCalibrationParameters[i] + " (the file's value with sd std_scale sqrt(Sigma_" +
+               kCalibrationParameters[i] + "): " + distribution_json(about(value, sd[i])).dump() +
+               ")");
+  };
   const double K[] = {f.K(0, 0), f.K(1, 1), f.K(0, 2), f.K(1, 2), f.K(0, 1)};
   Distribution* camera[] = {&c.camera.fx, &c.camera.fy, &c.camera.cx, &c.camera.cy, &c.camera.skew};
-  for (std::size_t i = 0; i < 5; ++i)
-    if (!given(*camera[i])) *camera[i] = about(K[i], sd[i]);
+  for (std::size_t i = 0; i < 5; ++i) {
+    if (!given(*camera[i]))
+      *camera[i] = about(K[i], sd[i]);
+    else
+      own(*camera[i], i, K[i], std::string("/calibration/camera/") + kCalibrationParameters[i]);
+  }
   // The true lens (scene.distortion) and the estimate (calibration.distortion), unless given.
   const double lens[] = {f.lens.k1, f.lens.k2, f.lens.p1, f.lens.p2};
   Distribution* true_lens[] = {&e.distortion.k1, &e.distortion.k2, &e.distortion.p1,
@@ -359,7 +381,11 @@ void apply_calibration_file(Experiment& e) {
                               &c.distortion.p2};
   const bool true_given = e.distortion.active(), estimate_given = c.distortion.active();
   for (std::size_t i = 0; i < 4; ++i) {
-    if (!true_given) *true_lens[i] = about(lens[i], sd[5 + i]);
+    if (!true_given)
+      *true_lens[i] = about(lens[i], sd[5 + i]);
+    else
+      own(*true_lens[i], 5 + i, lens[i],
+          std::string("/scene/distortion/") + kCalibrationParameters[5 + i]);
     if (!estimate_given) *estimate[i] = Distribution::fixed(lens[i]);
   }
   // The scene's camera is the file's: a preset's is replaced, a custom scene's must be it.
@@ -401,6 +427,89 @@ json CalibrationStdCodec::schema() const {
         {"minimum", 0},
         {"description", std::string("the standard deviation of the true camera's ") +
                             kCalibrationParameters[i] + " [unit: " + (i < 5 ? "px" : "1") + "]"}};
+  return j;
+}
+
+// calibration.covariance: {"parameters": [names], "matrix": [[...]]}, its rules in
+// check_covariance (calibration_covariance.cpp).
+void CalibrationCovarianceCodec::read(const json& v, const std::string& path,
+                                      CalibrationSpec::Covariance& out) const {
+  if (!v.is_object())
+    fail(path, v, "must be an object {\"parameters\": [names], \"matrix\": [[...], ...]}");
+  const std::vector<std::string> sub = keys();
+  for (const auto& kv : v.items())
+    if (std::find(sub.begin(), sub.end(), kv.key()) == sub.end())
+      throw ConfigError(path + "/" + kv.key() + ": unknown key" + did_you_mean(kv.key(), sub));
+  for (const std::string& k : sub)
+    if (!v.contains(k)) throw ConfigError(path + "/" + k + ": required");
+  const std::vector<std::string> names = CalibrationStdCodec{}.keys();
+  const json& p = v.at("parameters");
+  if (!p.is_array() || p.empty())
+    fail(path + "/parameters", p,
+         "must be a non-empty list of distinct names among " + quote_list(names));
+  CalibrationSpec::Covariance c;
+  for (std::size_t i = 0; i < p.size(); ++i) {
+    const std::string pi = path + "/parameters/" + std::to_string(i);
+    const auto it = p[i].is_string()
+                        ? std::find(names.begin(), names.end(), p[i].get<std::string>())
+                        : names.end();
+    if (it == names.end())
+      fail(pi, p[i],
+           "must be one of " + quote_list(names) +
+               (p[i].is_string() ? did_you_mean(p[i].get<std::string>(), names) : std::string()));
+    const int index = static_cast<int>(it - names.begin());
+    if (std::find(c.parameters.begin(), c.parameters.end(), index) != c.parameters.end())
+      fail(pi, p[i], "is named twice (each parameter once: a row and a column of the matrix)");
+    c.parameters.push_back(index);
+  }
+  const std::size_t n = c.parameters.size();
+  const std::string size = std::to_string(n) + " x " + std::to_string(n);
+  const json& m = v.at("matrix");
+  if (!m.is_array() || m.size() != n)
+    fail(path + "/matrix", m,
+         "must be " + size + ": a row for each of the " + std::to_string(n) + " parameters (" +
+             quote_list([&] {
+               std::vector<std::string> given;
+               for (int i : c.parameters) given.push_back(names[static_cast<std::size_t>(i)]);
+               return given;
+             }()) +
+             ")");
+  for (std::size_t i = 0; i < n; ++i) {
+    const std::string mi = path + "/matrix/" + std::to_string(i);
+    if (!m[i].is_array() || m[i].size() != n)
+      fail(mi, m[i],
+           "must have " + std::to_string(n) + " entries: the matrix is " + size +
+               ", a column for each parameter");
+    for (std::size_t j = 0; j < n; ++j)
+      c.matrix.push_back(as_number(m[i][j], mi + "/" + std::to_string(j)));
+  }
+  check_covariance(c, path);
+  out = c;
+}
+json CalibrationCovarianceCodec::write(const CalibrationSpec::Covariance& c) const {
+  const std::size_t n = c.parameters.size();
+  json j = {{"parameters", json::array()}, {"matrix", json::array()}};
+  for (std::size_t i = 0; i < n; ++i) {
+    j["parameters"].push_back(kCalibrationParameters[static_cast<std::size_t>(c.parameters[i])]);
+    json row = json::array();
+    for (std::size_t k = 0; k < n; ++k) row.push_back(c.matrix[i * n + k]);
+    j["matrix"].push_back(row);
+  }
+  return j;
+}
+json CalibrationCovarianceCodec::schema() const {
+  json j = {{"type", "object"}, {"additionalProperties", false}};
+  j["required"] = {"parameters", "matrix"};
+  j["properties"]["parameters"] = {{"type", "array"},
+                                   {"minItems", 1},
+                                   {"uniqueItems", true},
+                                   {"items", {{"enum", CalibrationStdCodec{}.keys()}}},
+                                   {"description", "the matrix's rows and columns, in order"}};
+  j["properties"]["matrix"] = {
+      {"type", "array"},
+      {"items", {{"type", "array"}, {"items", {{"type", "number"}}}}},
+      {"description",
+       "n x n, symmetric, positive semi-definite [unit: px^2, px or 1 as the pair's]"}};
   return j;
 }
 

@@ -75,6 +75,14 @@ struct CalibrationStdCodec
     return {kCalibrationParameters.begin(), kCalibrationParameters.end()};
   }
 };
+struct CalibrationCovarianceCodec
+    : Codec<CalibrationSpec::Covariance> {  // {"parameters": [names], "matrix": [[...]]}
+  void read(const json& v, const std::string& path,
+            CalibrationSpec::Covariance& out) const override;
+  json write(const CalibrationSpec::Covariance& c) const override;
+  json schema() const override;
+  std::vector<std::string> keys() const override { return {"parameters", "matrix"}; }
+};
 struct ControllersCodec
     : Codec<std::vector<ControllerKind>> {  // "controller": one; "controllers": a list
   bool list = true;
@@ -385,9 +393,24 @@ void fields(A& a, CalibrationSpec& c) {
               "entry of the true camera is an independent Gaussian truncated at 6 standard "
               "deviations"},
              c.std, CalibrationStdCodec{});
+  a.exclusive({{"std"}, {"covariance"}}, "give either std or covariance, not both");
+  a.only_if(from && c.covariance.given())
+      .value({"covariance", "",
+              "from, instead of std: the covariance of the true camera about the file's, "
+              "{\"parameters\": names of fx, fy, cx, cy, skew, k1, k2, p1, p2 (distinct, in "
+              "the matrix's order), \"matrix\": n x n (px^2 between two of fx ... skew, px "
+              "between one of them and a lens coefficient, 1 between two of those)}: symmetric "
+              "and positive semi-definite (within 1e-6, relative). The named parameters are "
+              "drawn jointly: each from the standard normal of its marginal Gaussian (the "
+              "file's value, sd = std_scale sqrt(Sigma_ii), truncated at 6 sd) correlated by "
+              "the correlation matrix's symmetric square root, then clamped to its marginal's "
+              "6 sd. A parameter not named is drawn as without it (independently, the file's "
+              "standard deviation, else fixed) (docs/calibration.md)"},
+             c.covariance, CalibrationCovarianceCodec{});
   a.only_if(from && c.std_scale != 1)
       .number({"std_scale", "1",
-               "from: every standard deviation (given or the file's) times this, >= 0: 2 asks "
+               "from: every standard deviation (given, the file's or the covariance's) times "
+               "this, >= 0: 2 asks "
                "\"and if my calibration were twice as uncertain?\"",
                kNonNegative},
               c.std_scale);

@@ -129,6 +129,9 @@ void validate(const Experiment& e) {
       fail("/calibration/std", decl::CalibrationStdCodec{}.write(c.std),
            "needs /calibration/from (the calibration whose uncertainty it is)");
     if (c.std_scale != 1) fail("/calibration/std_scale", c.std_scale, "needs /calibration/from");
+    if (c.covariance.given())
+      fail("/calibration/covariance", decl::CalibrationCovarianceCodec{}.write(c.covariance),
+           "needs /calibration/from (the calibration whose uncertainty it is)");
     for (const Distribution* d :
          {&c.camera.fx, &c.camera.fy, &c.camera.cx, &c.camera.cy, &c.camera.skew})
       if (decl::given(*d))

@@ -5,6 +5,7 @@
 #include <cmath>
 #include <cstdio>
 
+#include "experiment/calibration_covariance.hpp"
 #include "maths/elementary.hpp"
 #include "experiment/sampled_parameters.hpp"
 #include "vsrobust/random.hpp"
@@ -176,6 +177,11 @@ TrialSampler::TrialSampler(const Experiment& e) : e_(e) {
         grid_axes_.push_back(j);
         cells_ *= static_cast<std::int64_t>(dims_[j]->values.size());
       }
+  if (e.calibration.mode == CalibrationMode::from && e.calibration.covariance.given()) {
+    const CorrelationRoot r = correlation_root(e.calibration.covariance);
+    joint_parameters_ = r.parameters;
+    joint_root_ = r.root;
+  }
   trials_ = e.sampler == SamplerKind::grid && !e.trials_given ? cells_ : e.trials;
   if (e.sampler == SamplerKind::saltelli)
     trials_ = e.trials * (static_cast<std::int64_t>(dims_.size()) + 2);
@@ -239,6 +245,7 @@ TrialInputs TrialSampler::sample_at(std::int64_t trial, const std::vector<double
   p.A = A;  // calibration.from's camera rows draw its entries
   p.alpha_scale = p.beta_scale = p.phi_offset_deg = p.u0_offset_px = p.v0_offset_px = kNaN;
   draw_parameters(table, e_, u, SampledParameter::Stage::inputs, p);
+  correlate_calibration(e_, joint_parameters_, joint_root_, p);  // calibration.covariance
   p.effects.robot = e_.robot;  // fixed for the sweep: no sampled dimension
   switch (c.mode) {
     case CalibrationMode::intrinsics: {
