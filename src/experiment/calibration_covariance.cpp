@@ -74,8 +74,8 @@ void check_covariance(const CalibrationSpec::Covariance& c, const std::string& p
       if (std::abs(entry(c, i, j) - entry(c, j, i)) > kCovarianceTolerance * scale)
         decl::fail(at(i, j), entry(c, i, j),
                    "must equal " + at(j, i) + " = " + decl::fmt(entry(c, j, i)) + " within " +
-                       decl::fmt(kCovarianceTolerance) + " sqrt(Sigma_ii Sigma_jj) = " +
-                       decl::fmt(kCovarianceTolerance * scale) +
+                       decl::fmt(kCovarianceTolerance) +
+                       " sqrt(Sigma_ii Sigma_jj) = " + decl::fmt(kCovarianceTolerance * scale) +
                        " (a covariance matrix is symmetric)");
     }
   for (std::size_t i = 0; i < n; ++i)
