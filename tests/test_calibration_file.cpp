@@ -450,6 +450,12 @@ TEST_CASE(
   CHECK(
       load_error(no_file) ==
       R"(/calibration/covariance = {"matrix":[[3.0276,2.73476,0.0,0.0,-0.0030798,0.0102225,0...: needs /calibration/from (the calibration whose uncertainty it is))");
+  CHECK(load_error(with(R"(["fx", "cx"])", "[[4, 2.5], [2.5, 1]]")) ==
+        "/calibration/covariance/matrix/0/1 = 2.5: must be at most sqrt(Sigma_ii Sigma_jj) = 2 "
+        "in magnitude (positive semi-definite: the correlation of fx and cx in [-1, 1])");
+  // Variances that underflow a product, or overflow it: still checked, never NaN.
+  CHECK(load_error(with(R"(["fx", "cx"])", "[[1e-320, 1e300], [1e300, 1e-320]]"))
+            .find("must be at most sqrt(Sigma_ii Sigma_jj)") != std::string::npos);
   // A matrix within the tolerance of symmetric and PSD (rounded printing): accepted.
   CHECK(load_error(with(R"(["fx", "fy"])", "[[1, 1], [1.0000001, 1]]")) == "(no error)");
 }

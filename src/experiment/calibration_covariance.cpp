@@ -45,7 +45,7 @@ CorrelationRoot correlation_root(const CalibrationSpec::Covariance& c) {
       const std::size_t i = at[static_cast<std::size_t>(a)], j = at[static_cast<std::size_t>(b)];
       C(a, b) = a == b ? 1.0
                        : 0.5 * (entry(c, i, j) + entry(c, j, i)) /
-                             std::sqrt(entry(c, i, i) * entry(c, j, j));
+                             (std::sqrt(entry(c, i, i)) * std::sqrt(entry(c, j, j)));
     }
   const Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eig(C);
   const Eigen::VectorXd lambda = eig.eigenvalues();
@@ -70,7 +70,7 @@ void check_covariance(const CalibrationSpec::Covariance& c, const std::string& p
                  std::string("must be >= 0 (the variance of ") + name_of(c, i) + ")");
   for (std::size_t i = 0; i < n; ++i)
     for (std::size_t j = i + 1; j < n; ++j) {
-      const double scale = std::sqrt(entry(c, i, i) * entry(c, j, j));
+      const double scale = std::sqrt(entry(c, i, i)) * std::sqrt(entry(c, j, j));
       if (std::abs(entry(c, i, j) - entry(c, j, i)) > kCovarianceTolerance * scale)
         decl::fail(at(i, j), entry(c, i, j),
                    "must equal " + at(j, i) + " = " + decl::fmt(entry(c, j, i)) + " within " +
@@ -84,8 +84,18 @@ void check_covariance(const CalibrationSpec::Covariance& c, const std::string& p
         decl::fail(at(i, j), entry(c, i, j),
                    std::string("must be 0: the variance of ") + name_of(c, i) +
                        " is 0 (positive semi-definite: |Sigma_ij| <= sqrt(Sigma_ii Sigma_jj))");
+  // Every 2 x 2 principal minor >= 0: a correlation in [-1, 1] (which also keeps C finite).
+  for (std::size_t i = 0; i < n; ++i)
+    for (std::size_t j = i + 1; j < n; ++j) {
+      const double bound = std::sqrt(entry(c, i, i)) * std::sqrt(entry(c, j, j));
+      if (std::abs(entry(c, i, j)) > (1 + kCovarianceTolerance) * bound)
+        decl::fail(at(i, j), entry(c, i, j),
+                   "must be at most sqrt(Sigma_ii Sigma_jj) = " + decl::fmt(bound) +
+                       " in magnitude (positive semi-definite: the correlation of " +
+                       name_of(c, i) + " and " + name_of(c, j) + " in [-1, 1])");
+    }
   const CorrelationRoot r = correlation_root(c);
-  if (r.min_eigenvalue < -kCovarianceTolerance) {
+  if (!(r.min_eigenvalue >= -kCovarianceTolerance)) {
     decl::json m = decl::json::array();
     for (std::size_t i = 0; i < n; ++i) {
       m.push_back(decl::json::array());

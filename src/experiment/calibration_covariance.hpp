@@ -30,7 +30,8 @@ CorrelationRoot correlation_root(const CalibrationSpec::Covariance& c);
 
 /// Throws ConfigError naming path (".../covariance"), the entry, its value and the rule the
 /// matrix breaks: its size against the parameters, finite entries, variances >= 0, symmetry,
-/// a zero variance's row zero, positive semi-definite (kCovarianceTolerance).
+/// a zero variance's row zero, every correlation in [-1, 1], positive semi-definite
+/// (kCovarianceTolerance).
 void check_covariance(const CalibrationSpec::Covariance& c, const std::string& path);
 
 /// With calibration.covariance: the named parameters of `in` (drawn independently from their
