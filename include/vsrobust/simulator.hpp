@@ -474,6 +474,22 @@ struct PathStats {
   static constexpr double NaN() { return std::numeric_limits<double>::quiet_NaN(); }
 };
 
+namespace detail {
+/// PathMetrics' state over a number type T: double for one trial, a vector of K doubles for K
+/// trials side by side in the sweep's SIMD lanes. src/loop/path_kernel.hpp adds a sample to
+/// either (one source, one written order of the operations). Every member is a T (the flags 0
+/// or 1), so one lane of it is its entries in order.
+template <class T>
+struct PathAccumulator {
+  T o_star[3], centre[2], goal_depth;  // set by start(): the target centre, the image centre
+  T started;                           // 1 once a sample was added
+  T c0[3], c_prev[3], q0[4], q_prev[4];
+  T start_depth, max_depth, length, rotation;
+  T line2, excursion2, v2, omega2;  // maxima of squared norms
+  T fov_exit, t_fov_exit, vp_exit;
+};
+}  // namespace detail
+
 /// Accumulates PathStats sample by sample in constant memory (no allocation): one sample per
 /// control step, the state before that step's command acts, with the command.
 class PathMetrics {
@@ -487,19 +503,12 @@ class PathMetrics {
            const FixedVector<Eigen::Vector2d, kMaxPoints>& pixels, bool targets_outside,
            bool vanishing_outside, const Vector3d& v, const Vector3d& omega);
   PathStats stats() const;
+  /// The state itself, for a driver that adds the samples of many trials at once (the sweep's
+  /// lanes: src/loop/simulate_lanes.cpp).
+  detail::PathAccumulator<double>& accumulator() { return a_; }
 
  private:
-  Vector3d o_star_ = Vector3d::Zero();
-  Eigen::Vector2d centre_ = Eigen::Vector2d::Zero();
-  double goal_depth_ = 0;
-  std::uint64_t n_ = 0;
-  Vector3d c0_ = Vector3d::Zero(), c_prev_ = Vector3d::Zero();
-  Vector4d q0_ = Vector4d(1, 0, 0, 0), q_prev_ = Vector4d(1, 0, 0, 0);
-  double start_depth_ = 0, max_depth_ = 0;
-  double length_ = 0, rotation_ = 0;
-  double line2_ = 0, excursion2_ = 0, v2_ = 0, omega2_ = 0;  // maxima of squared norms
-  bool fov_exit_ = false, vp_exit_ = false;
-  double t_fov_exit_ = PathStats::NaN();
+  detail::PathAccumulator<double> a_{};
 };
 
 /// A timeout is still converging when V falls by more than this many e-folds over a time as long
@@ -593,6 +602,13 @@ class RunRecorder {
   RunRecorder(const LoopSetup& setup, Trajectory* trajectory = nullptr, int record_every = 10);
   bool after_observe(const LoopState& s, std::optional<Status> stop);
   RunResult finish(const LoopState& s);
+  /// For a driver that takes the path metrics' samples itself (the sweep's lanes,
+  /// src/loop/simulate_lanes.cpp): after_observe() no longer adds them, and the driver keeps
+  /// the returned metrics current until finish() reads them.
+  PathMetrics& take_path_metrics() {
+    path_outside_ = true;
+    return path_;
+  }
 
  private:
   const LoopSetup& L_;
@@ -623,6 +639,7 @@ class RunRecorder {
   double streak_max_qv2_ = 0, max_qv2_after_conv_ = std::numeric_limits<double>::quiet_NaN();
   bool measured_ = false;  // a step reached the bookkeeping (else the final norms stay 0)
   bool recorded_last_ = false;
+  bool path_outside_ = false;  // take_path_metrics()
 };
 
 }  // namespace vsrobust

@@ -20,6 +20,7 @@
 
 #include "loop/lanes.hpp"
 #include "loop/loop_internal.hpp"
+#include "loop/path_kernel.hpp"
 #include "vsrobust/estimator.hpp"
 #include "vsrobust/simulator.hpp"
 
@@ -79,6 +80,8 @@ struct alignas(8 * K) StepLanes {
   // extrinsic_exact false: the command turned into the camera's twist before the move)
   Lane<K> R_e[9], t_e[3];
   MaskLane<K> extrinsic;
+  // the bookkeeping's path metrics (PathMetrics' state: path_kernel.hpp, path_add_lanes)
+  vsrobust::detail::PathAccumulator<Lane<K>> path;
   std::uint64_t noise_seed[K], noise_trial[K];  // NoiseKey
   std::uint64_t period[K];                      // control periods a frame (frame_period_steps)
   int latency[K];                               // latency_frames
@@ -347,6 +350,25 @@ inline void advance_lanes(StepLanes<K>& s, double dt) {
     pose_update_zoh_lanes<K>(s.pose, dt);
   }
   for (int l = 0; l < K; ++l) ++s.k[l];
+}
+
+/// The path metrics' sample (PathMetrics::add) of every lane where take[l] is not 0, on the
+/// state observe_lanes left, before the advance: what the lane's RunRecorder would add (a lane
+/// still running, or stopped for fov; its run's recorder leaves the samples to this:
+/// RunRecorder::take_path_metrics).
+template <int K>
+inline void path_add_lanes(const StepLanesSetup& S, StepLanes<K>& s, const int (&take)[K]) {
+  MaskLane<K> m{}, targets{}, vanishing{};
+  Lane<K> t{};
+  for (int l = 0; l < K; ++l) {
+    m[l] = take[l] ? -1 : 0;
+    targets[l] = s.targets_outside[l] ? -1 : 0;
+    vanishing[l] = s.vanishing_outside[l] ? -1 : 0;
+    t[l] = static_cast<double>(s.k[l]) * S.dt;
+  }
+  path_add_of(
+      s.path, m, t, s.pose.R, s.pose.x, s.q, [&s](int i, int c) { return s.pixels[2 * i + c]; }, 4,
+      targets, vanishing, s.pose.v, s.pose.w);
 }
 
 /// observe() + advance() for every lane (stop as observe_lanes'; the pose moves either way).

@@ -43,11 +43,12 @@ int lanes_from_environment() {
 // run ended takes the next trial after the advance. The first trial on the fast path sets the
 // scene and options the lanes share (S); a trial off the fast path, or with other constants
 // than S, runs through simulate() when it is drawn.
-template <int K, class Observe, class Advance>
-void run_in_lanes(LaneSource& source, Observe observe_fn, Advance advance_fn) {
+template <int K, class Observe, class Path, class Advance>
+void run_in_lanes(LaneSource& source, Observe observe_fn, Path path_fn, Advance advance_fn) {
   auto lanes = std::make_unique<StepLanes<K>>();
   std::vector<LoopState> view(K);  // (a LoopState carries its frame ring: on the heap)
   std::array<std::optional<RunRecorder>, K> run;
+  std::array<PathMetrics*, K> path{};  // run[l]'s, whose samples the lanes take (path_add_lanes)
   std::array<std::size_t, K> job{};
   std::optional<StepLanesSetup> S;
   // (for lanes with nothing left to run: a copy of the first trial, the source may free its
@@ -78,6 +79,8 @@ void run_in_lanes(LaneSource& source, Observe observe_fn, Advance advance_fn) {
     if (draw(L, pose, job[l])) {
       lanes_pack::put_trial(*lanes, l, *L, initial_state(*L, pose));
       run[l].emplace(*L);
+      path[l] = &run[l]->take_path_metrics();
+      path_put_lane(lanes->path, l, path[l]->accumulator());
     } else if (spare) {  // none left: the lane steps a fresh copy of the first, and is not read
       lanes_pack::put_trial(*lanes, l, *spare, initial_state(*spare, spare_pose));
     }
@@ -89,6 +92,10 @@ void run_in_lanes(LaneSource& source, Observe observe_fn, Advance advance_fn) {
     if (!any) break;  // (a lane ran a trial: S and spare are set)
     int stop[K];
     observe_fn(*S, *lanes, stop);
+    int take[K];  // (RunRecorder::after_observe's test)
+    for (int l = 0; l < K; ++l)
+      take[l] = run[l] && (stop[l] < 0 || stop[l] == static_cast<int>(Status::fov));
+    path_fn(*S, *lanes, take);
     bool ended[K] = {};
     for (int l = 0; l < K; ++l) {
       if (!run[l]) continue;
@@ -96,6 +103,7 @@ void run_in_lanes(LaneSource& source, Observe observe_fn, Advance advance_fn) {
       const std::optional<Status> st =
           stop[l] >= 0 ? std::optional<Status>(static_cast<Status>(stop[l])) : std::nullopt;
       if (!run[l]->after_observe(view[l], st)) {
+        path_get_lane(lanes->path, l, path[l]->accumulator());
         const RunResult r = run[l]->finish(view[l]);
         run[l].reset();
         ended[l] = true;
@@ -161,6 +169,9 @@ void simulate_lanes(LaneSource& source) {
         [](const StepLanesSetup& s, StepLanes<4>& x, int(&stop)[4]) {
           observe_lanes4_avx2(&s, &x, stop);
         },
+        [](const StepLanesSetup& s, StepLanes<4>& x, const int(&take)[4]) {
+          path_add_lanes4_avx2(&s, &x, take);
+        },
         [](StepLanes<4>& x, double dt) { advance_lanes4_avx2(&x, dt); });
     return;
   }
@@ -168,6 +179,9 @@ void simulate_lanes(LaneSource& source) {
   run_in_lanes<2>(
       source,
       [](const StepLanesSetup& s, StepLanes<2>& x, int(&stop)[2]) { observe_lanes<2>(s, x, stop); },
+      [](const StepLanesSetup& s, StepLanes<2>& x, const int(&take)[2]) {
+        path_add_lanes<2>(s, x, take);
+      },
       [](StepLanes<2>& x, double dt) { advance_lanes<2>(x, dt); });
 }
 

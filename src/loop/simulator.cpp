@@ -9,6 +9,7 @@
 #include "maths/elementary.hpp"
 #include "loop/loop_internal.hpp"
 #include "maths/step_kernel.hpp"
+#include "loop/path_kernel.hpp"
 #include "loop/rendered.hpp"
 #include "vsrobust/conditions.hpp"
 #include "vsrobust/error.hpp"
@@ -678,77 +679,46 @@ SteadyStats SteadyWindow::stats() const {
 }
 
 namespace {
-// The geodesic angle between the rotations of unit quaternions a and b (either sign): with phi
-// the angle between a and +-b on S^3, the rotation between them turns by 2 phi, and
-// phi = 2 atan2(||a - b||, ||a + b||) keeps full relative accuracy at small angles (acos does not).
-double quaternion_angle(const Vector4d& a, Vector4d b) {
-  if (a.dot(b) < 0.0) b = -b;
-  // Both norms' square roots in one instruction (each lane exactly norm()).
-  const detail::Lanes n = detail::Lanes((a - b).squaredNorm(), (a + b).squaredNorm()).sqrt();
-  return 4.0 * elementary::atan2(n[0], n[1]);
-}
 // Below this ||c(0)|| (m) or initial angle (rad) the start is at the goal: the ratios are NaN.
 constexpr double kAtGoal = 1e-12;
 }  // namespace
 
 void PathMetrics::start(const Vector3d& target_centre_star, const Eigen::Vector2d& image_centre) {
-  *this = PathMetrics{};
-  o_star_ = target_centre_star;
-  centre_ = image_centre;
-  goal_depth_ = target_centre_star.z();  // at the goal R = I, x_f = 0
+  a_ = detail::PathAccumulator<double>{};
+  for (int i = 0; i < 3; ++i) a_.o_star[i] = target_centre_star(i);
+  for (int i = 0; i < 2; ++i) a_.centre[i] = image_centre(i);
+  a_.goal_depth = target_centre_star.z();  // at the goal R = I, x_f = 0
+  a_.q0[0] = a_.q_prev[0] = 1;
+  a_.t_fov_exit = PathStats::NaN();
 }
 
 void PathMetrics::add(double t, const Matrix3d& R, const Vector3d& x_f, const Vector4d& q,
                       const FixedVector<Eigen::Vector2d, kMaxPoints>& pixels, bool targets_outside,
                       bool vanishing_outside, const Vector3d& v, const Vector3d& omega) {
-  const Vector3d c = -(R.transpose() * x_f);  // the camera centre in F* (x = R x* + x_f = 0)
-  const double depth = R.row(2).dot(o_star_) + x_f.z();  // the target centre's z in F
-  if (n_ == 0) {
-    c0_ = c;
-    q0_ = q;
-    start_depth_ = max_depth_ = depth;
-  } else {
-    length_ += (c - c_prev_).norm();
-    rotation_ += quaternion_angle(q_prev_, q);
-  }
-  // Distance from the segment [c(0), c* = 0]: the foot of the perpendicular clamped to it.
-  const double c0_sq = c0_.squaredNorm();
-  const double s = c0_sq > 0.0 ? std::clamp(c.dot(c0_) / c0_sq, 0.0, 1.0) : 0.0;
-  // The maxima of norms are kept squared, their roots taken in stats() (the root is monotonic:
-  // the same numbers, without a square root per point and step).
-  line2_ = std::max(line2_, (c - s * c0_).squaredNorm());
-  max_depth_ = std::max(max_depth_, depth);
-  for (const Eigen::Vector2d& p : pixels)
-    excursion2_ = std::max(excursion2_, (p - centre_).squaredNorm());
-  if (targets_outside && !fov_exit_) {
-    fov_exit_ = true;
-    t_fov_exit_ = t;
-  }
-  vp_exit_ = vp_exit_ || vanishing_outside;
-  v2_ = std::max(v2_, v.squaredNorm());
-  omega2_ = std::max(omega2_, omega.squaredNorm());
-  c_prev_ = c;
-  q_prev_ = q;
-  ++n_;
+  // (path_kernel.hpp, the lanes' code)
+  path_add_of(
+      a_, true, t, R, x_f, q, [&pixels](int i, int c) { return pixels[i](c); }, pixels.size(),
+      targets_outside, vanishing_outside, v, omega);
 }
 
 PathStats PathMetrics::stats() const {
   PathStats st;
-  if (n_ == 0) return st;
-  st.feature_excursion_px = std::sqrt(excursion2_);
-  st.fov_exit = fov_exit_;
-  st.t_fov_exit = t_fov_exit_;
-  st.vp_exit = vp_exit_;
-  st.path_length_m = length_;
-  const double d0 = c0_.norm();
-  st.path_ratio = d0 > kAtGoal ? length_ / d0 : PathStats::NaN();
-  st.line_excursion_m = std::sqrt(line2_);
-  st.retreat_m = std::max(0.0, max_depth_ - std::max(start_depth_, goal_depth_));
-  st.rotation_travelled_deg = rad2deg(rotation_);
-  const double theta0 = quaternion_angle(q0_, Vector4d(1, 0, 0, 0));
-  st.rotation_ratio = theta0 > kAtGoal ? rotation_ / theta0 : PathStats::NaN();
-  st.peak_v = std::sqrt(v2_);
-  st.peak_omega = std::sqrt(omega2_);
+  if (a_.started == 0) return st;
+  st.feature_excursion_px = std::sqrt(a_.excursion2);
+  st.fov_exit = a_.fov_exit != 0;
+  st.t_fov_exit = a_.t_fov_exit;
+  st.vp_exit = a_.vp_exit != 0;
+  st.path_length_m = a_.length;
+  const double d0 = Vector3d(a_.c0[0], a_.c0[1], a_.c0[2]).norm();
+  st.path_ratio = d0 > kAtGoal ? a_.length / d0 : PathStats::NaN();
+  st.line_excursion_m = std::sqrt(a_.line2);
+  st.retreat_m = std::max(0.0, a_.max_depth - std::max(a_.start_depth, a_.goal_depth));
+  st.rotation_travelled_deg = rad2deg(a_.rotation);
+  const double identity[4] = {1, 0, 0, 0};
+  const double theta0 = quaternion_angle_of<double>(a_.q0, identity);
+  st.rotation_ratio = theta0 > kAtGoal ? a_.rotation / theta0 : PathStats::NaN();
+  st.peak_v = std::sqrt(a_.v2);
+  st.peak_omega = std::sqrt(a_.omega2);
   return st;
 }
 
@@ -813,7 +783,8 @@ bool RunRecorder::after_observe(const LoopState& s, std::optional<Status> stop) 
   r.max_rejected_run = s.max_rejected_run;
   r.outliers = s.outliers;
   // A step that stopped for fov still saw the whole image (s.q is not yet this step's then).
-  if (!stop || *stop == Status::fov)
+  // (Unless the driver took the path metrics: take_path_metrics.)
+  if (!path_outside_ && (!stop || *stop == Status::fov))
     path_.add(t, s.R, s.x_f, stop ? quaternion_from_rotation(s.R) : s.q, s.pixels,
               s.targets_outside, s.vanishing_outside, s.v, s.omega);
   if (stop) {
@@ -867,18 +838,21 @@ bool RunRecorder::after_observe(const LoopState& s, std::optional<Status> stop) 
   // The ball: ||q_v|| < tol_qv (or the true angle < tol_angle_deg) and ||e|| < tol_e (or the
   // largest true pixel error < tol_pixel_px).
   const double qv2 = qv2_, e2 = e2_;
-  const double angle_deg =
-      o.tol_angle_deg > 0 || practical  // (only where it is read)
-          ? rad2deg(2.0 * elementary::asin(std::min(1.0, std::sqrt(qv2))))  // q0 >= 0 (25)
-          : kNaN;
-  const bool rotation_ok = o.tol_angle_deg > 0 ? angle_deg < o.tol_angle_deg : qv2 < qv2_tol_;
+  // The true angle (an asin) only where it is read: by tol_angle_deg every step, by the steady
+  // window at its frames.
+  const auto true_angle_deg = [qv2] {
+    return rad2deg(2.0 * elementary::asin(std::min(1.0, std::sqrt(qv2))));  // q0 >= 0 (25)
+  };
+  const bool by_angle = o.tol_angle_deg > 0;
+  const double angle_deg = by_angle ? true_angle_deg() : kNaN;
+  const bool rotation_ok = by_angle ? angle_deg < o.tol_angle_deg : qv2 < qv2_tol_;
   const bool translation_ok =
       o.tol_pixel_px > 0 ? pixel_max2 < pixel2_tol_ : e2 < e2_tol_;  // (the squares: above)
   const bool conv_ok = rotation_ok && translation_ok;
   if (practical) {
     if (!conv_ok) last_outside_ = static_cast<std::int64_t>(k);
     if (k >= window_start_ && k % L.frame_period_steps == 0)
-      window_.add(angle_deg, s.e, pixel_err2, 1e3 * s.x_f.norm(),
+      window_.add(by_angle ? angle_deg : true_angle_deg(), s.e, pixel_err2, 1e3 * s.x_f.norm(),
                   conv_ok);  // ||x_f||: the centre of F in F*
     if (k >= n_steps_) {
       const bool settled = last_outside_ < static_cast<std::int64_t>(n_steps_);
