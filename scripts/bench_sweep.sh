@@ -4,7 +4,7 @@
 # size at 10 000 and 100 000 trials. Prints a Markdown table at the end.
 #
 # Usage: scripts/bench_sweep.sh [--experiment FILE] [--trials N] [--no-build]
-#                               [--baseline COMMIT [--rounds R]]
+#                               [--baseline COMMIT [--rounds R]] [--lanes [--rounds R]]
 #   --experiment FILE
 #                the experiment file swept (default experiments/order-of-magnitude.json).
 #   --trials N   trials of the two timing runs (default 10000; e.g. 1000 for a quick check).
@@ -21,6 +21,11 @@
 #                base/this for R rounds (default 3).
 #                Prints the medians and the ratios this/base: on a loaded machine only ratios
 #                taken in one run mean anything.
+#   --lanes      this build's sweep with the SIMD lanes off (VSROBUST_LANES=off: every trial
+#                through simulate()) against on (the widest this processor runs), on 1 and 2
+#                threads, interleaved for R rounds (default 3; off first in odd rounds, on first
+#                in even ones), instead of the RSS runs. Prints the medians and the ratios
+#                off/on of the CPU and the wall time (docs/performance.md).
 # Environment: BUILD_DIR (default <repo>/build), passed on to scripts/build.sh.
 #
 # The RSS runs pass --set simulation.t_max=2 so that the 100 000-trial run is short: the
@@ -35,6 +40,7 @@ EXPERIMENT="$ROOT/experiments/order-of-magnitude.json"
 TRIALS=10000
 BUILD=1
 BASELINE=""
+LANES_AB=0
 ROUNDS=3
 while [[ $# -gt 0 ]]; do
   case "$1" in
@@ -52,6 +58,7 @@ while [[ $# -gt 0 ]]; do
     --baseline)
       [[ $# -ge 2 ]] || { echo "bench_sweep.sh: --baseline needs a commit" >&2; exit 2; }
       BASELINE="$2"; shift 2 ;;
+    --lanes) LANES_AB=1; shift ;;
     --rounds)
       [[ $# -ge 2 && "$2" =~ ^[1-9][0-9]*$ ]] || { echo "bench_sweep.sh: --rounds needs a positive integer" >&2; exit 2; }
       ROUNDS="$2"; shift 2 ;;
@@ -233,6 +240,39 @@ for b in json.load(sys.stdin)["benchmarks"]:
       fi
     fi
   fi
+  exit 0
+fi
+
+# --- --lanes: this build, the SIMD lanes off against on, interleaved ------------------------
+if [[ $LANES_AB -eq 1 ]]; then
+  declare -A WALLS CPUS
+  for threads in 1 2; do
+    for ((r = 1; r <= ROUNDS; ++r)); do
+      if ((r % 2)); then order="off auto"; else order="auto off"; fi
+      for lanes in $order; do
+        VSROBUST_LANES=$lanes run_sweep "lanes $lanes, $threads thread(s), round $r" "$threads" "$TRIALS"
+        WALLS[$lanes.$threads]+="$WALL "
+        CPUS[$lanes.$threads]+="$CPU "
+      done
+    done
+  done
+  echo
+  echo "## The SIMD lanes off against on: $(basename "$EXPERIMENT"), $TRIALS trials, $ROUNDS interleaved rounds"
+  echo
+  echo "Host: $(nproc) CPUs; load average at end: $(cut -d' ' -f1-3 /proc/loadavg)."
+  echo "This: $VSROBUST ($(git -C "$ROOT" rev-parse --short HEAD)$(git -C "$ROOT" diff --quiet HEAD -- src include || echo ', with uncommitted changes'))."
+  echo
+  echo "| threads | off trials/s (wall) | on trials/s (wall) | speed-up (wall) | off cpu s | on cpu s | speed-up (cpu) |"
+  echo "|---:|---:|---:|---:|---:|---:|---:|"
+  for threads in 1 2; do
+    ow=$(tr ' ' '\n' <<<"${WALLS[off.$threads]}" | grep . | median)
+    aw=$(tr ' ' '\n' <<<"${WALLS[auto.$threads]}" | grep . | median)
+    oc=$(tr ' ' '\n' <<<"${CPUS[off.$threads]}" | grep . | median)
+    ac=$(tr ' ' '\n' <<<"${CPUS[auto.$threads]}" | grep . | median)
+    echo "| $threads | $(rate "$TRIALS" "$ow") | $(rate "$TRIALS" "$aw") | $(ratio "$ow" "$aw") | $oc | $ac | $(ratio "$oc" "$ac") |"
+  done
+  echo
+  echo "(medians of $ROUNDS; speed-up = off time / on time; cpu = user + sys.)"
   exit 0
 fi
 

@@ -51,18 +51,26 @@ inline T quaternion_angle_of(const QA& a, const QB& b_in) {
 constexpr int kPathEntries =
     static_cast<int>(sizeof(vsrobust::detail::PathAccumulator<double>) / sizeof(double));
 
-/// a <- the state after one more sample where take holds (a lane mask, or true for a double):
+/// a <- the state after one more sample where take holds (a lane mask; for a double, true):
 /// the pose (R row-major: an array of 9 or a Matrix3d, read by entry(); x_f), its quaternion q
 /// (any sign), the true target pixels (pixel(i, c): coordinate c of pixel i, n of them),
 /// whether a target / vanishing point is outside the image, the twist commanded (v, w) and the
 /// time t.
 template <class T, class M, class TR, class TX, class TQ, class Pixel, class TV>
-inline void path_add_of(vsrobust::detail::PathAccumulator<T>& a, const M& take, const T& t,
-                        const TR& R, const TX& x_f, const TQ& q, const Pixel& pixel, int n,
-                        const M& targets_outside, const M& vanishing_outside, const TV& v,
-                        const TV& w) {
-  vsrobust::detail::PathAccumulator<T> b = a;
+[[gnu::always_inline]] inline void path_add_of(vsrobust::detail::PathAccumulator<T>& a,
+                                               const M& take, const T& t, const TR& R,
+                                               const TX& x_f, const TQ& q, const Pixel& pixel,
+                                               int n, const M& targets_outside,
+                                               const M& vanishing_outside, const TV& v,
+                                               const TV& w) {
   const T zero = T{}, one = T{} + 1.0;
+  // (a field is written where take holds; a double's caller adds only samples it takes)
+  const auto put = [&take](T& to, const T& x) {
+    if constexpr (std::is_arithmetic_v<T>)
+      to = x;
+    else
+      to = take ? x : to;
+  };
   // c = -(R' x_f), the camera centre in F* (x = R x* + x_f = 0); the target centre's z in F
   T c[3];
   for (int i = 0; i < 3; ++i)
@@ -71,48 +79,47 @@ inline void path_add_of(vsrobust::detail::PathAccumulator<T>& a, const M& take, 
       (entry(R, 6) * a.o_star[0] + (entry(R, 7) * a.o_star[1] + entry(R, 8) * a.o_star[2])) +
       x_f[2];
   const auto first = a.started == 0.0;
-  for (int i = 0; i < 3; ++i) b.c0[i] = first ? c[i] : a.c0[i];
-  for (int i = 0; i < 4; ++i) b.q0[i] = first ? T(q[i]) : a.q0[i];
-  b.start_depth = first ? depth : a.start_depth;
-  b.max_depth = first ? depth : a.max_depth;
-  {
-    T d[3], step;
-    for (int i = 0; i < 3; ++i) d[i] = c[i] - a.c_prev[i];
-    lane_sqrt(squared_norm3(d), step);
-    const T turn = quaternion_angle_of<T>(a.q_prev, q);
-    b.length = first ? a.length : a.length + step;
-    b.rotation = first ? a.rotation : a.rotation + turn;
+  T c0[3], d[3], step;
+  for (int i = 0; i < 3; ++i) {
+    c0[i] = first ? c[i] : a.c0[i];
+    d[i] = c[i] - a.c_prev[i];
   }
+  lane_sqrt(squared_norm3(d), step);
+  const T turn = quaternion_angle_of<T>(a.q_prev, q);
   // Distance from the segment [c(0), c* = 0]: the foot of the perpendicular clamped to it
   // (std::clamp: a NaN stays NaN). The maxima of norms are kept squared, their roots taken in
   // stats() (the root is monotonic: the same numbers, without a square root per step).
-  const T c0_sq = squared_norm3(b.c0);
-  const T along = ((c[0] * b.c0[0] + c[1] * b.c0[1]) + c[2] * b.c0[2]) / c0_sq;
+  const T c0_sq = squared_norm3(c0);
+  const T along = ((c[0] * c0[0] + c[1] * c0[1]) + c[2] * c0[2]) / c0_sq;
   const T s = c0_sq > 0.0 ? (along < 0.0 ? zero : (along > 1.0 ? one : along)) : zero;
   T off[3];
-  for (int i = 0; i < 3; ++i) off[i] = c[i] - s * b.c0[i];
-  b.line2 = max_of(a.line2, squared_norm3(off));
-  b.max_depth = max_of(b.max_depth, depth);
+  for (int i = 0; i < 3; ++i) off[i] = c[i] - s * c0[i];
+  T excursion2 = a.excursion2;
   for (int i = 0; i < n; ++i) {
     const T du = pixel(i, 0) - a.centre[0], dv = pixel(i, 1) - a.centre[1];
-    b.excursion2 = max_of(b.excursion2, du * du + dv * dv);
+    excursion2 = max_of(excursion2, du * du + dv * dv);
   }
   const auto fov_now = targets_outside & (a.fov_exit == 0.0);
-  b.fov_exit = fov_now ? one : a.fov_exit;
-  b.t_fov_exit = fov_now ? t : a.t_fov_exit;
-  b.vp_exit = vanishing_outside ? one : a.vp_exit;
-  b.v2 = max_of(a.v2, squared_norm3(v));
-  b.omega2 = max_of(a.omega2, squared_norm3(w));
-  for (int i = 0; i < 3; ++i) b.c_prev[i] = c[i];
-  for (int i = 0; i < 4; ++i) b.q_prev[i] = q[i];
-  b.started = one;
-  if constexpr (std::is_arithmetic_v<T>) {
-    if (take) a = b;
-  } else {
-    T* to = &a.o_star[0];
-    const T* from = &b.o_star[0];
-    for (int k = 0; k < kPathEntries; ++k) to[k] = take ? from[k] : to[k];
+  put(a.length, first ? a.length : a.length + step);
+  put(a.rotation, first ? a.rotation : a.rotation + turn);
+  put(a.line2, max_of(a.line2, squared_norm3(off)));
+  put(a.max_depth, max_of(first ? depth : a.max_depth, depth));
+  put(a.start_depth, first ? depth : a.start_depth);
+  put(a.excursion2, excursion2);
+  put(a.t_fov_exit, fov_now ? t : a.t_fov_exit);
+  put(a.fov_exit, fov_now ? one : a.fov_exit);
+  put(a.vp_exit, vanishing_outside ? one : a.vp_exit);
+  put(a.v2, max_of(a.v2, squared_norm3(v)));
+  put(a.omega2, max_of(a.omega2, squared_norm3(w)));
+  for (int i = 0; i < 3; ++i) {
+    put(a.c0[i], c0[i]);
+    put(a.c_prev[i], c[i]);
   }
+  for (int i = 0; i < 4; ++i) {
+    put(a.q0[i], first ? T(q[i]) : a.q0[i]);
+    put(a.q_prev[i], T(q[i]));
+  }
+  put(a.started, one);
 }
 
 /// Lane l of a K-lane accumulator, to and from one trial's.
