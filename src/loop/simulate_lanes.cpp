@@ -92,17 +92,23 @@ void run_in_lanes(LaneSource& source, Observe observe_fn, Path path_fn, Advance 
     if (!any) break;  // (a lane ran a trial: S and spare are set)
     int stop[K];
     observe_fn(*S, *lanes, stop);
+    // The lanes' states and statuses are read out before the path metrics' sample, long before
+    // after_observe reads them: written just before, its loads of what was written in smaller
+    // pieces (an optional, GCC 12's, from a 4-byte and a 1-byte store; a pixel from two 8-byte
+    // ones) failed their store-to-load forwarding, a stall every lane-step (perf annotate: half
+    // of this loop's time, a quarter of after_observe's).
     int take[K];  // (RunRecorder::after_observe's test)
-    for (int l = 0; l < K; ++l)
+    std::array<std::optional<Status>, K> st;
+    for (int l = 0; l < K; ++l) {
       take[l] = run[l] && (stop[l] < 0 || stop[l] == static_cast<int>(Status::fov));
+      if (stop[l] >= 0) st[l] = static_cast<Status>(stop[l]);
+      if (run[l]) lanes_pack::read_state(*lanes, l, view[l]);
+    }
     path_fn(*S, *lanes, take);
     bool ended[K] = {};
     for (int l = 0; l < K; ++l) {
       if (!run[l]) continue;
-      lanes_pack::read_state(*lanes, l, view[l]);
-      const std::optional<Status> st =
-          stop[l] >= 0 ? std::optional<Status>(static_cast<Status>(stop[l])) : std::nullopt;
-      if (!run[l]->after_observe(view[l], st)) {
+      if (!run[l]->after_observe(view[l], st[l])) {
         path_get_lane(lanes->path, l, path[l]->accumulator());
         const RunResult r = run[l]->finish(view[l]);
         run[l].reset();
