@@ -38,11 +38,12 @@ int lanes_from_environment() {
   return lanes_avx2() ? 4 : 2;
 }
 
-// The source's trials, K at a time: observe every lane, the bookkeeping of each lane's run
-// (RunRecorder, on the lane's state read into a LoopState), advance every lane; a lane whose
-// run ended takes the next trial after the advance. The first trial on the fast path sets the
-// scene and options the lanes share (S); a trial off the fast path, or with other constants
-// than S, runs through simulate() when it is drawn.
+// The source's trials, K at a time: observe every lane, the path metrics' sample of every lane
+// (path_add_lanes), the rest of the bookkeeping of each lane's run (RunRecorder, on the lane's
+// state read into a LoopState), advance every lane; a lane whose run ended takes the next trial
+// after the advance. The first trial on the fast path sets the scene and options the lanes
+// share (S); a trial off the fast path, or with other constants than S, runs through
+// simulate() when it is drawn.
 template <int K, class Observe, class Path, class Advance>
 void run_in_lanes(LaneSource& source, Observe observe_fn, Path path_fn, Advance advance_fn) {
   auto lanes = std::make_unique<StepLanes<K>>();
