@@ -127,6 +127,22 @@ cores() { [[ "$1" == "n/a" ]] && echo "n/a" || awk -v c="$1" -v w="$2" 'BEGIN { 
 fastest() { tr ' ' '\n' | grep . | sort -g | head -1; }  # the least of a list of times
 median() { sort -g | awk '{ v[NR] = $1 } END { if (NR == 0) print "n/a"; else if (NR % 2) print v[(NR + 1) / 2]; else printf "%.6g\n", (v[NR / 2] + v[NR / 2 + 1]) / 2 }'; }
 ratio() { awk -v a="$1" -v b="$2" 'BEGIN { if (b > 0 && a != "n/a") printf "%.3f", a / b; else print "n/a" }'; }
+# speedup_table A B: the medians of the sweeps in WALLS and CPUS (keys A.threads, B.threads) on
+# 1 and 2 threads, and B's speed-up over A.
+speedup_table() {
+  local a="$1" b="$2" threads aw bw ac bc
+  echo "| threads | $a trials/s (wall) | $b trials/s (wall) | speed-up (wall) | $a cpu s | $b cpu s | speed-up (cpu) |"
+  echo "|---:|---:|---:|---:|---:|---:|---:|"
+  for threads in 1 2; do
+    aw=$(tr ' ' '\n' <<<"${WALLS[$a.$threads]}" | grep . | median)
+    bw=$(tr ' ' '\n' <<<"${WALLS[$b.$threads]}" | grep . | median)
+    ac=$(tr ' ' '\n' <<<"${CPUS[$a.$threads]}" | grep . | median)
+    bc=$(tr ' ' '\n' <<<"${CPUS[$b.$threads]}" | grep . | median)
+    echo "| $threads | $(rate "$TRIALS" "$aw") | $(rate "$TRIALS" "$bw") | $(ratio "$aw" "$bw") | $ac | $bc | $(ratio "$ac" "$bc") |"
+  done
+  echo
+  echo "(medians of $ROUNDS; speed-up = $a time / $b time; cpu = user + sys.)"
+}
 
 if [[ -n "$BASELINE" ]]; then
   SHA=$(git -C "$ROOT" rev-parse --verify "$BASELINE^{commit}" 2>/dev/null) ||
@@ -170,17 +186,7 @@ if [[ -n "$BASELINE" ]]; then
   echo "This: $VSROBUST ($(git -C "$ROOT" rev-parse --short HEAD)$(git -C "$ROOT" diff --quiet HEAD -- src include || echo ', with uncommitted changes'))."
   echo "Base: $BASE_BIN."
   echo
-  echo "| threads | base trials/s (wall) | this trials/s (wall) | speed-up (wall) | base cpu s | this cpu s | speed-up (cpu) |"
-  echo "|---:|---:|---:|---:|---:|---:|---:|"
-  for threads in 1 2; do
-    bw=$(tr ' ' '\n' <<<"${WALLS[base.$threads]}" | grep . | median)
-    tw=$(tr ' ' '\n' <<<"${WALLS[this.$threads]}" | grep . | median)
-    bc=$(tr ' ' '\n' <<<"${CPUS[base.$threads]}" | grep . | median)
-    tc=$(tr ' ' '\n' <<<"${CPUS[this.$threads]}" | grep . | median)
-    echo "| $threads | $(rate "$TRIALS" "$bw") | $(rate "$TRIALS" "$tw") | $(ratio "$bw" "$tw") | $bc | $tc | $(ratio "$bc" "$tc") |"
-  done
-  echo
-  echo "(medians of $ROUNDS; speed-up = base time / this time; cpu = user + sys.)"
+  speedup_table base this
 
   if [[ -x "$BASE_BENCH" && -x "$THIS_BENCH" ]]; then
     # The benchmarks both builds have, minimum CPU time over the rounds (each round runs base
@@ -248,9 +254,11 @@ if [[ $LANES_AB -eq 1 ]]; then
   declare -A WALLS CPUS
   for threads in 1 2; do
     for ((r = 1; r <= ROUNDS; ++r)); do
-      if ((r % 2)); then order="off auto"; else order="auto off"; fi
+      if ((r % 2)); then order="off on"; else order="on off"; fi
       for lanes in $order; do
-        VSROBUST_LANES=$lanes run_sweep "lanes $lanes, $threads thread(s), round $r" "$threads" "$TRIALS"
+        env=off
+        [[ $lanes == on ]] && env=auto
+        VSROBUST_LANES=$env run_sweep "lanes $lanes, $threads thread(s), round $r" "$threads" "$TRIALS"
         WALLS[$lanes.$threads]+="$WALL "
         CPUS[$lanes.$threads]+="$CPU "
       done
@@ -262,17 +270,7 @@ if [[ $LANES_AB -eq 1 ]]; then
   echo "Host: $(nproc) CPUs; load average at end: $(cut -d' ' -f1-3 /proc/loadavg)."
   echo "This: $VSROBUST ($(git -C "$ROOT" rev-parse --short HEAD)$(git -C "$ROOT" diff --quiet HEAD -- src include || echo ', with uncommitted changes'))."
   echo
-  echo "| threads | off trials/s (wall) | on trials/s (wall) | speed-up (wall) | off cpu s | on cpu s | speed-up (cpu) |"
-  echo "|---:|---:|---:|---:|---:|---:|---:|"
-  for threads in 1 2; do
-    ow=$(tr ' ' '\n' <<<"${WALLS[off.$threads]}" | grep . | median)
-    aw=$(tr ' ' '\n' <<<"${WALLS[auto.$threads]}" | grep . | median)
-    oc=$(tr ' ' '\n' <<<"${CPUS[off.$threads]}" | grep . | median)
-    ac=$(tr ' ' '\n' <<<"${CPUS[auto.$threads]}" | grep . | median)
-    echo "| $threads | $(rate "$TRIALS" "$ow") | $(rate "$TRIALS" "$aw") | $(ratio "$ow" "$aw") | $oc | $ac | $(ratio "$oc" "$ac") |"
-  done
-  echo
-  echo "(medians of $ROUNDS; speed-up = off time / on time; cpu = user + sys.)"
+  speedup_table off on
   exit 0
 fi
 
