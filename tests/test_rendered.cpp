@@ -261,6 +261,167 @@ TEST_CASE("rendered: the loader names the rule", "[rendered][experiment]") {
   k["render"]["sensor_noise"] = 2;
   CHECK_THROWS_WITH(
       load_experiment(k),
-      "/render = {\"blob_sigma_px\":2.0,\"blur_px\":0.0,\"sensor_noise\":2.0,\"ta...: "
+      "/render = {\"blob_sigma_px\":2.0,\"blur_px\":0.0,\"exposure_s\":0.0,\"sens...: "
       "needs measurement \"rendered\"");
+}
+
+namespace {
+// The state s at the goal of the lab board moving with the held twist (v, omega), and a setup
+// with the exposure T (render.exposure_s).
+LoopSetup with_exposure(Experiment e, double T) {
+  e.simulation.render.exposure_s = T;
+  return make_loop_setup(e.scene, e.scene.A, Gains{}, e.simulation);
+}
+LoopState moving(const LoopSetup& L, const Vector3d& v, const Vector3d& omega) {
+  LoopState s = initial_state(L, about_centre(L, Vector3d(1, 0, 0), 0.0, Vector3d::Zero()));
+  s.v = v;
+  s.omega = omega;
+  return s;
+}
+// The pixel of the board point (x, y) at the pose (6).
+Vector3d board_pixel(const LoopSetup& L, const RelativePose& pose, double x, double y) {
+  return project(L.A, pose.R * (L.desired.R * Vector3d(x, y, 0) + L.desired.t) + pose.x_f);
+}
+// The 10%-90% rise (px) of the grey profile of img through the pixel c, along x (row) or y
+// (column), over +-10 px: where the profile, normalised from the dark to the light square,
+// crosses 0.1 and 0.9 (linear between pixel centres); and whether it is monotonic.
+struct Rise {
+  double width = 0;
+  bool monotonic = true;
+};
+Rise rise_through(const LoopSetup& L, const std::vector<unsigned char>& img, const Vector3d& c,
+                  bool along_x) {
+  const int W = static_cast<int>(L.width);
+  const int i0 = static_cast<int>(std::floor(c.x())), j0 = static_cast<int>(std::floor(c.y()));
+  std::vector<double> g;
+  for (int k = -10; k <= 10; ++k) {
+    const int i = along_x ? i0 + k : i0, j = along_x ? j0 : j0 + k;
+    g.push_back(img[static_cast<std::size_t>(j * W + i)]);
+  }
+  const double lo = *std::min_element(g.begin(), g.end()),
+               hi = *std::max_element(g.begin(), g.end());
+  const bool up = g.back() > g.front();
+  Rise r;
+  double at[2] = {0, 0};
+  for (int t = 0; t < 2; ++t) {
+    const double level = lo + (up ? 0.1 + 0.8 * t : 0.9 - 0.8 * t) * (hi - lo);
+    for (std::size_t k = 1; k < g.size(); ++k)
+      if ((g[k - 1] - level) * (g[k] - level) <= 0 && g[k] != g[k - 1]) {
+        at[t] = static_cast<double>(k - 1) + (level - g[k - 1]) / (g[k] - g[k - 1]);
+        break;
+      }
+  }
+  for (std::size_t k = 1; k < g.size(); ++k)
+    r.monotonic = r.monotonic && (up ? g[k] >= g[k - 1] : g[k] <= g[k - 1]);
+  r.width = std::abs(at[1] - at[0]);
+  return r;
+}
+}  // namespace
+
+TEST_CASE("rendered: without an exposure, or at rest, the frame has no motion blur", "[rendered]") {
+  if (!detail::rendered_available()) return;
+  const Experiment e = lab_rendered(2, 0.7);
+  const LoopSetup L0 = with_exposure(e, 0), L = with_exposure(e, 0.03);
+  const LoopState rest = moving(L, Vector3d::Zero(), Vector3d::Zero());
+  const LoopState fast = moving(L, Vector3d(0.1, 0, 0), Vector3d(0, 0.2, 0));
+  const std::vector<unsigned char> sharp = detail::render_image(L0, rest, 3);
+  // exposure_s = 0: the twist is not looked at (the frame of every earlier build).
+  CHECK(detail::render_image(L0, fast, 3) == sharp);
+  // At rest an exposure changes nothing either; moving, it does.
+  CHECK(detail::render_image(L, rest, 3) == sharp);
+  CHECK(detail::render_image(L, fast, 3) != sharp);
+  PixelSet p, p_v;
+  true_pixels(L, RelativePose{fast.R, fast.x_f}, p, p_v);
+  CHECK(detail::exposure_subframes(L0, fast, p, p_v) == 0);
+  CHECK(detail::exposure_subframes(L, rest, p, p_v) == 0);
+  CHECK(detail::exposure_subframes(L, fast, p, p_v) > 1);
+}
+
+TEST_CASE("rendered: a translation smears an edge along the motion, not across it", "[rendered]") {
+  if (!detail::rendered_available()) return;
+  // Sideways at v: the board moves by about l = f v T / z px over the exposure T, along x.
+  // An edge across the motion becomes a ramp of that length (its 10%-90% rise: 0.8 l; a sharp
+  // edge's is the pixel's own, 0.8 px), an edge along the motion keeps the sharp profile.
+  const Experiment e = lab_rendered(0, 0);
+  const double T = 0.03, l = 6;
+  const LoopSetup L0 = with_exposure(e, 0), L = with_exposure(e, T);
+  const double z = (L.desired.t).z();
+  const LoopState s = moving(L, Vector3d(l * z / (L.A(0, 0) * T), 0, 0), Vector3d::Zero());
+  detail::BoardGrid g;
+  detail::board_grid(L.O, g);
+  const RelativePose mid = detail::exposure_pose(L, s, T / 2);
+  const double xc = g.x0 + 3 * g.square, yc = g.y0 + 2 * g.square;
+  // The midpoint of an edge crossed by a row (x = xc) and of one crossed by a column (y = yc).
+  const Vector3d across = board_pixel(L, mid, xc, yc + g.square / 2);
+  const Vector3d along = board_pixel(L, mid, xc + g.square / 2, yc);
+  const double moved = (board_pixel(L, RelativePose{s.R, s.x_f}, xc, yc) -
+                        board_pixel(L, detail::exposure_pose(L, s, T), xc, yc))
+                           .norm();
+  REQUIRE(moved == Approx(l).epsilon(0.05));
+  const std::vector<unsigned char> sharp = detail::render_image(L0, s, 0);
+  const std::vector<unsigned char> smeared = detail::render_image(L, s, 0);
+  const Rise r_across = rise_through(L, smeared, across, true);
+  const Rise r_sharp = rise_through(
+      L0, sharp, board_pixel(L0, RelativePose{s.R, s.x_f}, xc, yc + g.square / 2), true);
+  INFO("rise across the motion " << r_across.width << " px (sharp " << r_sharp.width << ")");
+  CHECK(r_across.monotonic);
+  CHECK(r_across.width == Approx(0.8 * moved).margin(kRenderedSmearRise));
+  CHECK(r_sharp.width == Approx(0.8).margin(kRenderedSmearRise));  // (the pixel's own width)
+  const Rise r_along = rise_through(L, smeared, along, false);
+  const Rise r_along_sharp = rise_through(L0, sharp, along, false);
+  INFO("rise along the motion " << r_along.width << " px (sharp " << r_along_sharp.width << ")");
+  CHECK(r_along.width == Approx(r_along_sharp.width).margin(kRenderedSmearRise));
+}
+
+TEST_CASE(
+    "rendered: under a uniform motion blur the corners are found at the mid-exposure "
+    "projection (6)",
+    "[rendered]") {
+  if (!detail::rendered_available()) return;
+  // The exposure's sub-frames are symmetric about its middle, and a corner's pattern is
+  // symmetric about the corner: the blurred corner is the corner at mid-exposure, to the
+  // detector's accuracy, half the smear (here 2 px) behind the frame's own pose. A sideways
+  // translation, and a pan (which smears the blobs too, by about as much).
+  const Experiment e = lab_rendered(2, 0.7);
+  const double T = 0.03, l = 4;
+  const LoopSetup L = with_exposure(e, T);
+  const double z = (L.desired.t).z(), f = L.A(0, 0);
+  for (const auto& [v, omega] : {std::pair{Vector3d(l * z / (f * T), 0, 0), Vector3d(0, 0, 0)},
+                                 std::pair{Vector3d(0, 0, 0), Vector3d(0, l / (f * T), 0)}}) {
+    INFO("v " << v.transpose() << ", omega " << omega.transpose());
+    LoopState s = moving(L, v, omega);
+    PixelSet p, p_v, p_mid, p_v_mid;
+    true_pixels(L, RelativePose{s.R, s.x_f}, p, p_v);
+    true_pixels(L, detail::exposure_pose(L, s, T / 2), p_mid, p_v_mid);
+    const PixelSet p_end = p;
+    s.tracking = true;  // (seeded at the frame's own pose)
+    s.detected_p = p;
+    s.detected_p_v = p_v;
+    REQUIRE(detail::render_and_detect(L, s, 0, p, p_v));
+    double to_mid = 0, lag = 0;
+    for (int i = 0; i < p.size(); ++i) {
+      to_mid = std::max(to_mid, (p[i] - p_mid[i]).norm());
+      lag = std::max(lag, (p_end[i] - p_mid[i]).norm());
+    }
+    CHECK(to_mid < kRenderedNoisyCorner);
+    CHECK(lag > 3 * kRenderedNoisyCorner);  // (the end of the exposure is told apart)
+  }
+}
+
+TEST_CASE("rendered: the exposure is at most the frame period", "[rendered][experiment]") {
+  if (!detail::rendered_available()) return;
+  nlohmann::json k = to_json(lab_rendered(0, 0));
+  k["render"]["exposure_s"] = 0.034;
+  CHECK_THROWS_WITH(load_experiment(k),
+                    "/render/exposure_s = 0.034: must be <= the frame period, 0.033 s "
+                    "(simulation.frame_rate_hz = 30 at dt = 0.001 s: 33 control periods)");
+  k["simulation"]["frame_rate_hz"] = {{"values", {15, 60}}};
+  CHECK_THROWS_WITH(load_experiment(k),
+                    "/render/exposure_s = 0.034: must be <= the frame period, 0.017 s (the "
+                    "shortest, simulation.frame_rate_hz = 60 at dt = 0.001 s: 17 control "
+                    "periods)");
+  k["render"]["exposure_s"] = -0.01;
+  CHECK_THROWS_WITH(load_experiment(k), "/render/exposure_s = -0.01: must be >= 0");
+  k["render"]["exposure_s"] = 0.017;
+  CHECK_NOTHROW(load_experiment(k));
 }

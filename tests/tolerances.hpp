@@ -79,12 +79,15 @@ constexpr double kVisibleRetreat =
 // it rendered (measured on the lab checkerboard's test poses: see test_rendered.cpp):
 constexpr double kRenderedCorner =
     0.15;  // px: cornerSubPix on a sharp (unblurred) antialiased board has a pixel-locking bias
-           // (its gradients sit on the two pixels an edge straddles): 0.107 px measured
+           // (its gradients sit on the two pixels an edge straddles): 0.114 px measured
 constexpr double kRenderedBlob = 0.01;        // px: a sharp blob's centroid: 0.0025 px measured
-constexpr double kRenderedNoisyCorner = 0.4;  // px: 4 grey levels, 1.5 px blur: 0.14 measured
+constexpr double kRenderedNoisyCorner = 0.4;  // px: 4 grey levels, 1.5 px blur: 0.175 measured
 constexpr double kRenderedNoisyBlob = 0.2;    // px: the same: 0.054 px measured
 constexpr double kSampleCovarianceSigmas =
     5.0;  // a sample covariance entry of n Gaussian draws against the true Sigma_ij, in units of
           // its sampling error sqrt((Sigma_ii Sigma_jj + Sigma_ij^2) / n): exceeded with
           // probability 6e-7 an entry, 2e-5 over a 9 x 9 matrix's 45 entries
+constexpr double kRenderedSmearRise =
+    0.5;  // px: an edge's 10%-90% rise in a frame smeared by l px against 0.8 l (a box of l
+          // px, then the pixel's own width): 4.79 px measured at l = 6, 0.8 px without smear
 }  // namespace vsrobust::test

@@ -97,6 +97,7 @@ struct RenderOptions {
   double sensor_noise = 0;   // standard deviation of the sensor noise, grey levels (of 255)
   double blur_px = 0;        // defocus: sigma of a Gaussian point-spread function, px
   double blob_sigma_px = 2;  // the distant features: Gaussian blobs of this sigma, px
+  double exposure_s = 0;     // motion blur: the exposure ending at the frame's time, s (0: none)
 };
 
 /// The fixed options of the loop (experiment key "simulation"): the same for every trial.

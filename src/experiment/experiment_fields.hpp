@@ -862,6 +862,12 @@ void fields(A& a, RenderOptions& r) {
       {"blob_sigma_px", "px",
        "the distant features are rendered as Gaussian blobs of this sigma, >= 0.5", at_least(0.5)},
       r.blob_sigma_px);
+  a.number({"exposure_s", "s",
+            "motion blur: the frame is the mean of the scene over this exposure, which ends at "
+            "the frame's time, the camera moving along the twist held since the last frame; >= 0 "
+            "and at most the frame period (0: no motion blur)",
+            kNonNegative},
+           r.exposure_s);
 }
 
 template <class A>

@@ -111,6 +111,25 @@ void validate(const Experiment& e) {
       for (const auto& x : e.scene.O) points.push_back({x.x(), x.y(), x.z()});
       fail("/scene/points", points, why + " (render.target \"checkerboard\")");
     }
+    // Motion blur: the exposure lies within the hold of one command (docs/rendered.md).
+    if (o.render.exposure_s > 0) {
+      const Distribution& f = e.effects.frame_rate_hz;
+      double f_max = f.value;  // the highest frame rate: the shortest frame period
+      if (f.kind == Distribution::Kind::values)
+        f_max = *std::max_element(f.values.begin(), f.values.end());
+      else if (f.sampled())
+        f_max = f.max;
+      const std::uint64_t steps = frame_period_steps(f_max, o.dt);
+      const double T = o.dt * static_cast<double>(steps);
+      if (!(o.render.exposure_s <= T))
+        fail("/render/exposure_s", o.render.exposure_s,
+             "must be <= the frame period, " + fmt(T) + " s (" +
+                 (f_max > 0 ? std::string(f.sampled() ? "the shortest, " : "") +
+                                  "simulation.frame_rate_hz = " + fmt(f_max) + " at dt = " +
+                                  fmt(o.dt) + " s: " + std::to_string(steps) + " control periods"
+                            : "a frame every control period, dt = " + fmt(o.dt) + " s") +
+                 ")");
+    }
   } else if (!is_default(o.render)) {
     fail("/render", as_json(o.render), "needs measurement \"rendered\"");
   }

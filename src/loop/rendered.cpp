@@ -43,12 +43,14 @@ struct LensMap {
 };
 
 struct Buffers {
-  cv::Mat_<float> img;
+  cv::Mat_<float> img, sub;  // the frame; a sub-frame of motion blur
   cv::Mat_<unsigned char> grey;
   std::vector<int> code;
   LensMap lens;
 };
 thread_local Buffers buffers;
+// Why the thread's last render_and_detect failed (last_detection_failure).
+thread_local const char* failure = "";
 
 // Pixel coordinates: the loop's image is [0, W] x [0, H] (pixel (i, j) centred at (i + 1/2,
 // j + 1/2)), OpenCV's has pixel (i, j) centred at (i, j): the loop's u is OpenCV's u + 1/2.
@@ -192,35 +194,16 @@ bool blob_centroid(const cv::Mat_<unsigned char>& grey, double r, double thresho
   return true;
 }
 
-}  // namespace
-
-bool render_and_detect(const LoopSetup& L, LoopState& s, std::uint64_t frame, PixelSet& p,
-                       PixelSet& p_v) {
-  static std::once_flag serial;
-  std::call_once(serial, [] { cv::setNumThreads(0); });  // the sweep's threads are the threads
+// Draw the scene at the pose (R, x_f) into out (grey levels, before the blur and the sensor):
+// the board, and the blobs at the (distorted) pixels p_v.
+void draw_scene(Buffers& b, const LoopSetup& L, const BoardGrid& g, bool zero_lens,
+                const Matrix3d& R, const Vector3d& x_f, const PixelSet& p_v, cv::Mat_<float>& out) {
   const RenderOptions& ro = L.options.render;
   const int W = static_cast<int>(L.width), H = static_cast<int>(L.height);
-  const int n = p.size(), m = p_v.size();
-  BoardGrid g;
-  board_grid(L.O, g);  // (the loader has checked that the points are a board)
-  Buffers& b = buffers;
-  const Lens& lens = L.effects.lens;
-  const bool zero_lens = lens.zero();
-  if (!zero_lens && !b.lens.same(L.A, lens, W, H)) {
-    b.lens.A = L.A;
-    b.lens.lens = lens;
-    b.lens.W = W;
-    b.lens.H = H;
-    b.lens.node.resize(static_cast<std::size_t>((W + 1) * (H + 1)));
-    for (int j = 0; j <= H; ++j)
-      for (int i = 0; i <= W; ++i)
-        b.lens.node[static_cast<std::size_t>(j * (W + 1) + i)] =
-            undistort_pixel(L.A, lens, Vector3d(i, j, 1.0)).head<2>();
-  }
-
+  const int m = p_v.size();
   // The board plane at the true pose: board (x, y, 1) -> pinhole pixel by G = A [r1 r2 t].
-  const Matrix3d Rb = s.R * L.desired.R;
-  const Vector3d tb = s.R * L.desired.t + s.x_f;
+  const Matrix3d Rb = R * L.desired.R;
+  const Vector3d tb = R * L.desired.t + x_f;
   Matrix3d G;
   G << Rb.col(0), Rb.col(1), tb;
   G = L.A * G;
@@ -228,7 +211,7 @@ bool render_and_detect(const LoopSetup& L, LoopState& s, std::uint64_t frame, Pi
 
   // Render the board: the code of the square at every pixel corner; a pixel whose four corners
   // see one square is that square's grey, the others are sampled (kSamples).
-  b.img.create(H, W);
+  out.create(H, W);
   b.code.resize(static_cast<std::size_t>((W + 1) * (H + 1)));
   for (int j = 0; j <= H; ++j)
     for (int i = 0; i <= W; ++i)
@@ -237,7 +220,7 @@ bool render_and_detect(const LoopSetup& L, LoopState& s, std::uint64_t frame, Pi
   for (int j = 0; j < H; ++j) {
     const int* c0 = &b.code[static_cast<std::size_t>(j * (W + 1))];
     const int* c1 = c0 + (W + 1);
-    float* row = b.img[j];
+    float* row = out[j];
     for (int i = 0; i < W; ++i) {
       if (c0[i] == c0[i + 1] && c0[i] == c1[i] && c0[i] == c1[i + 1]) {
         row[i] = static_cast<float>(grey_of(c0[i], g));
@@ -264,8 +247,49 @@ bool render_and_detect(const LoopSetup& L, LoopState& s, std::uint64_t frame, Pi
     for (int y = y0; y <= y1; ++y)
       for (int x = x0; x <= x1; ++x) {
         const double r2 = (x - cx) * (x - cx) + (y - cy) * (y - cy);
-        b.img(y, x) -= static_cast<float>(kBlobDepth * elementary::exp(-r2 / (2 * sb * sb)));
+        out(y, x) -= static_cast<float>(kBlobDepth * elementary::exp(-r2 / (2 * sb * sb)));
       }
+  }
+}
+
+// Render frame `frame` at the state s into buffers.grey (p, p_v: the true distorted pixels at
+// s): the scene, averaged over the exposure's sub-frames with motion blur (exposure_subframes),
+// then defocus, noise and 8-bit grey levels.
+void render(const LoopSetup& L, const LoopState& s, std::uint64_t frame, const BoardGrid& g,
+            const PixelSet& p, const PixelSet& p_v) {
+  static std::once_flag serial;
+  std::call_once(serial, [] { cv::setNumThreads(0); });  // the sweep's threads are the threads
+  const RenderOptions& ro = L.options.render;
+  const int W = static_cast<int>(L.width), H = static_cast<int>(L.height);
+  Buffers& b = buffers;
+  const Lens& lens = L.effects.lens;
+  const bool zero_lens = lens.zero();
+  if (!zero_lens && !b.lens.same(L.A, lens, W, H)) {
+    b.lens.A = L.A;
+    b.lens.lens = lens;
+    b.lens.W = W;
+    b.lens.H = H;
+    b.lens.node.resize(static_cast<std::size_t>((W + 1) * (H + 1)));
+    for (int j = 0; j <= H; ++j)
+      for (int i = 0; i <= W; ++i)
+        b.lens.node[static_cast<std::size_t>(j * (W + 1) + i)] =
+            undistort_pixel(L.A, lens, Vector3d(i, j, 1.0)).head<2>();
+  }
+  const int N = exposure_subframes(L, s, p, p_v);
+  if (N == 0) {  // (no motion blur)
+    draw_scene(b, L, g, zero_lens, s.R, s.x_f, p_v, b.img);
+  } else {
+    // Motion blur: the mean of N sub-frames at the midpoints of the exposure's N parts.
+    b.img.create(H, W);
+    b.img.setTo(0);
+    PixelSet p_j, p_v_j;
+    for (int j = 0; j < N; ++j) {
+      const RelativePose pose = exposure_pose(L, s, ro.exposure_s * (j + 0.5) / N);
+      true_pixels(L, pose, p_j, p_v_j);
+      draw_scene(b, L, g, zero_lens, pose.R, pose.x_f, p_v_j, b.sub);
+      b.img += b.sub;
+    }
+    b.img *= 1.0 / N;
   }
   // Defocus, then the sensor: noise (counter-based: frame and pixel), 8-bit grey levels.
   if (ro.blur_px > 0)
@@ -297,6 +321,36 @@ bool render_and_detect(const LoopSetup& L, LoopState& s, std::uint64_t frame, Pi
       b.grey(y, x) = static_cast<unsigned char>(std::clamp(v, 0.0, 255.0));
     }
   }
+}
+
+}  // namespace
+
+std::vector<unsigned char> render_image(const LoopSetup& L, const LoopState& s,
+                                        std::uint64_t frame) {
+  BoardGrid g;
+  board_grid(L.O, g);
+  PixelSet p, p_v;
+  true_pixels(L, RelativePose{s.R, s.x_f}, p, p_v);
+  render(L, s, frame, g, p, p_v);
+  const cv::Mat_<unsigned char>& grey = buffers.grey;
+  return std::vector<unsigned char>(grey.begin(), grey.end());
+}
+
+const char* last_detection_failure() { return failure; }
+
+bool render_and_detect(const LoopSetup& L, LoopState& s, std::uint64_t frame, PixelSet& p,
+                       PixelSet& p_v) {
+  const RenderOptions& ro = L.options.render;
+  const int W = static_cast<int>(L.width), H = static_cast<int>(L.height);
+  const int n = p.size(), m = p_v.size();
+  BoardGrid g;
+  board_grid(L.O, g);  // (the loader has checked that the points are a board)
+  Buffers& b = buffers;
+  render(L, s, frame, g, p, p_v);
+  const auto failed = [](const char* why) {
+    failure = why;
+    return false;
+  };
 
   // The corners: cornerSubPix from the last frame's detections; from findChessboardCornersSB
   // at the first frame and when tracking fails. The nearest of the board's symmetric orderings
@@ -314,7 +368,7 @@ bool render_and_detect(const LoopSetup& L, LoopState& s, std::uint64_t frame, Pi
           const cv::Point2f d = c[static_cast<std::size_t>(i)] - c[static_cast<std::size_t>(k)];
           d_min = std::min(d_min, static_cast<double>(std::hypot(d.x, d.y)));
         }
-    if (!(d_min >= 6)) return false;
+    if (!(d_min >= 6)) return failed("neighbouring corners closer than 6 px");
     // (and no wider than the nearest corner's distance to the border allows: >= 2 px)
     double border = 1e300;
     for (const auto& q : c)
@@ -322,7 +376,7 @@ bool render_and_detect(const LoopSetup& L, LoopState& s, std::uint64_t frame, Pi
                          H - 1.0 - q.y});
     const int w = std::min(std::clamp(static_cast<int>(d_min / 3), 2, 10),
                            static_cast<int>(std::floor(border)) - 1);
-    if (w < 2) return false;
+    if (w < 2) return failed("a corner within 3 px of the image's edge");
     const auto inside = [&](const cv::Point2f& q) {
       return q.x >= w + 1 && q.y >= w + 1 && q.x <= W - w - 2 && q.y <= H - w - 2;
     };
@@ -331,7 +385,8 @@ bool render_and_detect(const LoopSetup& L, LoopState& s, std::uint64_t frame, Pi
                      cv::TermCriteria(cv::TermCriteria::COUNT + cv::TermCriteria::EPS, 40, 1e-3));
     for (std::size_t i = 0; i < c.size(); ++i) {
       const cv::Point2f d = c[i] - seed[i];
-      if (!inside(c[i]) || !(std::hypot(d.x, d.y) < w) || !std::isfinite(c[i].x)) return false;
+      if (!inside(c[i]) || !(std::hypot(d.x, d.y) < w) || !std::isfinite(c[i].x))
+        return failed("a corner moved beyond its window or to the image's edge");
     }
     // A tracking jump: a corner converged on a neighbour is off the board's homography (the
     // board's points to the detections, homography_dlt_n) by about a corner spacing.
@@ -339,8 +394,9 @@ bool render_and_detect(const LoopSetup& L, LoopState& s, std::uint64_t frame, Pi
     for (int i = 0; i < n; ++i)
       found_px[i] = Vector3d(c[static_cast<std::size_t>(i)].x, c[static_cast<std::size_t>(i)].y, 1);
     Matrix3d G;
-    return board_fit(board_xy, found_px, G) <= kJumpResidual * d_min &&
-           board_pattern_seen(b.grey, g, G);
+    if (!(board_fit(board_xy, found_px, G) <= kJumpResidual * d_min))
+      return failed("a corner off the board's homography");
+    return board_pattern_seen(b.grey, g, G) || failed("the board's pattern not where it is seen");
   };
   bool found = false;
   if (s.tracking) {
@@ -375,11 +431,14 @@ bool render_and_detect(const LoopSetup& L, LoopState& s, std::uint64_t frame, Pi
         }
       }
       found = refine(pts);
+    } else {
+      failed("findChessboardCornersSB found no board");
     }
   }
   // The blobs: intensity centroids from the last detections (the true pixels when the tracker
   // starts: its initialisation, as a click starts a dot tracker).
   PixelSet blobs(m);
+  const double sb = ro.blob_sigma_px;
   const double r_blob = 4 * std::sqrt(sb * sb + ro.blur_px * ro.blur_px);
   const double spread_blob = blob_spread(kBlobDepth * sb * sb / (sb * sb + ro.blur_px * ro.blur_px),
                                          3 * ro.sensor_noise, sb * sb + ro.blur_px * ro.blur_px);
@@ -390,11 +449,14 @@ bool render_and_detect(const LoopSetup& L, LoopState& s, std::uint64_t frame, Pi
     double spread = 0;
     found = std::isfinite(c.x()) && std::isfinite(c.y()) &&
             blob_centroid(b.grey, r_blob, 3 * ro.sensor_noise, c, spread);
-    found = found && std::abs(spread / spread_blob - 1) <= kBlobSpreadTol;
+    if (!found) failed("a blob out of the image or too faint");
+    found = found && (std::abs(spread / spread_blob - 1) <= kBlobSpreadTol ||
+                      failed("a blob's spread is no isolated blob's (on or by the board)"));
     blobs[k] = Vector3d(c.x() + kHalf, c.y() + kHalf, 1.0);
   }
   s.tracking = found;
   if (!found) return false;
+  failure = "";
   s.detected_p.resize(n);
   for (int i = 0; i < n; ++i) {
     const cv::Point2f& q = pts[static_cast<std::size_t>(i)];

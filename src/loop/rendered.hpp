@@ -8,6 +8,7 @@
 // instead.
 #include <cstdint>
 #include <string>
+#include <vector>
 
 #include "vsrobust/simulator.hpp"
 
@@ -28,6 +29,33 @@ struct BoardGrid {
 /// The board of the points O, or why they are no checkerboard's inner corners ("" when they
 /// are): a regular grid of at least 3 x 3 points (OpenCV's chessboard detector needs 3 x 3).
 std::string board_grid(const Points& O, BoardGrid& grid);
+
+/// Motion blur (render.exposure_s, docs/rendered.md): the exposure [t - exposure_s, t] ends at
+/// the frame's time t, within the hold of the last command (the loader keeps it no longer than
+/// the frame period). The camera's pose tau seconds before the state s: s moved back along the
+/// camera's twist, held over the exposure (the held command through the extrinsic error; with
+/// the robot's velocity loop, its applied twist at t), by the exact SE(3) update of advance.
+RelativePose exposure_pose(const LoopSetup& L, const LoopState& s, double tau);
+
+/// The sub-frames a frame averages: enough that no feature moves more than kSubFrameStep px
+/// from one to the next (the largest displacement of a target or vanishing pixel p, p_v of s
+/// over the exposure, start to end), at most kMaxSubFrames; 0 without motion blur (exposure_s
+/// 0) or motion (the camera at rest): the frame is drawn at s as without motion blur. Sub-frame
+/// j of N is drawn at exposure_pose(tau = exposure_s (j + 1/2) / N): the midpoint rule,
+/// symmetric about the mid-exposure.
+constexpr double kSubFrameStep = 0.25;  // px
+constexpr int kMaxSubFrames = 64;
+int exposure_subframes(const LoopSetup& L, const LoopState& s, const PixelSet& p,
+                       const PixelSet& p_v);
+
+/// The 8-bit frame render_and_detect draws at the state s (row-major, width x height): the
+/// tests' view of the image. A build without OpenCV throws std::logic_error.
+std::vector<unsigned char> render_image(const LoopSetup& L, const LoopState& s,
+                                        std::uint64_t frame);
+
+/// Why the calling thread's last render_and_detect failed, in words ("" when it succeeded):
+/// vsrobust_probe detector --starts tells the rejected first frames apart with it.
+const char* last_detection_failure();
 
 /// Render frame `frame` of a run at the state s (true pose) and detect: on entry p, p_v are the
 /// true (distorted) pixels of the target and vanishing points, on return the detected ones.

@@ -7,6 +7,8 @@
 #include <vector>
 
 #include "loop/rendered.hpp"
+#include "maths/step_kernel.hpp"
+#include "vsrobust/geometry.hpp"
 
 namespace vsrobust::detail {
 
@@ -67,6 +69,40 @@ std::string board_grid(const Points& O, BoardGrid& g) {
       return "must be the inner corners of a checkerboard: two points at one corner";
   }
   return "";
+}
+
+RelativePose exposure_pose(const LoopSetup& L, const LoopState& s, double tau) {
+  const Vector3d& v_c = L.robot_exact ? s.v : s.v_applied;
+  const Vector3d& w_c = L.robot_exact ? s.omega : s.omega_applied;
+  RelativePose pose{s.R, s.x_f};
+  if (L.extrinsic_exact) {
+    pose_update_zoh(pose.R, pose.x_f, v_c, w_c, -tau);  // (advance's update, backwards)
+  } else {
+    const double vc[3] = {v_c.x(), v_c.y(), v_c.z()}, wc[3] = {w_c.x(), w_c.y(), w_c.z()};
+    double v[3], w[3];
+    extrinsic_twist_of(L.effects.extrinsic_R, L.effects.extrinsic_t, vc, wc, v, w);
+    pose_update_zoh(pose.R, pose.x_f, Vector3d(v[0], v[1], v[2]), Vector3d(w[0], w[1], w[2]), -tau);
+  }
+  return pose;
+}
+
+int exposure_subframes(const LoopSetup& L, const LoopState& s, const PixelSet& p,
+                       const PixelSet& p_v) {
+  const double T = L.options.render.exposure_s;
+  if (!(T > 0)) return 0;
+  PixelSet p0, p_v0;
+  true_pixels(L, exposure_pose(L, s, T), p0, p_v0);
+  double moved = 0;
+  const auto widest = [&](const PixelSet& a, const PixelSet& b) {
+    for (int i = 0; i < a.size() && i < b.size(); ++i) {
+      const double d = (a[i].head<2>() - b[i].head<2>()).norm();
+      if (std::isfinite(d)) moved = std::max(moved, d);
+    }
+  };
+  widest(p0, p);
+  widest(p_v0, p_v);
+  if (!(moved > 0)) return 0;  // (at rest: the frame as without motion blur)
+  return static_cast<int>(std::clamp(std::ceil(moved / kSubFrameStep), 1.0, double{kMaxSubFrames}));
 }
 
 }  // namespace vsrobust::detail

@@ -13,4 +13,10 @@ bool render_and_detect(const LoopSetup&, LoopState&, std::uint64_t, PixelSet&, P
   throw std::logic_error("measurement \"rendered\" in a build without VSROBUST_RENDERED");
 }
 
+const char* last_detection_failure() { return ""; }
+
+std::vector<unsigned char> render_image(const LoopSetup&, const LoopState&, std::uint64_t) {
+  throw std::logic_error("measurement \"rendered\" in a build without VSROBUST_RENDERED");
+}
+
 }  // namespace vsrobust::detail
