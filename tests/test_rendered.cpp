@@ -11,6 +11,7 @@
 #include "tolerances.hpp"
 #include "vsrobust/experiment.hpp"
 #include "vsrobust/results.hpp"
+#include "vsrobust/summary.hpp"
 #include "vsrobust/sweep.hpp"
 
 using namespace vsrobust;
@@ -424,4 +425,25 @@ TEST_CASE("rendered: the exposure is at most the frame period", "[rendered][expe
   CHECK_THROWS_WITH(load_experiment(k), "/render/exposure_s = -0.01: must be >= 0");
   k["render"]["exposure_s"] = 0.017;
   CHECK_NOTHROW(load_experiment(k));
+}
+
+TEST_CASE("summary: trials lost before any accepted frame are counted apart",
+          "[rendered][summary]") {
+  // At 30 Hz (33 steps of dt = 1 ms) with max_rejected_frames = 30 a trial whose every frame is
+  // rejected is lost at frame latency + 30: step 990 (latency 0) or 1023 (latency 1). A trial
+  // that accepted a frame first is lost later; a timeout at that step is no loss.
+  TrialTable t;
+  t.config = R"({"simulation": {"dt": 0.001, "max_rejected_frames": 30}})";
+  const double lost = static_cast<double>(Status::lost),
+               timeout = static_cast<double>(Status::timeout);
+  t.columns["status"] = {lost, lost, lost, timeout, lost};
+  t.columns["t_end"] = {0.99, 1.023, 1.023, 0.99, 0.99};
+  t.columns["latency_frames"] = {0, 1, 0, 0, 0};
+  t.columns["frame_rate_hz"] = {30, 30, 30, 30, 15};
+  t.columns["frames_rejected"] = {31, 31, 31, 3, 31};
+  t.columns["max_rejected_run"] = {31, 31, 31, 3, 31};
+  const Table tab = summary_table("bad_frames", t, SummaryOptions{});
+  REQUIRE(tab.rows.size() == 1);
+  CHECK(tab.at(0, "lost").n == 4);
+  CHECK(tab.at(0, "lost_at_start").n == 2);  // rows 0 and 1 (row 4: 15 Hz, 67 steps a frame)
 }

@@ -23,8 +23,8 @@
 //     and the median |axis_z| of the accepted ones (the initial_pose "about_centre" model).
 //
 //   vsrobust_probe detector [EXPERIMENT] [--set K=V]... [--distances M,...] [--obliquities DEG,...]
-//                           [--blurs PX,...] [--frames N] [--seed S] [--search] [--format
-//                           text|json]
+//                           [--blurs PX,...] [--frames N] [--seed S] [--search] [--starts N]
+//                           [--format text|json]
 //     Measurement "rendered" (docs/rendered.md): the detector's error against the true pixels
 //     (6), at the goal and on a grid of poses: the board's centre on the optical axis at each
 //     distance, the board turned by each obliquity about its x axis through its centre, each
@@ -36,6 +36,10 @@
 //     the part fixed over the frames (each corner's mean error: pixel locking, a bias no
 //     Gaussian of independent frames has) and the part that varies (each corner about its
 //     mean), the excess kurtosis of the varying part, the largest error, and the blobs' RMS.
+//     --starts N instead: the first frame of each of the experiment's first N trials as the loop
+//     takes it (trial K's sampled pose, camera, lens and sensor noise; the detector from
+//     scratch, findChessboardCornersSB, the blobs seeded at their true pixels): how many the
+//     detector rejects, and why (docs/rendered.md, "Trials whose first frame is rejected").
 //
 // The experiment is read like `vsrobust run` reads it (file, --preset, --set); default --preset
 // lab. Exit 0, 2 on bad input.
@@ -59,6 +63,7 @@
 #include "vsrobust/sampling.hpp"
 #include "vsrobust/sensitivity.hpp"
 #include "vsrobust/simulator.hpp"
+#include "vsrobust/trial.hpp"
 
 namespace {
 using namespace vsrobust;
@@ -313,6 +318,50 @@ int detector(Experiment e, const std::vector<double>& distances,
   return 0;
 }
 
+// vsrobust_probe detector --starts N: the first frames of trials 0..N-1 through the detector.
+int detector_starts(const Experiment& e, std::int64_t n, const std::string& format) {
+  if (e.simulation.measurement != MeasurementMode::rendered)
+    throw ConfigError(
+        std::string("vsrobust_probe detector: the experiment's simulation.measurement is \"") +
+        name_of(e.simulation.measurement) + "\", not \"rendered\"");
+  const TrialSampler sampler(e);
+  std::map<std::string, std::vector<std::int64_t>> why;
+  std::int64_t started = 0;
+  for (std::int64_t k = 0; k < n; ++k) {
+    const TrialInputs in = sampler.sample(k);
+    if (!in.pose_visible) continue;  // (not_started: never simulated)
+    ++started;
+    const LoopSetup L = trial_setup(e, in, e.controllers.front());
+    LoopState s = initial_state(L, in.pose);
+    PixelSet p, p_v;
+    if (true_pixels(L, in.pose, p, p_v)) {
+      why["a vanishing point at infinity"].push_back(k);
+      continue;
+    }
+    if (!detail::render_and_detect(L, s, 0, p, p_v))
+      why[detail::last_detection_failure()].push_back(k);
+  }
+  std::int64_t rejected = 0;
+  json reasons = json::array();
+  for (const auto& [w, ks] : why) {
+    rejected += static_cast<std::int64_t>(ks.size());
+    reasons.push_back({{"why", w}, {"trials", ks}});
+  }
+  const json out = {{"trials", n}, {"started", started}, {"rejected", rejected}, {"why", reasons}};
+  if (format == "json") {
+    std::cout << out.dump(1) << "\n";
+    return 0;
+  }
+  std::cout << "first frames of trials 0.." << n - 1 << ": " << started << " started, " << rejected
+            << " rejected by the detector\n\n| why | trials | which |\n|:---|---:|:---|\n";
+  for (const auto& [w, ks] : why) {
+    std::cout << "| " << w << " | " << ks.size() << " |";
+    for (std::size_t i = 0; i < ks.size(); ++i) std::cout << (i ? ", " : " ") << ks[i];
+    std::cout << " |\n";
+  }
+  return 0;
+}
+
 /// Largest angle t in [0, 180] deg such that every rotation about `axis` by s in [0, t] keeps
 /// every feature visible (1/100 deg steps, then bisection to 1e-6 deg).
 double largest_visible_angle(const Scene& scene, const Vector3d& axis, double depth_min) {
@@ -453,6 +502,10 @@ int main(int argc, char** argv) {
   d->add_option("--frames", cell_frames, "frames a cell (default 20)")->check(CLI::PositiveNumber);
   d->add_option("--seed", seed, "sensor-noise seed (default 1)");
   d->add_flag("--search", search, "search the board every frame (default: track from the truth)");
+  std::int64_t starts = 0;
+  d->add_option("--starts", starts,
+                "instead: the first frames of the first N trials, rejected ones and why")
+      ->check(CLI::PositiveNumber);
   CLI11_PARSE(app, argc, argv);
   try {
     const Experiment e = load(file, preset, sets);
@@ -463,6 +516,7 @@ int main(int argc, char** argv) {
     }
     if (d->parsed()) {
       // (a build without OpenCV: the loader has refused measurement "rendered")
+      if (starts > 0) return detector_starts(e, starts, format);
       return detector(e, distances, obliquities, blurs, cell_frames, seed, search, format);
     }
     return range(e, draws, seed, angles, translation, format);

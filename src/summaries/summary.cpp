@@ -3,11 +3,13 @@
 #include <algorithm>
 #include <cmath>
 #include <set>
+#include <nlohmann/json.hpp>
 #include <stdexcept>
 
 #include "vsrobust/error.hpp"
 #include "vsrobust/names.hpp"
 #include "vsrobust/sensitivity.hpp"
+#include "vsrobust/simulator.hpp"
 
 namespace vsrobust {
 
@@ -750,10 +752,37 @@ Table steady_state_table(const TrialTable& t, const SummaryOptions&) {
   return tab;
 }
 
+// Whether row i was lost before the controller accepted any frame: every frame from the first
+// one it could see (latency_frames) on was rejected, so the loss came at frame latency_frames +
+// max_rejected_frames, step (latency_frames + max_rejected_frames) frame_period_steps exactly (a
+// later accepted frame ends a run of rejections and puts the loss later). dt and
+// max_rejected_frames from the file's experiment; nothing without them.
+std::vector<bool> lost_at_start(const TrialTable& t) {
+  std::vector<bool> out(t.rows(), false);
+  if (t.config.empty() || !t.has("t_end") || !t.has("frame_rate_hz") || !t.has("latency_frames"))
+    return out;
+  const nlohmann::json c = nlohmann::json::parse(t.config, nullptr, false);
+  if (c.is_discarded() || !c.contains("simulation")) return out;
+  const nlohmann::json& sim = c["simulation"];
+  if (!sim.contains("dt") || !sim.contains("max_rejected_frames")) return out;
+  const double dt = sim["dt"].get<double>();
+  const auto M = sim["max_rejected_frames"].get<std::int64_t>();
+  const auto &status = t["status"], &t_end = t["t_end"], &rate = t["frame_rate_hz"],
+             &latency = t["latency_frames"];
+  for (std::size_t i = 0; i < t.rows(); ++i) {
+    if (static_cast<int>(status[i]) != static_cast<int>(Status::lost)) continue;
+    const double steps = std::round(t_end[i] / dt);  // (t_end = steps dt)
+    const double period = static_cast<double>(frame_period_steps(rate[i], dt));
+    out[i] = steps == (latency[i] + static_cast<double>(M)) * period;
+  }
+  return out;
+}
+
 Table bad_frames_table(const TrialTable& t, const SummaryOptions&) {
   if (!t.has("frames_rejected")) return {};
   const auto &rejected = t["frames_rejected"], &run = t["max_rejected_run"], &status = t["status"];
-  std::int64_t trials = 0, frames = 0, lost = 0;
+  const std::vector<bool> at_start = lost_at_start(t);
+  std::int64_t trials = 0, frames = 0, lost = 0, lost_first = 0;
   double longest = 0;
   for (std::size_t i = 0; i < t.rows(); ++i) {
     if (!(rejected[i] > 0)) continue;
@@ -761,6 +790,7 @@ Table bad_frames_table(const TrialTable& t, const SummaryOptions&) {
     frames += static_cast<std::int64_t>(rejected[i]);
     longest = std::max(longest, run[i]);
     lost += static_cast<int>(status[i]) == static_cast<int>(Status::lost);
+    lost_first += at_start[i];
   }
   if (trials == 0) return {};
   Table tab;
@@ -770,9 +800,19 @@ Table bad_frames_table(const TrialTable& t, const SummaryOptions&) {
                  {"share", "share", ""},
                  {"frames_rejected", "frames rejected", ""},
                  {"longest_run", "longest run", ""},
-                 {"lost", "lost", ""}};
+                 {"lost", "lost", ""},
+                 {"lost_at_start", "lost at the start", ""}};
   tab.add_row({Cell::count(trials), Cell::rate(trials, static_cast<std::int64_t>(t.rows())),
-               Cell::count(frames), Cell::number(longest), Cell::count(lost)});
+               Cell::count(frames), Cell::number(longest), Cell::count(lost),
+               Cell::count(lost_first)});
+  if (lost_first > 0)
+    tab.notes.push_back(
+        {"Lost at the start: " + std::to_string(lost_first) + " of the " + std::to_string(lost) +
+         " lost trial(s) never had a frame accepted (every frame rejected from the first the "
+         "controller sees): the camera never moved, the loss says the initial pose gives the "
+         "measurement nothing to start from (measurement \"rendered\": a blob on or by the "
+         "board, docs/rendered.md), not that the loop lost its target. They are in the rate's "
+         "denominator as failures."});
   return tab;
 }
 
@@ -1199,7 +1239,10 @@ const std::vector<SummaryTableDef>& summary_tables() {
       {"status", {"status"}, status_table},
       {"timeouts", {"status", "decay_rate", "censored", "t_end", "frac_inside"}, timeouts_table},
       {"noise_floor", {"status", "frac_inside"}, noise_floor_table},  // (sensitivity.hpp)
-      {"bad_frames", {"frames_rejected", "max_rejected_run", "status"}, bad_frames_table},
+      {"bad_frames",
+       {"frames_rejected", "max_rejected_run", "status", "t_end", "frame_rate_hz",
+        "latency_frames"},
+       bad_frames_table},
       {"conditions_bounds",
        {"cond_47", "cond_49", "converged", "bounds_hold", "z1_star", "m1_star_norm"},
        [](const TrialTable& t, const SummaryOptions&) {
