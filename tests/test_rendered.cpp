@@ -447,3 +447,21 @@ TEST_CASE("summary: trials lost before any accepted frame are counted apart",
   CHECK(tab.at(0, "lost").n == 4);
   CHECK(tab.at(0, "lost_at_start").n == 2);  // rows 0 and 1 (row 4: 15 Hz, 67 steps a frame)
 }
+
+TEST_CASE("rendered: sensor noise that would hide isolated blobs is refused",
+          "[rendered][experiment]") {
+  if (!detail::rendered_available()) return;
+  // The lab's blobs (sigma 2 px, 0.7 px blur): D = 150 x 4 / 4.49 = 133.6 grey levels, so
+  // 3 sensor_noise must stay below 66.8: sensor_noise < 22.27 (printed in full).
+  nlohmann::json k = to_json(lab_rendered(0, 0.7));
+  k["render"]["sensor_noise"] = 22.5;
+  CHECK_THROWS_WITH(
+      load_experiment(k),
+      "/render/sensor_noise = 22.5: must be < 22.271714922049 grey levels with "
+      "blob_sigma_px = 2 and blur_px = 0.7: the blob detector's threshold, 3 "
+      "sensor_noise, must stay below half the blurred blob's depth 150 sb^2 / (sb^2 + "
+      "blur^2) = 133.630289532294, or isolated blobs fail its spread test "
+      "(docs/rendered.md)");
+  k["render"]["sensor_noise"] = 22;
+  CHECK_NOTHROW(load_experiment(k));
+}

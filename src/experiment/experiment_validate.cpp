@@ -111,6 +111,18 @@ void validate(const Experiment& e) {
       for (const auto& x : e.scene.O) points.push_back({x.x(), x.y(), x.z()});
       fail("/scene/points", points, why + " (render.target \"checkerboard\")");
     }
+    // The blob detector's threshold below the blurred blob's depth (rendered.hpp).
+    const RenderOptions& ro = o.render;
+    const double var = ro.blob_sigma_px * ro.blob_sigma_px + ro.blur_px * ro.blur_px;
+    const double D = detail::kBlobDepth * ro.blob_sigma_px * ro.blob_sigma_px / var;
+    if (!(3 * ro.sensor_noise < detail::kMaxBlobThreshold * D))
+      fail("/render/sensor_noise", ro.sensor_noise,
+           "must be < " + fmt(detail::kMaxBlobThreshold * D / 3) +
+               " grey levels with blob_sigma_px = " + fmt(ro.blob_sigma_px) +
+               " and blur_px = " + fmt(ro.blur_px) +
+               ": the blob detector's threshold, 3 sensor_noise, must stay below half the "
+               "blurred blob's depth 150 sb^2 / (sb^2 + blur^2) = " +
+               fmt(D) + ", or isolated blobs fail its spread test (docs/rendered.md)");
     // Motion blur: the exposure lies within the hold of one command (docs/rendered.md).
     if (o.render.exposure_s > 0) {
       const Distribution& f = e.effects.frame_rate_hz;

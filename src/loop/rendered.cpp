@@ -21,8 +21,8 @@ bool rendered_available() { return true; }
 namespace {
 
 // Grey levels of the rendered scene (of 255): the board's dark and light squares (the paper
-// around the board is light too) and the depth of a blob at its centre (dark on light).
-constexpr double kDark = 40, kLight = 215, kBlobDepth = 150;
+// around the board is light too); a blob's depth: kBlobDepth (rendered.hpp).
+constexpr double kDark = 40, kLight = 215;
 // A pixel that straddles an edge is the mean of kSamples samples in an N-rooks pattern (every
 // sample in its own column and row of a kSamples x kSamples grid): an edge along a row or a
 // column is then placed to 1/kSamples px, where a 4 x 4 grid placed it to 1/4 (a 0.15 px bias

@@ -14,6 +14,14 @@
 
 namespace vsrobust::detail {
 
+/// The depth of a distant feature's blob at its centre, grey levels (dark on the light paper).
+constexpr double kBlobDepth = 150;
+/// The blob detector weighs a pixel by its depth below the paper less 3 sensor sigmas; isolated
+/// blobs fail its spread test once that threshold nears the blurred blob's depth D = kBlobDepth
+/// sb^2 / (sb^2 + blur^2) (the noise widens the weights at the rim: from 3 sigma / D ~ 0.55 on,
+/// docs/rendered.md). The loader refuses 3 sensor_noise >= kMaxBlobThreshold D.
+constexpr double kMaxBlobThreshold = 0.5;
+
 /// Whether this build renders frames (CMake option VSROBUST_RENDERED, on when OpenCV is found).
 bool rendered_available();
 
