@@ -465,3 +465,22 @@ TEST_CASE("rendered: sensor noise that would hide isolated blobs is refused",
   k["render"]["sensor_noise"] = 22;
   CHECK_NOTHROW(load_experiment(k));
 }
+
+TEST_CASE("rendered: a blob centred on the image's edge is found, pulled inwards", "[rendered]") {
+  if (!detail::rendered_available()) return;
+  // Half the blob is outside the image: its disc is clipped, its spread narrower than an
+  // isolated blob's but within the test's 50%, and its centroid lies inside the image.
+  Experiment e = lab_rendered(2, 0.7);
+  const LoopSetup L0 = make_loop_setup(e.scene, e.scene.A, Gains{}, e.simulation);
+  e.scene.m_v_star[0] = (L0.A.inverse() * Vector3d(0, 0.5 * L0.height, 1)).normalized();
+  const LoopSetup L = make_loop_setup(e.scene, e.scene.A, Gains{}, e.simulation);
+  const DetectedFrame f = detect_frame(L, RelativePose{}, 0, false);
+  REQUIRE(f.found);
+  const double inwards = f.p_v[0].x() - f.p_v_true[0].x();
+  INFO("pulled inwards by " << inwards << " px");
+  CHECK(inwards > kRenderedNoisyBlob);  // (a pull, not the detector's error)
+  const RenderOptions& ro = e.simulation.render;
+  const double sd = std::sqrt(ro.blob_sigma_px * ro.blob_sigma_px + ro.blur_px * ro.blur_px);
+  CHECK(inwards < sd);  // (1.49 px measured, sqrt(var) = 2.12 px)
+  CHECK(std::abs(f.p_v[0].y() - f.p_v_true[0].y()) < kRenderedNoisyBlob);
+}
