@@ -135,10 +135,37 @@ TEST_CASE(
     CHECK(r.converged);
     const RunResult g = simulate(L, general);
     CHECK(g.converged);
+    // At A~ = I the decomposition's selected solution is the true motion at every frame: it
+    // never switches to the other branch.
+    CHECK(r.decomposition_switches == 0);
+    CHECK(g.decomposition_switches == 0);
     if (law == ControllerKind::pbvs) {
       CHECK(r.path.retreat_m < kMachine);
       CHECK(r.path.line_excursion_m < kMachine);
       CHECK(g.path.line_excursion_m < kZohPath * 0.09);  // of a 0.088 m path
     }
+  }
+}
+
+TEST_CASE(
+    "decomposition_switches: NaN for a law that decomposes nothing, a count for pbvs and "
+    "2half_d, positive at A~ != I (the selected normal is not the true one)",
+    "[decomposed][simulator]") {
+  const Scene scene = lab_scene();
+  const SimulationOptions o = quiet_options();
+  RelativePose general;
+  general.R = so3_exp(Vector3d(0.1, -0.15, 0.3));
+  general.x_f = -general.R * Vector3d(0.03, -0.02, -0.08);
+  Matrix3d A_hat = scene.A;
+  A_hat(0, 0) *= 0.6;  // alpha_hat / alpha = 0.6
+  CHECK(std::isnan(simulate(make_loop_setup(scene, A_hat, Gains{2, 0.3, 0.3}, o), general)
+                       .decomposition_switches));
+  for (const ControllerKind law : {ControllerKind::pbvs, ControllerKind::two_half_d}) {
+    const RunResult r =
+        simulate(make_loop_setup(scene, A_hat, Gains{2, 0.3, 0.3}, o, {}, law), general);
+    // (4675 and 3070 measured: the selection alternates near the goal, where the decomposed
+    // normals turn with the pose's direction; at A~ = I, above, never.)
+    CHECK(r.decomposition_switches > 0);
+    CHECK(r.decomposition_switches <= static_cast<double>(r.steps + 1));
   }
 }

@@ -181,3 +181,30 @@ TEST_CASE(
     CHECK((s.n - n).norm() < kDecomposition);
   }
 }
+
+TEST_CASE(
+    "(13) decomposition_switched: a switch is a selection that does not continue the previous "
+    "frame's solution",
+    "[decomposition]") {
+  std::mt19937_64 g(37);
+  for (int trial = 0; trial < 200; ++trial) {
+    const Motion m = random_motion(g);
+    const HomographyDecomposition d = decompose_homography(m.R + m.t * m.n.transpose());
+    REQUIRE(d.count == 4);
+    const int k = select_by_normal(d, m.n);
+    const int other = k < 2 ? 2 : 0;  // the other pair's solution of positive normal side
+    // The previous frame selected this frame's own solution: no switch; the other pair's: one.
+    CHECK_FALSE(decomposition_switched(d, k, d.solutions[k].n));
+    CHECK(decomposition_switched(d, k, d.solutions[other].n) ==
+          (select_by_normal(d, d.solutions[other].n) != k));
+    CHECK(decomposition_switched(d, other, d.solutions[k].n));
+    // Nothing to continue: no previous normal, or a pure rotation now.
+    CHECK_FALSE(decomposition_switched(d, other, Vector3d::Zero()));
+    CHECK_FALSE(decomposition_switched(decompose_homography(m.R), 0, m.n));
+    // A homography at the rounding of a pure rotation: its normals are rounding alone.
+    const HomographyDecomposition tiny = decompose_homography(m.R + 1e-12 * m.t * m.n.transpose());
+    CHECK_FALSE(normals_resolved(tiny));
+    CHECK_FALSE(decomposition_switched(tiny, 0, tiny.solutions[2].n));
+    CHECK(normals_resolved(d));
+  }
+}

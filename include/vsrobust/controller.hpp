@@ -15,6 +15,7 @@
 #include <string_view>
 #include <vector>
 
+#include "vsrobust/decomposition.hpp"
 #include "vsrobust/estimator.hpp"
 #include "vsrobust/names.hpp"
 
@@ -119,6 +120,15 @@ struct ImageFrame {
   double depth(int i) const { return z_star[i] * depth_ratio(i); }
 };
 
+/// What a law may report about its frame, for the trial's columns (ControlInput::trace).
+struct LawTrace {
+  /// A law built on the homography decomposition (pbvs, 2half_d, or a user's): the frame's
+  /// solutions and the index of the one it used (decompose_frame fills both); selected < 0:
+  /// the law decomposed nothing at this frame. Read by the column decomposition_switches.
+  HomographyDecomposition decomposition;
+  int selected = -1;
+};
+
 /// What a control law sees at a frame.
 struct ControlInput {
   const Measurement& measurement;   // R_hat (14), z1/z1*, m_hat_1 (8), m_hat_1* (9)
@@ -131,6 +141,9 @@ struct ControlInput {
   const ImageFrame* frame = nullptr;
   /// The experiment's law settings (null: the defaults).
   const LawOptions* options = nullptr;
+  /// Where the law may report its frame (LawTrace; set for a law with image_based by the
+  /// simulated run, null elsewhere, e.g. in the loop's linearisation: check before writing).
+  LawTrace* trace = nullptr;
   Vector3d q_hat_v() const { return q_hat.half_chord * u_hat; }
   /// *frame; std::logic_error if the law did not ask for it (ControlLaw::image_based).
   const ImageFrame& image() const;

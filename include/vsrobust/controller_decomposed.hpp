@@ -53,7 +53,8 @@ Eigen::Matrix3d extended_interaction_omega(double x, double y);
 
 /// The decomposition of an image-based frame (ControlInput::image()): frame.H_hat decomposed
 /// and disambiguated by plane_normal of the taught desired points x_hat_i* = z_i* m_hat_i*.
-HomographyMotion decompose_frame(const ImageFrame& frame);
+/// With a trace (ControlInput::trace), the solutions and the selected index are written to it.
+HomographyMotion decompose_frame(const ImageFrame& frame, LawTrace* trace = nullptr);
 
 /// The built-in laws `pbvs` (pbvs_twist) and `2half_d` (two_half_d_twist, Z* the regulated
 /// point's taught depth z_1*), both image_based and axis_angle (theta u ~ 2 q_v near the goal:

@@ -79,6 +79,25 @@ constexpr double kPureRotationS = 1e-14;
 /// are not the true one, so the switch can happen away from t || n.
 int select_by_normal(const HomographyDecomposition& d, const Eigen::Vector3d& n_star);
 
+/// ||S||_F (S = H'H - I of the normalised H) at or below which the solutions' normals are not
+/// resolved: a homography estimated from pixels carries a rounding of ~1e-15 relative, which moves
+/// the normals by ~1e-15 / ||S||; here by at most ~1e-7 (a pure roll in place, or a loop at its
+/// round-off floor, has ||S|| ~ 1e-15 and normals of rounding alone).
+constexpr double kNormalsResolvedS = 1e-8;
+
+/// Whether d's normals are resolved: four solutions and ||S||_F > kNormalsResolvedS.
+bool normals_resolved(const HomographyDecomposition& d);
+
+/// Whether the solution `selected` of d is another branch than the one that continues the
+/// previous frame's selected solution, of normal n_previous: select_by_normal(d, n_previous) !=
+/// selected (the four solutions' normals n_a, -n_a, n_b, -n_b move continuously with H, so the
+/// continuation is the solution whose normal is nearest the previous one). False where there
+/// is nothing to continue: d's normals not resolved (normals_resolved), or n_previous = 0 (no
+/// previous frame, or one whose normals were not resolved). What the column
+/// decomposition_switches counts.
+bool decomposition_switched(const HomographyDecomposition& d, int selected,
+                            const Eigen::Vector3d& n_previous);
+
 /// The solution of decompose_homography(H_in) selected by select_by_normal(n_star).
 HomographyMotion decompose_homography(const Eigen::Matrix3d& H_in, const Eigen::Vector3d& n_star);
 

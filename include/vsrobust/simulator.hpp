@@ -279,6 +279,11 @@ struct LoopState {
   std::uint64_t frames_rejected = 0;  // frames rejected so far
   int rejected_run = 0, max_rejected_run = 0;  // consecutive rejected frames: now, and the longest
   std::uint64_t outliers = 0;  // pixels displaced by gross errors so far (effects.outlier_rate)
+  // A law that reports its homography decomposition (LawTrace): the frames it did, the frames
+  // whose solution was not the previous one's continuation (decomposition_switched), and the
+  // normal of the last frame's selected solution (0: none yet, or normals not resolved).
+  std::uint64_t decomposed_frames = 0, decomposition_switches = 0;
+  Vector3d n_selected = Vector3d::Zero();
   std::array<Snapshot, kFrameRing> frames;  // the last frames, for latency (latency_frames > 0)
   // measurement rendered: the detector's last detections (its seeds at the next frame)
   PixelSet detected_p, detected_p_v;
@@ -573,6 +578,9 @@ struct RunResult {
   std::uint64_t frames_rejected = 0;  // frames whose measurement was rejected
   int max_rejected_run = 0;           // the longest run of consecutive rejected frames
   std::uint64_t outliers = 0;         // pixels displaced by gross errors (simulation.outliers)
+  // Frames at which the law's homography decomposition took another solution than the previous
+  // frame's continuation (LoopState::decomposition_switches); NaN where the law reported none.
+  double decomposition_switches = std::numeric_limits<double>::quiet_NaN();
   double t_settle = std::numeric_limits<double>::quiet_NaN();  // practical: the state stays in the
                                                                // ball from here to t_max
   // The last exit from the 2 % band, ||q_v|| <= 0.02 ||q_v(0)|| and ||e|| <= 0.02 ||e(0)|| (a

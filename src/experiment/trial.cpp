@@ -306,7 +306,11 @@ namespace vsrobust {
     in.effects.outlier_magnitude_px, 8)                                                            \
   X(outliers_drawn, "1", i64,                                                                      \
     "target and vanishing pixels displaced by gross errors over the run (simulation.outliers)",    \
-    run.outliers, 8)
+    run.outliers, 8)                                                                               \
+  X(decomposition_switches, "1", f64,                                                              \
+    "frames at which the law's homography decomposition took another solution than the one "       \
+    "continuing the previous frame's (pbvs, 2half_d); NaN for a law that decomposes nothing",      \
+    run.decomposition_switches, 8)
 
 namespace {
 // Each sampled parameter's name (sampled_parameters.hpp) is a column (a compile error otherwise).

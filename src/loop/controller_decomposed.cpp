@@ -54,11 +54,17 @@ Twist two_half_d_twist(const Gains& g, const HomographyMotion& m, const Vector3d
 
 namespace vsrobust {
 
-HomographyMotion decompose_frame(const ImageFrame& f) {
+HomographyMotion decompose_frame(const ImageFrame& f, LawTrace* trace) {
   Points x_star(f.desired.m_hat_star.size());
   for (int i = 0; i < x_star.size(); ++i)
     x_star[i] = f.z_star[i] * f.desired.m_hat_star[i] / f.desired.m_hat_star[i].z();
-  return decompose_homography(f.H_hat, plane_normal(x_star));
+  const HomographyDecomposition d = decompose_homography(f.H_hat);
+  const int selected = select_by_normal(d, plane_normal(x_star));
+  if (trace) {
+    trace->decomposition = d;
+    trace->selected = selected;
+  }
+  return d.solutions[selected];
 }
 
 std::vector<ControlLaw> decomposed_laws() {
@@ -73,7 +79,7 @@ std::vector<ControlLaw> decomposed_laws() {
   p.image_based = true;
   p.axis_angle = true;
   p.twist = [](const ControlInput& in) {
-    return pbvs_twist(in.gains, decompose_frame(in.image()));
+    return pbvs_twist(in.gains, decompose_frame(in.image(), in.trace));
   };
   laws.push_back(p);
   ControlLaw h;
@@ -88,8 +94,8 @@ std::vector<ControlLaw> decomposed_laws() {
   h.twist = [](const ControlInput& in) {
     const ImageFrame& f = in.image();
     const Measurement& m = in.measurement;
-    return two_half_d_twist(in.gains, decompose_frame(f), m.m_hat_1, m.m_hat_1_star, m.z_ratio,
-                            f.z_star[f.desired.regulated]);
+    return two_half_d_twist(in.gains, decompose_frame(f, in.trace), m.m_hat_1, m.m_hat_1_star,
+                            m.z_ratio, f.z_star[f.desired.regulated]);
   };
   laws.push_back(h);
   return laws;

@@ -488,7 +488,15 @@ std::optional<Status> observe(const LoopSetup& L, LoopState& s) {
   if (image_law) {
     const PixelSet m_hat = normalised_pixels(L.view, *p_seen);  // (8)
     const ImageFrame frame{*p_seen, *p_v_seen, m_hat, L.view, L.A_hat, H_hat, m.R_hat, L.z_star};
-    twist = control_commands(*L.law, ControlInput{m, qh, u, L.law_gains, t, &frame, &o.laws});
+    LawTrace trace;
+    twist =
+        control_commands(*L.law, ControlInput{m, qh, u, L.law_gains, t, &frame, &o.laws, &trace});
+    if (trace.selected >= 0) {
+      const HomographyDecomposition& d = trace.decomposition;
+      ++s.decomposed_frames;
+      if (decomposition_switched(d, trace.selected, s.n_selected)) ++s.decomposition_switches;
+      s.n_selected = normals_resolved(d) ? d.solutions[trace.selected].n : Vector3d::Zero();
+    }
   } else {
     twist = control_commands(*L.law, ControlInput{m, qh, u, L.law_gains, t, nullptr, &o.laws});
   }
@@ -782,6 +790,8 @@ bool RunRecorder::after_observe(const LoopState& s, std::optional<Status> stop) 
   r.frames_rejected = s.frames_rejected;
   r.max_rejected_run = s.max_rejected_run;
   r.outliers = s.outliers;
+  r.decomposition_switches =
+      s.decomposed_frames ? static_cast<double>(s.decomposition_switches) : kNaN;
   // A step that stopped for fov still saw the whole image (s.q is not yet this step's then).
   // (Unless the driver took the path metrics: take_path_metrics.)
   if (!path_outside_ && (!stop || *stop == Status::fov))

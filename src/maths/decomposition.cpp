@@ -151,6 +151,16 @@ int select_by_normal(const HomographyDecomposition& d, const Vector3d& n_star) {
   return best;
 }
 
+bool normals_resolved(const HomographyDecomposition& d) {
+  return d.count == 4 && (d.H.transpose() * d.H - Matrix3d::Identity()).norm() > kNormalsResolvedS;
+}
+
+bool decomposition_switched(const HomographyDecomposition& d, int selected,
+                            const Vector3d& n_previous) {
+  if (!normals_resolved(d) || n_previous.squaredNorm() == 0.0) return false;
+  return select_by_normal(d, n_previous) != selected;
+}
+
 HomographyMotion decompose_homography(const Matrix3d& H_in, const Vector3d& n_star) {
   const HomographyDecomposition d = decompose_homography(H_in);
   return d.solutions[select_by_normal(d, n_star)];
