@@ -74,6 +74,14 @@ Matrix3d about(const Vector3d& axis, double degrees) {
   return Eigen::AngleAxisd(degrees * M_PI / 180.0, axis.normalized()).toRotationMatrix();
 }
 
+/// The loop tests' general start: a 20 deg rotation, the camera centre at (0.03, -0.02, -0.08).
+RelativePose general_start() {
+  RelativePose general;
+  general.R = so3_exp(Vector3d(0.1, -0.15, 0.3));
+  general.x_f = -general.R * Vector3d(0.03, -0.02, -0.08);  // the camera centre at c(0)
+  return general;
+}
+
 }  // namespace
 
 TEST_CASE(
@@ -126,9 +134,7 @@ TEST_CASE(
   const SimulationOptions o = quiet_options();
   RelativePose roll;
   roll.R = so3_exp(Vector3d(0, 0, -170.0 * M_PI / 180));  // about the camera's centre
-  RelativePose general;
-  general.R = so3_exp(Vector3d(0.1, -0.15, 0.3));
-  general.x_f = -general.R * Vector3d(0.03, -0.02, -0.08);  // the camera centre at c(0)
+  const RelativePose general = general_start();
   for (const ControllerKind law : {ControllerKind::pbvs, ControllerKind::two_half_d}) {
     const LoopSetup L = make_loop_setup(scene, scene.A, Gains{2, 0.3, 0.3}, o, {}, law);
     const RunResult r = simulate(L, roll);
@@ -153,9 +159,7 @@ TEST_CASE(
     "[decomposed][simulator]") {
   const Scene scene = lab_scene();
   const SimulationOptions o = quiet_options();
-  RelativePose general;
-  general.R = so3_exp(Vector3d(0.1, -0.15, 0.3));
-  general.x_f = -general.R * Vector3d(0.03, -0.02, -0.08);
+  const RelativePose general = general_start();
   Matrix3d A_hat = scene.A;
   A_hat(0, 0) *= 0.6;  // alpha_hat / alpha = 0.6
   CHECK(std::isnan(simulate(make_loop_setup(scene, A_hat, Gains{2, 0.3, 0.3}, o), general)
@@ -163,7 +167,7 @@ TEST_CASE(
   for (const ControllerKind law : {ControllerKind::pbvs, ControllerKind::two_half_d}) {
     const RunResult r =
         simulate(make_loop_setup(scene, A_hat, Gains{2, 0.3, 0.3}, o, {}, law), general);
-    // (4675 and 3070 measured: the selection alternates near the goal, where the decomposed
+    // (The selection alternates near the goal, where the decomposed
     // normals turn with the pose's direction; at A~ = I, above, never.)
     CHECK(r.decomposition_switches > 0);
     CHECK(r.decomposition_switches <= static_cast<double>(r.steps + 1));
