@@ -77,10 +77,6 @@ add_executable(vsrobust_nomalloc_test test_nomalloc.cpp ${nomalloc_sources}
 target_include_directories(vsrobust_nomalloc_test PRIVATE ${PROJECT_SOURCE_DIR}/include ${PROJECT_SOURCE_DIR}/src)
 target_include_directories(vsrobust_nomalloc_test SYSTEM PRIVATE ${RANDOM123_INCLUDE_DIR})
 target_compile_definitions(vsrobust_nomalloc_test PRIVATE EIGEN_RUNTIME_NO_MALLOC)
-# -O1: whether Eigen allocates is decided by the expressions' types, not by the optimiser, and
-# the test's speed does not matter; the loop's sources compile here at a third of their -O3
-# time (docs/ci.md).
-target_compile_options(vsrobust_nomalloc_test PRIVATE -O1)
 target_link_libraries(vsrobust_nomalloc_test PRIVATE Eigen3::Eigen Catch2::Catch2 vsrobust_warnings
                                               vsrobust_render_deps)
 catch_discover_tests(vsrobust_nomalloc_test)
