@@ -120,8 +120,8 @@ PYEOF
 # so that the kills fall at every phase of a block: chunk writes, index nodes, object headers,
 # flush, commit marker) and at random writes over the whole sweep. CRASH_TORN=1 makes each kill
 # cut its write at a page boundary instead (docs/results.md: what that can still damage).
-# (523: 9 kills in the window, in 9 phases of a block; CRASH_STRIDE=241 for 18, at 1.7 times the
-# test's run time.)
+# (523: 9 kills in the window, in 9 phases of a block; CRASH_STRIDE=241 for 18, as before: the
+# SIGKILL loop was 56% of the test's time, docs/ci.md.)
 STRIDE=${CRASH_STRIDE:-523}
 TORN=${CRASH_TORN:-0}
 RANDOM=28
@@ -216,7 +216,7 @@ size() { rm -f "$T/s.h5"; run --trials "$1" -o "$T/s.h5"; stat -c %s "$T/s.h5"; 
 lo=$(($(size 60) / 1024))
 hi=$(($(size 70) / 1024))
 step=$(((hi - lo) / 6 + 1))
-# (4 of the 7 sizes spaced by step; CRASH_SIZES=all for the 7.)
+# (every other size, 3 of the 6 spaced by step; CRASH_SIZES=all for all 6. The test prints how many.)
 xstep=$([ "${CRASH_SIZES:-}" = all ] && echo "$step" || echo $((2 * step)))
 nx=0
 for ((kb = lo; kb <= hi; kb += xstep)); do
