@@ -485,7 +485,9 @@ TEST_CASE("simulate_lanes: every result is simulate()'s to the bit, whatever it 
   // bad frames zeroed or failing, continuity, saturation), mixed with trials off the fast path
   // (a robot's lag: run one by one), with per-trial camera effects (noise, latency, frame rate,
   // a lens, in the lanes) and with per-trial options the lanes do not share (stop on
-  // convergence or not, practical convergence); runs of 2 s, some ending early.
+  // convergence or not, practical convergence); runs of 2 s, some ending early, so that trials
+  // with a frame rate are drawn out of phase with the lanes' frames and wait for theirs
+  // (run_in_lanes, "the frames in phase").
   std::mt19937_64 g(7);
   std::map<int, int> statuses;
   for (const OptionSet& base : option_sets()) {

@@ -62,6 +62,15 @@ struct LaneCalls<2> {
 // advance. The first trial on the fast path sets the scene and options the lanes share (S); a
 // trial off the fast path, or with other constants than S, runs through simulate() when it is
 // drawn.
+//
+// The frames in phase: a lane's frame work (its noise, the homographies, the estimate and the
+// law) is done in all lanes at once, at every step where one lane takes a frame; a trial takes one
+// at its steps k with k % P = 0 (P = frame_period_steps). A trial drawn at a lane-step s with
+// s % P != 0 waits, its lane idle, until s % P = 0, so that the lanes' frames fall on the same
+// steps: with P = 33 (30 Hz at 1 ms) and four lanes out of phase, 4/33 of the steps did the
+// frame work, in phase 1/33. The wait is taken only while it is at most 1/32 of the mean length
+// of the runs ended so far (a sweep of runs that end within a frame or two does not wait).
+// Where a trial starts changes nothing of its run: its rows are the same either way.
 template <int K>
 void run_in_lanes(LaneSource& source) {
   auto lanes = std::make_unique<StepLanes<K>>();
@@ -76,6 +85,22 @@ void run_in_lanes(LaneSource& source) {
   // setups)
   std::optional<LoopSetup> spare;
   RelativePose spare_pose;
+  // the frames in phase (above): the lane-step the lanes take next, the runs ended and their
+  // steps, and the trial a lane waits to start (its setup kept by the source until done())
+  std::uint64_t step = 0, ended_runs = 0, ended_steps = 0;
+  struct Waiting {
+    const LoopSetup* L = nullptr;
+    RelativePose pose;
+  };
+  std::array<Waiting, K> waiting{};
+  auto start = [&](int l, const LoopSetup& L, const RelativePose& pose) {
+    lanes_pack::put_trial(*lanes, l, L, initial_state(L, pose));
+    run[l].emplace(L);
+    path[l] = &run[l]->take_path_metrics();
+    numbers[l] = &run[l]->take_numbers();
+    put_lane(lanes->path, l, path[l]->accumulator());
+    put_lane(lanes->numbers, l, *numbers[l]);
+  };
   // The next trial for the lanes, running the others as they come.
   auto draw = [&](const LoopSetup*& L, RelativePose& pose, std::size_t& id) {
     while (source.next(L, pose, id)) {
@@ -98,20 +123,24 @@ void run_in_lanes(LaneSource& source) {
     const LoopSetup* L = nullptr;
     RelativePose pose;
     if (draw(L, pose, job[l])) {
-      lanes_pack::put_trial(*lanes, l, *L, initial_state(*L, pose));
-      run[l].emplace(*L);
-      path[l] = &run[l]->take_path_metrics();
-      numbers[l] = &run[l]->take_numbers();
-      put_lane(lanes->path, l, path[l]->accumulator());
-      put_lane(lanes->numbers, l, *numbers[l]);
-    } else if (spare) {  // none left: the lane steps a fresh copy of the first, and is not read
-      lanes_pack::put_trial(*lanes, l, *spare, initial_state(*spare, spare_pose));
+      const std::uint64_t P = L->frame_period_steps, wait = (P - step % P) % P;
+      if (wait == 0 || wait * 32 * ended_runs > ended_steps) return start(l, *L, pose);
+      waiting[l] = {L, pose};
     }
+    // none left, or waiting: the lane steps a fresh copy of the first, and is not read
+    if (spare) lanes_pack::put_trial(*lanes, l, *spare, initial_state(*spare, spare_pose));
   };
   for (int l = 0; l < K; ++l) fill(l);
   for (;;) {
     bool any = false;
-    for (int l = 0; l < K; ++l) any = any || run[l].has_value();
+    for (int l = 0; l < K; ++l) {
+      Waiting& w = waiting[l];
+      if (w.L && step % w.L->frame_period_steps == 0) {
+        start(l, *w.L, w.pose);
+        w.L = nullptr;
+      }
+      any = any || run[l].has_value() || w.L;
+    }
     if (!any) break;  // (a lane ran a trial: S and spare are set)
     int stop[K];
     LaneCalls<K>::observe(*S, *lanes, stop);
@@ -146,11 +175,14 @@ void run_in_lanes(LaneSource& source) {
         get_lane(lanes->numbers, l, *numbers[l]);
         const RunResult r = run[l]->finish(view[l]);
         run[l].reset();
+        ++ended_runs;
+        ended_steps += lanes->k[l];
         ended[l] = true;
         source.done(job[l], r);  // (after the recorder: the source may free the setup)
       }
     }
     LaneCalls<K>::advance(*lanes, S->dt);
+    ++step;
     for (int l = 0; l < K; ++l)
       if (ended[l]) fill(l);
   }

@@ -29,13 +29,14 @@ class LaneSource {
   virtual void done(std::size_t id, const RunResult& result) = 0;
 };
 
-/// Runs every trial of the source: the ones on the fast path of lanes_step.hpp (the paper's
-/// four target and four vanishing points with the minimal homographies, image mode, no lens,
-/// noise, quantization, latency or extrinsic error, a frame every period, a law without its own
-/// command functions: lanes_pack.hpp's fast_path) that share the first eligible one's
-/// scene and options are stepped in loop_lanes() lanes (a lane whose run ends takes the source's
-/// next trial), the others one by one through simulate(). The same bits as simulate() either way
-/// (tested: tests/test_lanes_step.cpp, and the regression digests on every path).
+/// Runs every trial of the source: the ones on the fast path of lanes_step.hpp (lanes_pack.hpp's
+/// fast_path: the paper's four target and four vanishing points with the minimal homographies,
+/// image mode, the lenses, noise, quantization, latency, an extrinsic error, any frame rate, the
+/// paper's law or an axis-angle one) that share the first eligible one's scene and options are
+/// stepped in loop_lanes() lanes (a lane whose run ends takes the source's next trial, which may
+/// wait for its frame's phase: simulate_lanes.cpp), the others one by one through simulate().
+/// The same bits as simulate() either way (tested: tests/test_lanes_step.cpp, and the
+/// regression digests on every path).
 void simulate_lanes(LaneSource& source);
 
 /// One evaluation of a frame map (local_stability.cpp's FrameMap) on the lanes: the poses
