@@ -23,6 +23,7 @@
 #include "loop/loop_internal.hpp"
 #include "loop/path_kernel.hpp"
 #include "maths/lens_kernel.hpp"
+#include "maths/noise_kernel.hpp"
 #include "vsrobust/estimator.hpp"
 #include "vsrobust/simulator.hpp"
 
@@ -222,23 +223,34 @@ inline void observe_lanes(const StepLanesSetup& S, StepLanes<K>& s, int (&stop)[
   L(&pu)[4] = P.pu, (&pv)[4] = P.pv, (&pz)[4] = P.pz;
   L(&vu)[4] = P.vu, (&vv)[4] = P.vv, (&vz)[4] = P.vz;
   Mask seen_at_infinity = at_infinity;
-  for (int l = 0; l < K; ++l) {
-    if (!take[l]) continue;
-    if (s.sigma[l] > 0.0)
-      for (int j = 0; j < 4; ++j) {
-        L(&u)[4] = j < 2 ? pu : vu;
-        L(&v)[4] = j < 2 ? pv : vv;
-        const int i = 2 * (j % 2);
-        double a[2] = {u[i][l], v[i][l]}, b[2] = {u[i + 1][l], v[i + 1][l]};
-        pixel_noise_draw(s.noise_seed[l], s.noise_trial[l], s.k[l], 4, j, s.sigma[l], a, b);
-        u[i][l] = a[0], v[i][l] = a[1], u[i + 1][l] = b[0], v[i + 1][l] = b[1];
+  const Mask noisy = take & (s.sigma > 0.0);
+  if (any_lane(noisy))
+    for (int j = 0; j < 4; ++j) {  // the uniforms of each lane's counter, the normals in lanes
+      L(&u)[4] = j < 2 ? pu : vu;
+      L(&v)[4] = j < 2 ? pv : vv;
+      const int i = 2 * (j % 2);
+      L uniform[4], n[4];
+      for (int c = 0; c < 4; ++c) uniform[c] = L{} + 0.5;  // (a lane without noise: any in (0, 1))
+      for (int l = 0; l < K; ++l) {
+        if (!noisy[l]) continue;
+        const auto draw =
+            vsrobust::uniform4(s.noise_seed[l], s.noise_trial[l], vsrobust::Stream::kPixelNoise,
+                               pixel_noise_counter(s.k[l], 4, j));
+        double d[4];
+        __builtin_memcpy(d, &draw, sizeof d);  // (no inline library function here)
+        for (int c = 0; c < 4; ++c) uniform[c][l] = d[c];
       }
-    if (S.quantize)
-      for (int i = 0; i < 4; ++i) {
-        pu[i][l] = quantized(pu[i][l]), pv[i][l] = quantized(pv[i][l]);
-        vu[i][l] = quantized(vu[i][l]), vv[i][l] = quantized(vv[i][l]);
-      }
-  }
+      box_muller_of(uniform, n);  // (normal4's: pixel_noise_draw)
+      u[i] = noisy ? L(u[i] + s.sigma * n[0]) : u[i];
+      v[i] = noisy ? L(v[i] + s.sigma * n[1]) : v[i];
+      u[i + 1] = noisy ? L(u[i + 1] + s.sigma * n[2]) : u[i + 1];
+      v[i + 1] = noisy ? L(v[i + 1] + s.sigma * n[3]) : v[i + 1];
+    }
+  if (S.quantize)
+    for (int i = 0; i < 4; ++i) {
+      pu[i] = take ? quantized(pu[i]) : pu[i], pv[i] = take ? quantized(pv[i]) : pv[i];
+      vu[i] = take ? quantized(vu[i]) : vu[i], vv[i] = take ? quantized(vv[i]) : vv[i];
+    }
   // The controller's correction (undistort_pixel_of) where a lane's estimate has a lens: the
   // target pixels, and the vanishing pixels where none lies at infinity.
   const Mask hat_on = take & ~lens_zero_of(s.lens_hat);

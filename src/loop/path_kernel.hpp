@@ -8,8 +8,8 @@
 // 3-vector's norm (x0 + x1) + x2, a strided row's dot product x0 + (x1 + x2), a 4-vector's (x0 +
 // x2) + (x1 + x3)).
 //
-// In an unnamed namespace, calling only the compiler's builtins and msun's atan2 by its C name:
-// the header is compiled with -mavx2 too (lanes_avx2.cpp; ctest lanes_avx2_internal).
+// In an unnamed namespace, calling only the compiler's builtins (and msun's functions by their C
+// names): the header is compiled with -mavx2 too (lanes_avx2.cpp; ctest lanes_avx2_internal).
 #pragma once
 
 #include "maths/elementary.hpp"
@@ -27,7 +27,7 @@ inline T max_of(const T& a, const T& b) {
 /// The geodesic angle between the rotations of unit quaternions a and b (either sign): with phi
 /// the angle between a and +-b on S^3, the rotation between them turns by 2 phi, and
 /// phi = 2 atan2(||a - b||, ||a + b||) keeps full relative accuracy at small angles (acos does
-/// not). The atan2 lane by lane.
+/// not). (msun's atan2 in lanes: msun_atan.hpp.)
 template <class T, class QA, class QB>
 inline T quaternion_angle_of(const QA& a, const QB& b_in) {
   const T dot = (a[0] * b_in[0] + a[2] * b_in[2]) + (a[1] * b_in[1] + a[3] * b_in[3]);
@@ -42,8 +42,7 @@ inline T quaternion_angle_of(const QA& a, const QB& b_in) {
   const T p2 = (p[0] * p[0] + p[2] * p[2]) + (p[1] * p[1] + p[3] * p[3]);
   T nm, np;
   lane_sqrt_pair(m2, p2, nm, np);
-  return lanes_from<T>(
-      [&](int l) { return 4.0 * vsrobust_msun_atan2(lane_get(nm, l), lane_get(np, l)); });
+  return 4.0 * atan2_of(nm, np);
 }
 
 /// to <- x where take holds (a lane mask; for a double, always: its caller adds only the

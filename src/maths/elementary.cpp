@@ -1,6 +1,8 @@
 #include "maths/elementary.hpp"
 
+#include "maths/msun_atan.hpp"
 #include "maths/msun_log.hpp"
+#include "maths/msun_sincos.hpp"
 #ifdef VSROBUST_LANES_AVX2
 #include "loop/lanes_avx2.hpp"
 #include "loop/simulate_lanes.hpp"
@@ -9,6 +11,14 @@
 namespace vsrobust::elementary {
 
 double log(double x) { return log_of(x); }
+
+double atan2(double y, double x) { return atan2_of(y, x); }
+
+SinCos sincos(double x) {
+  SinCos r;
+  sincos_of(x, r.s, r.c);
+  return r;
+}
 
 void log_n(const double* x, double* y, std::size_t n) {
 #ifdef VSROBUST_LANES_AVX2

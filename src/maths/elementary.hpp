@@ -27,17 +27,18 @@ double vsrobust_msun_log(double);
 namespace vsrobust::elementary {
 inline double sin(double x) { return vsrobust_msun_sin(x); }
 inline double cos(double x) { return vsrobust_msun_cos(x); }
-/// sin(x) and cos(x), to the bit those of sin and cos, with one argument reduction.
+/// sin(x) and cos(x), to the bit those of sin and cos, with one argument reduction: msun's
+/// s_sincos.c from its source written over the number type (msun_sincos.hpp, whose lanes the
+/// pixel noise and the pose update use), the C function's bits (tests/test_elementary.cpp).
 struct SinCos {
   double s, c;
 };
-inline SinCos sincos(double x) {
-  SinCos r;
-  vsrobust_msun_sincos(x, &r.s, &r.c);
-  return r;
-}
+SinCos sincos(double x);
 inline double tan(double x) { return vsrobust_msun_tan(x); }
-inline double atan2(double y, double x) { return vsrobust_msun_atan2(y, x); }
+/// msun's atan2 (e_atan2.c, s_atan.c) from its source written over the number type
+/// (msun_atan.hpp, whose lanes the path metrics and the axis-angle law use): the C function's
+/// bits (tests/test_elementary.cpp).
+double atan2(double y, double x);
 inline double asin(double x) { return vsrobust_msun_asin(x); }
 inline double exp(double x) { return vsrobust_msun_exp(x); }
 /// msun's log (e_log.c), from its source written over the number type (msun_log.hpp, whose

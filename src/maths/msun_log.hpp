@@ -11,7 +11,7 @@
 // -mavx2 too (lanes_avx2.cpp; ctest lanes_avx2_internal).
 #pragma once
 
-#include "maths/step_kernel.hpp"
+#include "maths/lane_ops.hpp"
 
 namespace {
 

@@ -5,6 +5,7 @@
 #include <cmath>
 
 #include "maths/elementary.hpp"
+#include "maths/noise_kernel.hpp"
 
 namespace vsrobust {
 
@@ -25,12 +26,11 @@ std::array<double, 4> uniform4(std::uint64_t seed, std::uint64_t trial, Stream s
 
 std::array<double, 4> normal4(std::uint64_t seed, std::uint64_t trial, Stream stream,
                               std::uint64_t counter) {
-  const auto u = uniform4(seed, trial, stream, counter);
-  constexpr double kTwoPi = 6.283185307179586476925;
-  const double r0 = std::sqrt(-2.0 * elementary::log(u[0])),
-               r1 = std::sqrt(-2.0 * elementary::log(u[2]));
-  const auto a = elementary::sincos(kTwoPi * u[1]), b = elementary::sincos(kTwoPi * u[3]);
-  return {r0 * a.c, r0 * a.s, r1 * b.c, r1 * b.s};
+  const auto draw = uniform4(seed, trial, stream, counter);
+  const double u[4] = {draw[0], draw[1], draw[2], draw[3]};
+  double n[4];
+  box_muller_of(u, n);  // (noise_kernel.hpp: the lanes' normals too)
+  return {n[0], n[1], n[2], n[3]};
 }
 
 double CounterRng::uniform() {

@@ -5,9 +5,7 @@
 // the scalar one's bits wherever it is not NaN (tests/test_lanes.cpp, tests/test_lanes_step.cpp
 // and the regression digests on every path check it).
 //
-// The number type is a GCC/Clang vector of doubles (Lane<W>, W lanes); a comparison of two
-// gives a mask (all ones where it holds) and `m ? a : b` selects lane by lane. The few
-// operations that are not operators are here once: lane_sqrt, lane_abs, any_lane, all_lanes.
+// The number types and their operations are lane_ops.hpp's.
 //
 // Everything is in an unnamed namespace and calls only the compiler's builtins: the header is
 // compiled for the build's baseline and, through lanes_avx2.cpp, with -mavx2, and each
@@ -23,176 +21,12 @@
 #include <utility>
 
 #include "maths/elementary.hpp"
+#include "maths/lane_ops.hpp"
+#include "maths/msun_atan.hpp"
+#include "maths/msun_sincos.hpp"
 #include "vsrobust/random.hpp"
 
-// Lane vectors wider than the baseline's registers are passed between these functions by value
-// (all internal and inlined: no call between two instruction sets sees them), which GCC warns
-// changes the ABI.
-#pragma GCC diagnostic ignored "-Wpsabi"
-
 namespace {
-
-template <int K>
-struct LaneType {
-  typedef double type __attribute__((vector_size(8 * K)));
-};
-/// K doubles, one a lane.
-template <int K>
-using Lane = typename LaneType<K>::type;
-
-/// The masks of K lanes: what a comparison of Lane<K> gives (all ones where it holds), a vector
-/// of long under GCC and of long long under Clang, so the type is taken from the comparison.
-template <int K>
-struct MaskType {
-  using type = decltype(Lane<K>{} < Lane<K>{});
-};
-template <int K>
-using MaskLane = typename MaskType<K>::type;
-
-/// The number of lanes of a lane vector or mask.
-template <class L>
-constexpr int lanes_of() {
-  return static_cast<int>(sizeof(L) / 8);
-}
-
-constexpr double kLaneInf = __builtin_inf();  // vsrobust::kInf, from a builtin (this header's rule)
-
-/// r = the square root of x, lane by lane (an out-parameter: a vector returned by value from a
-/// function that is not inlined would change the ABI between the two instruction sets).
-template <class L>
-inline void lane_sqrt(const L& x, L& r) {
-  for (int l = 0; l < lanes_of<L>(); ++l) r[l] = __builtin_sqrt(x[l]);
-}
-
-/// ra = sqrt(a), rb = sqrt(b) (for doubles in one two-lane instruction, each lane exactly the
-/// square root).
-template <class T>
-inline void lane_sqrt_pair(const T& a, const T& b, T& ra, T& rb) {
-  if constexpr (std::is_arithmetic_v<T>) {
-    Lane<2> r;
-    lane_sqrt(Lane<2>{a, b}, r);
-    ra = r[0], rb = r[1];
-  } else {
-    lane_sqrt(a, ra);
-    lane_sqrt(b, rb);
-  }
-}
-
-/// Whether a mask holds in some lane, in every lane.
-template <class M>
-inline bool any_lane(const M& m) {
-  for (int l = 0; l < lanes_of<M>(); ++l)
-    if (m[l]) return true;
-  return false;
-}
-template <class M>
-inline bool all_lanes(const M& m) {
-  return !any_lane(~m);
-}
-
-/// |x| lane by lane (std::abs: the sign bit cleared, NaN's too).
-template <class L>
-inline L lane_abs(const L& x) {
-  using Bits = MaskLane<lanes_of<L>()>;
-  return (L)((Bits)x & (Bits{} + 0x7fffffffffffffffl));  // (a vector cast keeps the bits)
-}
-
-/// a.min(b) of Eigen's arrays, lane by lane: b < a ? b : a.
-template <class L>
-inline L lane_min(const L& a, const L& b) {
-  return b < a ? b : a;
-}
-
-// The scalar instances (T = double: a comparison gives a bool, and & and | of two give 0 or 1).
-inline void lane_sqrt(double x, double& r) { r = __builtin_sqrt(x); }
-inline bool any_lane(bool m) { return m; }
-inline bool all_lanes(bool m) { return m; }
-inline bool any_lane(int m) { return m != 0; }
-inline bool all_lanes(int m) { return m != 0; }
-inline double lane_abs(double x) { return __builtin_fabs(x); }
-
-/// a and not b, for masks: a & ~b (lane masks are all ones or zeros, scalar ones 0 or 1).
-template <class M>
-inline M and_not(const M& a, const M& b) {
-  return a & ~b;
-}
-inline int and_not(int a, int b) { return a & ~b; }
-/// Neither a nor b, for masks.
-template <class M>
-inline M neither(const M& a, const M& b) {
-  return ~(a | b);
-}
-inline int neither(int a, int b) { return !(a | b); }
-
-/// Not m, for masks (lane masks all ones or zeros, scalar ones bool or 0 and 1).
-template <class M>
-inline M lane_not(const M& m) {
-  return ~m;
-}
-inline bool lane_not(bool m) { return !m; }
-inline bool lane_not(int m) { return !m; }
-/// a and b, for masks (a bool's && where `&` would draw Clang's -Wbitwise-instead-of-logical).
-template <class M>
-inline M lane_and(const M& a, const M& b) {
-  return a & b;
-}
-inline bool lane_and(bool a, bool b) { return a && b; }
-/// The mask of a number type: what a comparison of two gives.
-template <class T>
-using MaskOf = decltype(T{} < T{});
-
-/// Lane l of a lane vector or mask, and the number itself for a double (or a scalar mask).
-template <class L>
-inline auto lane_get(const L& x, int l) {
-  if constexpr (std::is_arithmetic_v<L>)
-    return x;
-  else
-    return x[l];
-}
-template <class L>
-inline void lane_set(L& x, int l, double v) {
-  if constexpr (std::is_arithmetic_v<L>)
-    x = v;
-  else
-    x[l] = v;
-}
-
-/// The number of type T whose lane l is f(l) (for a double, f(0)), built from the calls' results
-/// in registers: lane_set into a vector in memory, each lane an 8-byte store, and the vector then
-/// loaded whole, fails its store-to-load forwarding (a stall on the load, perf annotate).
-template <class T, class F, std::size_t... I>
-inline T lanes_from_(const F& f, std::index_sequence<I...>) {
-  return T{f(static_cast<int>(I))...};
-}
-template <class T, class F>
-inline T lanes_from(const F& f) {
-  if constexpr (std::is_arithmetic_v<T>)
-    return f(0);
-  else
-    return lanes_from_<T>(f, std::make_index_sequence<lanes_of<T>()>{});
-}
-
-/// The 64-bit integers of a number type's bits (a mask's type for a lane vector, long for a
-/// double), and its bits reinterpreted either way.
-template <class T>
-struct BitsType {
-  using type = MaskLane<lanes_of<T>()>;
-};
-template <>
-struct BitsType<double> {
-  using type = long;
-};
-template <class T>
-using Bits = typename BitsType<T>::type;
-
-/// Where an entry of x is not finite: 0 x is +-0 for a finite x and NaN otherwise, so the sum
-/// is NaN exactly there (one vectorisable sum instead of a test per entry).
-template <class T, int N>
-inline auto not_finite(const T (&x)[N]) {
-  T z = 0.0 * x[0];
-  for (int i = 1; i < N; ++i) z = z + 0.0 * x[i];
-  return z != z;
-}
 
 // ---------------------------------------------------------------------------------------------
 // 3x3 products, row-major, in one written order: Eigen 3.4's for a fixed 3x3 product with SSE2
@@ -374,16 +208,20 @@ inline void normalise_pixel_of(const TA (&Ai)[9], const M& unit_z, const T& px, 
 // ---------------------------------------------------------------------------------------------
 // The camera's frame: pixel noise and quantization (src/loop/simulator.cpp, corrupt_pixels).
 
-/// Draw j of the pixel noise of the frame taken at step k, D draws a frame: four standard
-/// normals (normal4 on the stream kPixelNoise at the counter D k + j) for two pixels, a = (x, y)
-/// and b (null: a set's odd last pixel, the draw's last two normals unused): x += sigma n0,
-/// y += sigma n1, and b's coordinates the same with n2, n3. Doubles only: the lanes draw lane by
-/// lane (the counters are per trial).
+/// The counter of draw j of the pixel noise of the frame taken at step k, D draws a frame: D k + j
+/// (normal4 on the stream kPixelNoise: four standard normals for two pixels).
+inline std::uint64_t pixel_noise_counter(std::uint64_t k, int D, int j) {
+  return k * static_cast<std::uint64_t>(D) + static_cast<std::uint64_t>(j);
+}
+
+/// Draw j of the pixel noise of the frame taken at step k, D draws a frame, for two pixels,
+/// a = (x, y) and b (null: a set's odd last pixel, the draw's last two normals unused): x +=
+/// sigma n0, y += sigma n1, and b's coordinates the same with n2, n3. (The lanes draw the
+/// normals of K trials at once, each from its own counter: lanes_step.hpp.)
 inline void pixel_noise_draw(std::uint64_t seed, std::uint64_t trial, std::uint64_t k, int D, int j,
                              double sigma, double* a, double* b) {
   const std::array<double, 4> draw =
-      vsrobust::normal4(seed, trial, vsrobust::Stream::kPixelNoise,
-                        k * static_cast<std::uint64_t>(D) + static_cast<std::uint64_t>(j));
+      vsrobust::normal4(seed, trial, vsrobust::Stream::kPixelNoise, pixel_noise_counter(k, D, j));
   double n[4];
   std::memcpy(n, &draw, sizeof n);  // (no inline library function: the AVX2 object calls this)
   a[0] += sigma * n[0];
@@ -394,8 +232,21 @@ inline void pixel_noise_draw(std::uint64_t seed, std::uint64_t trial, std::uint6
   }
 }
 
-/// A pixel coordinate rounded to a whole pixel (halfway cases away from zero: std::round).
-inline double quantized(double x) { return __builtin_round(x); }
+/// A pixel coordinate rounded to a whole pixel, halfway cases away from zero, lane by lane with
+/// std::round's bits: |x| < 2^52 rounded to nearest (ties to even) by adding and taking away
+/// 2^52, a tie rounded down taken up, and x's sign put back (NaN, infinities and |x| >= 2^52 are
+/// x).
+template <class T>
+inline T quantized(const T& x) {
+  using U = Bits<T>;
+  const T a = lane_abs(x);
+  T r = (a + 0x1p52) - 0x1p52;
+  r = r - a == -0.5 ? T(r + 1.0) : r;
+  const U sign = __builtin_bit_cast(U, T(-T{}));
+  const T signed_r =
+      __builtin_bit_cast(T, __builtin_bit_cast(U, r) | (__builtin_bit_cast(U, x) & sign));
+  return a < 0x1p52 ? signed_r : x;
+}
 
 // ---------------------------------------------------------------------------------------------
 // The four-point homography pair (include/vsrobust/homography.hpp, homography_4pt_pair).
@@ -580,8 +431,8 @@ inline void homography_4pt_pair_lanes(HomographyLanes<K>& h, double tol) {
 
 /// The coefficients A = sin th / th, B = (1 - cos th) / th^2, C = (th - sin th) / th^3 of
 /// th^2 = theta_sq: their Taylor series below th^2 < kExpSeriesBelow, where the closed forms
-/// lose digits to cancellation, the closed forms above (their sin and cos lane by lane, msun's
-/// scalar function, for every lane once one needs them); each computed where some lane needs it.
+/// lose digits to cancellation, the closed forms above (their sin and cos msun's, in lanes:
+/// msun_sincos.hpp); each computed where some lane needs it.
 template <class T>
 inline void exp_coefficients_of(const T& theta_sq, T& A, T& B, T& C) {
   const auto series = theta_sq < kExpSeriesBelow;
@@ -593,14 +444,9 @@ inline void exp_coefficients_of(const T& theta_sq, T& A, T& B, T& C) {
     A = 1.0 - d1a * (1.0 - d2a), B = 0.5 - d1b * (1.0 - d2b), C = 1.0 / 6.0 - d3a * (1.0 - d3b);
   }
   if (!all_lanes(series)) {
-    T theta, s{}, c{};
+    T theta, s, c;
     lane_sqrt(theta_sq, theta);
-    for (int l = 0; l < lanes_of<T>(); ++l) {
-      double sl, cl;
-      vsrobust_msun_sincos(lane_get(theta, l), &sl, &cl);  // elementary::sincos
-      lane_set(s, l, sl);
-      lane_set(c, l, cl);
-    }
+    sincos_of(theta, s, c);  // (elementary::sincos)
     const T Ac = s / theta, Bc = (1.0 - c) / theta_sq, Cc = (theta - s) / (theta_sq * theta);
     A = series ? A : Ac;
     B = series ? B : Bc;
@@ -1009,11 +855,10 @@ inline void angular_velocity_of(const T& minus_k_omega, const T (&q_hat_v)[3], T
   for (int i = 0; i < 3; ++i) w[i] = minus_k_omega * q_hat_v[i];  // (38)
 }
 /// theta_hat = 2 atan2(||q_hat_v||, q_hat0): the angle of R_hat from (28)-(29), the rotation
-/// feature of the axis-angle law [21] (msun's atan2, lane by lane).
+/// feature of the axis-angle law [21] (msun's atan2 in lanes: msun_atan.hpp).
 template <class T>
 inline T rotation_angle_of(const T& half_chord, const T& q0) {
-  return lanes_from<T>(
-      [&](int l) { return 2.0 * vsrobust_msun_atan2(lane_get(half_chord, l), lane_get(q0, l)); });
+  return 2.0 * atan2_of(half_chord, q0);
 }
 /// omega_c = -K_omega theta_hat u_hat (the axis-angle law [21]: (38) with theta_hat in place of
 /// ||q_hat_v|| = sin(theta_hat / 2)).
