@@ -29,7 +29,7 @@ inline double sin(double x) { return vsrobust_msun_sin(x); }
 inline double cos(double x) { return vsrobust_msun_cos(x); }
 /// sin(x) and cos(x), to the bit those of sin and cos, with one argument reduction: msun's
 /// s_sincos.c from its source written over the number type (msun_sincos.hpp, whose lanes the
-/// pixel noise uses), the C function's bits (tests/test_elementary.cpp).
+/// pixel noise and the pose update use), the C function's bits (tests/test_elementary.cpp).
 struct SinCos {
   double s, c;
 };

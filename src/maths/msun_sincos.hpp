@@ -1,9 +1,9 @@
 // msun's sincos (third_party/msun/s_sincos.c with e_rem_pio2.c's reduction up to 2^20 pi/2)
 // written once over the number type, like msun_log.hpp: T = double is elementary::sincos, the
 // library's sine and cosine of one argument; T = a lane vector of K doubles gives K of them in
-// one pass (the pixel noise's Box-Muller). Each lane is the C function's operations in its
-// order, the branches taken by selection, so every lane has the C function's bits wherever the
-// result is not NaN (tests/test_elementary.cpp: around the
+// one pass (the pixel noise's Box-Muller, the pose update's closed forms). Each lane is the C
+// function's operations in its order, the branches taken by selection, so every lane has the C
+// function's bits wherever the result is not NaN (tests/test_elementary.cpp: around the
 // multiples of pi/4, the thresholds of the reduction, the tiny and the huge, the special
 // values and random bits, the double, two lanes and four). Arguments of 2^20 pi/2 and more
 // (Payne-Hanek's reduction, e_rem_pio2.c's large case) are passed lane by lane to the C

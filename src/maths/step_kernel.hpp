@@ -431,10 +431,8 @@ inline void homography_4pt_pair_lanes(HomographyLanes<K>& h, double tol) {
 
 /// The coefficients A = sin th / th, B = (1 - cos th) / th^2, C = (th - sin th) / th^3 of
 /// th^2 = theta_sq: their Taylor series below th^2 < kExpSeriesBelow, where the closed forms
-/// lose digits to cancellation, the closed forms above (their sin and cos lane by lane, msun's
-/// C function, for every lane once one needs them: msun_sincos.hpp's lanes here made a build's
-/// speed depend on where its file's pages lay, docs/performance.md); each computed where some
-/// lane needs it.
+/// lose digits to cancellation, the closed forms above (their sin and cos msun's, in lanes:
+/// msun_sincos.hpp); each computed where some lane needs it.
 template <class T>
 inline void exp_coefficients_of(const T& theta_sq, T& A, T& B, T& C) {
   const auto series = theta_sq < kExpSeriesBelow;
@@ -446,14 +444,9 @@ inline void exp_coefficients_of(const T& theta_sq, T& A, T& B, T& C) {
     A = 1.0 - d1a * (1.0 - d2a), B = 0.5 - d1b * (1.0 - d2b), C = 1.0 / 6.0 - d3a * (1.0 - d3b);
   }
   if (!all_lanes(series)) {
-    T theta, s{}, c{};
+    T theta, s, c;
     lane_sqrt(theta_sq, theta);
-    for (int l = 0; l < lanes_of<T>(); ++l) {
-      double sl, cl;
-      vsrobust_msun_sincos(lane_get(theta, l), &sl, &cl);  // elementary::sincos
-      lane_set(s, l, sl);
-      lane_set(c, l, cl);
-    }
+    sincos_of(theta, s, c);  // (elementary::sincos)
     const T Ac = s / theta, Bc = (1.0 - c) / theta_sq, Cc = (theta - s) / (theta_sq * theta);
     A = series ? A : Ac;
     B = series ? B : Bc;
