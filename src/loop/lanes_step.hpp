@@ -339,7 +339,6 @@ inline void observe_lanes(const StepLanesSetup& S, StepLanes<K>& s, int (&stop)[
 
   // The frame's fate per lane, then the sign policy and the commands where it is good.
   const bool fail = S.bad_frame == static_cast<int>(vsrobust::BadFramePolicy::fail);
-  const bool zero = S.bad_frame == static_cast<int>(vsrobust::BadFramePolicy::zero);
   Mask good{};
   for (int l = 0; l < K; ++l) {
     if (status[l] >= 0 || !take[l]) continue;
@@ -348,21 +347,13 @@ inline void observe_lanes(const StepLanesSetup& S, StepLanes<K>& s, int (&stop)[
       s.rejected_run[l] = 0;
       continue;
     }
-    if (fail) {
-      status[l] =
-          static_cast<int>(why[l] == static_cast<int>(Rejection::not_finite) ? Status::numerical
-                                                                             : Status::degenerate);
-      continue;
-    }
-    s.rejected[l] = why[l];
-    ++s.frames_rejected[l];
-    ++s.rejected_run[l];  // (std::max, written out: no inline library function here)
-    if (s.rejected_run[l] > s.max_rejected_run[l]) s.max_rejected_run[l] = s.rejected_run[l];
-    if (s.rejected_run[l] > S.max_rejected_frames) {
-      status[l] = static_cast<int>(Status::lost);
-      continue;
-    }
-    if (zero)
+    if (!fail) s.rejected[l] = why[l];
+    bool zero_l = false;
+    status[l] = vsrobust::detail::rejected_frame(static_cast<vsrobust::BadFramePolicy>(S.bad_frame),
+                                                 static_cast<Rejection>(why[l]),
+                                                 S.max_rejected_frames, s.frames_rejected[l],
+                                                 s.rejected_run[l], s.max_rejected_run[l], zero_l);
+    if (zero_l)
       for (int i = 0; i < 3; ++i) s.pose.v[i][l] = s.pose.w[i][l] = 0.0;
   }
   Mask first;

@@ -1,7 +1,10 @@
 #pragma once
 // Helpers of the closed loop's measurement that its scalar code (estimator.cpp, simulator.cpp),
 // its SIMD lanes (lanes_step.hpp) and their tests share; not public API.
+#include <cstdint>
+
 #include "vsrobust/geometry.hpp"
+#include "vsrobust/simulator.hpp"
 
 namespace vsrobust::detail {
 
@@ -12,5 +15,16 @@ double inverse_cbrt(double x);
 /// |w_z| <= 1e-12 ||w||: the vanishing point whose image is w lies at infinity in the image
 /// (observe(); simulator.cpp).
 bool at_infinity_of(const Vector3d& w);
+
+/// The bad-frame policy (SimulationOptions::bad_frame) on a frame rejected for `why`, for
+/// observe() and each lane of the lanes' step alike: with fail the run ends (Status::numerical
+/// where the frame was not finite, else degenerate); otherwise the frame counts in
+/// frames_rejected and in the run of consecutive rejections (and its longest), more than
+/// max_rejected_frames in a row ends the run (lost), and with zero the command is zeroed
+/// (zero_command). Returns the Status that ends the run, as an int, or -1. (Not inline: the
+/// lanes' AVX2 object calls it by its external name.)
+int rejected_frame(BadFramePolicy policy, Rejection why, int max_rejected_frames,
+                   std::uint64_t& frames_rejected, int& rejected_run, int& max_rejected_run,
+                   bool& zero_command);
 
 }  // namespace vsrobust::detail

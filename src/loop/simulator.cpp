@@ -39,6 +39,19 @@ std::optional<Rejection> check_frame_with(const Measurement& m, const Simulation
 
 namespace detail {
 // (step_kernel.hpp's, the lanes' code; tested)
+int rejected_frame(BadFramePolicy policy, Rejection why, int max_rejected_frames,
+                   std::uint64_t& frames_rejected, int& rejected_run, int& max_rejected_run,
+                   bool& zero_command) {
+  zero_command = false;
+  if (policy == BadFramePolicy::fail)
+    return static_cast<int>(why == Rejection::not_finite ? Status::numerical : Status::degenerate);
+  ++frames_rejected;
+  max_rejected_run = std::max(max_rejected_run, ++rejected_run);
+  if (rejected_run > max_rejected_frames) return static_cast<int>(Status::lost);
+  zero_command = policy == BadFramePolicy::zero;
+  return -1;
+}
+
 bool at_infinity_of(const Vector3d& w) { return ::at_infinity_of(w.x(), w.y(), w.z()) != 0; }
 }  // namespace detail
 
@@ -495,14 +508,14 @@ std::optional<Status> observe(const LoopSetup& L, LoopState& s) {
   }
   if (bad) {
     // fail: the old behaviour, the trial ends; hold: the last command stays; zero: the camera
-    // stops. More than max_rejected_frames in a row: the target is lost.
-    if (o.bad_frame == BadFramePolicy::fail)
-      return *bad == Rejection::not_finite ? Status::numerical : Status::degenerate;
-    s.rejected = bad;
-    ++s.frames_rejected;
-    s.max_rejected_run = std::max(s.max_rejected_run, ++s.rejected_run);
-    if (s.rejected_run > o.max_rejected_frames) return Status::lost;
-    if (o.bad_frame == BadFramePolicy::zero) {
+    // stops. More than max_rejected_frames in a row: the target is lost (rejected_frame).
+    if (o.bad_frame != BadFramePolicy::fail) s.rejected = bad;
+    bool zero = false;
+    const int end =
+        detail::rejected_frame(o.bad_frame, *bad, o.max_rejected_frames, s.frames_rejected,
+                               s.rejected_run, s.max_rejected_run, zero);
+    if (end >= 0) return static_cast<Status>(end);
+    if (zero) {
       s.v.setZero();
       s.omega.setZero();
     }
