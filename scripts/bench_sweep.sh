@@ -88,6 +88,15 @@ VSROBUST="$BUILD_DIR/vsrobust"
 TMP="$(mktemp -d "${TMPDIR:-/tmp}/bench_sweep.XXXXXX")"
 trap 'rm -rf "$TMP"' EXIT
 
+# fresh_copy FILE NAME: a new copy of the executable FILE in $TMP, whose path it prints. Every
+# executable is timed as a fresh copy: on a VM that reclaims pages (DAMON pageout), the file of
+# an executable that had sat a while ran the same bytes up to 1.5x slower than a fresh copy of
+# it (docs/performance.md, "The same bytes, 1.5x apart").
+fresh_copy() {
+  cp "$1" "$TMP/$2" && echo "$TMP/$2"
+}
+VSROBUST="$(fresh_copy "$VSROBUST" vsrobust)"
+
 # run_sweep LABEL THREADS TRIALS [extra args...]: sets WALL (s), RSS_KB, CPU (user+sys, s).
 run_sweep() {
   local label="$1" threads="$2" trials="$3"
@@ -162,9 +171,11 @@ if [[ -n "$BASELINE" ]]; then
     cmake --build "$CACHE/build" -j"$(nproc)" --target vsrobust_bench >&2 ||
       echo "bench_sweep.sh: the baseline has no vsrobust_bench target: sweeps only" >&2
   fi
-  BASE_BIN="$CACHE/build/vsrobust"
+  BASE_BIN="$(fresh_copy "$CACHE/build/vsrobust" base_vsrobust)"
   BASE_BENCH="$CACHE/build/tests/bench/vsrobust_bench"
   THIS_BENCH="$BUILD_DIR/tests/bench/vsrobust_bench"
+  [[ -x "$BASE_BENCH" ]] && BASE_BENCH="$(fresh_copy "$BASE_BENCH" base_vsrobust_bench)"
+  [[ -x "$THIS_BENCH" ]] && THIS_BENCH="$(fresh_copy "$THIS_BENCH" vsrobust_bench)"
 
   declare -A WALLS CPUS
   for threads in 1 2; do
@@ -183,8 +194,8 @@ if [[ -n "$BASELINE" ]]; then
   echo "## Sweep timing against ${SHA:0:12}: $(basename "$EXPERIMENT"), $TRIALS trials, $ROUNDS interleaved rounds"
   echo
   echo "Host: $(nproc) CPUs; load average at end: $(cut -d' ' -f1-3 /proc/loadavg)."
-  echo "This: $VSROBUST ($(git -C "$ROOT" rev-parse --short HEAD)$(git -C "$ROOT" diff --quiet HEAD -- src include || echo ', with uncommitted changes'))."
-  echo "Base: $BASE_BIN."
+  echo "This: $BUILD_DIR/vsrobust, a fresh copy ($(git -C "$ROOT" rev-parse --short HEAD)$(git -C "$ROOT" diff --quiet HEAD -- src include || echo ', with uncommitted changes'))."
+  echo "Base: $CACHE/build/vsrobust, a fresh copy."
   echo
   speedup_table base this
 
@@ -268,7 +279,7 @@ if [[ $LANES_AB -eq 1 ]]; then
   echo "## The SIMD lanes off against on: $(basename "$EXPERIMENT"), $TRIALS trials, $ROUNDS interleaved rounds"
   echo
   echo "Host: $(nproc) CPUs; load average at end: $(cut -d' ' -f1-3 /proc/loadavg)."
-  echo "This: $VSROBUST ($(git -C "$ROOT" rev-parse --short HEAD)$(git -C "$ROOT" diff --quiet HEAD -- src include || echo ', with uncommitted changes'))."
+  echo "This: $BUILD_DIR/vsrobust, a fresh copy ($(git -C "$ROOT" rev-parse --short HEAD)$(git -C "$ROOT" diff --quiet HEAD -- src include || echo ', with uncommitted changes'))."
   echo
   speedup_table off on
   exit 0
