@@ -12,9 +12,11 @@
 //
 // Like lanes.hpp, everything is in an unnamed namespace and reads plain doubles only
 // (StepLanesSetup, filled by lanes_pack.hpp), so the -mavx2 instantiation calls no inline
-// function with external linkage; the one library function it calls is the non-inline
-// detail::inverse_cbrt_special (step_kernel.hpp), for a lane whose argument is zero, subnormal,
-// infinite or NaN.
+// function with external linkage; the library functions it calls are non-inline ones, by
+// their external names: detail::inverse_cbrt_special (step_kernel.hpp, a lane whose argument is
+// zero, subnormal, infinite or NaN), detail::theta_u_of (the theta u laws), uniform4 (the
+// noise's Philox), detail::rejected_frame (the bad-frame policy) and msun's C functions (the
+// arguments msun_sincos.hpp and msun_atan.hpp pass on).
 #pragma once
 
 #include <utility>

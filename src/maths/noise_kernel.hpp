@@ -3,10 +3,11 @@
 // way (msun_log.hpp, msun_sincos.hpp). T = double is vsrobust::normal4 (src/maths/random.cpp), the
 // normals of every noise draw; T = a lane vector of K doubles draws K trials' normals in one
 // pass (the sweep's lanes, lanes_step.hpp, on the uniforms of each lane's own counters), so a
-// lane's normals are normal4's bits (tests/test_elementary.cpp, tests/test_lanes_step.cpp).
+// lane's normals are normal4's bits (tests/test_lanes_step.cpp and the digests on every path; the
+// log and sincos lane by lane: tests/test_elementary.cpp).
 //
-// In an unnamed namespace, calling only the compiler's builtins: the header is compiled with
-// -mavx2 too (lanes_avx2.cpp; ctest lanes_avx2_internal).
+// In an unnamed namespace, calling only the compiler's builtins and msun's C functions: the
+// header is compiled with -mavx2 too (lanes_avx2.cpp; ctest lanes_avx2_internal).
 #pragma once
 
 #include "maths/msun_log.hpp"
