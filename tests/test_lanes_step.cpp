@@ -42,7 +42,8 @@ bool avx2() { return detail::lanes_avx2(); }
 // The fields step_lanes keeps, compared; the name of the first that differs, or "".
 std::string differs(const LoopState& a, const LoopState& b) {
   // (in the order a step computes them: the first that differs is nearest the cause)
-  for (int i = 0; i < 4; ++i)
+  if (a.pixels.size() != b.pixels.size()) return "pixels";
+  for (int i = 0; i < a.pixels.size(); ++i)
     if (!same_bits(a.pixels[i], b.pixels[i])) return "pixels";
   if (a.targets_outside != b.targets_outside) return "targets_outside";
   if (a.vanishing_outside != b.vanishing_outside) return "vanishing_outside";
@@ -77,9 +78,9 @@ struct TrialSpec {
 // skew error, the gains, and the paper's initial pose turned and moved (some far enough to
 // leave the image or come too close).
 TrialSpec draw_trial(std::mt19937_64& g, const SimulationOptions& o, const LoopEffects& fx,
-                     std::uint64_t id = 0, ControllerKind law = ControllerKind::quaternion) {
+                     std::uint64_t id = 0, ControllerKind law = ControllerKind::quaternion,
+                     const Scene& scene = paper_scene()) {
   std::uniform_real_distribution<double> u(-1.0, 1.0), gain(0.5, 6.0);
-  const Scene scene = paper_scene();
   Intrinsics k = intrinsics_of(scene.A);
   const double scale = std::pow(10.0, u(g));
   k.alpha *= scale;
@@ -152,7 +153,8 @@ void check_runs(const std::vector<TrialSpec>& trials, std::uint64_t max_steps, S
           advance(L, moved);
           CHECK(same_bits(got.R, moved.R));
           CHECK(same_bits(got.x_f, moved.x_f));
-          for (int i = 0; i < 4; ++i) CHECK(same_bits(got.pixels[i], ref.pixels[i]));
+          for (int i = 0; i < ref.pixels.size(); ++i)
+            CHECK(same_bits(got.pixels[i], ref.pixels[i]));
           CHECK(got.targets_outside == ref.targets_outside);
           CHECK(got.vanishing_outside == ref.vanishing_outside);
           CHECK(same_bits(got.v, ref.v));
@@ -190,7 +192,19 @@ struct OptionSet {
   LoopEffects fx;
   void (*per_trial)(int i, LoopEffects& fx) = nullptr;  // what a sweep samples per trial
   ControllerKind (*law)(int i) = nullptr;               // the law per trial (quaternion)
+  Scene scene = paper_scene();
 };
+
+// The paper's scene with n target points (its four and a grid's others, in its plane) and m
+// vanishing directions (its four and others about them).
+Scene scene_of(int n, int m) {
+  Scene s = paper_scene();
+  for (int i = 4; i < n; ++i)
+    s.O.push_back(Vector3d(-0.045 + 0.09 * (i % 8) / 7.0, -0.045 + 0.011 * (i / 8), 0));
+  for (int i = 4; i < m; ++i)
+    s.m_v_star.push_back(Vector3d(0.03 * std::cos(i), 0.025 * std::sin(2.0 * i), 1));
+  return s;
+}
 
 std::vector<OptionSet> option_sets() {
   std::vector<OptionSet> sets;
@@ -284,6 +298,30 @@ std::vector<OptionSet> option_sets() {
     return kinds[i % 4];
   };
   sets.push_back(w);
+  // A practitioner's target (lab-checkerboard.json): N points and M directions with the DLT
+  // (odd counts: a set's last draw of noise half used), each set's method its own (the DLT on
+  // nine points beside the minimal solution on four), the DLT on the paper's four.
+  OptionSet g{"9 points, 5 directions, DLT, 30 Hz, 0.5 px noise, latency 0 to 2", {}, {}};
+  g.scene = scene_of(9, 5);
+  g.o.homography = g.o.vanishing_homography = HomographyMethod::dlt;
+  g.fx.frame_rate_hz = 30;
+  g.fx.pixel_noise_px = 0.5;
+  g.per_trial = [](int i, LoopEffects& fx) { fx.latency_frames = i % 3; };
+  sets.push_back(g);
+  OptionSet h{"7 points DLT, the paper's 4 directions minimal, quantized, bad frames zero", {}, {}};
+  h.scene = scene_of(7, 4);
+  h.o.homography = HomographyMethod::dlt;
+  h.o.pixel_quantization = true;
+  h.o.bad_frame = BadFramePolicy::zero;
+  h.fx.pixel_noise_px = 0.3;
+  h.fx.lens.k1 = -0.1;
+  sets.push_back(h);
+  OptionSet d4{"the paper's 4 + 4 with the DLT, continuity, fov fail", {}, {}};
+  d4.o.homography = HomographyMethod::dlt;
+  d4.o.vanishing_homography = HomographyMethod::dlt;
+  d4.o.sign = SignPolicy::continuity;
+  d4.o.fov = FovPolicy::fail;
+  sets.push_back(d4);
   for (OptionSet& s : sets) {
     s.o.measurement = MeasurementMode::image;
     s.o.dt = 0.002;
@@ -305,7 +343,7 @@ TEST_CASE("step_lanes: every lane is observe() + advance() to the bit, step by s
       LoopEffects fx = set.fx;
       if (set.per_trial) set.per_trial(i, fx);
       trials.push_back(draw_trial(g, set.o, fx, static_cast<std::uint64_t>(i),
-                                  set.law ? set.law(i) : ControllerKind::quaternion));
+                                  set.law ? set.law(i) : ControllerKind::quaternion, set.scene));
     }
     for (const TrialSpec& t : trials) REQUIRE(lanes_pack::fast_path(t.L));
     INFO("option set: " << set.name);
@@ -402,9 +440,22 @@ TEST_CASE("fast_path: default-deny, every loop option the lanes do not implement
   CHECK(off_with([](SimulationOptions&, LoopEffects& fx) { fx.robot.time_constant_s = 0.05; }));
   CHECK(off_with([](SimulationOptions&, LoopEffects& fx) { fx.robot.max_accel_mps2 = 2; }));
   CHECK(off_with([](SimulationOptions&, LoopEffects& fx) { fx.robot.max_angular_accel_rps2 = 8; }));
-  CHECK(off_with([](SimulationOptions& o, LoopEffects&) { o.homography = HomographyMethod::dlt; }));
-  CHECK(off_with(
+  // the DLT on either set is in the lanes (each lane calling the scalar estimate), RANSAC not
+  CHECK_FALSE(
+      off_with([](SimulationOptions& o, LoopEffects&) { o.homography = HomographyMethod::dlt; }));
+  CHECK_FALSE(off_with(
       [](SimulationOptions& o, LoopEffects&) { o.vanishing_homography = HomographyMethod::dlt; }));
+  const auto ransac = [&](bool targets) {  // (five points at least)
+    SimulationOptions o;
+    o.measurement = MeasurementMode::image;
+    (targets ? o.homography : o.vanishing_homography) = HomographyMethod::ransac;
+    (targets ? o.vanishing_homography : o.homography) = HomographyMethod::dlt;
+    return lanes_pack::fast_path(make_loop_setup(scene_of(6, 6), paper_A_hat(1), Gains{1, 1, 1}, o,
+                                                 LoopEffects{}, ControllerKind::quaternion,
+                                                 NoiseKey{1, 0}));
+  };
+  CHECK_FALSE(ransac(true));
+  CHECK_FALSE(ransac(false));
   // the axis-angle laws are (38) with another rotation feature, in the lanes; a law of the same
   // callbacks that is not the built-in one (a user's) and the image-based and decomposed laws
   // are not
@@ -421,12 +472,22 @@ TEST_CASE("fast_path: default-deny, every loop option the lanes do not implement
   L = setup({}, {});
   L.options.measurement = MeasurementMode::oracle;
   CHECK_FALSE(lanes_pack::fast_path(L));
-  L = setup({}, {});
-  L.x_star.push_back(L.x_star[0] + Vector3d(0.01, 0, 0));  // five target points
-  CHECK_FALSE(lanes_pack::fast_path(L));
-  L = setup({}, {});
-  L.m_v_star.push_back(L.m_v_star[0]);  // five vanishing directions
-  CHECK_FALSE(lanes_pack::fast_path(L));
+  // N target points and M directions (the DLT by default above four) up to kLanePoints each
+  const Vector3d gn = paper_gains(1);
+  const auto with = [&](int n, int m) {
+    SimulationOptions o;
+    o.measurement = MeasurementMode::image;
+    o.homography = default_homography_method(n);
+    o.vanishing_homography = default_homography_method(m);
+    return lanes_pack::fast_path(make_loop_setup(scene_of(n, m), paper_A_hat(1),
+                                                 Gains{gn(0), gn(1), gn(2)}, o, LoopEffects{},
+                                                 ControllerKind::quaternion, NoiseKey{1, 0}));
+  };
+  CHECK(with(5, 4));
+  CHECK(with(4, 5));
+  CHECK(with(kLanePoints, kLanePoints));
+  CHECK_FALSE(with(kLanePoints + 1, 4));
+  CHECK_FALSE(with(4, kLanePoints + 1));
 }
 
 namespace {

@@ -138,6 +138,17 @@ HomographyEstimate estimate_set(const DesiredView& view, int set, const PlanarSe
 }
 }  // namespace
 
+void detail::homography_of_set(const DesiredView& view, int set, const double* u, const double* v,
+                               int n, double (&G)[9], double& det, double& conditioning) {
+  PlanarSet y;
+  y.resize(n);
+  for (int i = 0; i < n; ++i) y[i] = Eigen::Vector2d(u[i], v[i]);
+  const HomographyEstimate h = estimate_set(view, set, y);
+  row_major(h.G, G);
+  det = h.det;
+  conditioning = h.conditioning;
+}
+
 PixelSet normalised_pixels(const DesiredView& view, const PixelSet& p) {
   PlanarSet y;
   normalised_points(view, p, y);

@@ -134,12 +134,14 @@ inline bool fast_path(const vsrobust::LoopSetup& L) {
   // robot; vanishing_distance_m: x_v_star; ransac_setup: targets_method and vanishing_method;
   // outlier_magnitude_px: outlier_rate); read by measurement "rendered" only, which the
   // lanes do not take (O, desired, render). The others, with the values the lanes implement:
-  return measurement == MeasurementMode::image && x_star.size() == 4 &&
-         m_v_star.size() == 4 &&  // the paper's 4 + 4 points
-         x_v_star.empty() &&  // vanishing points at infinity (vanishing_distance_m: no parallax)
-         targets_method == HomographyMethod::minimal &&
-         vanishing_method == HomographyMethod::minimal &&  // the four-point homographies
-         outlier_rate == 0.0 &&                            // no gross errors
+  const auto taken = [](int n, HomographyMethod m) {  // a set: its size and method
+    return n >= 4 && n <= kLanePoints &&
+           (m == HomographyMethod::dlt || (m == HomographyMethod::minimal && n == 4));
+  };
+  return measurement == MeasurementMode::image && taken(x_star.size(), targets_method) &&
+         taken(m_v_star.size(), vanishing_method) &&  // minimal or the DLT, not RANSAC
+         x_v_star.empty() &&     // vanishing points at infinity (vanishing_distance_m: no parallax)
+         outlier_rate == 0.0 &&  // no gross errors
          latency_frames >= 0 && latency_frames <= kMaxLatencyFrames &&  // the ring's frames
          robot.ideal() &&    // the command applied exactly
          lanes_law(L) >= 0;  // (38) or an axis-angle law, and (41)
@@ -151,14 +153,17 @@ inline StepLanesSetup step_lanes_setup(const vsrobust::LoopSetup& L) {
   StepLanesSetup S;
   std::memset(&S, 0, sizeof S);  // (padding too: setups are compared with memcmp)
   put_row_major(S.A, L.A);
-  for (int i = 0; i < 4; ++i) {
-    put3(S.x_star[i], L.x_star[i]);
-    put3(S.m_v_star[i], L.m_v_star[i]);
-  }
+  S.n_p = L.x_star.size();
+  S.n_v = L.m_v_star.size();
+  S.pair = L.view.targets_method == HomographyMethod::minimal &&
+           L.view.vanishing_method == HomographyMethod::minimal;
+  S.inv_n = S.n_p == 4 ? 0.25 : 1.0 / S.n_p;  // (RunRecorder::after_observe's)
+  for (int i = 0; i < S.n_p; ++i) put3(S.x_star[i], L.x_star[i]);
+  for (int i = 0; i < S.n_v; ++i) put3(S.m_v_star[i], L.m_v_star[i]);
   put3(S.x_reg, L.x_star[L.reg]);
   S.z1_star = L.z1_star;
   put3(S.m1_star, L.m1_star);
-  for (int i = 0; i < 4; ++i)
+  for (int i = 0; i < S.n_p; ++i)
     for (int c = 0; c < 2; ++c) S.p_star[i][c] = L.p_star[i](c);
   S.width = L.width;
   S.height = L.height;
@@ -199,6 +204,8 @@ inline void put_trial(StepLanes<K>& s, int l, const vsrobust::LoopSetup& L,
   s.v_max[l] = L.effects.v_max;
   s.omega_max[l] = L.effects.omega_max;
   s.sigma[l] = L.effects.pixel_noise_px;
+  s.view[l] = &L.view;
+  s.n_p = L.x_star.size();
   s.noise_seed[l] = L.noise.seed;
   s.noise_trial[l] = L.noise.trial;
   s.period[l] = L.frame_period_steps;
@@ -218,16 +225,15 @@ inline void put_trial(StepLanes<K>& s, int l, const vsrobust::LoopSetup& L,
   const Matrix3d& A_hat = L.A_hat;
   s.A_hat.a00[l] = A_hat(0, 0), s.A_hat.a01[l] = A_hat(0, 1), s.A_hat.a02[l] = A_hat(0, 2);
   s.A_hat.a11[l] = A_hat(1, 1), s.A_hat.a12[l] = A_hat(1, 2);
-  for (std::size_t f = 0; f < vsrobust::kFrameRing; ++f) {  // (a snapshot not yet taken: zeros)
+  // (a snapshot not yet taken: zeros; without latency no step reads the ring)
+  for (std::size_t f = 0; f < vsrobust::kFrameRing && L.effects.latency_frames > 0; ++f) {
     const vsrobust::Snapshot& x_f = x.frames[f];
     FrameLanes<K>& r = s.ring[f];
-    const bool taken = x_f.p.size() == 4 && x_f.p_v.size() == 4;
-    for (int i = 0; i < 4; ++i) {
-      r.pu[i][l] = taken ? x_f.p[i](0) : 0.0, r.pv[i][l] = taken ? x_f.p[i](1) : 0.0;
-      r.pz[i][l] = taken ? x_f.p[i](2) : 0.0;
-      r.vu[i][l] = taken ? x_f.p_v[i](0) : 0.0, r.vv[i][l] = taken ? x_f.p_v[i](1) : 0.0;
-      r.vz[i][l] = taken ? x_f.p_v[i](2) : 0.0;
-    }
+    const int n_p = L.x_star.size(), n_v = L.m_v_star.size();
+    const bool taken = x_f.p.size() == n_p && x_f.p_v.size() == n_v;
+    for (int i = 0; i < n_p + n_v; ++i)
+      for (int c = 0; c < 3; ++c)
+        r.p[i][c][l] = taken ? (i < n_p ? x_f.p[i](c) : x_f.p_v[i - n_p](c)) : 0.0;
     r.at_infinity[l] = x_f.at_infinity ? -1 : 0;
   }
   for (int k = 0; k < 9; ++k) s.pose.R[k][l] = x.R(k / 3, k % 3);
@@ -243,7 +249,7 @@ inline void put_trial(StepLanes<K>& s, int l, const vsrobust::LoopSetup& L,
     s.q[i][l] = x.q(i);
     s.q_hat[i][l] = x.q_hat(i);
   }
-  for (int i = 0; i < 4; ++i)
+  for (int i = 0; i < L.x_star.size(); ++i)
     for (int c = 0; c < 2; ++c) s.pixels[2 * i + c][l] = i < x.pixels.size() ? x.pixels[i](c) : 0.0;
   s.V[l] = x.V;
   s.Vp[l] = x.Vp;
@@ -275,8 +281,8 @@ inline void read_state(const StepLanes<K>& s, int l, vsrobust::LoopState& x) {
     x.q(i) = s.q[i][l];
     x.q_hat(i) = s.q_hat[i][l];
   }
-  x.pixels.resize(4);
-  for (int i = 0; i < 4; ++i) x.pixels[i] << s.pixels[2 * i][l], s.pixels[2 * i + 1][l];
+  x.pixels.resize(s.n_p);
+  for (int i = 0; i < s.n_p; ++i) x.pixels[i] << s.pixels[2 * i][l], s.pixels[2 * i + 1][l];
   x.V = s.V[l];
   x.Vp = s.Vp[l];
   x.sign_strength = s.sign_strength[l];

@@ -1,9 +1,9 @@
 // The whole image-mode step in SIMD lanes (docs/performance.md, "The whole step in lanes"):
 // observe() + advance() (src/loop/simulator.cpp) for K trials at once, one trial a lane, on the
-// loop's fast path (fast_path, lanes_pack.hpp: the paper's four target and four
-// vanishing points with the minimal homographies, image mode, a lens and its correction, pixel
-// noise, quantization, latency, an extrinsic error, any frame rate, the paper's law or an
-// axis-angle one). The step's
+// loop's fast path (fast_path, lanes_pack.hpp: image mode, N target and M vanishing directions
+// with the minimal homographies or the DLT, a lens and its correction, pixel noise,
+// quantization, latency, an extrinsic error, any frame rate, the paper's law or an axis-angle
+// one). The step's
 // arithmetic is step_kernel.hpp's, the scalar step's own source, so each lane's state has the
 // scalar step's bits wherever it is not NaN (tests/test_lanes_step.cpp checks it step by step);
 // what is here is the per-lane orchestration: the statuses, the rejections and the bad-frame
@@ -14,7 +14,9 @@
 // (StepLanesSetup, filled by lanes_pack.hpp), so the -mavx2 instantiation calls no inline
 // function with external linkage; the library functions it calls are non-inline ones, by
 // their external names: detail::inverse_cbrt_special (step_kernel.hpp, a lane whose argument is
-// zero, subnormal, infinite or NaN), detail::theta_u_of (the theta u laws), uniform4 (the
+// zero, subnormal, infinite or NaN), detail::theta_u_of (the theta u laws),
+// detail::homography_of_set (a set not the paper's four with the minimal solution, lane by
+// lane), uniform4 (the
 // noise's Philox), detail::rejected_frame (the bad-frame policy) and msun's C functions (the
 // arguments msun_sincos.hpp and msun_atan.hpp pass on).
 #pragma once
@@ -31,15 +33,22 @@
 
 namespace {
 
+/// The target points and the vanishing directions the lanes take, of each at most (a scene with
+/// more runs scalar).
+constexpr int kLanePoints = 64;
+
 /// The constants of a LoopSetup the fast path reads that a sweep's trials share (the scene
 /// and the options), as plain doubles (matrices row-major). What the trials do not share, the
 /// calibration estimate's (A_hat^-1 and the desired side of both homographies), the law's
 /// gains and the saturation (sampled per trial), is per lane in StepLanes.
 struct StepLanesSetup {
-  double A[9];                           // the true calibration matrix
-  double x_star[4][3], m_v_star[4][3];   // target points in F*, vanishing directions
-  double x_reg[3], z1_star, m1_star[3];  // the regulated point
-  double p_star[4][2];                   // the desired target pixels (the run's bookkeeping)
+  double A[9];   // the true calibration matrix
+  int n_p, n_v;  // the target points and vanishing directions, 4 to kLanePoints each
+  bool pair;     // both sets four with the minimal solution (homography_4pt_pair_lanes)
+  double inv_n;  // 1 / n_p (the pixel errors' mean)
+  double x_star[kLanePoints][3], m_v_star[kLanePoints][3];  // target points in F*, directions
+  double x_reg[3], z1_star, m1_star[3];                     // the regulated point
+  double p_star[kLanePoints][2];  // the desired target pixels (the run's bookkeeping)
   double width, height, depth_min, diverge_e2;
   bool minus_branch;  // V and V' on Remark 1's minus branch
   int reg;
@@ -52,12 +61,12 @@ struct StepLanesSetup {
   double dt;
 };
 
-/// One camera frame of K trials, as the scalar loop's ring keeps it (Snapshot): the target
-/// pixels (pu, pv, pz) and the vanishing pixels (vu, vv, vz) after the noise and quantization,
-/// and where a vanishing point lay at infinity.
+/// One camera frame of K trials, as the scalar loop's ring keeps it (Snapshot): the pixels
+/// (u, v, z) after the noise and quantization, p[i] the target i's and p[n_p + i] the vanishing
+/// point i's, and where a vanishing point lay at infinity.
 template <int K>
 struct FrameLanes {
-  Lane<K> pu[4], pv[4], pz[4], vu[4], vv[4], vz[4];
+  Lane<K> p[2 * kLanePoints][3];
   MaskLane<K> at_infinity;
 };
 
@@ -77,11 +86,7 @@ struct alignas(8 * K) StepLanes {
   Lane<K> minus_k_omega, k_v, v_max, omega_max;
   Lane<K> q_cont[4], u_prev[3];
   Lane<K> q[4], q_hat[4], e[3], V, Vp, sign_strength;
-  Lane<K> pixels[8];  // the true target pixels (u_i, v_i)
-  // the camera, per trial: the pixel noise's sigma (0: none), and the last frames for the
-  // latency (the scalar loop's LoopState::frames, slot frame % kFrameRing)
-  Lane<K> sigma;
-  FrameLanes<K> ring[vsrobust::kFrameRing];
+  Lane<K> sigma;  // the camera's pixel noise (0: none)
   // the extrinsic error (R_e row-major, t_e) and where it is not exact (LoopSetup's
   // extrinsic_exact false: the command turned into the camera's twist before the move)
   Lane<K> R_e[9], t_e[3];
@@ -98,6 +103,11 @@ struct alignas(8 * K) StepLanes {
   // path_kernel.hpp, record_lanes)
   vsrobust::detail::PathAccumulator<Lane<K>> path;
   vsrobust::detail::RecorderNumbers<Lane<K>> numbers;
+  // the true target pixels (u_i, v_i), and the last frames for the latency (the scalar loop's
+  // LoopState::frames, slot frame % kFrameRing): last, their sizes the most points a lane takes
+  Lane<K> pixels[2 * kLanePoints];
+  FrameLanes<K> ring[vsrobust::kFrameRing];
+  const vsrobust::DesiredView* view[K];         // (detail::homography_of_set)
   std::uint64_t noise_seed[K], noise_trial[K];  // NoiseKey
   std::uint64_t period[K];                      // control periods a frame (frame_period_steps)
   int latency[K];                               // latency_frames
@@ -107,6 +117,7 @@ struct alignas(8 * K) StepLanes {
   std::uint64_t frames_rejected[K];
   int rejected_run[K], max_rejected_run[K];
   bool targets_outside[K], vanishing_outside[K];
+  int n_p;  // the target points (StepLanesSetup's)
 };
 
 // (a, b) -> (a0, b0, a1, b1, ...) and back: the pair's lanes 2 t and 2 t + 1 from trial t's.
@@ -129,11 +140,10 @@ inline void unzip_lanes(const Lane<2 * K>& r, Lane<K>& a, Lane<K>& b) {
   unzip_lanes_<K>(r, a, b, std::make_index_sequence<K>{});
 }
 
-/// observe() for every lane. stop[l]: -1 where the lane's observation completed, else the
-/// vsrobust::Status observe() returned (the lane's state is then not the scalar one's: its run
-/// ends there).
-template <int K>
-inline void observe_lanes(const StepLanesSetup& S, StepLanes<K>& s, int (&stop)[K]) {
+/// observe() for every lane, of C points of each set at most: C = 4, the paper's four and four
+/// with the minimal solution (S.pair), or kLanePoints (observe_lanes, below).
+template <int K, int C>
+inline void observe_lanes_n(const StepLanesSetup& S, StepLanes<K>& s, int (&stop)[K]) {
   using L = Lane<K>;
   using vsrobust::Rejection;
   using vsrobust::Status;
@@ -153,20 +163,22 @@ inline void observe_lanes(const StepLanesSetup& S, StepLanes<K>& s, int (&stop)[
   L q_true[4];
   quaternion_from_rotation_of<3, 1>(&R[0], q_true);
 
-  // The true geometry: the 4 + 4 points and their divisions.
-  ProjectedFour<L> P;
-  project_four_of(S.A, R, xf, S.x_star, S.m_v_star, P);
+  // The true geometry: the points and their divisions.
+  const int n_p = C == 4 ? 4 : S.n_p, n_v = C == 4 ? 4 : S.n_v;
+  ProjectedPoints<L, C> P;
+  project_points_of(S.A, R, xf, S.x_star, n_p, S.m_v_star, n_v, P);
   Mask in_front = ~Mask{}, outside{}, at_infinity{};
-  for (int i = 0; i < 4; ++i) {
+  for (int i = 0; i < n_p; ++i) {
     in_front = in_front & (P.hz[i] > S.depth_min);
     // (the scalar loop stops at the first point too close: only the lanes still in front
     // count the rest, as it does)
     outside = outside | and_not(in_front, in_image_of(P.pu[i], P.pv[i], S.width, S.height));
-    at_infinity = at_infinity | (in_front & at_infinity_of(P.wx[i], P.wy[i], P.wz[i]));
     s.pixels[2 * i] = in_front ? P.pu[i] : s.pixels[2 * i];
     s.pixels[2 * i + 1] = in_front ? P.pv[i] : s.pixels[2 * i + 1];
   }
   end(~in_front, Status::depth);
+  for (int i = 0; i < n_v; ++i)
+    at_infinity = at_infinity | at_infinity_of(P.wx[i], P.wy[i], P.wz[i]);
   // The lens (distort_pixel_of): where a lane has one, the camera sees the distorted pixels (the
   // field of view too), the vanishing pixels only where none lies at infinity; s.pixels keeps
   // the pinhole projection, the geometry the pixel errors are taken on.
@@ -175,15 +187,15 @@ inline void observe_lanes(const StepLanesSetup& S, StepLanes<K>& s, int (&stop)[
     const CameraEntries<double> A{S.A[0], S.A[1], S.A[2], S.A[4], S.A[5]};
     const Mask vp_on = and_not(lens_on, at_infinity);
     Mask lens_outside{};
-    for (int i = 0; i < 4; ++i) {
+    for (int i = 0; i < n_p; ++i) {
       distort_pixel_of(A, s.lens, lens_on, P.pu[i], P.pv[i], P.pz[i]);
       lens_outside = lens_outside | ~in_image_of(P.pu[i], P.pv[i], S.width, S.height);
-      distort_pixel_of(A, s.lens, vp_on, P.vu[i], P.vv[i], P.vz[i]);
     }
+    for (int i = 0; i < n_v; ++i) distort_pixel_of(A, s.lens, vp_on, P.vu[i], P.vv[i], P.vz[i]);
     outside = lens_on ? lens_outside : outside;
   }
   Mask vp_outside{};
-  for (int i = 0; i < 4; ++i)
+  for (int i = 0; i < n_v; ++i)
     vp_outside =
         vp_outside | neither(at_infinity, in_image_of(P.vu[i], P.vv[i], S.width, S.height));
   for (int l = 0; l < K; ++l)
@@ -222,55 +234,58 @@ inline void observe_lanes(const StepLanesSetup& S, StepLanes<K>& s, int (&stop)[
     take[l] = -1;
   }
   if (!any_lane(take)) return finish();
-  L(&pu)[4] = P.pu, (&pv)[4] = P.pv, (&pz)[4] = P.pz;
-  L(&vu)[4] = P.vu, (&vv)[4] = P.vv, (&vz)[4] = P.vz;
+  L(&pu)[C] = P.pu, (&pv)[C] = P.pv, (&pz)[C] = P.pz;
+  L(&vu)[C] = P.vu, (&vv)[C] = P.vv, (&vz)[C] = P.vz;
   Mask seen_at_infinity = at_infinity;
   const Mask noisy = take & (s.sigma > 0.0);
-  if (any_lane(noisy))
-    for (int j = 0; j < 4; ++j) {  // the uniforms of each lane's counter, the normals in lanes
-      L(&u)[4] = j < 2 ? pu : vu;
-      L(&v)[4] = j < 2 ? pv : vv;
-      const int i = 2 * (j % 2);
-      L uniform[4], n[4];
-      for (int c = 0; c < 4; ++c) uniform[c] = L{} + 0.5;  // (a lane without noise: any in (0, 1))
-      for (int l = 0; l < K; ++l) {
-        if (!noisy[l]) continue;
-        const auto draw =
-            vsrobust::uniform4(s.noise_seed[l], s.noise_trial[l], vsrobust::Stream::kPixelNoise,
-                               pixel_noise_counter(s.k[l], 4, j));
-        double d[4];
-        __builtin_memcpy(d, &draw, sizeof d);  // (no inline library function here)
-        for (int c = 0; c < 4; ++c) uniform[c][l] = d[c];
-      }
-      box_muller_of(uniform, n);  // (normal4's: pixel_noise_draw)
-      u[i] = noisy ? L(u[i] + s.sigma * n[0]) : u[i];
-      v[i] = noisy ? L(v[i] + s.sigma * n[1]) : v[i];
-      u[i + 1] = noisy ? L(u[i + 1] + s.sigma * n[2]) : u[i + 1];
-      v[i + 1] = noisy ? L(v[i + 1] + s.sigma * n[3]) : v[i + 1];
-    }
-  if (S.quantize)
-    for (int i = 0; i < 4; ++i) {
+  // (the lambdas forced inline: GCC 12 left the first out of line, 4 % of the sweep's time)
+  if (any_lane(noisy))  // the uniforms of each lane's counters, the normals in lanes
+    pixel_noise_of<L>(
+        n_p, n_v,
+        [&](int D, int j, L(&n)[4]) __attribute__((always_inline)) {
+          L uniform[4];
+          for (int c = 0; c < 4; ++c) uniform[c] = L{} + 0.5;  // (a lane without noise: any)
+          for (int l = 0; l < K; ++l) {
+            if (!noisy[l]) continue;
+            const auto draw =
+                vsrobust::uniform4(s.noise_seed[l], s.noise_trial[l], vsrobust::Stream::kPixelNoise,
+                                   pixel_noise_counter(s.k[l], D, j));
+            double d[4];
+            __builtin_memcpy(d, &draw, sizeof d);  // (no inline library function here)
+            for (int c = 0; c < 4; ++c) uniform[c][l] = d[c];
+          }
+          box_muller_of(uniform, n);  // (normal4's)
+        },
+        [&](int set, int i, int c) __attribute__((always_inline))->L &
+            { return set == 0 ? (c == 0 ? pu : pv)[i] : (c == 0 ? vu : vv)[i]; },
+        [&](L & x, const L& n)
+            __attribute__((always_inline)) { x = noisy ? L(x + s.sigma * n) : x; });
+  if (S.quantize) {
+    for (int i = 0; i < n_p; ++i)
       pu[i] = take ? quantized(pu[i]) : pu[i], pv[i] = take ? quantized(pv[i]) : pv[i];
+    for (int i = 0; i < n_v; ++i)
       vu[i] = take ? quantized(vu[i]) : vu[i], vv[i] = take ? quantized(vv[i]) : vv[i];
-    }
+  }
   // The controller's correction (undistort_pixel_of) where a lane's estimate has a lens: the
   // target pixels, and the vanishing pixels where none lies at infinity.
   const Mask hat_on = take & ~lens_zero_of(s.lens_hat);
   if (any_lane(hat_on)) {
     const Mask vp_hat_on = and_not(hat_on, at_infinity);
-    for (int i = 0; i < 4; ++i) {
+    for (int i = 0; i < n_p; ++i)
       undistort_pixel_of(s.A_hat, s.lens_hat, hat_on, pu[i], pv[i], pz[i]);
+    for (int i = 0; i < n_v; ++i)
       undistort_pixel_of(s.A_hat, s.lens_hat, vp_hat_on, vu[i], vv[i], vz[i]);
-    }
   }
   for (int l = 0; l < K; ++l) {
     if (!take[l]) continue;
     const int latency = s.latency[l];
     if (latency == 0) continue;
     FrameLanes<K>& now = s.ring[frame[l] % vsrobust::kFrameRing];
-    for (int i = 0; i < 4; ++i) {
-      now.pu[i][l] = pu[i][l], now.pv[i][l] = pv[i][l], now.pz[i][l] = pz[i][l];
-      now.vu[i][l] = vu[i][l], now.vv[i][l] = vv[i][l], now.vz[i][l] = vz[i][l];
+    for (int i = 0; i < n_p; ++i)
+      now.p[i][0][l] = pu[i][l], now.p[i][1][l] = pv[i][l], now.p[i][2][l] = pz[i][l];
+    for (int i = 0; i < n_v; ++i) {
+      Lane<K>(&x)[3] = now.p[n_p + i];
+      x[0][l] = vu[i][l], x[1][l] = vv[i][l], x[2][l] = vz[i][l];
     }
     now.at_infinity[l] = at_infinity[l];
     const auto lag = static_cast<std::uint64_t>(latency);
@@ -280,40 +295,65 @@ inline void observe_lanes(const StepLanesSetup& S, StepLanes<K>& s, int (&stop)[
       continue;
     }
     const FrameLanes<K>& seen = s.ring[(frame[l] - lag) % vsrobust::kFrameRing];
-    for (int i = 0; i < 4; ++i) {
-      pu[i][l] = seen.pu[i][l], pv[i][l] = seen.pv[i][l], pz[i][l] = seen.pz[i][l];
-      vu[i][l] = seen.vu[i][l], vv[i][l] = seen.vv[i][l], vz[i][l] = seen.vz[i][l];
+    for (int i = 0; i < n_p; ++i)
+      pu[i][l] = seen.p[i][0][l], pv[i][l] = seen.p[i][1][l], pz[i][l] = seen.p[i][2][l];
+    for (int i = 0; i < n_v; ++i) {
+      const Lane<K>(&x)[3] = seen.p[n_p + i];
+      vu[i][l] = x[0][l], vv[i][l] = x[1][l], vz[i][l] = x[2][l];
     }
     seen_at_infinity[l] = seen.at_infinity[l];
   }
   if (!any_lane(take)) return finish();
 
-  // measure_image: m_hat = A_hat^-1 p on both sets (lane 2 t of the pair: trial t's vanishing
-  // points, lane 2 t + 1 its target points).
-  HomographyLanes<K> H;
-  L yu[2][4], yv[2][4];  // [0] vanishing, [1] targets
-  Mask unit_z = s.Ai_affine == 1.0;
-  for (int i = 0; i < 4; ++i) unit_z = unit_z & (vz[i] == 1.0) & (pz[i] == 1.0);
-  for (int i = 0; i < 4; ++i) {
-    normalise_pixel_of(s.Ai, unit_z, vu[i], vv[i], vz[i], yu[0][i], yv[0][i]);
-    normalise_pixel_of(s.Ai, unit_z, pu[i], pv[i], pz[i], yu[1][i], yv[1][i]);
+  // measure_image: m_hat = A_hat^-1 p on both sets, then their homographies.
+  L yu[2][C], yv[2][C];  // [0] vanishing, [1] targets
+  L Gv[9] = {}, Gp[9] = {}, det_v{}, cond_v{}, cond_p{};
+  if constexpr (C == 4) {
+    // The paper's four and four, minimal: both sets at once (lane 2 t of the pair: trial t's
+    // vanishing points, lane 2 t + 1 its target points).
+    HomographyLanes<K> H;
+    Mask unit_z = s.Ai_affine == 1.0;
+    for (int i = 0; i < 4; ++i) unit_z = unit_z & (vz[i] == 1.0) & (pz[i] == 1.0);
+    for (int i = 0; i < 4; ++i) {
+      normalise_pixel_of(s.Ai, unit_z, vu[i], vv[i], vz[i], yu[0][i], yv[0][i]);
+      normalise_pixel_of(s.Ai, unit_z, pu[i], pv[i], pz[i], yu[1][i], yv[1][i]);
+    }
+    // (a loop of its own: zipped in the loop above, GCC 12 built each pair through the stack
+    // from two 8-byte stores, a failed store-to-load forwarding each: BM_LanesStep<2> 1.31x)
+    for (int i = 0; i < 4; ++i) {
+      zip_lanes<K>(yu[0][i], yu[1][i], H.u[i]);
+      zip_lanes<K>(yv[0][i], yv[1][i], H.v[i]);
+    }
+    for (int k = 0; k < 9; ++k) zip_lanes<K>(s.X[0][k], s.X[1][k], H.X[k]);
+    zip_lanes<K>(s.det_to_basis[0], s.det_to_basis[1], H.det_to_basis);
+    zip_lanes<K>(s.conditioning_src[0], s.conditioning_src[1], H.conditioning_src);
+    H.conditioning = Lane<2 * K>{};  // (set lane by lane where the proof does not hold)
+    homography_4pt_pair_lanes<K>(H, S.degenerate_tol);
+    L det_p;
+    for (int k = 0; k < 9; ++k) unzip_lanes<K>(H.G[k], Gv[k], Gp[k]);
+    unzip_lanes<K>(H.det, det_v, det_p);
+    unzip_lanes<K>(H.conditioning, cond_v, cond_p);
+  } else {
+    // Each set on its own by its method, lane by lane (normalised_points, estimate_set).
+    const Mask affine = s.Ai_affine == 1.0;
+    for (int i = 0; i < n_v; ++i)
+      normalise_pixel_of(s.Ai, affine & (vz[i] == 1.0), vu[i], vv[i], vz[i], yu[0][i], yv[0][i]);
+    for (int i = 0; i < n_p; ++i)
+      normalise_pixel_of(s.Ai, affine & (pz[i] == 1.0), pu[i], pv[i], pz[i], yu[1][i], yv[1][i]);
+    for (int l = 0; l < K; ++l) {
+      if (!take[l] || seen_at_infinity[l]) continue;  // (rejected below)
+      for (int h = 0; h < 2; ++h) {
+        double u[C], v[C], G[9], det, cond;
+        const int n = h == 0 ? n_v : n_p;
+        for (int i = 0; i < n; ++i) u[i] = yu[h][i][l], v[i] = yv[h][i][l];
+        vsrobust::detail::homography_of_set(*s.view[l], h, u, v, n, G, det, cond);
+        for (int k = 0; k < 9; ++k) (h == 0 ? Gv : Gp)[k][l] = G[k];
+        (h == 0 ? cond_v : cond_p)[l] = cond;
+        if (h == 0) det_v[l] = det;
+      }
+    }
   }
-  // (a loop of its own: zipped in the loop above, GCC 12 built each pair through the stack
-  // from two 8-byte stores, a failed store-to-load forwarding each: BM_LanesStep<2> 1.31x)
-  for (int i = 0; i < 4; ++i) {
-    zip_lanes<K>(yu[0][i], yu[1][i], H.u[i]);
-    zip_lanes<K>(yv[0][i], yv[1][i], H.v[i]);
-  }
-  for (int k = 0; k < 9; ++k) zip_lanes<K>(s.X[0][k], s.X[1][k], H.X[k]);
-  zip_lanes<K>(s.det_to_basis[0], s.det_to_basis[1], H.det_to_basis);
-  zip_lanes<K>(s.conditioning_src[0], s.conditioning_src[1], H.conditioning_src);
-  H.conditioning = Lane<2 * K>{};  // (set lane by lane where the proof does not hold)
-  homography_4pt_pair_lanes<K>(H, S.degenerate_tol);
-  L Gv[9], Gp[9], det_v, det_p, cond, cond_v, cond_p;
-  for (int k = 0; k < 9; ++k) unzip_lanes<K>(H.G[k], Gv[k], Gp[k]);
-  unzip_lanes<K>(H.det, det_v, det_p);
-  unzip_lanes<K>(H.conditioning, cond_v, cond_p);
-  cond = ((cond_p != cond_p) | (cond_p < cond_v)) ? cond_p : cond_v;  // detail::min_or_nan
+  const L cond = ((cond_p != cond_p) | (cond_p < cond_v)) ? cond_p : cond_v;  // min_or_nan
   L Rh[9], z_ratio;
   measurement_of(Gv, Gp, det_v, s.m_hat_1_star, Rh, z_ratio);
   const L mh1[2] = {yu[1][S.reg], yv[1][S.reg]};  // m_hat_1 = (u, v, 1)
@@ -397,6 +437,22 @@ inline void observe_lanes(const StepLanesSetup& S, StepLanes<K>& s, int (&stop)[
   finish();
 }
 
+/// (out of line: its arrays of kLanePoints stay off the paper's path's stack frame)
+template <int K>
+[[gnu::noinline]] void observe_lanes_points(const StepLanesSetup& S, StepLanes<K>& s,
+                                            int (&stop)[K]) {
+  observe_lanes_n<K, kLanePoints>(S, s, stop);
+}
+
+/// observe() for every lane. stop[l]: -1 where the lane's observation completed, else the
+/// vsrobust::Status observe() returned (the lane's state is then not the scalar one's: its run
+/// ends there).
+template <int K>
+inline void observe_lanes(const StepLanesSetup& S, StepLanes<K>& s, int (&stop)[K]) {
+  if (S.pair) return observe_lanes_n<K, 4>(S, s, stop);
+  observe_lanes_points<K>(S, s, stop);
+}
+
 /// advance() for every lane.
 template <int K>
 inline void advance_lanes(StepLanes<K>& s, double dt) {
@@ -421,9 +477,10 @@ inline void advance_lanes(StepLanes<K>& s, double dt) {
 /// (its run's recorder leaves them to this: RunRecorder::take_path_metrics, take_numbers).
 /// (Bits of one int, not an int a lane: the driver's four 4-byte stores, read back as one 16-byte
 /// vector, failed their store-to-load forwarding every step: perf annotate, 7.7 % of this.)
-template <int K>
-inline void record_lanes(const StepLanesSetup& S, StepLanes<K>& s, unsigned path,
-                         unsigned numbers) {
+template <int K, int N>
+inline void record_lanes_n(const StepLanesSetup& S, StepLanes<K>& s, unsigned path,
+                           unsigned numbers) {
+  const int n_p = N == 4 ? 4 : S.n_p;
   MaskLane<K> m{}, n{}, first{}, targets{}, vanishing{};
   Lane<K> t{};
   for (int l = 0; l < K; ++l) {
@@ -435,11 +492,17 @@ inline void record_lanes(const StepLanesSetup& S, StepLanes<K>& s, unsigned path
     t[l] = static_cast<double>(s.k[l]) * S.dt;
   }
   const auto pixel = [&s](int i, int c) { return s.pixels[2 * i + c]; };
-  path_add_of(s.path, m, t, s.pose.R, s.pose.x, s.q, pixel, 4, targets, vanishing, s.pose.v,
+  path_add_of(s.path, m, t, s.pose.R, s.pose.x, s.q, pixel, n_p, targets, vanishing, s.pose.v,
               s.pose.w);
   record_add_of(
       s.numbers, n, first, s.V, s.q, s.q_cont, s.q_hat, s.e, pixel,
-      [&S](int i, int c) { return S.p_star[i][c]; }, 4, 0.25);
+      [&S](int i, int c) { return S.p_star[i][c]; }, n_p, N == 4 ? 0.25 : S.inv_n);
+}
+template <int K>
+inline void record_lanes(const StepLanesSetup& S, StepLanes<K>& s, unsigned path,
+                         unsigned numbers) {
+  if (S.n_p == 4) return record_lanes_n<K, 4>(S, s, path, numbers);
+  record_lanes_n<K, kLanePoints>(S, s, path, numbers);
 }
 
 /// observe() + advance() for every lane (stop as observe_lanes'; the pose moves either way).

@@ -3,6 +3,7 @@
 // its SIMD lanes (lanes_step.hpp) and their tests share; not public API.
 #include <cstdint>
 
+#include "vsrobust/estimator.hpp"
 #include "vsrobust/geometry.hpp"
 #include "vsrobust/simulator.hpp"
 
@@ -26,5 +27,13 @@ bool at_infinity_of(const Vector3d& w);
 int rejected_frame(BadFramePolicy policy, Rejection why, int max_rejected_frames,
                    std::uint64_t& frames_rejected, int& rejected_run, int& max_rejected_run,
                    bool& zero_command);
+
+/// One set's homography by its method, as measure_image estimates it where the two sets are not
+/// both the paper's four with the minimal solution: set 0 the vanishing points
+/// (view.vanishing_method), 1 the target points (view.targets_method), minimal or dlt, on their
+/// n normalised points (u_i, v_i); G row-major. (Not inline: the lanes call it lane by lane,
+/// the AVX2 object by its external name.)
+void homography_of_set(const DesiredView& view, int set, const double* u, const double* v, int n,
+                       double (&G)[9], double& det, double& conditioning);
 
 }  // namespace vsrobust::detail

@@ -29,7 +29,7 @@ inline T max_of(const T& a, const T& b) {
 /// phi = 2 atan2(||a - b||, ||a + b||) keeps full relative accuracy at small angles (acos does
 /// not). (msun's atan2 in lanes: msun_atan.hpp.)
 template <class T, class QA, class QB>
-inline T quaternion_angle_of(const QA& a, const QB& b_in) {
+[[gnu::always_inline]] inline T quaternion_angle_of(const QA& a, const QB& b_in) {
   const T dot = (a[0] * b_in[0] + a[2] * b_in[2]) + (a[1] * b_in[1] + a[3] * b_in[3]);
   const auto flip = dot < 0.0;
   T m[4], p[4];

@@ -255,19 +255,16 @@ int add_outliers(PixelSet& p, PixelSet& p_v, double rate, double magnitude_px,
 
 void corrupt_pixels(PixelSet& p, PixelSet& p_v, double sigma_px, bool quantize,
                     const NoiseKey& noise, std::uint64_t step) {
-  if (sigma_px > 0.0) {
-    // Four normals per draw: draw j covers the pixels 2j, 2j + 1 of the targets (j < J) or of
-    // the vanishing points (j >= J), J = ceil(N/2); the counter is D step + j (header). An odd
-    // set leaves the last two normals of its last draw unused. (step_kernel.hpp, the lanes'
-    // code)
-    const int J = (p.size() + 1) / 2, D = J + (p_v.size() + 1) / 2;
-    for (int j = 0; j < D; ++j) {
-      PixelSet& set = j < J ? p : p_v;
-      const int i = 2 * (j < J ? j : j - J);
-      pixel_noise_draw(noise.seed, noise.trial, step, D, j, sigma_px, set[i].data(),
-                       i + 1 < set.size() ? set[i + 1].data() : nullptr);
-    }
-  }
+  if (sigma_px > 0.0)  // (step_kernel.hpp, the lanes' code)
+    pixel_noise_of<double>(
+        p.size(), p_v.size(),
+        [&](int D, int j, double(&n)[4]) {
+          const std::array<double, 4> d = normal4(noise.seed, noise.trial, Stream::kPixelNoise,
+                                                  pixel_noise_counter(step, D, j));
+          for (int c = 0; c < 4; ++c) n[c] = d[c];
+        },
+        [&](int set, int i, int c) -> double& { return (set == 0 ? p : p_v)[i](c); },
+        [sigma_px](double& x, double n) { x += sigma_px * n; });
   if (quantize) {
     for (auto& x : p) x.x() = quantized(x.x()), x.y() = quantized(x.y());
     for (auto& x : p_v) x.x() = quantized(x.x()), x.y() = quantized(x.y());
@@ -333,44 +330,41 @@ std::optional<Status> observe(const LoopSetup& L, LoopState& s) {
   bool outside = false,
        at_infinity = false;  // a vanishing point at infinity in the image: no frame
   bool in_front = true;      // false: a target point too close (depth)
-  if (n_p == 4 && n_v == 4 && L.x_v_star.empty()) {
-    // The paper's 4 + 4 with directions (landmarks at a finite distance: below): all eight
-    // points first (project_four_of, step_kernel.hpp, the lanes' code), then the checks in the
-    // order of the points with the same early return and the same side effects (s.pixels) as one
-    // point at a time below.
-    ProjectedFour<double> P;
-    project_four_of(L.A, s.R, s.x_f, L.x_star, L.m_v_star, P);
-    for (int i = 0; i < 4; ++i) {
-      in_front = P.hz[i] > o.depth_min_m;
-      if (!in_front) break;
+  const auto check_target = [&](int i, double z) {  // target point i, its pixel p[i], depth z
+    in_front = z > o.depth_min_m;
+    if (!in_front) return;
+    s.pixels[i] = p[i].head<2>();
+    outside = outside || !in_image(p[i], L);
+  };
+  if (L.x_v_star.empty()) {
+    // Vanishing points at infinity (directions m_v*): all the points first (project_points_of,
+    // step_kernel.hpp, the lanes' code), then the checks in the order of the points, the first
+    // target too close ending them (its side effects, s.pixels, those of the points before it).
+    ProjectedPoints<double, kMaxPoints> P;
+    project_points_of(L.A, s.R, s.x_f, L.x_star, n_p, L.m_v_star, n_v, P);
+    for (int i = 0; i < n_p && in_front; ++i) {
       p[i] << P.pu[i], P.pv[i], P.pz[i];
-      s.pixels[i] = p[i].head<2>();
-      outside = outside || !in_image(p[i], L);
+      check_target(i, P.hz[i]);
+    }
+    for (int i = 0; i < n_v && in_front; ++i) {
       at_infinity = at_infinity || ::at_infinity_of(P.wx[i], P.wy[i], P.wz[i]) != 0;
       p_v[i] << P.vu[i], P.vv[i], P.vz[i];
     }
   } else {
+    // Landmarks at a finite distance x_v* (vanishing_distance_m): their images A (R x_v* + x_f).
     const Matrix3d AR = L.A * s.R;
     const Vector3d Ax_f = L.A * s.x_f;
-    for (int i = 0, n = std::max(n_p, n_v); i < n; ++i) {
-      if (i < n_p) {
-        Vector3d h = Ax_f;
-        h.noalias() += AR * L.x_star[i];  // A x_i, x_i = R x_i* + x_f
-        in_front = h.z() > o.depth_min_m;
-        if (!in_front) break;
-        p[i] = h / h.z();  // (6)
-        s.pixels[i] = p[i].head<2>();
-        outside = outside || !in_image(p[i], L);
-      }
-      if (i < n_v) {
-        Vector3d w = Ax_f;  // as above: a direction A R m_v* or a landmark A (R x_v* + x_f)
-        if (L.x_v_star.empty())
-          w = AR * L.m_v_star[i];
-        else
-          w.noalias() += AR * L.x_v_star[i];
-        at_infinity = at_infinity || detail::at_infinity_of(w);
-        p_v[i] = w / w.z();
-      }
+    for (int i = 0; i < n_p && in_front; ++i) {
+      Vector3d h = Ax_f;
+      h.noalias() += AR * L.x_star[i];  // A x_i, x_i = R x_i* + x_f
+      p[i] = h / h.z();                 // (6)
+      check_target(i, h.z());
+    }
+    for (int i = 0; i < n_v && in_front; ++i) {
+      Vector3d w = Ax_f;
+      w.noalias() += AR * L.x_v_star[i];
+      at_infinity = at_infinity || detail::at_infinity_of(w);
+      p_v[i] = w / w.z();
     }
   }
   if (!in_front) return Status::depth;

@@ -114,38 +114,41 @@ inline auto at_infinity_of(const T& wx, const T& wy, const T& wz) {
 }
 
 // ---------------------------------------------------------------------------------------------
-// The projection of the paper's 4 + 4 points (src/loop/simulator.cpp, observe).
+// The projection of the target and vanishing points (src/loop/simulator.cpp, observe).
 
-/// The true images of the four target points x_i = R x_i* + x_f and of the four vanishing
-/// directions R m_v_i (R row-major): h_i = A x_i (the third entry of A x is the depth z of x, A's
-/// last row being e3'), w_i = A R m_v_i, and the pixels (6) h / h_z, w / w_z, whose third
-/// coordinate z / z is 1 for a finite nonzero z and NaN otherwise.
-template <class T>
-struct ProjectedFour {
-  T hz[4], wx[4], wy[4], wz[4];  // depths, vanishing points' images
-  T pu[4], pv[4], pz[4];         // target pixels
-  T vu[4], vv[4], vz[4];         // vanishing pixels
+/// The true images of n_p target points x_i = R x_i* + x_f and of n_v vanishing directions
+/// R m_v_i (R row-major; N of each at most): h_i = A x_i (the third entry of A x is the depth z
+/// of x, A's last row being e3'), w_i = A R m_v_i, and the pixels (6) h / h_z, w / w_z, whose
+/// third coordinate z / z is 1 for a finite nonzero z and NaN otherwise.
+template <class T, int N>
+struct ProjectedPoints {
+  T hz[N], pu[N], pv[N], pz[N];                // target points: depths, pixels
+  T wx[N], wy[N], wz[N], vu[N], vv[N], vz[N];  // vanishing points: images, pixels
 };
-template <class T, class TA, class TR, class TX, class TP, class TD>
-inline void project_four_of(const TA& A, const TR& R, const TX& xf, const TP& x_star,
-                            const TD& m_v_star, ProjectedFour<T>& P) {
+template <class T, int N, class TA, class TR, class TX, class TP, class TD>
+inline void project_points_of(const TA& A, const TR& R, const TX& xf, const TP& x_star, int n_p,
+                              const TD& m_v_star, int n_v, ProjectedPoints<T, N>& P) {
   T AR[9], Axf[3];
   mat_mat(A, R, AR);
   mat_vec(A, xf[0], xf[1], xf[2], Axf);
   const auto unit = [](const T& z) {
     return ((z != 0.0) & (lane_abs(z) <= __DBL_MAX__)) ? T{} + 1.0 : T{} + __builtin_nan("");
   };
-  for (int i = 0; i < 4; ++i) {
-    T h[3], w[3];
-    const auto &x = x_star[i], &m = m_v_star[i];
+  for (int i = 0; i < n_p; ++i) {
+    T h[3];
+    const auto& x = x_star[i];
     mat_vec(AR, x[0], x[1], x[2], h);
     const T hx = Axf[0] + h[0], hy = Axf[1] + h[1];
     P.hz[i] = Axf[2] + h[2];
+    P.pu[i] = hx / P.hz[i], P.pv[i] = hy / P.hz[i];
+    P.pz[i] = unit(P.hz[i]);
+  }
+  for (int i = 0; i < n_v; ++i) {
+    T w[3];
+    const auto& m = m_v_star[i];
     mat_vec(AR, m[0], m[1], m[2], w);
     P.wx[i] = w[0], P.wy[i] = w[1], P.wz[i] = w[2];
-    P.pu[i] = hx / P.hz[i], P.pv[i] = hy / P.hz[i];
     P.vu[i] = w[0] / w[2], P.vv[i] = w[1] / w[2];
-    P.pz[i] = unit(P.hz[i]);
     P.vz[i] = unit(w[2]);
   }
 }
@@ -214,21 +217,25 @@ inline std::uint64_t pixel_noise_counter(std::uint64_t k, int D, int j) {
   return k * static_cast<std::uint64_t>(D) + static_cast<std::uint64_t>(j);
 }
 
-/// Draw j of the pixel noise of the frame taken at step k, D draws a frame, for two pixels,
-/// a = (x, y) and b (null: a set's odd last pixel, the draw's last two normals unused): x +=
-/// sigma n0, y += sigma n1, and b's coordinates the same with n2, n3. (The lanes draw the
-/// normals of K trials at once, each from its own counter: lanes_step.hpp.)
-inline void pixel_noise_draw(std::uint64_t seed, std::uint64_t trial, std::uint64_t k, int D, int j,
-                             double sigma, double* a, double* b) {
-  const std::array<double, 4> draw =
-      vsrobust::normal4(seed, trial, vsrobust::Stream::kPixelNoise, pixel_noise_counter(k, D, j));
-  double n[4];
-  std::memcpy(n, &draw, sizeof n);  // (no inline library function: the AVX2 object calls this)
-  a[0] += sigma * n[0];
-  a[1] += sigma * n[1];
-  if (b) {
-    b[0] += sigma * n[2];
-    b[1] += sigma * n[3];
+/// The pixel noise of a frame of n_p target and n_v vanishing pixels: D = J + ceil(n_v / 2)
+/// draws of four standard normals, J = ceil(n_p / 2). Draw j covers the pixels 2 j, 2 j + 1 of the
+/// targets (j < J) or 2 (j - J), 2 (j - J) + 1 of the vanishing points: x += sigma n0, y += sigma
+/// n1 on the first, n2 and n3 on the second (an odd set's last draw leaves n2, n3 unused); its
+/// counter is pixel_noise_counter(k, D, j). normals(D, j, n) gives draw j's normals (normal4's),
+/// pixel(set, i, c) is coordinate c of pixel i of a set (0 the targets, 1 the vanishing points)
+/// and add(x, n) does x += sigma n (where a lane has noise). For one trial (corrupt_pixels) and
+/// for lanes (lanes_step.hpp), each lane from its own counters.
+template <class T, class Normals, class Pixel, class Add>
+[[gnu::always_inline]] inline void pixel_noise_of(int n_p, int n_v, const Normals& normals,
+                                                  const Pixel& pixel, const Add& add) {
+  const int J = (n_p + 1) / 2, D = J + (n_v + 1) / 2;
+  for (int j = 0; j < D; ++j) {
+    const int set = j < J ? 0 : 1, i = 2 * (j < J ? j : j - J);
+    T n[4];
+    normals(D, j, n);
+    for (int c = 0; c < 2; ++c) add(pixel(set, i, c), n[c]);
+    if (i + 1 < (set == 0 ? n_p : n_v))
+      for (int c = 0; c < 2; ++c) add(pixel(set, i + 1, c), n[2 + c]);
   }
 }
 
