@@ -340,15 +340,24 @@ std::optional<Status> observe(const LoopSetup& L, LoopState& s) {
     // Vanishing points at infinity (directions m_v*): all the points first (project_points_of,
     // step_kernel.hpp, the lanes' code), then the checks in the order of the points, the first
     // target too close ending them (its side effects, s.pixels, those of the points before it).
-    ProjectedPoints<double, kMaxPoints> P;
-    project_points_of(L.A, s.R, s.x_f, L.x_star, n_p, L.m_v_star, n_v, P);
-    for (int i = 0; i < n_p && in_front; ++i) {
-      p[i] << P.pu[i], P.pv[i], P.pz[i];
-      check_target(i, P.hz[i]);
-    }
-    for (int i = 0; i < n_v && in_front; ++i) {
-      at_infinity = at_infinity || ::at_infinity_of(P.wx[i], P.wy[i], P.wz[i]) != 0;
-      p_v[i] << P.vu[i], P.vv[i], P.vz[i];
+    const auto checks = [&](const auto& P) {
+      for (int i = 0; i < n_p && in_front; ++i) {
+        p[i] << P.pu[i], P.pv[i], P.pz[i];
+        check_target(i, P.hz[i]);
+      }
+      for (int i = 0; i < n_v && in_front; ++i) {
+        at_infinity = at_infinity || ::at_infinity_of(P.wx[i], P.wy[i], P.wz[i]) != 0;
+        p_v[i] << P.vu[i], P.vv[i], P.vz[i];
+      }
+    };
+    if (n_p == 4 && n_v == 4) {  // (the paper's: constant bounds, a small frame)
+      ProjectedPoints<double, 4> P;
+      project_points_of(L.A, s.R, s.x_f, L.x_star, 4, L.m_v_star, 4, P);
+      checks(P);
+    } else {
+      ProjectedPoints<double, kMaxPoints> P;
+      project_points_of(L.A, s.R, s.x_f, L.x_star, n_p, L.m_v_star, n_v, P);
+      checks(P);
     }
   } else {
     // Landmarks at a finite distance x_v* (vanishing_distance_m): their images A (R x_v* + x_f).
