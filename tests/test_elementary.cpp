@@ -22,12 +22,11 @@
 #include "test_util.hpp"
 
 using namespace vsrobust;
+using namespace vsrobust::test;
 
 extern "C" double vsrobust_msun_atan(double);  // (s_atan.c: the reference of atan_of)
 
 namespace {
-
-bool same_bits(double a, double b) { return std::memcmp(&a, &b, sizeof a) == 0; }
 
 // The error of y against the reference r in units of the last place where r lies: the spacing
 // of the doubles below the double nearest r when r lies just under a power of two (the smaller

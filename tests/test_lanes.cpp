@@ -29,8 +29,6 @@ using namespace vsrobust::test;
 
 namespace {
 
-bool same_bits(double a, double b) { return same_bits_or_nan(a, b); }
-
 bool avx2() { return detail::lanes_avx2(); }
 
 // One trial: a pose and a twist whose turn in one period, theta = |w| dt, is drawn around the
@@ -71,8 +69,8 @@ void put_trial(double* state, int K, int l, const Trial& t) {
 // Lane l of the state has the bits of t's pose (R, x_f), or NaN where it has.
 bool same_pose(const double* state, int K, int l, const Trial& t) {
   bool same = true;
-  for (int k = 0; k < 9; ++k) same = same && same_bits(state[k * K + l], t.R(k / 3, k % 3));
-  for (int k = 0; k < 3; ++k) same = same && same_bits(state[(9 + k) * K + l], t.x(k));
+  for (int k = 0; k < 9; ++k) same = same && same_bits_or_nan(state[k * K + l], t.R(k / 3, k % 3));
+  for (int k = 0; k < 3; ++k) same = same && same_bits_or_nan(state[(9 + k) * K + l], t.x(k));
   return same;
 }
 
@@ -174,7 +172,7 @@ void check_quaternion_lanes(Quaternion quaternion) {
     for (int l = 0; l < K; ++l) {
       const Vector4d ref = quaternion_from_rotation(rs[(first + l) % rs.size()]);
       bool same = true;
-      for (int i = 0; i < 4; ++i) same = same && same_bits(q[i * K + l], ref(i));
+      for (int i = 0; i < 4; ++i) same = same && same_bits_or_nan(q[i * K + l], ref(i));
       INFO("K = " << K << ", rotation " << (first + l) % rs.size() << ", lane " << l);
       REQUIRE(same);
     }
@@ -232,10 +230,10 @@ void check_homography_lanes(Pair pair) {
         const auto ref = homography_4pt_pair(x[t][0], x[t][1], yy, tol);
         for (int k = 0; k < 2; ++k) {
           const HomographyEstimate got = lanes_pack::homography_out(h, 2 * K, 2 * t + k);
-          bool same =
-              same_bits(got.det, ref[k].det) && same_bits(got.conditioning, ref[k].conditioning);
+          bool same = same_bits_or_nan(got.det, ref[k].det) &&
+                      same_bits_or_nan(got.conditioning, ref[k].conditioning);
           for (int e = 0; e < 9; ++e)
-            same = same && same_bits(got.G(e / 3, e % 3), ref[k].G(e / 3, e % 3));
+            same = same && same_bits_or_nan(got.G(e / 3, e % 3), ref[k].G(e / 3, e % 3));
           INFO("K = " << K << ", tol " << tol << ", batch " << batch << ", trial " << t
                       << ", homography " << k << ", conditioning " << ref[k].conditioning);
           REQUIRE(same);

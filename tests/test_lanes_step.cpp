@@ -29,14 +29,6 @@ using namespace vsrobust::test;
 
 namespace {
 
-bool same_bits(double a, double b) { return same_bits_or_nan(a, b); }
-template <class M>
-bool same_bits(const M& a, const M& b) {
-  for (int i = 0; i < a.size(); ++i)
-    if (!same_bits(a.data()[i], b.data()[i])) return false;
-  return true;
-}
-
 bool avx2() { return detail::lanes_avx2(); }
 
 // The fields step_lanes keeps, compared; the name of the first that differs, or "".
@@ -44,26 +36,26 @@ std::string differs(const LoopState& a, const LoopState& b) {
   // (in the order a step computes them: the first that differs is nearest the cause)
   if (a.pixels.size() != b.pixels.size()) return "pixels";
   for (int i = 0; i < a.pixels.size(); ++i)
-    if (!same_bits(a.pixels[i], b.pixels[i])) return "pixels";
+    if (!same_bits_or_nan(a.pixels[i], b.pixels[i])) return "pixels";
   if (a.targets_outside != b.targets_outside) return "targets_outside";
   if (a.vanishing_outside != b.vanishing_outside) return "vanishing_outside";
-  if (!same_bits(a.q, b.q)) return "q";
-  if (!same_bits(a.q_cont, b.q_cont)) return "q_cont";
-  if (!same_bits(a.e, b.e)) return "e";
-  if (!same_bits(a.V, b.V)) return "V";
-  if (!same_bits(a.Vp, b.Vp)) return "Vp";
+  if (!same_bits_or_nan(a.q, b.q)) return "q";
+  if (!same_bits_or_nan(a.q_cont, b.q_cont)) return "q_cont";
+  if (!same_bits_or_nan(a.e, b.e)) return "e";
+  if (!same_bits_or_nan(a.V, b.V)) return "V";
+  if (!same_bits_or_nan(a.Vp, b.Vp)) return "Vp";
   if (a.rejected != b.rejected) return "rejected";
   if (a.frames_rejected != b.frames_rejected) return "frames_rejected";
   if (a.rejected_run != b.rejected_run) return "rejected_run";
   if (a.max_rejected_run != b.max_rejected_run) return "max_rejected_run";
-  if (!same_bits(a.q_hat, b.q_hat)) return "q_hat";
-  if (!same_bits(a.sign_strength, b.sign_strength)) return "sign_strength";
+  if (!same_bits_or_nan(a.q_hat, b.q_hat)) return "q_hat";
+  if (!same_bits_or_nan(a.sign_strength, b.sign_strength)) return "sign_strength";
   if (a.branch != b.branch) return "branch";
-  if (!same_bits(a.u_prev, b.u_prev)) return "u_prev";
-  if (!same_bits(a.omega, b.omega)) return "omega";
-  if (!same_bits(a.v, b.v)) return "v";
-  if (!same_bits(a.R, b.R)) return "R";
-  if (!same_bits(a.x_f, b.x_f)) return "x_f";
+  if (!same_bits_or_nan(a.u_prev, b.u_prev)) return "u_prev";
+  if (!same_bits_or_nan(a.omega, b.omega)) return "omega";
+  if (!same_bits_or_nan(a.v, b.v)) return "v";
+  if (!same_bits_or_nan(a.R, b.R)) return "R";
+  if (!same_bits_or_nan(a.x_f, b.x_f)) return "x_f";
   if (a.k != b.k) return "k";
   return "";
 }
@@ -151,14 +143,14 @@ void check_runs(const std::vector<TrialSpec>& trials, std::uint64_t max_steps, S
           // metrics read, before the advance, is the previous step's, compared there)
           LoopState moved = ref;
           advance(L, moved);
-          CHECK(same_bits(got.R, moved.R));
-          CHECK(same_bits(got.x_f, moved.x_f));
+          CHECK(same_bits_or_nan(got.R, moved.R));
+          CHECK(same_bits_or_nan(got.x_f, moved.x_f));
           for (int i = 0; i < ref.pixels.size(); ++i)
-            CHECK(same_bits(got.pixels[i], ref.pixels[i]));
+            CHECK(same_bits_or_nan(got.pixels[i], ref.pixels[i]));
           CHECK(got.targets_outside == ref.targets_outside);
           CHECK(got.vanishing_outside == ref.vanishing_outside);
-          CHECK(same_bits(got.v, ref.v));
-          CHECK(same_bits(got.omega, ref.omega));
+          CHECK(same_bits_or_nan(got.v, ref.v));
+          CHECK(same_bits_or_nan(got.omega, ref.omega));
         }
         ++counts.statuses[static_cast<int>(*st)];
         fill(l);
@@ -535,7 +527,7 @@ void require_same_run(const RunResult& a, const RunResult& b) {
   const auto xa = numbers(a), xb = numbers(b);
   for (std::size_t i = 0; i < xa.size(); ++i) {
     INFO("number " << i);
-    CHECK(same_bits(xa[i], xb[i]));
+    CHECK(same_bits_or_nan(xa[i], xb[i]));
   }
 }
 }  // namespace
@@ -604,8 +596,8 @@ TEST_CASE("inverse_cbrt_of: on lanes detail::inverse_cbrt's bits in every lane",
     const Lane<2> y2 = inverse_cbrt_of(x2);
     for (int l = 0; l < 4; ++l) {
       INFO("x = " << x[l]);
-      CHECK(same_bits(y[l], detail::inverse_cbrt(x[l])));
-      if (l < 2) CHECK(same_bits(y2[l], detail::inverse_cbrt(x[l])));
+      CHECK(same_bits_or_nan(y[l], detail::inverse_cbrt(x[l])));
+      if (l < 2) CHECK(same_bits_or_nan(y2[l], detail::inverse_cbrt(x[l])));
     }
   }
 }
@@ -679,8 +671,8 @@ TEST_CASE("frame_map_lanes: local_stability's frame map, each run observe() + ad
       CHECK(runs[i].status == status);
       CHECK(runs[i].observes == observes);
       if (status < 0) {
-        CHECK(same_bits(runs[i].R_out, s.R));
-        CHECK(same_bits(runs[i].x_f_out, s.x_f));
+        CHECK(same_bits_or_nan(runs[i].R_out, s.R));
+        CHECK(same_bits_or_nan(runs[i].x_f_out, s.x_f));
       }
       ++statuses[status];
     }

@@ -40,8 +40,6 @@ std::vector<TrialRow> run(const Experiment& e, int threads, std::int64_t block) 
   return r.read_rows(0, r.rows());
 }
 
-bool same_bits(double a, double b) { return std::memcmp(&a, &b, sizeof a) == 0; }
-
 void check_identical(const std::vector<TrialRow>& a, const std::vector<TrialRow>& b) {
   REQUIRE(a.size() == b.size());
   for (std::size_t i = 0; i < a.size(); ++i)

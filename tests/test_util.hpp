@@ -42,8 +42,19 @@ inline SimulationOptions quiet_options() {
   return o;
 }
 
+/// The same bits (memcmp: -0 is not +0, a NaN only its own payload).
+inline bool same_bits(double a, double b) { return std::memcmp(&a, &b, sizeof a) == 0; }
+
+/// The same bits, or both NaN (whose sign and payload depend on operand order).
 inline bool same_bits_or_nan(double a, double b) {
-  return std::memcmp(&a, &b, sizeof a) == 0 || (std::isnan(a) && std::isnan(b));
+  return same_bits(a, b) || (std::isnan(a) && std::isnan(b));
+}
+/// The same, entry by entry, of two Eigen objects of one size.
+template <class M>
+bool same_bits_or_nan(const M& a, const M& b) {
+  for (int i = 0; i < a.size(); ++i)
+    if (!same_bits_or_nan(a.data()[i], b.data()[i])) return false;
+  return true;
 }
 
 /// A uniformly random unit vector.
