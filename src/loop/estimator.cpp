@@ -138,8 +138,9 @@ HomographyEstimate estimate_set(const DesiredView& view, int set, const PlanarSe
 }
 }  // namespace
 
-void detail::homography_of_set(const DesiredView& view, int set, const double* u, const double* v,
+void detail::homography_of_set(const void* view_in, int set, const double* u, const double* v,
                                int n, double (&G)[9], double& det, double& conditioning) {
+  const DesiredView& view = *static_cast<const DesiredView*>(view_in);
   PlanarSet y;
   y.resize(n);
   for (int i = 0; i < n; ++i) y[i] = Eigen::Vector2d(u[i], v[i]);

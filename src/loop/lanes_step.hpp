@@ -107,7 +107,7 @@ struct alignas(8 * K) StepLanes {
   // LoopState::frames, slot frame % kFrameRing): last, their sizes the most points a lane takes
   Lane<K> pixels[2 * kLanePoints];
   FrameLanes<K> ring[vsrobust::kFrameRing];
-  const vsrobust::DesiredView* view[K];         // (detail::homography_of_set)
+  const void* view[K];  // the trial's DesiredView (detail::homography_of_set: not the type here)
   std::uint64_t noise_seed[K], noise_trial[K];  // NoiseKey
   std::uint64_t period[K];                      // control periods a frame (frame_period_steps)
   int latency[K];                               // latency_frames
@@ -346,7 +346,7 @@ inline void observe_lanes_n(const StepLanesSetup& S, StepLanes<K>& s, int (&stop
         double u[C], v[C], G[9], det, cond;
         const int n = h == 0 ? n_v : n_p;
         for (int i = 0; i < n; ++i) u[i] = yu[h][i][l], v[i] = yv[h][i][l];
-        vsrobust::detail::homography_of_set(*s.view[l], h, u, v, n, G, det, cond);
+        vsrobust::detail::homography_of_set(s.view[l], h, u, v, n, G, det, cond);
         for (int k = 0; k < 9; ++k) (h == 0 ? Gv : Gp)[k][l] = G[k];
         (h == 0 ? cond_v : cond_p)[l] = cond;
         if (h == 0) det_v[l] = det;
