@@ -57,6 +57,9 @@ std::string differs(const LoopState& a, const LoopState& b) {
   if (!same_bits_or_nan(a.R, b.R)) return "R";
   if (!same_bits_or_nan(a.x_f, b.x_f)) return "x_f";
   if (a.k != b.k) return "k";
+  if (a.decomposed_frames != b.decomposed_frames) return "decomposed_frames";
+  if (a.decomposition_switches != b.decomposition_switches) return "decomposition_switches";
+  if (!same_bits_or_nan(a.n_selected, b.n_selected)) return "n_selected";
   return "";
 }
 
@@ -96,6 +99,7 @@ struct Counts {
   std::map<int, long> rejections;  // steps with a rejected frame, by kind
   long steps = 0, saturated = 0;
   long nan_undistorted = 0;  // frames whose lens correction has no preimage for a target pixel
+  long decomposed = 0, switches = 0;  // steps after a decomposed frame, after a switch
 };
 
 // Runs `trials` through K lanes (refilled as trials stop) and through observe() + advance(),
@@ -165,6 +169,8 @@ void check_runs(const std::vector<TrialSpec>& trials, std::uint64_t max_steps, S
       }
       advance(L, scalar[l]);
       ++counts.steps;
+      counts.decomposed += scalar[l].decomposed_frames > 0;
+      counts.switches += scalar[l].decomposition_switches > 0;
       if (scalar[l].rejected) ++counts.rejections[static_cast<int>(*scalar[l].rejected)];
       const LoopState got = lanes_pack::get_state(lanes, l);
       const std::string field = differs(got, scalar[l]);
@@ -314,6 +320,27 @@ std::vector<OptionSet> option_sets() {
   d4.o.sign = SignPolicy::continuity;
   d4.o.fov = FovPolicy::fail;
   sets.push_back(d4);
+  // The laws with their own callbacks (image-based, decomposed), lane by lane beside the
+  // paper's, with noise, a 30 Hz camera, latency, a lens and N points.
+  OptionSet ib{
+      "ibvs, homography_2d, pbvs, 2half_d per trial, 0.3 px noise, 30 Hz, latency 1", {}, {}};
+  ib.o.bad_frame = BadFramePolicy::zero;
+  ib.fx.pixel_noise_px = 0.3;
+  ib.fx.frame_rate_hz = 30;
+  ib.fx.latency_frames = 1;
+  ib.per_trial = [](int i, LoopEffects& fx) { fx.lens.k1 = i % 5 == 2 ? -0.1 : 0.0; };
+  ib.law = [](int i) {
+    const ControllerKind kinds[5] = {ControllerKind::ibvs, ControllerKind::homography_2d,
+                                     ControllerKind::pbvs, ControllerKind::two_half_d,
+                                     ControllerKind::quaternion};
+    return kinds[i % 5];
+  };
+  sets.push_back(ib);
+  OptionSet ibn = ib;
+  ibn.name = "the same laws on 9 points and 5 directions with the DLT";
+  ibn.scene = scene_of(9, 5);
+  ibn.o.homography = ibn.o.vanishing_homography = HomographyMethod::dlt;
+  sets.push_back(ibn);
   for (OptionSet& s : sets) {
     s.o.measurement = MeasurementMode::image;
     s.o.dt = 0.002;
@@ -328,7 +355,7 @@ TEST_CASE("step_lanes: every lane is observe() + advance() to the bit, step by s
   const std::uint64_t max_steps = 1500;  // 3 s at dt = 2 ms
   std::map<int, int> statuses;           // over all option sets
   std::map<int, long> rejections;
-  long nan_undistorted = 0;
+  long nan_undistorted = 0, decomposed = 0;
   for (const OptionSet& set : option_sets()) {
     std::vector<TrialSpec> trials;
     for (int i = 0; i < 24; ++i) {
@@ -361,6 +388,10 @@ TEST_CASE("step_lanes: every lane is observe() + advance() to the bit, step by s
               std::to_string(n) + ", ";
     if (c1.nan_undistorted > 0)
       seen += "corrections without preimage " + std::to_string(c1.nan_undistorted) + ", ";
+    if (c1.decomposed > 0)
+      seen += "steps after a decomposed frame " + std::to_string(c1.decomposed) +
+              ", after a switch " + std::to_string(c1.switches) + ", ";
+    decomposed += c1.decomposed;
     WARN(set.name << ": " << c1.steps << " steps; " << seen);
     CHECK(c2.steps == c1.steps);
     CHECK(c4.steps == c1.steps);
@@ -376,6 +407,7 @@ TEST_CASE("step_lanes: every lane is observe() + advance() to the bit, step by s
   for (const Rejection r : {Rejection::degenerate, Rejection::depth_ratio})
     CHECK(rejections[static_cast<int>(r)] > 0);
   CHECK(nan_undistorted > 0);  // (the lens sets: a correction without preimage, in the lanes too)
+  CHECK(decomposed > 0);       // (pbvs and 2half_d: their counters, in the lanes too)
 }
 
 TEST_CASE("fast_path: default-deny, every loop option the lanes do not implement runs scalar",
@@ -448,18 +480,18 @@ TEST_CASE("fast_path: default-deny, every loop option the lanes do not implement
   };
   CHECK_FALSE(ransac(true));
   CHECK_FALSE(ransac(false));
-  // the axis-angle laws are (38) with another rotation feature, in the lanes; a law of the same
-  // callbacks that is not the built-in one (a user's) and the image-based and decomposed laws
-  // are not
-  for (const ControllerKind law : {ControllerKind::axis_angle, ControllerKind::axis_angle_thetau,
-                                   ControllerKind::thetau_orthonormal})
+  // every law that runs is in the lanes: the axis-angle ones as (38) with another rotation
+  // feature, the image-based and decomposed ones and a user's by their callbacks, lane by lane
+  for (const ControllerKind law :
+       {ControllerKind::axis_angle, ControllerKind::axis_angle_thetau,
+        ControllerKind::thetau_orthonormal, ControllerKind::ibvs, ControllerKind::homography_2d,
+        ControllerKind::pbvs, ControllerKind::two_half_d})
     CHECK(lanes_pack::fast_path(setup({}, {}, law)));
-  for (const ControllerKind law : {ControllerKind::ibvs, ControllerKind::homography_2d,
-                                   ControllerKind::pbvs, ControllerKind::two_half_d})
-    CHECK_FALSE(lanes_pack::fast_path(setup({}, {}, law)));
   LoopSetup L = setup({}, {}, ControllerKind::axis_angle);
-  const ControlLaw users = *L.law;  // (the same omega, a law of its own)
+  ControlLaw users = *L.law;  // (the same omega, a law of its own: its callback lane by lane)
   L.law = &users;
+  CHECK(lanes_pack::fast_path(L));
+  users.foreign = true;  // (a law known by name only cannot run)
   CHECK_FALSE(lanes_pack::fast_path(L));
   L = setup({}, {});
   L.options.measurement = MeasurementMode::oracle;

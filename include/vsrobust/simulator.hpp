@@ -656,8 +656,8 @@ class RunRecorder {
   /// path_kernel.hpp's record_add_of): after_observe() no longer computes them but reads this
   /// step's (qv2, e2, pixel_max2, pixel_err2), and finish() the rest; the driver keeps them
   /// current. Of the state, after_observe() then reads only k, V, e, x_f, sign_strength, branch,
-  /// frames_rejected and max_rejected_run (outliers and decomposed_frames: a driver without
-  /// gross errors or decomposing laws), and finish() none (no trajectory).
+  /// frames_rejected, max_rejected_run, decomposed_frames and decomposition_switches (outliers: a
+  /// driver without gross errors), and finish() none (no trajectory).
   detail::RecorderNumbers<double>& take_numbers() {
     numbers_outside_ = true;
     return n_;

@@ -71,19 +71,21 @@ inline void put3(double (&a)[3], const Vector3d& v) {
   for (int k = 0; k < 3; ++k) a[k] = v(k);
 }
 
-/// The law of a setup as the lanes run it (StepLanes::axis_angle, theta_u): 0 the paper's (38)
-/// and (41), 1 axis_angle, 2 axis_angle_thetau, 3 thetau_orthonormal (the built-in laws of
-/// (41) with another rotation feature); -1 a law they do not run (an image-based or
-/// decomposed law, a user's own callbacks).
+/// The law of a setup as the lanes run it (StepLanes::axis_angle, theta_u, callbacks): 0 the
+/// paper's (38) and (41), 1 axis_angle, 2 axis_angle_thetau, 3 thetau_orthonormal (the built-in
+/// laws of (41) with another rotation feature), 4 any other (an image-based or decomposed law,
+/// a user's own callbacks: the scalar law lane by lane, detail::law_twist_lane); -1 none, or a
+/// foreign law (which cannot run).
 inline int lanes_law(const vsrobust::LoopSetup& L) {
   using vsrobust::ControllerKind;
-  if (L.law == nullptr || L.law->v || L.law->twist) return -1;
+  if (L.law == nullptr || L.law->foreign) return -1;
+  if (L.law->v || L.law->twist) return 4;
   if (!L.law->omega) return 0;
   const ControllerKind kinds[3] = {ControllerKind::axis_angle, ControllerKind::axis_angle_thetau,
                                    ControllerKind::thetau_orthonormal};
   for (int i = 0; i < 3; ++i)
     if (L.law == &vsrobust::control_law(kinds[i])) return 1 + i;
-  return -1;
+  return 4;
 }
 
 /// Whether the loop's fast path implements a setup: whether step_lanes (lanes_step.hpp) is
@@ -128,8 +130,9 @@ inline bool fast_path(const vsrobust::LoopSetup& L) {
   // tolerances, dwell_s, stop_on_convergence, convergence, steady_window_s, diverge_e); read
   // before the loop only (gains, m_hat_star, m_hat_v_star, dlt_targets, dlt_vanishing,
   // axis_angle_k_omega, gain_protocol, homography, vanishing_homography, ransac, desired_image:
-  // in view and law_gains); read by the image-based laws only, which the lanes do not run
-  // (z_star, n_star_over_d_star, laws); through another field
+  // in view and law_gains); read by a law with its own callbacks, lane by lane through the
+  // lane's LoopSetup (detail::law_twist_lane: z_star, laws, and the rest it reads); read in the
+  // oracle mode only, which the lanes do not take (n_star_over_d_star); through another field
   // (frame_rate_hz: frame_period_steps; robot_exact:
   // robot; vanishing_distance_m: x_v_star; ransac_setup: targets_method and vanishing_method;
   // outlier_magnitude_px: outlier_rate); read by measurement "rendered" only, which the
@@ -144,7 +147,7 @@ inline bool fast_path(const vsrobust::LoopSetup& L) {
          outlier_rate == 0.0 &&  // no gross errors
          latency_frames >= 0 && latency_frames <= kMaxLatencyFrames &&  // the ring's frames
          robot.ideal() &&    // the command applied exactly
-         lanes_law(L) >= 0;  // (38) or an axis-angle law, and (41)
+         lanes_law(L) >= 0;  // a law that runs (not a foreign one)
 }
 
 inline StepLanesSetup step_lanes_setup(const vsrobust::LoopSetup& L) {
@@ -215,7 +218,12 @@ inline void put_trial(StepLanes<K>& s, int l, const vsrobust::LoopSetup& L,
   s.extrinsic[l] = L.extrinsic_exact ? 0 : -1;
   const int law = lanes_law(L);
   s.axis_angle[l] = law == 1 ? -1 : 0;
-  s.theta_u[l] = law >= 2 ? law - 1 : 0;
+  s.theta_u[l] = law == 2 || law == 3 ? law - 1 : 0;
+  s.callbacks[l] = law == 4;
+  s.setup[l] = &L;
+  s.decomposed_frames[l] = x.decomposed_frames;
+  s.decomposition_switches[l] = x.decomposition_switches;
+  for (int i = 0; i < 3; ++i) s.n_selected[i][l] = x.n_selected(i);
   const vsrobust::Lens* lens[2] = {&L.effects.lens, &L.effects.lens_hat};
   LensCoefficients<Lane<K>>* lanes[2] = {&s.lens, &s.lens_hat};
   for (int j = 0; j < 2; ++j) {
@@ -295,6 +303,9 @@ inline void read_state(const StepLanes<K>& s, int l, vsrobust::LoopState& x) {
   x.max_rejected_run = s.max_rejected_run[l];
   x.targets_outside = s.targets_outside[l];
   x.vanishing_outside = s.vanishing_outside[l];
+  x.decomposed_frames = s.decomposed_frames[l];
+  x.decomposition_switches = s.decomposition_switches[l];
+  for (int i = 0; i < 3; ++i) x.n_selected(i) = s.n_selected[i][l];
 }
 
 /// Lane l of s into a LoopState, in place: the fields RunRecorder::after_observe reads of a
@@ -311,6 +322,8 @@ inline void read_recorded(const StepLanes<K>& s, int l, vsrobust::LoopState& x) 
   x.branch = s.branch[l];
   x.frames_rejected = s.frames_rejected[l];
   x.max_rejected_run = s.max_rejected_run[l];
+  x.decomposed_frames = s.decomposed_frames[l];
+  x.decomposition_switches = s.decomposition_switches[l];
 }
 
 /// Lane l of s as a LoopState.

@@ -112,6 +112,13 @@ struct alignas(8 * K) StepLanes {
   std::uint64_t period[K];                      // control periods a frame (frame_period_steps)
   int latency[K];                               // latency_frames
   int theta_u[K];                               // (axis_angle, above)
+  // a law with its own callbacks, run lane by lane (lanes_pack::lanes_law 4), its setup (a
+  // LoopSetup, not named here: detail::law_twist_lane) and its decomposition's counters
+  // (LoopState's)
+  bool callbacks[K];
+  const void* setup[K];
+  std::uint64_t decomposed_frames[K], decomposition_switches[K];
+  double n_selected[3][K];
   std::uint64_t k[K];
   int branch[K], rejected[K];  // rejected: -1 none, else a vsrobust::Rejection
   std::uint64_t frames_rejected[K];
@@ -354,8 +361,8 @@ inline void observe_lanes_n(const StepLanesSetup& S, StepLanes<K>& s, int (&stop
     }
   }
   const L cond = ((cond_p != cond_p) | (cond_p < cond_v)) ? cond_p : cond_v;  // min_or_nan
-  L Rh[9], z_ratio;
-  measurement_of(Gv, Gp, det_v, s.m_hat_1_star, Rh, z_ratio);
+  L Rh[9], z_ratio, t_det_v, mu_prime;  // (H_hat = G_p t_det_v / mu_prime)
+  measurement_of(Gv, Gp, det_v, s.m_hat_1_star, Rh, z_ratio, t_det_v, mu_prime);
   const L mh1[2] = {yu[1][S.reg], yv[1][S.reg]};  // m_hat_1 = (u, v, 1)
 
   // check_frame_with, and at infinity before it: the first rejection of a lane is its own.
@@ -423,6 +430,33 @@ inline void observe_lanes_n(const StepLanesSetup& S, StepLanes<K>& s, int (&stop
   }
   translation_error_estimate_of(z_ratio, mh1[0], mh1[1], 1.0, s.m_hat_1_star, e_hat);
   linear_velocity_of(s.k_v, e_hat, v);
+  // A law with its own callbacks (an image-based or decomposed one, a user's): the scalar law
+  // itself, lane by lane (detail::law_twist_lane, observe()'s detail::law_twist).
+  for (int l = 0; l < K; ++l) {
+    if (!s.callbacks[l] || !good[l]) continue;
+    vsrobust::detail::LaneLaw x;
+    for (int k = 0; k < 9; ++k) x.R_hat[k] = Rh[k][l], x.G_p[k] = Gp[k][l];
+    x.z_ratio = z_ratio[l], x.m_hat_1[0] = mh1[0][l], x.m_hat_1[1] = mh1[1][l];
+    x.conditioning = cond[l];
+    x.q0 = qh.q0[l], x.half_chord = half_chord[l], x.sign_strength = qh.sign_strength[l];
+    for (int i = 0; i < 3; ++i) x.u_plus[i] = up[i][l], x.u[i] = u[i][l];
+    x.h_scale = t_det_v[l] / mu_prime[l];
+    x.n_p = n_p, x.n_v = n_v;
+    for (int i = 0; i < n_p; ++i) x.p[i][0] = pu[i][l], x.p[i][1] = pv[i][l], x.p[i][2] = pz[i][l];
+    for (int i = 0; i < n_v; ++i)
+      x.p_v[i][0] = vu[i][l], x.p_v[i][1] = vv[i][l], x.p_v[i][2] = vz[i][l];
+    x.t = static_cast<double>(s.k[l]) * S.dt;
+    x.decomposed_frames = s.decomposed_frames[l];
+    x.decomposition_switches = s.decomposition_switches[l];
+    for (int i = 0; i < 3; ++i) x.n_selected[i] = s.n_selected[i][l];
+    vsrobust::detail::law_twist_lane(s.setup[l], x);
+    s.decomposed_frames[l] = x.decomposed_frames;
+    s.decomposition_switches[l] = x.decomposition_switches;
+    for (int i = 0; i < 3; ++i) {
+      s.n_selected[i][l] = x.n_selected[i];
+      w[i][l] = x.w[i], v[i][l] = x.v[i];
+    }
+  }
   for (int i = 0; i < 3; ++i) s.q_hat[1 + i] = good ? q_hat_v[i] : s.q_hat[1 + i];
   s.q_hat[0] = good ? qh.q0 : s.q_hat[0];
   s.sign_strength = good ? qh.sign_strength : s.sign_strength;

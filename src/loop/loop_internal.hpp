@@ -38,4 +38,34 @@ int rejected_frame(BadFramePolicy policy, Rejection why, int max_rejected_frames
 void homography_of_set(const void* view, int set, const double* u, const double* v, int n,
                        double (&G)[9], double& det, double& conditioning);
 
+/// The law's twist at a good frame (observe(), SPEC §3): control_commands with the image-based
+/// view of the frame (ImageFrame: the pixels p, p_v it was measured from, m_hat, H_hat) for a
+/// law with image_based, counting a decomposed frame and its switch of solution (LoopState's
+/// decomposed_frames, decomposition_switches, n_selected); without the frame for the others.
+/// For observe() and, through law_twist_lane, each lane of a law the lanes do not write out.
+Twist law_twist(const LoopSetup& L, const Measurement& m, const QuaternionEstimate& qh,
+                const Vector3d& u, double t, const PixelSet& p, const PixelSet& p_v,
+                const Matrix3d& H_hat, std::uint64_t& decomposed_frames,
+                std::uint64_t& decomposition_switches, Vector3d& n_selected);
+
+/// One lane's frame for law_twist, in plain doubles (matrices row-major): the measurement
+/// (m_hat_1* is the setup's), the quaternion estimate, the applied axis u, G_p and the scale
+/// h_scale = t det_v / mu' of H_hat = G_p h_scale, the pixels (u, v, z), t; the decomposition's
+/// counters in and out; the twist out.
+struct LaneLaw {
+  double R_hat[9], z_ratio, m_hat_1[2], conditioning;
+  double q0, half_chord, u_plus[3], sign_strength, u[3];
+  double G_p[9], h_scale;
+  int n_p, n_v;
+  double p[kMaxPoints][3], p_v[kMaxPoints][3];
+  double t;
+  std::uint64_t decomposed_frames, decomposition_switches;
+  double n_selected[3];
+  double v[3], w[3];
+};
+
+/// law_twist for one lane; setup is its `const LoopSetup*` (not the type in the lanes' AVX2
+/// object: see homography_of_set). Not inline: the AVX2 object calls it by its external name.
+void law_twist_lane(const void* setup, LaneLaw& x);
+
 }  // namespace vsrobust::detail

@@ -534,27 +534,61 @@ std::optional<Status> observe(const LoopSetup& L, LoopState& s) {
   s.q_hat << qh.q0, qh.half_chord * u;  // (28), (29)
 
   const double t = static_cast<double>(s.k) * o.dt;
-  Twist twist;
-  if (image_law) {
-    const PixelSet m_hat = normalised_pixels(L.view, *p_seen);  // (8)
-    const ImageFrame frame{*p_seen, *p_v_seen, m_hat, L.view, L.A_hat, H_hat, m.R_hat, L.z_star};
-    LawTrace trace;
-    twist =
-        control_commands(*L.law, ControlInput{m, qh, u, L.law_gains, t, &frame, &o.laws, &trace});
-    if (trace.selected >= 0) {
-      const HomographyDecomposition& d = trace.decomposition;
-      ++s.decomposed_frames;
-      if (decomposition_switched(d, trace.selected, s.n_selected)) ++s.decomposition_switches;
-      s.n_selected = normals_resolved(d) ? d.solutions[trace.selected].n : Vector3d::Zero();
-    }
-  } else {
-    twist = control_commands(*L.law, ControlInput{m, qh, u, L.law_gains, t, nullptr, &o.laws});
-  }
+  const Twist twist =
+      detail::law_twist(L, m, qh, u, t, *p_seen, *p_v_seen, H_hat, s.decomposed_frames,
+                        s.decomposition_switches, s.n_selected);
   s.omega = twist.omega;
   s.v = twist.v;
   if (!s.omega.allFinite() || !s.v.allFinite()) return Status::numerical;
   saturate_twist(s.v, s.omega, fx.v_max, fx.omega_max);
   return std::nullopt;
+}
+
+Twist detail::law_twist(const LoopSetup& L, const Measurement& m, const QuaternionEstimate& qh,
+                        const Vector3d& u, double t, const PixelSet& p, const PixelSet& p_v,
+                        const Matrix3d& H_hat, std::uint64_t& decomposed_frames,
+                        std::uint64_t& decomposition_switches, Vector3d& n_selected) {
+  const SimulationOptions& o = L.options;
+  if (!L.law->image_based)
+    return control_commands(*L.law, ControlInput{m, qh, u, L.law_gains, t, nullptr, &o.laws});
+  const PixelSet m_hat = normalised_pixels(L.view, p);  // (8)
+  const ImageFrame frame{p, p_v, m_hat, L.view, L.A_hat, H_hat, m.R_hat, L.z_star};
+  LawTrace trace;
+  const Twist twist =
+      control_commands(*L.law, ControlInput{m, qh, u, L.law_gains, t, &frame, &o.laws, &trace});
+  if (trace.selected >= 0) {
+    const HomographyDecomposition& d = trace.decomposition;
+    ++decomposed_frames;
+    if (decomposition_switched(d, trace.selected, n_selected)) ++decomposition_switches;
+    n_selected = normals_resolved(d) ? d.solutions[trace.selected].n : Vector3d::Zero();
+  }
+  return twist;
+}
+
+void detail::law_twist_lane(const void* setup, LaneLaw& x) {
+  const LoopSetup& L = *static_cast<const LoopSetup*>(setup);
+  Measurement m;
+  for (int k = 0; k < 9; ++k) m.R_hat(k / 3, k % 3) = x.R_hat[k];
+  m.z_ratio = x.z_ratio;
+  m.m_hat_1 = Vector3d(x.m_hat_1[0], x.m_hat_1[1], 1.0);
+  m.m_hat_1_star = L.view.m_hat_1_star;
+  m.conditioning = x.conditioning;
+  QuaternionEstimate qh;
+  qh.q0 = x.q0;
+  qh.half_chord = x.half_chord;
+  qh.u_plus = Vector3d(x.u_plus[0], x.u_plus[1], x.u_plus[2]);
+  qh.sign_strength = x.sign_strength;
+  PixelSet p(x.n_p), p_v(x.n_v);
+  for (int i = 0; i < x.n_p; ++i) p[i] = Vector3d(x.p[i][0], x.p[i][1], x.p[i][2]);
+  for (int i = 0; i < x.n_v; ++i) p_v[i] = Vector3d(x.p_v[i][0], x.p_v[i][1], x.p_v[i][2]);
+  Matrix3d G_p;
+  for (int k = 0; k < 9; ++k) G_p(k / 3, k % 3) = x.G_p[k];
+  const Matrix3d H_hat = G_p * x.h_scale;  // (measurement_from's)
+  Vector3d n_selected(x.n_selected[0], x.n_selected[1], x.n_selected[2]);
+  const Twist tw = law_twist(L, m, qh, Vector3d(x.u[0], x.u[1], x.u[2]), x.t, p, p_v, H_hat,
+                             x.decomposed_frames, x.decomposition_switches, n_selected);
+  for (int i = 0; i < 3; ++i)
+    x.v[i] = tw.v(i), x.w[i] = tw.omega(i), x.n_selected[i] = n_selected(i);
 }
 
 void advance(const LoopSetup& L, LoopState& s) {
