@@ -2,8 +2,8 @@
 // observe() + advance() (src/loop/simulator.cpp) for K trials at once, one trial a lane, on the
 // loop's fast path (fast_path, lanes_pack.hpp: image mode, N target and M vanishing directions
 // with the minimal homographies or the DLT, a lens and its correction, pixel noise,
-// quantization, latency, an extrinsic error, any frame rate, the paper's law or an axis-angle
-// one). The step's
+// quantization, latency, an extrinsic error, any frame rate, any law: the paper's and the
+// axis-angle ones in lanes, one with its own callbacks lane by lane). The step's
 // arithmetic is step_kernel.hpp's, the scalar step's own source, so each lane's state has the
 // scalar step's bits wherever it is not NaN (tests/test_lanes_step.cpp checks it step by step);
 // what is here is the per-lane orchestration: the statuses, the rejections and the bad-frame

@@ -32,7 +32,7 @@ class LaneSource {
 /// Runs every trial of the source: the ones on the fast path of lanes_step.hpp (lanes_pack.hpp's
 /// fast_path: N target points and M vanishing directions with the minimal homographies or the
 /// DLT, image mode, the lenses, noise, quantization, latency, an extrinsic error, any frame rate,
-/// the paper's law or an axis-angle one) that share the first eligible one's scene and options are
+/// any law that runs) that share the first eligible one's scene and options are
 /// stepped in loop_lanes() lanes (a lane whose run ends takes the source's next trial, which may
 /// wait for its frame's phase: simulate_lanes.cpp), the others one by one through simulate().
 /// The same bits as simulate() either way (tested: tests/test_lanes_step.cpp, and the
