@@ -134,22 +134,26 @@ inline void project_points_of(const TA& A, const TR& R, const TX& xf, const TP& 
   const auto unit = [](const T& z) {
     return ((z != 0.0) & (lane_abs(z) <= __DBL_MAX__)) ? T{} + 1.0 : T{} + __builtin_nan("");
   };
-  for (int i = 0; i < n_p; ++i) {
-    T h[3];
-    const auto& x = x_star[i];
-    mat_vec(AR, x[0], x[1], x[2], h);
-    const T hx = Axf[0] + h[0], hy = Axf[1] + h[1];
-    P.hz[i] = Axf[2] + h[2];
-    P.pu[i] = hx / P.hz[i], P.pv[i] = hy / P.hz[i];
-    P.pz[i] = unit(P.hz[i]);
-  }
-  for (int i = 0; i < n_v; ++i) {
-    T w[3];
-    const auto& m = m_v_star[i];
-    mat_vec(AR, m[0], m[1], m[2], w);
-    P.wx[i] = w[0], P.wy[i] = w[1], P.wz[i] = w[2];
-    P.vu[i] = w[0] / w[2], P.vv[i] = w[1] / w[2];
-    P.vz[i] = unit(w[2]);
+  // (a target and a vanishing point an iteration: their divisions overlap; the noise-free
+  // sweep, a frame every step, was ~2 % slower with a loop for each)
+  for (int i = 0, n = n_p > n_v ? n_p : n_v; i < n; ++i) {
+    if (i < n_p) {
+      T h[3];
+      const auto& x = x_star[i];
+      mat_vec(AR, x[0], x[1], x[2], h);
+      const T hx = Axf[0] + h[0], hy = Axf[1] + h[1];
+      P.hz[i] = Axf[2] + h[2];
+      P.pu[i] = hx / P.hz[i], P.pv[i] = hy / P.hz[i];
+      P.pz[i] = unit(P.hz[i]);
+    }
+    if (i < n_v) {
+      T w[3];
+      const auto& m = m_v_star[i];
+      mat_vec(AR, m[0], m[1], m[2], w);
+      P.wx[i] = w[0], P.wy[i] = w[1], P.wz[i] = w[2];
+      P.vu[i] = w[0] / w[2], P.vv[i] = w[1] / w[2];
+      P.vz[i] = unit(w[2]);
+    }
   }
 }
 
