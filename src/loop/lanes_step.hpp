@@ -314,7 +314,7 @@ inline void observe_lanes_n(const StepLanesSetup& S, StepLanes<K>& s, int (&stop
 
   // measure_image: m_hat = A_hat^-1 p on both sets, then their homographies.
   L yu[2][C], yv[2][C];  // [0] vanishing, [1] targets
-  L Gv[9] = {}, Gp[9] = {}, det_v{}, cond_v{}, cond_p{};
+  L Gv[9], Gp[9], det_v, cond_v, cond_p;
   if constexpr (C == 4) {
     // The paper's four and four, minimal: both sets at once (lane 2 t of the pair: trial t's
     // vanishing points, lane 2 t + 1 its target points).
@@ -341,7 +341,10 @@ inline void observe_lanes_n(const StepLanesSetup& S, StepLanes<K>& s, int (&stop
     unzip_lanes<K>(H.det, det_v, det_p);
     unzip_lanes<K>(H.conditioning, cond_v, cond_p);
   } else {
-    // Each set on its own by its method, lane by lane (normalised_points, estimate_set).
+    // Each set on its own by its method, lane by lane (normalised_points, estimate_set); a
+    // lane without a frame keeps zeros.
+    for (int k = 0; k < 9; ++k) Gv[k] = Gp[k] = L{};
+    det_v = cond_v = cond_p = L{};
     const Mask affine = s.Ai_affine == 1.0;
     for (int i = 0; i < n_v; ++i)
       normalise_pixel_of(s.Ai, affine & (vz[i] == 1.0), vu[i], vv[i], vz[i], yu[0][i], yv[0][i]);

@@ -193,7 +193,11 @@ template <int K>
 void map_in_lanes(const LoopSetup& L, MapRun* runs, std::size_t n) {
   const StepLanesSetup S = lanes_pack::step_lanes_setup(L);
   const LoopState s0 = initial_state(L, RelativePose{});
-  auto lanes = std::make_unique<StepLanes<K>>();
+  // (one a thread, zeroed once: a sweep maps every trial, and StepLanes is ~220 kB, its ring
+  // sized for 64 points; put_trial sets every field a step reads, the ring where a lane has
+  // latency)
+  thread_local const std::unique_ptr<StepLanes<K>> kept = std::make_unique<StepLanes<K>>();
+  StepLanes<K>* const lanes = kept.get();
   const int lat = L.effects.latency_frames;
   const std::uint64_t P = L.frame_period_steps, f0 = static_cast<std::uint64_t>(lat);
   for (std::size_t i0 = 0; i0 < n; i0 += K) {
