@@ -138,7 +138,7 @@ void check_runs(const std::vector<TrialSpec>& trials, std::uint64_t max_steps, S
       if (st) {
         // What the run's bookkeeping reads at a stop (RunRecorder: the counters; at fov, the
         // pose, the pixels, the outside flags and the held commands for the path metrics).
-        const LoopState got = lanes_pack::get_state(lanes, l);
+        const LoopState got = lanes_pack::get_state(S, lanes, l);
         const LoopState& ref = scalar[l];
         CHECK(got.frames_rejected == ref.frames_rejected);
         CHECK(got.max_rejected_run == ref.max_rejected_run);
@@ -172,7 +172,7 @@ void check_runs(const std::vector<TrialSpec>& trials, std::uint64_t max_steps, S
       counts.decomposed += scalar[l].decomposed_frames > 0;
       counts.switches += scalar[l].decomposition_switches > 0;
       if (scalar[l].rejected) ++counts.rejections[static_cast<int>(*scalar[l].rejected)];
-      const LoopState got = lanes_pack::get_state(lanes, l);
+      const LoopState got = lanes_pack::get_state(S, lanes, l);
       const std::string field = differs(got, scalar[l]);
       INFO("first field that differs: " << field);
       REQUIRE(field.empty());

@@ -160,7 +160,7 @@ inline StepLanesSetup step_lanes_setup(const vsrobust::LoopSetup& L) {
   S.n_v = L.m_v_star.size();
   S.pair = L.view.targets_method == HomographyMethod::minimal &&
            L.view.vanishing_method == HomographyMethod::minimal;
-  S.inv_n = S.n_p == 4 ? 0.25 : 1.0 / S.n_p;  // (RunRecorder::after_observe's)
+  S.inv_n = 1.0 / S.n_p;  // (RunRecorder::after_observe's factor: 0.25 exactly for four)
   for (int i = 0; i < S.n_p; ++i) put3(S.x_star[i], L.x_star[i]);
   for (int i = 0; i < S.n_v; ++i) put3(S.m_v_star[i], L.m_v_star[i]);
   put3(S.x_reg, L.x_star[L.reg]);
@@ -208,7 +208,6 @@ inline void put_trial(StepLanes<K>& s, int l, const vsrobust::LoopSetup& L,
   s.omega_max[l] = L.effects.omega_max;
   s.sigma[l] = L.effects.pixel_noise_px;
   s.view[l] = &L.view;
-  s.n_p = L.x_star.size();
   s.noise_seed[l] = L.noise.seed;
   s.noise_trial[l] = L.noise.trial;
   s.period[l] = L.frame_period_steps;
@@ -273,9 +272,10 @@ inline void put_trial(StepLanes<K>& s, int l, const vsrobust::LoopSetup& L,
 }
 
 /// Lane l of s into a LoopState, in place (the fields step_lanes keeps, but for the ring of
-/// frames, which only the next steps read).
+/// frames, which only the next steps read); S the lanes' shared setup.
 template <int K>
-inline void read_state(const StepLanes<K>& s, int l, vsrobust::LoopState& x) {
+inline void read_state(const StepLanesSetup& S, const StepLanes<K>& s, int l,
+                       vsrobust::LoopState& x) {
   for (int k = 0; k < 9; ++k) x.R(k / 3, k % 3) = s.pose.R[k][l];
   for (int i = 0; i < 3; ++i) {
     x.x_f(i) = s.pose.x[i][l];
@@ -289,8 +289,8 @@ inline void read_state(const StepLanes<K>& s, int l, vsrobust::LoopState& x) {
     x.q(i) = s.q[i][l];
     x.q_hat(i) = s.q_hat[i][l];
   }
-  x.pixels.resize(s.n_p);
-  for (int i = 0; i < s.n_p; ++i) x.pixels[i] << s.pixels[2 * i][l], s.pixels[2 * i + 1][l];
+  x.pixels.resize(S.n_p);
+  for (int i = 0; i < S.n_p; ++i) x.pixels[i] << s.pixels[2 * i][l], s.pixels[2 * i + 1][l];
   x.V = s.V[l];
   x.Vp = s.Vp[l];
   x.sign_strength = s.sign_strength[l];
@@ -328,9 +328,9 @@ inline void read_recorded(const StepLanes<K>& s, int l, vsrobust::LoopState& x) 
 
 /// Lane l of s as a LoopState.
 template <int K>
-inline vsrobust::LoopState get_state(const StepLanes<K>& s, int l) {
+inline vsrobust::LoopState get_state(const StepLanesSetup& S, const StepLanes<K>& s, int l) {
   vsrobust::LoopState x;
-  read_state(s, l, x);
+  read_state(S, s, l, x);
   return x;
 }
 

@@ -104,7 +104,8 @@ struct alignas(8 * K) StepLanes {
   vsrobust::detail::PathAccumulator<Lane<K>> path;
   vsrobust::detail::RecorderNumbers<Lane<K>> numbers;
   // the true target pixels (u_i, v_i), and the last frames for the latency (the scalar loop's
-  // LoopState::frames, slot frame % kFrameRing): last, their sizes the most points a lane takes
+  // LoopState::frames, slot frame % kFrameRing): after the other vectors, their sizes the most
+  // points a lane takes
   Lane<K> pixels[2 * kLanePoints];
   FrameLanes<K> ring[vsrobust::kFrameRing];
   const void* view[K];  // the trial's DesiredView (detail::homography_of_set: not the type here)
@@ -124,7 +125,6 @@ struct alignas(8 * K) StepLanes {
   std::uint64_t frames_rejected[K];
   int rejected_run[K], max_rejected_run[K];
   bool targets_outside[K], vanishing_outside[K];
-  int n_p;  // the target points (StepLanesSetup's)
 };
 
 // (a, b) -> (a0, b0, a1, b1, ...) and back: the pair's lanes 2 t and 2 t + 1 from trial t's.
@@ -533,7 +533,7 @@ inline void record_lanes_n(const StepLanesSetup& S, StepLanes<K>& s, unsigned pa
               s.pose.w);
   record_add_of(
       s.numbers, n, first, s.V, s.q, s.q_cont, s.q_hat, s.e, pixel,
-      [&S](int i, int c) { return S.p_star[i][c]; }, n_p, N == 4 ? 0.25 : S.inv_n);
+      [&S](int i, int c) { return S.p_star[i][c]; }, n_p, S.inv_n);
 }
 template <int K>
 inline void record_lanes(const StepLanesSetup& S, StepLanes<K>& s, unsigned path,
