@@ -91,6 +91,9 @@ struct alignas(8 * K) StepLanes {
   // extrinsic_exact false: the command turned into the camera's twist before the move)
   Lane<K> R_e[9], t_e[3];
   MaskLane<K> extrinsic;
+  // advance's exponential of the held twist (S, t) and the command it is of, where zoh_valid
+  Lane<K> zoh_S[3][3], zoh_t[3], zoh_v[3], zoh_w[3];
+  MaskLane<K> zoh_valid;
   // the lens of the camera and the controller's estimate of it (zero: none), and the entries
   // of A_hat the undistortion reads (lens_kernel.hpp)
   LensCoefficients<Lane<K>> lens, lens_hat;
@@ -490,20 +493,31 @@ inline void observe_lanes(const StepLanesSetup& S, StepLanes<K>& s, int (&stop)[
   observe_lanes_points<K>(S, s, stop);
 }
 
-/// advance() for every lane.
+/// advance() for every lane. The exponential of the held twist is computed again only when a
+/// lane's command has changed bits (at a frame, or a new trial: zoh_valid); between frames
+/// every lane moves by the same (S, t), so the bits are those of computing it every step.
 template <int K>
 inline void advance_lanes(StepLanes<K>& s, double dt) {
-  if (any_lane(s.extrinsic)) {  // (advance: the twist of the camera, where it is not the command)
-    Lane<K> v[3], w[3];
-    extrinsic_twist_of(s.R_e, s.t_e, s.pose.v, s.pose.w, v, w);
-    for (int i = 0; i < 3; ++i) {
-      v[i] = s.extrinsic ? v[i] : s.pose.v[i];
-      w[i] = s.extrinsic ? w[i] : s.pose.w[i];
+  using Bits = MaskLane<K>;
+  Bits same = s.zoh_valid;
+  for (int i = 0; i < 3; ++i)
+    same = same & ((Bits)s.pose.v[i] == (Bits)s.zoh_v[i]) & ((Bits)s.pose.w[i] == (Bits)s.zoh_w[i]);
+  if (!all_lanes(same)) {
+    Lane<K> v[3], w[3];  // the camera's twist: the command, or with an extrinsic error advance's
+    for (int i = 0; i < 3; ++i) v[i] = s.pose.v[i], w[i] = s.pose.w[i];
+    if (any_lane(s.extrinsic)) {
+      Lane<K> ve[3], we[3];
+      extrinsic_twist_of(s.R_e, s.t_e, s.pose.v, s.pose.w, ve, we);
+      for (int i = 0; i < 3; ++i) {
+        v[i] = s.extrinsic ? ve[i] : v[i];
+        w[i] = s.extrinsic ? we[i] : w[i];
+      }
     }
-    pose_update_zoh_of<3, 1>(s.pose.R, s.pose.x, v, w, dt);
-  } else {
-    pose_update_zoh_lanes<K>(s.pose, dt);
+    zoh_exp_of(v, w, dt, s.zoh_S, s.zoh_t);
+    for (int i = 0; i < 3; ++i) s.zoh_v[i] = s.pose.v[i], s.zoh_w[i] = s.pose.w[i];
+    s.zoh_valid = ~Bits{};
   }
+  pose_compose<3, 1>(s.zoh_S, s.zoh_t, s.pose.R, s.pose.x);
   for (int l = 0; l < K; ++l) ++s.k[l];
 }
 

@@ -539,13 +539,19 @@ inline void pose_compose(const T (&S)[3][3], const T (&t)[3], T* R, T* x) {
 
 /// pose_update_zoh (include/vsrobust/geometry.hpp): (R, x_f) <- exp(-xi^ dt) (R, x_f) for the
 /// held twist xi = (v_c, w_c), R as pose_compose's.
-template <int RS, int CS, class T>
-inline void pose_update_zoh_of(T* R, T* x, const T (&v_c)[3], const T (&w_c)[3], double dt) {
+/// Its exponential (S, t) = exp(-xi^ dt), on its own: the lanes keep it while the twist is held
+/// (advance_lanes).
+template <class T>
+inline void zoh_exp_of(const T (&v_c)[3], const T (&w_c)[3], double dt, T (&S)[3][3], T (&t)[3]) {
   const double mdt = -dt;  // (a double operand of a lane operation is every lane's)
   const T w[3] = {mdt * w_c[0], mdt * w_c[1], mdt * w_c[2]};
   const T v[3] = {mdt * v_c[0], mdt * v_c[1], mdt * v_c[2]};
-  T S[3][3], t[3];
   se3_exp_of(v, w, S, t);
+}
+template <int RS, int CS, class T>
+inline void pose_update_zoh_of(T* R, T* x, const T (&v_c)[3], const T (&w_c)[3], double dt) {
+  T S[3][3], t[3];
+  zoh_exp_of(v_c, w_c, dt, S, t);
   pose_compose<RS, CS>(S, t, R, x);
 }
 
