@@ -25,6 +25,7 @@
 
 #include "loop/lanes.hpp"
 #include "loop/loop_internal.hpp"
+#include "loop/observe_kernel.hpp"
 #include "loop/path_kernel.hpp"
 #include "maths/lens_kernel.hpp"
 #include "maths/noise_kernel.hpp"
@@ -91,9 +92,6 @@ struct alignas(8 * K) StepLanes {
   // extrinsic_exact false: the command turned into the camera's twist before the move)
   Lane<K> R_e[9], t_e[3];
   MaskLane<K> extrinsic;
-  // advance's exponential of the held twist (S, t) and the command it is of, where zoh_valid
-  Lane<K> zoh_S[3][3], zoh_t[3], zoh_v[3], zoh_w[3];
-  MaskLane<K> zoh_valid;
   // the lens of the camera and the controller's estimate of it (zero: none), and the entries
   // of A_hat the undistortion reads (lens_kernel.hpp)
   LensCoefficients<Lane<K>> lens, lens_hat;
@@ -111,6 +109,9 @@ struct alignas(8 * K) StepLanes {
   // points a lane takes
   Lane<K> pixels[2 * kLanePoints];
   FrameLanes<K> ring[vsrobust::kFrameRing];
+  // advance's exponential of the held twist (S, t) and the command it is of, where zoh_valid
+  Lane<K> zoh_S[3][3], zoh_t[3], zoh_v[3], zoh_w[3];
+  MaskLane<K> zoh_valid;
   const void* view[K];  // the trial's DesiredView (detail::homography_of_set: not the type here)
   std::uint64_t noise_seed[K], noise_trial[K];  // NoiseKey
   std::uint64_t period[K];                      // control periods a frame (frame_period_steps)
@@ -160,14 +161,14 @@ inline void observe_lanes_n(const StepLanesSetup& S, StepLanes<K>& s, int (&stop
   using Mask = MaskLane<K>;
   L(&R)[9] = s.pose.R;
   L(&xf)[3] = s.pose.x;
-  int status[K];  // (stop at the end: a local array the stores to s cannot alias)
-  for (int l = 0; l < K; ++l) status[l] = -1;
+  // A lane's status (-1: none; stop at the end, from a local the stores to s cannot alias),
+  // the first it meets its own, chosen in lanes.
+  Mask status = Mask{} - 1;
   const auto finish = [&] {
-    for (int l = 0; l < K; ++l) stop[l] = status[l];
+    for (int l = 0; l < K; ++l) stop[l] = static_cast<int>(status[l]);
   };
-  auto end = [&](const Mask& m, Status st) {  // the first status a lane meets is its own
-    for (int l = 0; l < K; ++l)
-      if (m[l] && status[l] < 0) status[l] = static_cast<int>(st);
+  auto end = [&](const Mask& m, Status st) {
+    status = (m & (status < 0)) ? Mask{} + static_cast<int>(st) : status;
   };
   end(not_finite(R) | not_finite(xf), Status::numerical);
   L q_true[4];
@@ -373,22 +374,17 @@ inline void observe_lanes_n(const StepLanesSetup& S, StepLanes<K>& s, int (&stop
 
   // check_frame_with, and at infinity before it: the first rejection of a lane is its own.
   Mask bad{};
-  int why[K];
-  for (int l = 0; l < K; ++l) why[l] = -1;
+  Mask why = Mask{} - 1;
   auto reject = [&](const Mask& m, Rejection r) {
-    for (int l = 0; l < K; ++l)
-      if (m[l] && why[l] < 0) why[l] = static_cast<int>(r);
+    why = (m & (why < 0)) ? Mask{} + static_cast<int>(r) : why;
     bad = bad | m;
   };
   reject(seen_at_infinity, Rejection::degenerate);
   const RHatMinusI<L> N = r_hat_minus_identity(Rh);
   const L defect = similarity_defect_of(N);
-  const FrameTests<L> f = frame_tests_of(cond, Rh, z_ratio, defect, S.degenerate_tol,
-                                         S.depth_ratio_min, S.depth_ratio_max, S.similarity_tol);
-  reject(f.degenerate, Rejection::degenerate);
-  reject(f.not_finite, Rejection::not_finite);
-  reject(f.depth_ratio, Rejection::depth_ratio);
-  reject(f.not_similar, Rejection::not_similar);
+  frame_rejections_of(frame_tests_of(cond, Rh, z_ratio, defect, S.degenerate_tol, S.depth_ratio_min,
+                                     S.depth_ratio_max, S.similarity_tol),
+                      reject);
   const QuaternionLanes<L> qh = estimate_quaternion_of(N, defect);
   const L &half_chord = qh.half_chord, (&up)[3] = qh.u_plus;
 
@@ -402,7 +398,7 @@ inline void observe_lanes_n(const StepLanesSetup& S, StepLanes<K>& s, int (&stop
       s.rejected_run[l] = 0;
       continue;
     }
-    if (!fail) s.rejected[l] = why[l];
+    if (!fail) s.rejected[l] = static_cast<int>(why[l]);
     bool zero_l = false;
     status[l] = vsrobust::detail::rejected_frame(static_cast<vsrobust::BadFramePolicy>(S.bad_frame),
                                                  static_cast<Rejection>(why[l]),
@@ -493,32 +489,40 @@ inline void observe_lanes(const StepLanesSetup& S, StepLanes<K>& s, int (&stop)[
   observe_lanes_points<K>(S, s, stop);
 }
 
-/// advance() for every lane. The exponential of the held twist is computed again only when a
-/// lane's command has changed bits (at a frame, or a new trial: zoh_valid); between frames
-/// every lane moves by the same (S, t), so the bits are those of computing it every step.
+/// advance() for every lane. Where a lane's camera is slower than the loop, the exponential of
+/// the held twist is kept, and computed again only when the lane's command has changed bits (at
+/// a frame, or a new trial: zoh_valid): between frames every lane moves by the same (S, t), the
+/// bits of computing it each step. (With a frame every step in every lane it is not kept: the
+/// command changes every step, and keeping it made the noise-free sweep ~1 % slower.)
 template <int K>
 inline void advance_lanes(StepLanes<K>& s, double dt) {
   using Bits = MaskLane<K>;
+  for (int l = 0; l < K; ++l) ++s.k[l];
+  Lane<K> v[3], w[3];  // the camera's twist: the command, or with an extrinsic error advance's
+  const auto twist = [&] {
+    for (int i = 0; i < 3; ++i) v[i] = s.pose.v[i], w[i] = s.pose.w[i];
+    if (!any_lane(s.extrinsic)) return;
+    Lane<K> ve[3], we[3];
+    extrinsic_twist_of(s.R_e, s.t_e, s.pose.v, s.pose.w, ve, we);
+    for (int i = 0; i < 3; ++i)
+      v[i] = s.extrinsic ? ve[i] : v[i], w[i] = s.extrinsic ? we[i] : w[i];
+  };
+  bool held = false;
+  for (int l = 0; l < K; ++l) held = held || s.period[l] != 1;
+  if (!held) {
+    twist();
+    return pose_update_zoh_of<3, 1>(s.pose.R, s.pose.x, v, w, dt);
+  }
   Bits same = s.zoh_valid;
   for (int i = 0; i < 3; ++i)
     same = same & ((Bits)s.pose.v[i] == (Bits)s.zoh_v[i]) & ((Bits)s.pose.w[i] == (Bits)s.zoh_w[i]);
   if (!all_lanes(same)) {
-    Lane<K> v[3], w[3];  // the camera's twist: the command, or with an extrinsic error advance's
-    for (int i = 0; i < 3; ++i) v[i] = s.pose.v[i], w[i] = s.pose.w[i];
-    if (any_lane(s.extrinsic)) {
-      Lane<K> ve[3], we[3];
-      extrinsic_twist_of(s.R_e, s.t_e, s.pose.v, s.pose.w, ve, we);
-      for (int i = 0; i < 3; ++i) {
-        v[i] = s.extrinsic ? ve[i] : v[i];
-        w[i] = s.extrinsic ? we[i] : w[i];
-      }
-    }
+    twist();
     zoh_exp_of(v, w, dt, s.zoh_S, s.zoh_t);
     for (int i = 0; i < 3; ++i) s.zoh_v[i] = s.pose.v[i], s.zoh_w[i] = s.pose.w[i];
     s.zoh_valid = ~Bits{};
   }
   pose_compose<3, 1>(s.zoh_S, s.zoh_t, s.pose.R, s.pose.x);
-  for (int l = 0; l < K; ++l) ++s.k[l];
 }
 
 /// The run's bookkeeping in lanes, on the state observe_lanes left, before the advance: the

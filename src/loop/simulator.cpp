@@ -8,6 +8,7 @@
 
 #include "maths/elementary.hpp"
 #include "loop/loop_internal.hpp"
+#include "loop/observe_kernel.hpp"
 #include "maths/step_kernel.hpp"
 #include "loop/path_kernel.hpp"
 #include "loop/rendered.hpp"
@@ -29,11 +30,11 @@ std::optional<Rejection> check_frame_with(const Measurement& m, const Simulation
   const FrameTests<double> f = frame_tests_of(
       m.conditioning, Rh, m.z_ratio, similarity_defect_of(r_hat_minus_identity(m.R_hat)),
       o.degenerate_tol, depth_ratio_min, o.depth_ratio_max, o.similarity_tol);
-  if (f.degenerate) return Rejection::degenerate;
-  if (f.not_finite) return Rejection::not_finite;
-  if (f.depth_ratio) return Rejection::depth_ratio;
-  if (f.not_similar) return Rejection::not_similar;
-  return std::nullopt;
+  std::optional<Rejection> why;
+  frame_rejections_of(f, [&why](bool m, Rejection r) {
+    if (m && !why) why = r;
+  });
+  return why;
 }
 }  // namespace
 

@@ -101,16 +101,22 @@ inline bool any_lane(int m) { return m != 0; }
 inline bool all_lanes(int m) { return m != 0; }
 inline double lane_abs(double x) { return __builtin_fabs(x); }
 
-/// a and not b, for masks: a & ~b (lane masks are all ones or zeros, scalar ones 0 or 1).
+/// a and not b, for masks: a & ~b (lane masks are all ones or zeros, scalar ones bool or 0 and 1).
 template <class M>
 inline M and_not(const M& a, const M& b) {
-  return a & ~b;
+  if constexpr (std::is_same_v<M, bool>)
+    return a && !b;
+  else
+    return a & ~b;
 }
 inline int and_not(int a, int b) { return a & ~b; }
 /// Neither a nor b, for masks.
 template <class M>
 inline M neither(const M& a, const M& b) {
-  return ~(a | b);
+  if constexpr (std::is_same_v<M, bool>)
+    return !(a || b);
+  else
+    return ~(a | b);
 }
 inline int neither(int a, int b) { return !(a | b); }
 
