@@ -1,10 +1,12 @@
 #include <catch2/catch.hpp>
 #include <cmath>
+#include <cstring>
 #include <limits>
 #include <random>
 #include <vector>
 
 #include "loop/loop_internal.hpp"
+#include "test_util.hpp"
 #include "tolerances.hpp"
 #include "vsrobust/conditions.hpp"
 #include "vsrobust/experiment.hpp"
@@ -1113,4 +1115,43 @@ TEST_CASE(
   REQUIRE(p.trajectory.V.back() < kFloorReached);  // the run reached the floor
   CHECK(r.Vp_increase_ratio <= 1.0);
   CHECK(r.Vc_increase_ratio <= 1.0);
+}
+
+TEST_CASE(
+    "advance keeps the held twist's exponential between frames, with the bits of "
+    "computing it every step (the zero-order hold of (38), (41))",
+    "[simulator]") {
+  // A 30 Hz camera at dt = 1 ms holds each command over 33 periods: advance keeps (S, t)
+  // (LoopState::held). A second state whose kept exponential is dropped before every advance
+  // computes it every step; both must stay bitwise equal, through new commands at frames, an
+  // extrinsic error, a changed dt and a changed extrinsic error.
+  const Scene scene = paper_scene();
+  const Vector3d g = paper_gains(1);
+  SimulationOptions o;
+  LoopEffects fx;
+  fx.frame_rate_hz = 30;
+  fx.extrinsic_R = Eigen::AngleAxisd(0.035, Vector3d(1, 2, 3).normalized()).toRotationMatrix();
+  fx.extrinsic_t = Vector3d(0.01, -0.02, 0.005);
+  LoopSetup L = make_loop_setup(scene, paper_A_hat(1), Gains{g(0), g(1), g(2)}, o, fx);
+  REQUIRE(L.frame_period_steps == 33);
+  REQUIRE_FALSE(L.extrinsic_exact);
+  LoopState kept = initial_state(L, relative_pose(paper_initial_camera(), scene.desired));
+  LoopState fresh = kept;
+  int reused = 0;
+  for (int k = 0; k < 400; ++k) {
+    if (k == 150) L.options.dt = 0.0005;                               // (the key has dt)
+    if (k == 250) L.effects.extrinsic_t = Vector3d(-0.01, 0.02, 0.0);  // (and the twist moved)
+    REQUIRE_FALSE(observe(L, kept).has_value());
+    REQUIRE_FALSE(observe(L, fresh).has_value());
+    const bool was_valid = kept.held.valid;
+    const LoopState::HeldExponential before = kept.held;
+    advance(L, kept);
+    fresh.held.valid = false;
+    advance(L, fresh);
+    if (was_valid && std::memcmp(before.S, kept.held.S, sizeof before.S) == 0) ++reused;
+    for (int i = 0; i < 9; ++i) REQUIRE(same_bits(kept.R(i), fresh.R(i)));
+    for (int i = 0; i < 3; ++i) REQUIRE(same_bits(kept.x_f(i), fresh.x_f(i)));
+  }
+  CHECK(reused > 350);  // (the frames: 400 / 33 + the two changes, at most ~16 recomputed)
+  CHECK(kept.held.valid);
 }

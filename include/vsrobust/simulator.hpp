@@ -307,6 +307,13 @@ struct LoopState {
   // measurement rendered: the detector's last detections (its seeds at the next frame)
   PixelSet detected_p, detected_p_v;
   bool tracking = false;  // the last frame's detection succeeded (else: search the whole frame)
+  // advance's exponential exp(-xi^ dt) = (S, t) of the camera's twist xi = (v, w) over dt,
+  // kept while a camera slower than the loop holds the command (an exact robot; computed again
+  // when any of v, w, dt has other bits: docs/performance.md, "The held twist's exponential")
+  struct HeldExponential {
+    double S[3][3] = {}, t[3] = {}, v[3] = {}, w[3] = {}, dt = 0;
+    bool valid = false;
+  } held;
 };
 
 /// Observe the state, measure, compute the commands. Returns the terminal status when the

@@ -3,6 +3,7 @@
 #include <Eigen/Eigenvalues>
 #include <algorithm>
 #include <cmath>
+#include <cstring>
 #include <limits>
 #include <type_traits>
 
@@ -599,20 +600,39 @@ void advance(const LoopSetup& L, LoopState& s) {
   // (Without an extrinsic error the products are skipped: R_e = I, t_e = 0 give the same
   // numbers, up to the sign of a zero.)
   const LoopEffects& fx = L.effects;
+  const double dt = L.options.dt;
   const auto move = [&](const Vector3d& v_c, const Vector3d& omega_c) {
     if (L.extrinsic_exact) {
-      pose_update_zoh(s.R, s.x_f, v_c, omega_c, L.options.dt);
+      pose_update_zoh(s.R, s.x_f, v_c, omega_c, dt);
     } else {
       // (step_kernel.hpp, the lanes' code)
       const double vc[3] = {v_c.x(), v_c.y(), v_c.z()},
                    wc[3] = {omega_c.x(), omega_c.y(), omega_c.z()};
       double v[3], w[3];
       extrinsic_twist_of(fx.extrinsic_R, fx.extrinsic_t, vc, wc, v, w);
-      pose_update_zoh(s.R, s.x_f, Vector3d(v[0], v[1], v[2]), Vector3d(w[0], w[1], w[2]),
-                      L.options.dt);
+      pose_update_zoh(s.R, s.x_f, Vector3d(v[0], v[1], v[2]), Vector3d(w[0], w[1], w[2]), dt);
     }
   };
-  if (L.robot_exact) {
+  if (L.robot_exact && L.frame_period_steps > 1) {
+    // A camera slower than the loop: the exponential of the held twist kept between frames
+    // (LoopState::held; the lanes' advance_lanes does the same), the same (S, t) applied as
+    // pose_update_zoh computes (zoh_exp_of, pose_compose: step_kernel.hpp).
+    double v[3] = {s.v.x(), s.v.y(), s.v.z()}, w[3] = {s.omega.x(), s.omega.y(), s.omega.z()};
+    if (!L.extrinsic_exact) {
+      const double vc[3] = {v[0], v[1], v[2]}, wc[3] = {w[0], w[1], w[2]};
+      extrinsic_twist_of(fx.extrinsic_R, fx.extrinsic_t, vc, wc, v, w);
+    }
+    LoopState::HeldExponential& h = s.held;
+    if (!h.valid || std::memcmp(h.v, v, sizeof v) != 0 || std::memcmp(h.w, w, sizeof w) != 0 ||
+        std::memcmp(&h.dt, &dt, sizeof dt) != 0) {
+      zoh_exp_of(v, w, dt, h.S, h.t);
+      std::memcpy(h.v, v, sizeof v);
+      std::memcpy(h.w, w, sizeof w);
+      h.dt = dt;
+      h.valid = true;
+    }
+    pose_compose<1, 3>(h.S, h.t, s.R.data(), s.x_f.data());  // (column-major)
+  } else if (L.robot_exact) {
     move(s.v, s.omega);
   } else {
     // The robot's velocity loop (robot.hpp): the applied twist over the period behind the held
