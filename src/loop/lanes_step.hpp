@@ -178,37 +178,21 @@ inline void observe_lanes_n(const StepLanesSetup& S, StepLanes<K>& s, int (&stop
   const int n_p = C == 4 ? 4 : S.n_p, n_v = C == 4 ? 4 : S.n_v;
   ProjectedPoints<L, C> P;
   project_points_of(S.A, R, xf, S.x_star, n_p, S.m_v_star, n_v, P);
-  Mask in_front = ~Mask{}, outside{}, at_infinity{};
-  for (int i = 0; i < n_p; ++i) {
-    in_front = in_front & (P.hz[i] > S.depth_min);
-    // (the scalar loop stops at the first point too close: only the lanes still in front
-    // count the rest, as it does)
-    outside = outside | and_not(in_front, in_image_of(P.pu[i], P.pv[i], S.width, S.height));
-    s.pixels[2 * i] = in_front ? P.pu[i] : s.pixels[2 * i];
-    s.pixels[2 * i + 1] = in_front ? P.pv[i] : s.pixels[2 * i + 1];
-  }
+  // The view's checks (observe_kernel.hpp, observe()'s): s.pixels keeps the pinhole projection,
+  // the geometry the pixel errors are taken on; where a lane has a lens, the camera sees the
+  // distorted pixels (the field of view too).
+  Mask in_front, outside, at_infinity, vp_outside;
+  target_checks_of(P, n_p, S.depth_min, S.width, S.height, in_front, outside,
+                   [&](int i, const Mask& m) {
+                     s.pixels[2 * i] = m ? P.pu[i] : s.pixels[2 * i];
+                     s.pixels[2 * i + 1] = m ? P.pv[i] : s.pixels[2 * i + 1];
+                   });
   end(~in_front, Status::depth);
-  for (int i = 0; i < n_v; ++i)
-    at_infinity = at_infinity | at_infinity_of(P.wx[i], P.wy[i], P.wz[i]);
-  // The lens (distort_pixel_of): where a lane has one, the camera sees the distorted pixels (the
-  // field of view too), the vanishing pixels only where none lies at infinity; s.pixels keeps
-  // the pinhole projection, the geometry the pixel errors are taken on.
-  const Mask lens_on = ~lens_zero_of(s.lens);
-  if (any_lane(lens_on)) {
-    const CameraEntries<double> A{S.A[0], S.A[1], S.A[2], S.A[4], S.A[5]};
-    const Mask vp_on = and_not(lens_on, at_infinity);
-    Mask lens_outside{};
-    for (int i = 0; i < n_p; ++i) {
-      distort_pixel_of(A, s.lens, lens_on, P.pu[i], P.pv[i], P.pz[i]);
-      lens_outside = lens_outside | ~in_image_of(P.pu[i], P.pv[i], S.width, S.height);
-    }
-    for (int i = 0; i < n_v; ++i) distort_pixel_of(A, s.lens, vp_on, P.vu[i], P.vv[i], P.vz[i]);
-    outside = lens_on ? lens_outside : outside;
-  }
-  Mask vp_outside{};
-  for (int i = 0; i < n_v; ++i)
-    vp_outside =
-        vp_outside | neither(at_infinity, in_image_of(P.vu[i], P.vv[i], S.width, S.height));
+  const CameraEntries<double> A{S.A[0], S.A[1], S.A[2], S.A[4], S.A[5]};
+  view_checks_of(
+      P, n_p, n_v, S.width, S.height, s.lens,
+      [&](const Mask& on, L& u, L& v, L& z) { distort_pixel_of(A, s.lens, on, u, v, z); }, outside,
+      at_infinity, vp_outside);
   for (int l = 0; l < K; ++l)
     if (status[l] < 0) {
       s.targets_outside[l] = outside[l];

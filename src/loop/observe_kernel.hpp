@@ -1,13 +1,61 @@
 // observe()'s decisions written once for the scalar loop (observe, simulator.cpp) and the lanes
-// (observe_lanes_n, lanes_step.hpp), over the number type of step_kernel.hpp's stages: the order
-// of a frame's rejections. In an unnamed namespace, calling nothing: it is compiled with -mavx2
-// too (lanes_avx2.cpp; ctest lanes_avx2_internal).
+// (observe_lanes_n, lanes_step.hpp), over the number type of step_kernel.hpp's stages: the checks
+// of the true view and the order of a frame's rejections. In an unnamed namespace, calling nothing:
+// it is compiled with -mavx2 too (lanes_avx2.cpp; ctest lanes_avx2_internal).
 #pragma once
 
+#include "maths/lens_kernel.hpp"
 #include "maths/step_kernel.hpp"
 #include "vsrobust/simulator.hpp"
 
 namespace {
+
+/// The target points' depths and field of view, on P's pinhole pixels (ProjectedPoints,
+/// project_points_of): in_front where every target point is deeper than depth_min (else
+/// Status::depth), outside where one in front of the first too close is outside the image (the
+/// scalar loop stops at that point); keep(i, m) is given each point's pixel P.pu[i], P.pv[i]
+/// where m holds (the points before the first too close: the run's true pixels). M is T's mask
+/// (for a double, a bool).
+template <class M, class T, int C, class Keep>
+inline void target_checks_of(const ProjectedPoints<T, C>& P, int n_p, double depth_min,
+                             double width, double height, M& in_front, M& outside,
+                             const Keep& keep) {
+  in_front = lane_not(M{});
+  outside = M{};
+  for (int i = 0; i < n_p; ++i) {
+    in_front = in_front & (P.hz[i] > depth_min);
+    outside = outside | and_not(in_front, in_image_of(P.pu[i], P.pv[i], width, height));
+    keep(i, in_front);
+  }
+}
+
+/// Then the rest of the view: at_infinity where a vanishing point lies at infinity (no frame:
+/// Rejection::degenerate), the lens L where it is not zero (P's pixels distorted in place by
+/// distort(on, u, v, z), distort_pixel_of's, where the mask on holds: the vanishing ones only
+/// where none lies at infinity; outside then of the distorted target pixels), and vp_outside
+/// where a vanishing point not at infinity is outside the image.
+template <class M, class T, int C, class LC, class Distort>
+inline void view_checks_of(ProjectedPoints<T, C>& P, int n_p, int n_v, double width, double height,
+                           const LensCoefficients<LC>& L, const Distort& distort, M& outside,
+                           M& at_infinity, M& vp_outside) {
+  at_infinity = M{};
+  for (int i = 0; i < n_v; ++i)
+    at_infinity = at_infinity | at_infinity_of(P.wx[i], P.wy[i], P.wz[i]);
+  const M lens_on = lane_not(lens_zero_of(L));
+  if (any_lane(lens_on)) {
+    const M vp_on = and_not(lens_on, at_infinity);
+    M lens_outside{};
+    for (int i = 0; i < n_p; ++i) {
+      distort(lens_on, P.pu[i], P.pv[i], P.pz[i]);
+      lens_outside = lens_outside | lane_not(in_image_of(P.pu[i], P.pv[i], width, height));
+    }
+    for (int i = 0; i < n_v; ++i) distort(vp_on, P.vu[i], P.vv[i], P.vz[i]);
+    outside = lens_on ? lens_outside : outside;
+  }
+  vp_outside = M{};
+  for (int i = 0; i < n_v; ++i)
+    vp_outside = vp_outside | neither(at_infinity, in_image_of(P.vu[i], P.vv[i], width, height));
+}
 
 /// reject(m, why) for a frame's tests f (frame_tests_of) in check_frame's order, the first a
 /// trial meets its Rejection (after a vanishing point at infinity, which the caller rejects

@@ -20,9 +20,6 @@
 namespace vsrobust {
 
 namespace {
-bool in_image(const Vector3d& p, const LoopSetup& L) {
-  return in_image_of(p.x(), p.y(), L.width, L.height) != 0;  // (step_kernel.hpp)
-}
 std::optional<Rejection> check_frame_with(const Measurement& m, const SimulationOptions& o,
                                           double depth_ratio_min) {
   // (step_kernel.hpp, the lanes' code)
@@ -329,29 +326,32 @@ std::optional<Status> observe(const LoopSetup& L, LoopState& s) {
   const int n_p = L.x_star.size(), n_v = L.m_v_star.size();
   PixelSet p(n_p), p_v(n_v);
   s.pixels.resize(n_p);
-  bool outside = false,
-       at_infinity = false;  // a vanishing point at infinity in the image: no frame
-  bool in_front = true;      // false: a target point too close (depth)
-  const auto check_target = [&](int i, double z) {  // target point i, its pixel p[i], depth z
-    in_front = z > o.depth_min_m;
+  // The view's checks (observe_kernel.hpp, the lanes' code): the depths and the field of view
+  // (s.pixels keeps the pinhole projection of the points before the first one too close, the
+  // geometry the errors are taken on), then a vanishing point at infinity (no frame: rejected
+  // below) and the lens (the camera sees the distorted pixels, the field of view too).
+  bool in_front = true, outside = false, at_infinity = false, vp_outside = false;
+  const auto checks = [&](auto& P) {
+    target_checks_of(P, n_p, o.depth_min_m, L.width, L.height, in_front, outside,
+                     [&](int i, bool m) {
+                       if (m) s.pixels[i] = Eigen::Vector2d(P.pu[i], P.pv[i]);
+                     });
     if (!in_front) return;
-    s.pixels[i] = p[i].head<2>();
-    outside = outside || !in_image(p[i], L);
+    view_checks_of(
+        P, n_p, n_v, L.width, L.height,
+        LensCoefficients<double>{fx.lens.k1, fx.lens.k2, fx.lens.p1, fx.lens.p2},
+        [&](bool on, double& u, double& v, double& z) {
+          if (!on) return;
+          const Vector3d d = distort_pixel(L.A, fx.lens, Vector3d(u, v, z));  // (lens.cpp)
+          u = d.x(), v = d.y(), z = d.z();
+        },
+        outside, at_infinity, vp_outside);
+    for (int i = 0; i < n_p; ++i) p[i] << P.pu[i], P.pv[i], P.pz[i];
+    for (int i = 0; i < n_v; ++i) p_v[i] << P.vu[i], P.vv[i], P.vz[i];
   };
   if (L.x_v_star.empty()) {
-    // Vanishing points at infinity (directions m_v*): all the points first (project_points_of,
-    // step_kernel.hpp, the lanes' code), then the checks in the order of the points, the first
-    // target too close ending them (its side effects, s.pixels, those of the points before it).
-    const auto checks = [&](const auto& P) {
-      for (int i = 0; i < n_p && in_front; ++i) {
-        p[i] << P.pu[i], P.pv[i], P.pz[i];
-        check_target(i, P.hz[i]);
-      }
-      for (int i = 0; i < n_v && in_front; ++i) {
-        at_infinity = at_infinity || ::at_infinity_of(P.wx[i], P.wy[i], P.wz[i]) != 0;
-        p_v[i] << P.vu[i], P.vv[i], P.vz[i];
-      }
-    };
+    // Vanishing points at infinity (directions m_v*): project_points_of (step_kernel.hpp, the
+    // lanes' code).
     if (n_p == 4 && n_v == 4) {  // (the paper's: constant bounds, a small frame)
       ProjectedPoints<double, 4> P;
       project_points_of(L.A, s.R, s.x_f, L.x_star, 4, L.m_v_star, 4, P);
@@ -365,37 +365,26 @@ std::optional<Status> observe(const LoopSetup& L, LoopState& s) {
     // Landmarks at a finite distance x_v* (vanishing_distance_m): their images A (R x_v* + x_f).
     const Matrix3d AR = L.A * s.R;
     const Vector3d Ax_f = L.A * s.x_f;
-    for (int i = 0; i < n_p && in_front; ++i) {
+    ProjectedPoints<double, kMaxPoints> P;
+    for (int i = 0; i < n_p; ++i) {
       Vector3d h = Ax_f;
       h.noalias() += AR * L.x_star[i];  // A x_i, x_i = R x_i* + x_f
-      p[i] = h / h.z();                 // (6)
-      check_target(i, h.z());
+      P.hz[i] = h.z();                  // (6)
+      P.pu[i] = h.x() / h.z(), P.pv[i] = h.y() / h.z(), P.pz[i] = h.z() / h.z();
     }
-    for (int i = 0; i < n_v && in_front; ++i) {
+    for (int i = 0; i < n_v; ++i) {
       Vector3d w = Ax_f;
       w.noalias() += AR * L.x_v_star[i];
-      at_infinity = at_infinity || detail::at_infinity_of(w);
-      p_v[i] = w / w.z();
+      P.wx[i] = w.x(), P.wy[i] = w.y(), P.wz[i] = w.z();
+      P.vu[i] = w.x() / w.z(), P.vv[i] = w.y() / w.z(), P.vz[i] = w.z() / w.z();
     }
+    checks(P);
   }
   if (!in_front) return Status::depth;
-  if (!fx.lens.zero()) {
-    // The lens: the camera sees the distorted pixels (the field of view too); s.pixels keeps
-    // the pinhole projection, the geometry the pixel errors are taken on.
-    outside = false;
-    for (int i = 0; i < n_p; ++i) {
-      p[i] = distort_pixel(L.A, fx.lens, p[i]);
-      outside = outside || !in_image(p[i], L);
-    }
-    for (int i = 0; i < n_v && !at_infinity; ++i) p_v[i] = distort_pixel(L.A, fx.lens, p_v[i]);
-  }
-  bool vp_outside = false;
-  for (int i = 0; i < n_v && !at_infinity; ++i) vp_outside = vp_outside || !in_image(p_v[i], L);
   s.targets_outside = outside;
   s.vanishing_outside =
       vp_outside || at_infinity;  // (at infinity is no fov failure: the frame is rejected)
-  outside = outside || vp_outside;
-  if (outside && o.fov == FovPolicy::fail) return Status::fov;
+  if ((outside || vp_outside) && o.fov == FovPolicy::fail) return Status::fov;
 
   // True quaternion (q0 >= 0) and one kept continuous in time for Remark 1's V.
   // (step_kernel.hpp, the lanes' code)
