@@ -1,7 +1,8 @@
 // observe()'s decisions written once for the scalar loop (observe, simulator.cpp) and the lanes
 // (observe_lanes_n, lanes_step.hpp), over the number type of step_kernel.hpp's stages: the checks
-// of the true view and the order of a frame's rejections. In an unnamed namespace, calling nothing:
-// it is compiled with -mavx2 too (lanes_avx2.cpp; ctest lanes_avx2_internal).
+// of the true view and the order of a frame's rejections. In an unnamed namespace, calling only
+// the kernels' headers and its callers' callbacks: it is compiled with -mavx2 too (lanes_avx2.cpp;
+// ctest lanes_avx2_internal).
 #pragma once
 
 #include "maths/lens_kernel.hpp"

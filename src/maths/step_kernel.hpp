@@ -537,10 +537,8 @@ inline void pose_compose(const T (&S)[3][3], const T (&t)[3], T* R, T* x) {
     for (int j = 0; j < 3; ++j) R[RS * i + CS * j] = Rn[i][j];
 }
 
-/// pose_update_zoh (include/vsrobust/geometry.hpp): (R, x_f) <- exp(-xi^ dt) (R, x_f) for the
-/// held twist xi = (v_c, w_c), R as pose_compose's.
-/// Its exponential (S, t) = exp(-xi^ dt), on its own: the lanes keep it while the twist is held
-/// (advance_lanes).
+/// The exponential (S, t) = exp(-xi^ dt) of the held twist xi = (v_c, w_c) over dt, on its own:
+/// advance_lanes and advance() keep it while a slower camera holds the twist.
 template <class T>
 inline void zoh_exp_of(const T (&v_c)[3], const T (&w_c)[3], double dt, T (&S)[3][3], T (&t)[3]) {
   const double mdt = -dt;  // (a double operand of a lane operation is every lane's)
@@ -548,6 +546,8 @@ inline void zoh_exp_of(const T (&v_c)[3], const T (&w_c)[3], double dt, T (&S)[3
   const T v[3] = {mdt * v_c[0], mdt * v_c[1], mdt * v_c[2]};
   se3_exp_of(v, w, S, t);
 }
+/// pose_update_zoh (include/vsrobust/geometry.hpp): (R, x_f) <- exp(-xi^ dt) (R, x_f) for the
+/// held twist xi = (v_c, w_c), R as pose_compose's.
 template <int RS, int CS, class T>
 inline void pose_update_zoh_of(T* R, T* x, const T (&v_c)[3], const T (&w_c)[3], double dt) {
   T S[3][3], t[3];
