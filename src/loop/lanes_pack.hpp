@@ -215,7 +215,7 @@ inline void put_trial(StepLanes<K>& s, int l, const vsrobust::LoopSetup& L,
   for (int k = 0; k < 9; ++k) s.R_e[k][l] = L.effects.extrinsic_R(k / 3, k % 3);
   for (int i = 0; i < 3; ++i) s.t_e[i][l] = L.effects.extrinsic_t(i);
   s.extrinsic[l] = L.extrinsic_exact ? 0 : -1;
-  s.zoh_valid[l] = 0;  // (a new twist: advance_lanes computes its exponential)
+  s.held.valid[l] = 0;  // (a new twist: advance_lanes computes its exponential)
   const int law = lanes_law(L);
   s.axis_angle[l] = law == 1 ? -1 : 0;
   s.theta_u[l] = law == 2 || law == 3 ? law - 1 : 0;

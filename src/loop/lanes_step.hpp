@@ -109,9 +109,7 @@ struct alignas(8 * K) StepLanes {
   // points a lane takes
   Lane<K> pixels[2 * kLanePoints];
   FrameLanes<K> ring[vsrobust::kFrameRing];
-  // advance's exponential of the held twist (S, t) and the command it is of, where zoh_valid
-  Lane<K> zoh_S[3][3], zoh_t[3], zoh_v[3], zoh_w[3];
-  MaskLane<K> zoh_valid;
+  HeldExponentialOf<Lane<K>, MaskLane<K>> held;  // advance_lanes' (held_pose_update_of)
   const void* view[K];  // the trial's DesiredView (detail::homography_of_set: not the type here)
   std::uint64_t noise_seed[K], noise_trial[K];  // NoiseKey
   std::uint64_t period[K];                      // control periods a frame (frame_period_steps)
@@ -473,40 +471,22 @@ inline void observe_lanes(const StepLanesSetup& S, StepLanes<K>& s, int (&stop)[
   observe_lanes_points<K>(S, s, stop);
 }
 
-/// advance() for every lane. Where a lane's camera is slower than the loop, the exponential of
-/// the held twist is kept, and computed again only when the lane's command has changed bits (at
-/// a frame, or a new trial: zoh_valid): between frames every lane moves by the same (S, t), the
-/// bits of computing it each step. (With a frame every step in every lane it is not kept: the
-/// command changes every step, and keeping it made the noise-free sweep ~1 % slower.)
+/// advance() for every lane: where a lane's camera is slower than the loop, with the exponential
+/// of the held twist kept (held_pose_update_of; with a frame every step in every lane the twist
+/// changes every step, and keeping it made the noise-free sweep ~1 % slower).
 template <int K>
 inline void advance_lanes(StepLanes<K>& s, double dt) {
-  using Bits = MaskLane<K>;
-  for (int l = 0; l < K; ++l) ++s.k[l];
-  Lane<K> v[3], w[3];  // the camera's twist: the command, or with an extrinsic error advance's
-  const auto twist = [&] {
-    for (int i = 0; i < 3; ++i) v[i] = s.pose.v[i], w[i] = s.pose.w[i];
-    if (!any_lane(s.extrinsic)) return;
-    Lane<K> ve[3], we[3];
-    extrinsic_twist_of(s.R_e, s.t_e, s.pose.v, s.pose.w, ve, we);
-    for (int i = 0; i < 3; ++i)
-      v[i] = s.extrinsic ? ve[i] : v[i], w[i] = s.extrinsic ? we[i] : w[i];
-  };
   bool held = false;
-  for (int l = 0; l < K; ++l) held = held || s.period[l] != 1;
-  if (!held) {
-    twist();
-    return pose_update_zoh_of<3, 1>(s.pose.R, s.pose.x, v, w, dt);
-  }
-  Bits same = s.zoh_valid;
-  for (int i = 0; i < 3; ++i)
-    same = same & ((Bits)s.pose.v[i] == (Bits)s.zoh_v[i]) & ((Bits)s.pose.w[i] == (Bits)s.zoh_w[i]);
-  if (!all_lanes(same)) {
-    twist();
-    zoh_exp_of(v, w, dt, s.zoh_S, s.zoh_t);
-    for (int i = 0; i < 3; ++i) s.zoh_v[i] = s.pose.v[i], s.zoh_w[i] = s.pose.w[i];
-    s.zoh_valid = ~Bits{};
-  }
-  pose_compose<3, 1>(s.zoh_S, s.zoh_t, s.pose.R, s.pose.x);
+  for (int l = 0; l < K; ++l) ++s.k[l], held = held || s.period[l] != 1;
+  using L = Lane<K>;
+  const auto twist = [&s](const L(&v_c)[3], const L(&w_c)[3], L(&v)[3], L(&w)[3]) {
+    camera_twist_of(s.extrinsic, s.R_e, s.t_e, v_c, w_c, v, w);
+  };
+  if (held)
+    return held_pose_update_of<3, 1>(s.held, s.pose.v, s.pose.w, twist, dt, s.pose.R, s.pose.x);
+  L v[3], w[3];
+  twist(s.pose.v, s.pose.w, v, w);
+  pose_update_zoh_of<3, 1>(s.pose.R, s.pose.x, v, w, dt);
 }
 
 /// The run's bookkeeping in lanes, on the state observe_lanes left, before the advance: the

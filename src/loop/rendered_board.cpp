@@ -75,14 +75,11 @@ RelativePose exposure_pose(const LoopSetup& L, const LoopState& s, double tau) {
   const Vector3d& v_c = L.robot_exact ? s.v : s.v_applied;
   const Vector3d& w_c = L.robot_exact ? s.omega : s.omega_applied;
   RelativePose pose{s.R, s.x_f};
-  if (L.extrinsic_exact) {
-    pose_update_zoh(pose.R, pose.x_f, v_c, w_c, -tau);  // (advance's update, backwards)
-  } else {
-    const double vc[3] = {v_c.x(), v_c.y(), v_c.z()}, wc[3] = {w_c.x(), w_c.y(), w_c.z()};
-    double v[3], w[3];
-    extrinsic_twist_of(L.effects.extrinsic_R, L.effects.extrinsic_t, vc, wc, v, w);
-    pose_update_zoh(pose.R, pose.x_f, Vector3d(v[0], v[1], v[2]), Vector3d(w[0], w[1], w[2]), -tau);
-  }
+  const double vc[3] = {v_c.x(), v_c.y(), v_c.z()}, wc[3] = {w_c.x(), w_c.y(), w_c.z()};
+  double v[3], w[3];
+  camera_twist_of(!L.extrinsic_exact, L.effects.extrinsic_R, L.effects.extrinsic_t, vc, wc, v, w);
+  pose_update_zoh(pose.R, pose.x_f, Vector3d(v[0], v[1], v[2]), Vector3d(w[0], w[1], w[2]),
+                  -tau);  // (advance's update, backwards)
   return pose;
 }
 

@@ -585,56 +585,38 @@ void detail::law_twist_lane(const void* setup, LaneLaw& x) {
 void advance(const LoopSetup& L, LoopState& s) {
   // The command is computed in the frame the controller believes is the camera; with an
   // extrinsic error it acts on a frame rotated by R_e and offset by t_e from it: the camera's
-  // twist is then w = R_e w_c, v = R_e v_c + t_e x (R_e w_c). Zero error: the same numbers.
-  // (Without an extrinsic error the products are skipped: R_e = I, t_e = 0 give the same
-  // numbers, up to the sign of a zero.)
+  // twist is then w = R_e w_c, v = R_e v_c + t_e x (R_e w_c) (camera_twist_of, step_kernel.hpp,
+  // the lanes' code; without an extrinsic error the products are skipped: R_e = I, t_e = 0 give
+  // the same numbers, up to the sign of a zero).
   const LoopEffects& fx = L.effects;
   const double dt = L.options.dt;
-  const auto move = [&](const Vector3d& v_c, const Vector3d& omega_c) {
-    if (L.extrinsic_exact) {
-      pose_update_zoh(s.R, s.x_f, v_c, omega_c, dt);
-    } else {
-      // (step_kernel.hpp, the lanes' code)
-      const double vc[3] = {v_c.x(), v_c.y(), v_c.z()},
-                   wc[3] = {omega_c.x(), omega_c.y(), omega_c.z()};
-      double v[3], w[3];
-      extrinsic_twist_of(fx.extrinsic_R, fx.extrinsic_t, vc, wc, v, w);
-      pose_update_zoh(s.R, s.x_f, Vector3d(v[0], v[1], v[2]), Vector3d(w[0], w[1], w[2]), dt);
-    }
-  };
-  if (L.robot_exact && L.frame_period_steps > 1) {
-    // A camera slower than the loop: the exponential of the held twist kept between frames
-    // (LoopState::held; the lanes' advance_lanes does the same), the same (S, t) applied as
-    // pose_update_zoh computes (zoh_exp_of, pose_compose: step_kernel.hpp).
-    double v[3] = {s.v.x(), s.v.y(), s.v.z()}, w[3] = {s.omega.x(), s.omega.y(), s.omega.z()};
-    if (!L.extrinsic_exact) {
-      const double vc[3] = {v[0], v[1], v[2]}, wc[3] = {w[0], w[1], w[2]};
-      extrinsic_twist_of(fx.extrinsic_R, fx.extrinsic_t, vc, wc, v, w);
-    }
-    LoopState::HeldExponential& h = s.held;
-    if (!h.valid || std::memcmp(h.v, v, sizeof v) != 0 || std::memcmp(h.w, w, sizeof w) != 0 ||
-        std::memcmp(&h.dt, &dt, sizeof dt) != 0) {
-      zoh_exp_of(v, w, dt, h.S, h.t);
-      std::memcpy(h.v, v, sizeof v);
-      std::memcpy(h.w, w, sizeof w);
-      h.dt = dt;
-      h.valid = true;
-    }
-    pose_compose<1, 3>(h.S, h.t, s.R.data(), s.x_f.data());  // (column-major)
-  } else if (L.robot_exact) {
-    move(s.v, s.omega);
-  } else {
+  Vector3d v_c = s.v, w_c = s.omega;
+  if (!L.robot_exact) {
     // The robot's velocity loop (robot.hpp): the applied twist over the period behind the held
     // command, the pose advanced by its mean.
     const Robot& rb = fx.robot;
-    const LagPeriod lin =
-        lag_period(s.v_applied, s.v, rb.time_constant_s, rb.max_accel_mps2, L.options.dt);
-    const LagPeriod ang = lag_period(s.omega_applied, s.omega, rb.time_constant_s,
-                                     rb.max_angular_accel_rps2, L.options.dt);
+    const LagPeriod lin = lag_period(s.v_applied, s.v, rb.time_constant_s, rb.max_accel_mps2, dt);
+    const LagPeriod ang =
+        lag_period(s.omega_applied, s.omega, rb.time_constant_s, rb.max_angular_accel_rps2, dt);
     s.v_applied = lin.end;
     s.omega_applied = ang.end;
     s.accel_limited_steps += lin.limited || ang.limited ? 1 : 0;
-    move(lin.mean, ang.mean);
+    v_c = lin.mean, w_c = ang.mean;
+  }
+  const double vc[3] = {v_c.x(), v_c.y(), v_c.z()}, wc[3] = {w_c.x(), w_c.y(), w_c.z()};
+  double v[3], w[3];
+  camera_twist_of(!L.extrinsic_exact, fx.extrinsic_R, fx.extrinsic_t, vc, wc, v, w);
+  if (L.robot_exact && L.frame_period_steps > 1) {
+    // A camera slower than the loop: the exponential of the held twist kept between frames
+    // (LoopState::held, held_pose_update_of: the lanes' advance_lanes does the same), dt with it.
+    if (std::memcmp(&s.held.dt, &dt, sizeof dt) != 0) s.held.valid = false, s.held.dt = dt;
+    // (the key is the camera's twist: a state may meet another extrinsic error)
+    const auto same = [](const double(&a)[3], const double(&b)[3], double(&r)[3], double(&q)[3]) {
+      for (int i = 0; i < 3; ++i) r[i] = a[i], q[i] = b[i];
+    };
+    held_pose_update_of<1, 3>(s.held, v, w, same, dt, s.R.data(), s.x_f.data());  // (column-major)
+  } else {
+    pose_update_zoh_of<1, 3>(s.R.data(), s.x_f.data(), v, w, dt);  // (pose_update_zoh's)
   }
   ++s.k;
 }

@@ -518,6 +518,18 @@ inline void extrinsic_twist_of(const TR& R_e, const TT& t_e, const T (&v_c)[3], 
   v[2] = rv[2] + (t_e[0] * w[1] - t_e[1] * w[0]);
 }
 
+/// The camera's twist (v, w) of the command (v_c, w_c): the command itself, and where extrinsic
+/// holds (an extrinsic error) extrinsic_twist_of's (advance, advance_lanes, exposure_pose).
+template <class M, class TR, class TT, class T>
+inline void camera_twist_of(const M& extrinsic, const TR& R_e, const TT& t_e, const T (&v_c)[3],
+                            const T (&w_c)[3], T (&v)[3], T (&w)[3]) {
+  for (int i = 0; i < 3; ++i) v[i] = v_c[i], w[i] = w_c[i];
+  if (!any_lane(extrinsic)) return;
+  T ve[3], we[3];
+  extrinsic_twist_of(R_e, t_e, v_c, w_c, ve, we);
+  for (int i = 0; i < 3; ++i) v[i] = extrinsic ? ve[i] : v[i], w[i] = extrinsic ? we[i] : w[i];
+}
+
 /// (R, x) <- (S R, S x + t), R(i, j) at R[RS i + CS j] (row-major: RS = 3, CS = 1; Eigen's
 /// column-major: 1, 3), in Eigen 3.4's order of a fixed 3x3 product (se3_exp_from).
 template <int RS, int CS, class T>
@@ -553,6 +565,39 @@ inline void pose_update_zoh_of(T* R, T* x, const T (&v_c)[3], const T (&w_c)[3],
   T S[3][3], t[3];
   zoh_exp_of(v_c, w_c, dt, S, t);
   pose_compose<RS, CS>(S, t, R, x);
+}
+
+/// The exponential (S, t) of the held twist (v, w), kept (valid where it has been computed):
+/// advance_lanes' (LoopState::HeldExponential is the scalar loop's, with the members' names).
+template <class T, class M>
+struct HeldExponentialOf {
+  T S[3][3], t[3], v[3], w[3];
+  M valid;
+};
+
+/// pose_update_zoh_of of the twist twist(v_c, w_c, v, w) gives for the command (v_c, w_c), with
+/// H's exponential (HeldExponentialOf's members), computed again only where H is not valid or
+/// the command has other bits than H's (then in every lane): while a slower camera holds the
+/// command, the same (S, t) that computing it each step gives. What else the twist depends on
+/// (an extrinsic error, dt) is the caller's to keep: a change makes H not valid.
+template <int RS, int CS, class H, class T, class Twist>
+inline void held_pose_update_of(H& h, const T (&v_c)[3], const T (&w_c)[3], const Twist& twist,
+                                double dt, T* R, T* x) {
+  using U = Bits<T>;
+  const auto same = [](const T& a, const T& b) {
+    return __builtin_bit_cast(U, a) == __builtin_bit_cast(U, b);
+  };
+  auto kept = h.valid;
+  for (int i = 0; i < 3; ++i)
+    kept = lane_and(kept, lane_and(same(v_c[i], h.v[i]), same(w_c[i], h.w[i])));
+  if (!all_lanes(kept)) {
+    T v[3], w[3];
+    twist(v_c, w_c, v, w);
+    zoh_exp_of(v, w, dt, h.S, h.t);
+    for (int i = 0; i < 3; ++i) h.v[i] = v_c[i], h.w[i] = w_c[i];
+    h.valid = lane_not(decltype(h.valid){});
+  }
+  pose_compose<RS, CS>(h.S, h.t, R, x);
 }
 
 // ---------------------------------------------------------------------------------------------
