@@ -590,6 +590,12 @@ void advance(const LoopSetup& L, LoopState& s) {
   // the same numbers, up to the sign of a zero).
   const LoopEffects& fx = L.effects;
   const double dt = L.options.dt;
+  if (L.robot_exact && L.extrinsic_exact && L.frame_period_steps == 1) {
+    // The paper's loop: the held command is the camera's twist, and a new one every step.
+    pose_update_zoh(s.R, s.x_f, s.v, s.omega, dt);
+    ++s.k;
+    return;
+  }
   Vector3d v_c = s.v, w_c = s.omega;
   if (!L.robot_exact) {
     // The robot's velocity loop (robot.hpp): the applied twist over the period behind the held
