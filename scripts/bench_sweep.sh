@@ -4,7 +4,7 @@
 # size at 10 000 and 100 000 trials. Prints a Markdown table at the end.
 #
 # Usage: scripts/bench_sweep.sh [--experiment FILE] [--trials N] [--no-build]
-#                               [--baseline COMMIT [--rounds R]] [--lanes [--rounds R]]
+#                               [--baseline COMMIT [--rounds R] [--count N]] [--lanes [--rounds R]]
 #   --experiment FILE
 #                the experiment file swept (default experiments/order-of-magnitude.json).
 #   --trials N   trials of the two timing runs (default 10000; e.g. 1000 for a quick check).
@@ -21,6 +21,11 @@
 #                base/this for R rounds (default 3).
 #                Prints the medians and the ratios this/base: on a loaded machine only ratios
 #                taken in one run mean anything.
+#   --count N    with --baseline: also each build's instruction count for a sweep of N trials
+#                on 1 thread (valgrind's callgrind; scripts/setup.sh valgrind installs it where
+#                it is missing) and their ratio this/base: whether the code changed, apart from
+#                where it lies (on this host placement alone moves a sweep by up to 10 %:
+#                docs/performance.md, "Code placement").
 #   --lanes      this build's sweep with the SIMD lanes off (VSROBUST_LANES=off: every trial
 #                through simulate()) against on (the widest this processor runs), on 1 and 2
 #                threads, interleaved for R rounds (default 3; off first in odd rounds, on first
@@ -42,6 +47,7 @@ BUILD=1
 BASELINE=""
 LANES_AB=0
 ROUNDS=3
+COUNT=
 while [[ $# -gt 0 ]]; do
   case "$1" in
     --trials)
@@ -59,6 +65,9 @@ while [[ $# -gt 0 ]]; do
       [[ $# -ge 2 ]] || { echo "bench_sweep.sh: --baseline needs a commit" >&2; exit 2; }
       BASELINE="$2"; shift 2 ;;
     --lanes) LANES_AB=1; shift ;;
+    --count)
+      [[ $# -ge 2 && "$2" =~ ^[1-9][0-9]*$ ]] || { echo "bench_sweep.sh: --count needs a positive integer" >&2; exit 2; }
+      COUNT="$2"; shift 2 ;;
     --rounds)
       [[ $# -ge 2 && "$2" =~ ^[1-9][0-9]*$ ]] || { echo "bench_sweep.sh: --rounds needs a positive integer" >&2; exit 2; }
       ROUNDS="$2"; shift 2 ;;
@@ -198,6 +207,25 @@ if [[ -n "$BASELINE" ]]; then
   echo "Base: $CACHE/build/vsrobust, a fresh copy."
   echo
   speedup_table base this
+
+  if [[ -n "$COUNT" ]]; then
+    command -v valgrind >/dev/null || "$ROOT/scripts/setup.sh" valgrind
+    declare -A IR
+    for who in base this; do
+      if [[ $who == base ]]; then B="$BASE_BIN"; else B="$VSROBUST"; fi
+      echo "== $who: instructions of $COUNT trials (callgrind)" >&2
+      valgrind --tool=callgrind --callgrind-out-file="$TMP/cg.$who" "$B" run "$EXPERIMENT" \
+        -o "$TMP/x.h5" --force --quiet --threads 1 --trials "$COUNT" >/dev/null 2>"$TMP/cg.err" ||
+        { echo "bench_sweep.sh: callgrind of the $who build failed:" >&2; cat "$TMP/cg.err" >&2; exit 1; }
+      IR[$who]=$(awk '/^summary:/ { print $2 }' "$TMP/cg.$who")
+    done
+    echo
+    echo "## Instructions of a $COUNT-trial sweep on 1 thread (callgrind)"
+    echo
+    echo "| base | this | this / base |"
+    echo "|---:|---:|---:|"
+    echo "| ${IR[base]} | ${IR[this]} | $(awk -v a="${IR[this]}" -v b="${IR[base]}" 'BEGIN { printf "%.4f", a / b }') |"
+  fi
 
   if [[ -x "$BASE_BENCH" && -x "$THIS_BENCH" ]]; then
     # The benchmarks both builds have, minimum CPU time over the rounds (each round runs base
