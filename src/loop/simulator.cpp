@@ -616,11 +616,11 @@ void advance(const LoopSetup& L, LoopState& s) {
     // A camera slower than the loop: the exponential of the held twist kept between frames
     // (LoopState::held, held_pose_update_of: the lanes' advance_lanes does the same), dt with it.
     if (std::memcmp(&s.held.dt, &dt, sizeof dt) != 0) s.held.valid = false, s.held.dt = dt;
-    // (the key is the camera's twist: a state may meet another extrinsic error)
-    const auto same = [](const double(&a)[3], const double(&b)[3], double(&r)[3], double(&q)[3]) {
+    // (the key is the camera's twist itself: a state may meet another extrinsic error)
+    const auto as_is = [](const double(&a)[3], const double(&b)[3], double(&r)[3], double(&q)[3]) {
       for (int i = 0; i < 3; ++i) r[i] = a[i], q[i] = b[i];
     };
-    held_pose_update_of<1, 3>(s.held, v, w, same, dt, s.R.data(), s.x_f.data());  // (column-major)
+    held_pose_update_of<1, 3>(s.held, v, w, as_is, dt, s.R.data(), s.x_f.data());  // (column-major)
   } else {
     pose_update_zoh_of<1, 3>(s.R.data(), s.x_f.data(), v, w, dt);  // (pose_update_zoh's)
   }
