@@ -37,9 +37,9 @@ inline void pose_update_zoh_lanes(PoseLanes<K>& p, double dt) {
 
 /// The lane functions on plain doubles, for callers in translation units compiled for another
 /// instruction set: the arrays are the lane structures' own memory (entry k of trial l at
-/// k * K + l), in place, aligned to the lane vectors (8 K bytes, 16 K for the homographies'
-/// 2 K lanes). The casts rely on GCC's and Clang's rule that a vector type may alias its
-/// element type (not ISO C++'s: these are their extensions anyway).
+/// k * K + l; the homographies' by pair_entry), in place, aligned to the lane vectors (8 K bytes,
+/// 16 K for an odd K's homographies). The casts rely on GCC's and Clang's rule that a vector type
+/// may alias its element type (not ISO C++'s: these are their extensions anyway).
 template <int K>
 inline void pose_update_zoh_soa(double* state, double dt) {
   // state: R (9 K), x (3 K), v (3 K), w (3 K), as PoseLanes
@@ -48,16 +48,17 @@ inline void pose_update_zoh_soa(double* state, double dt) {
   pose_update_zoh_lanes(*reinterpret_cast<PoseLanes<K>*>(state), dt);
 }
 
-/// HomographyLanes<K> as kHEntries entries of 2 K doubles, in place.
+/// K trials' pairs (StepLanes::pair's layout: pair_entry) in place.
 template <int K>
 inline void homography_4pt_pair_soa(double* h, double tol) {
-  static_assert(sizeof(HomographyLanes<K>) == kHEntries * sizeof(Lane<2 * K>), "the doubles");
-  static_assert(
-      offsetof(HomographyLanes<K>, conditioning_src) == kHConditioningSrc * sizeof(Lane<2 * K>) &&
-          offsetof(HomographyLanes<K>, conditioning) == kHConditioning * sizeof(Lane<2 * K>),
-      "HomographyEntry is the layout");
-  assert(reinterpret_cast<std::uintptr_t>(h) % alignof(HomographyLanes<K>) == 0);
-  homography_4pt_pair_lanes(*reinterpret_cast<HomographyLanes<K>*>(h), tol);
+  using H = HomographyOf<PairLane<K>>;
+  static_assert(sizeof(H) == kHEntries * sizeof(PairLane<K>), "the doubles");
+  static_assert(offsetof(H, conditioning_src) == kHConditioningSrc * sizeof(PairLane<K>) &&
+                    offsetof(H, conditioning) == kHConditioning * sizeof(PairLane<K>),
+                "HomographyEntry is the layout");
+  assert(reinterpret_cast<std::uintptr_t>(h) % alignof(H) == 0);
+  for (int c = 0; c < kPairHalves<K>; ++c)
+    homography_4pt_pair_lanes(reinterpret_cast<H*>(h)[c], tol);
 }
 
 /// R (9 K) to q (4 K).

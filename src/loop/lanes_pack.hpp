@@ -32,24 +32,25 @@ inline void put_pose(double* state, int K, int l, const Matrix3d& R, const Vecto
   put(state, K, l, 15, w);
 }
 
-/// Lane l of homography_4pt_pair_soa's 2 K lanes: the prepared side and the moving points.
+/// Lane l of homography_4pt_pair_soa's 2 K = W lanes (pair_entry): the prepared side and the
+/// moving points.
 inline void put_homography(double* h, int W, int l, const vsrobust::HomographySource& x,
                            const vsrobust::PlanarPoints& y) {
   for (int j = 0; j < 4; ++j) {
-    h[(kHu + j) * W + l] = y.u[j];
-    h[(kHv + j) * W + l] = y.v[j];
+    h[pair_entry(W, kHu + j, l)] = y.u[j];
+    h[pair_entry(W, kHv + j, l)] = y.v[j];
   }
-  put(h, W, l, kHX, x.to_basis);
-  h[kHDetToBasis * W + l] = x.det_to_basis;
-  h[kHConditioningSrc * W + l] = x.conditioning;
+  for (int k = 0; k < 9; ++k) h[pair_entry(W, kHX + k, l)] = x.to_basis(k / 3, k % 3);
+  h[pair_entry(W, kHDetToBasis, l)] = x.det_to_basis;
+  h[pair_entry(W, kHConditioningSrc, l)] = x.conditioning;
 }
 
 /// Lane l's result of homography_4pt_pair_soa.
 inline vsrobust::HomographyEstimate homography_out(const double* h, int W, int l) {
   vsrobust::HomographyEstimate e;
-  for (int k = 0; k < 9; ++k) e.G(k / 3, k % 3) = h[(kHG + k) * W + l];
-  e.det = h[kHDet * W + l];
-  e.conditioning = h[kHConditioning * W + l];
+  for (int k = 0; k < 9; ++k) e.G(k / 3, k % 3) = h[pair_entry(W, kHG + k, l)];
+  e.det = h[pair_entry(W, kHDet, l)];
+  e.conditioning = h[pair_entry(W, kHConditioning, l)];
   return e;
 }
 
@@ -197,9 +198,12 @@ inline void put_trial(StepLanes<K>& s, int l, const vsrobust::LoopSetup& L,
   s.Ai_affine[l] = L.view.A_hat_inv_affine ? 1.0 : 0.0;
   const vsrobust::HomographySource* src[2] = {&L.view.vanishing, &L.view.targets};
   for (int h = 0; h < 2; ++h) {
-    for (int k = 0; k < 9; ++k) s.X[h][k][l] = src[h]->to_basis(k / 3, k % 3);
-    s.det_to_basis[h][l] = src[h]->det_to_basis;
-    s.conditioning_src[h][l] = src[h]->conditioning;
+    constexpr int P = lanes_of<PairLane<K>>();
+    const int m = 2 * l + h;  // (lane m % P of half m / P: StepLanes::pair)
+    HomographyOf<PairLane<K>>& H = s.pair[m / P];
+    for (int k = 0; k < 9; ++k) H.X[k][m % P] = src[h]->to_basis(k / 3, k % 3);
+    H.det_to_basis[m % P] = src[h]->det_to_basis;
+    H.conditioning_src[m % P] = src[h]->conditioning;
   }
   for (int i = 0; i < 3; ++i) s.m_hat_1_star[i][l] = L.view.m_hat_1_star(i);
   s.minus_k_omega[l] = -L.law_gains.k_omega;

@@ -80,11 +80,15 @@ struct alignas(8 * K) StepLanes {
   static_assert(sizeof(Lane<K>) == 8 * K, "a lane vector is its doubles");
   PoseLanes<K> pose;  // R, x_f, and the held commands v, omega
   // the trial's constants: A_hat^-1 (row-major) and whether it is affine (1 or 0,
-  // DesiredView::A_hat_inv_affine); the vanishing (0) and target (1) sides' to_basis
-  // (row-major), det_to_basis and conditioning; m_hat_1*; -K_omega and K_v1 + K_v2; the
-  // saturation of |v_c| and |w_c| (0: none)
-  Lane<K> Ai[9], Ai_affine, X[2][9], det_to_basis[2], conditioning_src[2], m_hat_1_star[3];
+  // DesiredView::A_hat_inv_affine); m_hat_1*; -K_omega and K_v1 + K_v2; the saturation of |v_c|
+  // and |w_c| (0: none)
+  Lane<K> Ai[9], Ai_affine, m_hat_1_star[3];
   Lane<K> minus_k_omega, k_v, v_max, omega_max;
+  // the four-point pairs (homography_4pt_pair_lanes) of trials 0 to K / 2 - 1 and K / 2 to K - 1
+  // (one half of 2 K lanes for an odd K), lanes 2 l and 2 l + 1 of the halves trial l's: the
+  // prepared sides (to_basis, det_to_basis and conditioning, the trial's constants) and the step's
+  // points and results
+  HomographyOf<PairLane<K>> pair[kPairHalves<K>];
   Lane<K> q_cont[4], u_prev[3];
   Lane<K> q[4], q_hat[4], e[3], V, Vp, sign_strength;
   Lane<K> sigma;  // the camera's pixel noise (0: none)
@@ -129,24 +133,30 @@ struct alignas(8 * K) StepLanes {
   bool targets_outside[K], vanishing_outside[K];
 };
 
-// (a, b) -> (a0, b0, a1, b1, ...) and back: the pair's lanes 2 t and 2 t + 1 from trial t's.
+// (a, b) -> (a0, b0, a1, b1, ...) in StepLanes::pair's halves, get(h) the member of half h, and
+// back: the pair's lanes from the trials' and the trials' from the pair's.
+template <int K, int C, std::size_t... I>
+inline PairLane<K> zip_half_(const Lane<K>& a, const Lane<K>& b, std::index_sequence<I...>) {
+  constexpr int P = sizeof...(I);
+  return __builtin_shufflevector(a, b, (((C * P + I) % 2) ? K : 0) + (C * P + I) / 2 ...);
+}
+template <int K, class Get>
+inline void zip_lanes(const Lane<K>& a, const Lane<K>& b,
+                      HomographyOf<PairLane<K>> (&H)[kPairHalves<K>], const Get& get) {
+  constexpr auto P = std::make_index_sequence<lanes_of<PairLane<K>>()>{};
+  get(H[0]) = zip_half_<K, 0>(a, b, P);
+  if constexpr (kPairHalves<K> == 2) get(H[1]) = zip_half_<K, 1>(a, b, P);
+}
 template <int K, std::size_t... I>
-inline void zip_lanes_(const Lane<K>& a, const Lane<K>& b, Lane<2 * K>& r,
-                       std::index_sequence<I...>) {
-  r = __builtin_shufflevector(a, b, (I % 2 ? K + I / 2 : I / 2)...);
+inline void unzip_lanes_(const PairLane<K>& h0, const PairLane<K>& h1, Lane<K>& a, Lane<K>& b,
+                         std::index_sequence<I...>) {
+  a = __builtin_shufflevector(h0, h1, (2 * I)...);
+  b = __builtin_shufflevector(h0, h1, (2 * I + 1)...);
 }
-template <int K>
-inline void zip_lanes(const Lane<K>& a, const Lane<K>& b, Lane<2 * K>& r) {
-  zip_lanes_<K>(a, b, r, std::make_index_sequence<2 * K>{});
-}
-template <int K, std::size_t... I>
-inline void unzip_lanes_(const Lane<2 * K>& r, Lane<K>& a, Lane<K>& b, std::index_sequence<I...>) {
-  a = __builtin_shufflevector(r, r, (2 * I)...);
-  b = __builtin_shufflevector(r, r, (2 * I + 1)...);
-}
-template <int K>
-inline void unzip_lanes(const Lane<2 * K>& r, Lane<K>& a, Lane<K>& b) {
-  unzip_lanes_<K>(r, a, b, std::make_index_sequence<K>{});
+template <int K, class Get>
+inline void unzip_lanes(HomographyOf<PairLane<K>> (&H)[kPairHalves<K>], const Get& get, Lane<K>& a,
+                        Lane<K>& b) {
+  unzip_lanes_<K>(get(H[0]), get(H[kPairHalves<K> - 1]), a, b, std::make_index_sequence<K>{});
 }
 
 /// observe() for every lane, of C points of each set at most: C = 4, the paper's four and four
@@ -302,9 +312,9 @@ inline void observe_lanes_n(const StepLanesSetup& S, StepLanes<K>& s, int (&stop
   L yu[2][C], yv[2][C];  // [0] vanishing, [1] targets
   L Gv[9], Gp[9], det_v, cond_v, cond_p;
   if constexpr (C == 4) {
-    // The paper's four and four, minimal: both sets at once (lane 2 t of the pair: trial t's
-    // vanishing points, lane 2 t + 1 its target points).
-    HomographyLanes<K> H;
+    // The paper's four and four, minimal: both sets at once, in two halves of the trials (lane
+    // 2 t of a half: trial t's vanishing points, lane 2 t + 1 its target points).
+    HomographyOf<PairLane<K>>(&H)[kPairHalves<K>] = s.pair;
     Mask unit_z = s.Ai_affine == 1.0;
     for (int i = 0; i < 4; ++i) unit_z = unit_z & (vz[i] == 1.0) & (pz[i] == 1.0);
     for (int i = 0; i < 4; ++i) {
@@ -314,18 +324,20 @@ inline void observe_lanes_n(const StepLanesSetup& S, StepLanes<K>& s, int (&stop
     // (a loop of its own: zipped in the loop above, GCC 12 built each pair through the stack
     // from two 8-byte stores, a failed store-to-load forwarding each: BM_LanesStep<2> 1.31x)
     for (int i = 0; i < 4; ++i) {
-      zip_lanes<K>(yu[0][i], yu[1][i], H.u[i]);
-      zip_lanes<K>(yv[0][i], yv[1][i], H.v[i]);
+      zip_lanes<K>(
+          yu[0][i], yu[1][i], H, [i](auto& h) -> auto& { return h.u[i]; });
+      zip_lanes<K>(
+          yv[0][i], yv[1][i], H, [i](auto& h) -> auto& { return h.v[i]; });
     }
-    for (int k = 0; k < 9; ++k) zip_lanes<K>(s.X[0][k], s.X[1][k], H.X[k]);
-    zip_lanes<K>(s.det_to_basis[0], s.det_to_basis[1], H.det_to_basis);
-    zip_lanes<K>(s.conditioning_src[0], s.conditioning_src[1], H.conditioning_src);
-    H.conditioning = Lane<2 * K>{};  // (set lane by lane where the proof does not hold)
-    homography_4pt_pair_lanes<K>(H, S.degenerate_tol);
+    for (HomographyOf<PairLane<K>>& h : H) homography_4pt_pair_lanes(h, S.degenerate_tol);
     L det_p;
-    for (int k = 0; k < 9; ++k) unzip_lanes<K>(H.G[k], Gv[k], Gp[k]);
-    unzip_lanes<K>(H.det, det_v, det_p);
-    unzip_lanes<K>(H.conditioning, cond_v, cond_p);
+    for (int k = 0; k < 9; ++k)
+      unzip_lanes<K>(
+          H, [k](auto& h) -> auto& { return h.G[k]; }, Gv[k], Gp[k]);
+    unzip_lanes<K>(
+        H, [](auto& h) -> auto& { return h.det; }, det_v, det_p);
+    unzip_lanes<K>(
+        H, [](auto& h) -> auto& { return h.conditioning; }, cond_v, cond_p);
   } else {
     // Each set on its own by its method, lane by lane (normalised_points, estimate_set); a
     // lane without a frame keeps zeros.

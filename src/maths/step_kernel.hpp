@@ -379,19 +379,30 @@ inline auto conditioning_at_least(const PlanarBases<L>& b, double tol) {
   return (S >= 1e-30) & (S <= 1e30) & (worst >= 0.0) & (planar_finite(b) == 0.0);
 }
 
-/// The two four-point homographies of a step for K trials in 2 K lanes: lane 2 t + h is
-/// homography h of trial t (h = 0 the vanishing points, 1 the target points). The scalar loop
-/// is K = 1 (homography_4pt_pair, src/maths/homography.cpp). In: the moving points u, v, the
-/// prepared sides' to_basis (row-major), det_to_basis and conditioning. Out: G (row-major), det G,
-/// the conditioning: +inf for a trial where conditioning_at_least proves both of its homographies'
+/// The two four-point homographies of a step for W / 2 trials in the W lanes of L: lane 2 t + h
+/// is homography h of trial t (h = 0 the vanishing points, 1 the target points). The scalar
+/// loop is L = Lane<2> (homography_4pt_pair, src/maths/homography.cpp); the sweep's K lanes
+/// take two of L = Lane<K> (lanes_step.hpp: a vector the processor's width, whose comparisons
+/// GCC 12 does not split into scalars). In: the moving points u, v, the prepared sides'
+/// to_basis (row-major), det_to_basis and conditioning. Out: G (row-major), det G, the
+/// conditioning: +inf for a trial where conditioning_at_least proves both of its homographies'
 /// >= tol and both prepared sides' are (G and det are the same either way, and so is every
 /// decision conditioning >= tol), else min_or_nan(the prepared side's, planar_conditioning).
-template <int K>
-struct HomographyLanes {
-  Lane<2 * K> u[4], v[4], X[9], det_to_basis, conditioning_src;  // in
-  Lane<2 * K> G[9], det, conditioning;                           // out
+template <class L>
+struct HomographyOf {
+  L u[4], v[4], X[9], det_to_basis, conditioning_src;  // in
+  L G[9], det, conditioning;                           // out
 };
-/// Where each member starts, in entries of 2 K doubles (homography_4pt_pair_soa's arrays).
+/// The pairs of K trials, as the sweep's lanes keep them (StepLanes::pair): two halves of K lanes
+/// (one of 2 K for an odd K), so that the vectors are the trials' lane vectors (a Lane<2 K> is
+/// twice the processor's width, and GCC 12 computes the comparisons of such a vector one lane at
+/// a time: the noise-free sweep took 1.3x as long). Lane m = 2 t + h of the 2 K (trial t's
+/// homography h) is lane m % P of half m / P, P = lanes_of<PairLane<K>>().
+template <int K>
+constexpr int kPairHalves = K % 2 == 0 ? 2 : 1;
+template <int K>
+using PairLane = Lane<2 * K / kPairHalves<K>>;
+/// Where each member starts, in entries of P doubles (a half's; homography_4pt_pair_soa's arrays).
 enum HomographyEntry {
   kHu = 0,
   kHv = 4,
@@ -403,11 +414,15 @@ enum HomographyEntry {
   kHConditioning = 29,
   kHEntries = 30
 };
+/// Where entry e (HomographyEntry) of lane m is among the doubles of W = 2 K lanes' halves.
+inline int pair_entry(int W, int e, int m) {
+  const int P = W / 2 % 2 == 0 ? W / 2 : W;
+  return (m / P * kHEntries + e) * P + m % P;
+}
 
-template <int K>
-inline void homography_4pt_pair_lanes(HomographyLanes<K>& h, double tol) {
-  using L = Lane<2 * K>;
-  constexpr int W = 2 * K;
+template <class L>
+inline void homography_4pt_pair_lanes(HomographyOf<L>& h, double tol) {
+  constexpr int W = lanes_of<L>(), K = W / 2;
   const PlanarBases<L> b = centred_planar_basis(h.u, h.v);
   // proven for a trial where both of its lanes pass
   bool proven[K];
