@@ -211,16 +211,8 @@ inline void observe_lanes_n(const StepLanesSetup& S, StepLanes<K>& s, int (&stop
   // The true quaternion, e, V.
   for (int i = 0; i < 4; ++i) s.q[i] = q_true[i];
   L x1[3];
-  regulation_error_of(q_true, s.q_cont, R, xf, S.x_reg, S.z1_star, S.m1_star, x1, s.e);
-  const L e2 = squared_norm3(s.e);
-  s.V = lyapunov_of(s.q_cont, s.e, S.minus_branch, 2.0);
-  s.Vp = lyapunov_of(s.q_cont, s.e, S.minus_branch, 1.0);
-  {
-    const Mask bad_e = ~(e2 <= S.diverge_e2);
-    const Mask finite = (e2 - e2) == 0.0;
-    end(bad_e & finite, Status::diverged);
-    end(bad_e, Status::numerical);
-  }
+  trial_error_of(q_true, s.q_cont, R, xf, S.x_reg, S.z1_star, S.m1_star, x1, s.e, s.V, s.Vp,
+                 S.minus_branch, S.diverge_e2, end);
 
   // The camera's frame, every period-th step of a lane (between frames the lane holds its
   // command; s.rejected is reset either way), its pixel noise (four draws of two pixels: the
@@ -231,44 +223,35 @@ inline void observe_lanes_n(const StepLanesSetup& S, StepLanes<K>& s, int (&stop
   for (int l = 0; l < K; ++l) {
     if (status[l] >= 0) continue;
     s.rejected[l] = -1;
-    const std::uint64_t period = s.period[l];
-    if (period != 1 && s.k[l] % period != 0) continue;
-    frame[l] = period == 1 ? s.k[l] : s.k[l] / period;
-    take[l] = -1;
+    take[l] = frame_taken(s.k[l], s.period[l], frame[l]) ? -1 : 0;
   }
   if (!any_lane(take)) return finish();
   L(&pu)[C] = P.pu, (&pv)[C] = P.pv, (&pz)[C] = P.pz;
   L(&vu)[C] = P.vu, (&vv)[C] = P.vv, (&vz)[C] = P.vz;
   Mask seen_at_infinity = at_infinity;
   const Mask noisy = take & (s.sigma > 0.0);
+  const auto pixel = [&](int set, int i, int c) __attribute__((always_inline))->L& {
+    return set == 0 ? (c == 0 ? pu : pv)[i] : (c == 0 ? vu : vv)[i];
+  };
   // (the lambdas forced inline: GCC 12 left the first out of line, 4 % of the sweep's time)
   if (any_lane(noisy))  // the uniforms of each lane's counters, the normals in lanes
     pixel_noise_of<L>(
         n_p, n_v,
         [&](int D, int j, L(&n)[4]) __attribute__((always_inline)) {
-          L uniform[4];
-          for (int c = 0; c < 4; ++c) uniform[c] = L{} + 0.5;  // (a lane without noise: any)
-          for (int l = 0; l < K; ++l) {
-            if (!noisy[l]) continue;
-            const auto draw =
-                vsrobust::uniform4(s.noise_seed[l], s.noise_trial[l], vsrobust::Stream::kPixelNoise,
-                                   pixel_noise_counter(s.k[l], D, j));
-            double d[4];
-            __builtin_memcpy(d, &draw, sizeof d);  // (no inline library function here)
-            for (int c = 0; c < 4; ++c) uniform[c][l] = d[c];
-          }
-          box_muller_of(uniform, n);  // (normal4's)
+          normal4_of<L>(
+              noisy,
+              [&](int l, double(&u)[4]) __attribute__((always_inline)) {
+                const auto draw = vsrobust::uniform4(s.noise_seed[l], s.noise_trial[l],
+                                                     vsrobust::Stream::kPixelNoise,
+                                                     pixel_noise_counter(s.k[l], D, j));
+                __builtin_memcpy(u, &draw, sizeof u);  // (no inline library function here)
+              },
+              n);
         },
-        [&](int set, int i, int c) __attribute__((always_inline))->L &
-            { return set == 0 ? (c == 0 ? pu : pv)[i] : (c == 0 ? vu : vv)[i]; },
+        pixel,
         [&](L & x, const L& n)
             __attribute__((always_inline)) { x = noisy ? L(x + s.sigma * n) : x; });
-  if (S.quantize) {
-    for (int i = 0; i < n_p; ++i)
-      pu[i] = take ? quantized(pu[i]) : pu[i], pv[i] = take ? quantized(pv[i]) : pv[i];
-    for (int i = 0; i < n_v; ++i)
-      vu[i] = take ? quantized(vu[i]) : vu[i], vv[i] = take ? quantized(vv[i]) : vv[i];
-  }
+  if (S.quantize) quantize_pixels_of(n_p, n_v, take, pixel);
   // The controller's correction (undistort_pixel_of) where a lane's estimate has a lens: the
   // target pixels, and the vanishing pixels where none lies at infinity.
   const Mask hat_on = take & ~lens_zero_of(s.lens_hat);
@@ -280,31 +263,30 @@ inline void observe_lanes_n(const StepLanesSetup& S, StepLanes<K>& s, int (&stop
       undistort_pixel_of(s.A_hat, s.lens_hat, vp_hat_on, vu[i], vv[i], vz[i]);
   }
   for (int l = 0; l < K; ++l) {
-    if (!take[l]) continue;
-    const int latency = s.latency[l];
-    if (latency == 0) continue;
-    FrameLanes<K>& now = s.ring[frame[l] % vsrobust::kFrameRing];
-    for (int i = 0; i < n_p; ++i)
-      now.p[i][0][l] = pu[i][l], now.p[i][1][l] = pv[i][l], now.p[i][2][l] = pz[i][l];
-    for (int i = 0; i < n_v; ++i) {
-      Lane<K>(&x)[3] = now.p[n_p + i];
-      x[0][l] = vu[i][l], x[1][l] = vv[i][l], x[2][l] = vz[i][l];
-    }
-    now.at_infinity[l] = at_infinity[l];
-    const auto lag = static_cast<std::uint64_t>(latency);
-    if (frame[l] < lag) {  // no image old enough yet: wait, with a zero command
-      take[l] = 0;
-      for (int i = 0; i < 3; ++i) s.pose.v[i][l] = s.pose.w[i][l] = 0.0;
-      continue;
-    }
-    const FrameLanes<K>& seen = s.ring[(frame[l] - lag) % vsrobust::kFrameRing];
-    for (int i = 0; i < n_p; ++i)
-      pu[i][l] = seen.p[i][0][l], pv[i][l] = seen.p[i][1][l], pz[i][l] = seen.p[i][2][l];
-    for (int i = 0; i < n_v; ++i) {
-      const Lane<K>(&x)[3] = seen.p[n_p + i];
-      vu[i][l] = x[0][l], vv[i][l] = x[1][l], vz[i][l] = x[2][l];
-    }
-    seen_at_infinity[l] = seen.at_infinity[l];
+    if (!take[l] || s.latency[l] == 0) continue;
+    const auto put = [&](std::uint64_t slot) {
+      FrameLanes<K>& now = s.ring[slot];
+      for (int i = 0; i < n_p; ++i)
+        now.p[i][0][l] = pu[i][l], now.p[i][1][l] = pv[i][l], now.p[i][2][l] = pz[i][l];
+      for (int i = 0; i < n_v; ++i) {
+        Lane<K>(&x)[3] = now.p[n_p + i];
+        x[0][l] = vu[i][l], x[1][l] = vv[i][l], x[2][l] = vz[i][l];
+      }
+      now.at_infinity[l] = at_infinity[l];
+    };
+    const auto seen = [&](std::uint64_t slot) {
+      const FrameLanes<K>& was = s.ring[slot];
+      for (int i = 0; i < n_p; ++i)
+        pu[i][l] = was.p[i][0][l], pv[i][l] = was.p[i][1][l], pz[i][l] = was.p[i][2][l];
+      for (int i = 0; i < n_v; ++i) {
+        const Lane<K>(&x)[3] = was.p[n_p + i];
+        vu[i][l] = x[0][l], vv[i][l] = x[1][l], vz[i][l] = x[2][l];
+      }
+      seen_at_infinity[l] = was.at_infinity[l];
+    };
+    if (delayed_frame_of(frame[l], s.latency[l], put, seen)) continue;
+    take[l] = 0;  // no image old enough yet: wait, with a zero command
+    for (int i = 0; i < 3; ++i) s.pose.v[i][l] = s.pose.w[i][l] = 0.0;
   }
   if (!any_lane(take)) return finish();
 

@@ -58,6 +58,44 @@ inline void view_checks_of(ProjectedPoints<T, C>& P, int n_p, int n_v, double wi
     vp_outside = vp_outside | neither(at_infinity, in_image_of(P.vu[i], P.vv[i], width, height));
 }
 
+/// observe()'s error on the true state (the scalar loop's and the lanes'): q_cont, x1 and e of
+/// regulation_error_of, V and V' (lyapunov_of, c = 2 and 1), and end(m, status) where ||e||^2 is
+/// above diverge_e2 (Status::diverged) or not finite (Status::numerical: the first end a trial
+/// meets is its own).
+template <class Q, class QC, class TR, class TX, class TV, class TM, class TO, class TL, class End>
+inline void trial_error_of(const Q& q, QC& q_cont, const TR& R, const TX& xf, const TV& x_reg,
+                           double z1_star, const TM& m1_star, TO& x1, TO& e, TL& V, TL& Vp,
+                           bool minus_branch, double diverge_e2, const End& end) {
+  regulation_error_of(q, q_cont, R, xf, x_reg, z1_star, m1_star, x1, e);
+  const TL e2 = squared_norm3(e);
+  V = lyapunov_of(q_cont, e, minus_branch, 2.0);
+  Vp = lyapunov_of(q_cont, e, minus_branch, 1.0);
+  const auto bad = lane_not(e2 <= diverge_e2);
+  end(lane_and(bad, (e2 - e2) == 0.0), vsrobust::Status::diverged);
+  end(bad, vsrobust::Status::numerical);
+}
+
+/// Whether control step k takes a frame from a camera of period control periods a frame (else
+/// the controller holds its command), and its number: frame = k / period (k at period 1, the
+/// paper's loop, without the 64-bit division).
+inline bool frame_taken(std::uint64_t k, std::uint64_t period, std::uint64_t& frame) {
+  if (period != 1 && k % period != 0) return false;
+  frame = period == 1 ? k : k / period;
+  return true;
+}
+
+/// The latency's ring of kFrameRing slots with lag frames of latency (lag > 0): put(slot) keeps
+/// frame, the one taken now, in its slot; false while no frame is lag old yet (the controller
+/// waits with a zero command), else seen(slot) the slot of the frame it measures, lag ago.
+template <class Put, class Seen>
+inline bool delayed_frame_of(std::uint64_t frame, int lag, const Put& put, const Seen& seen) {
+  const auto L = static_cast<std::uint64_t>(lag);
+  put(frame % vsrobust::kFrameRing);
+  if (frame < L) return false;
+  seen((frame - L) % vsrobust::kFrameRing);
+  return true;
+}
+
 /// reject(m, why) for a frame's tests f (frame_tests_of) in check_frame's order, the first a
 /// trial meets its Rejection (after a vanishing point at infinity, which the caller rejects
 /// first).

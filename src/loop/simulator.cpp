@@ -254,7 +254,9 @@ int add_outliers(PixelSet& p, PixelSet& p_v, double rate, double magnitude_px,
 
 void corrupt_pixels(PixelSet& p, PixelSet& p_v, double sigma_px, bool quantize,
                     const NoiseKey& noise, std::uint64_t step) {
-  if (sigma_px > 0.0)  // (step_kernel.hpp, the lanes' code)
+  // (step_kernel.hpp, the lanes' code)
+  const auto pixel = [&](int set, int i, int c) -> double& { return (set == 0 ? p : p_v)[i](c); };
+  if (sigma_px > 0.0)
     pixel_noise_of<double>(
         p.size(), p_v.size(),
         [&](int D, int j, double(&n)[4]) {
@@ -262,12 +264,8 @@ void corrupt_pixels(PixelSet& p, PixelSet& p_v, double sigma_px, bool quantize,
                                                   pixel_noise_counter(step, D, j));
           for (int c = 0; c < 4; ++c) n[c] = d[c];
         },
-        [&](int set, int i, int c) -> double& { return (set == 0 ? p : p_v)[i](c); },
-        [sigma_px](double& x, double n) { x += sigma_px * n; });
-  if (quantize) {
-    for (auto& x : p) x.x() = quantized(x.x()), x.y() = quantized(x.y());
-    for (auto& x : p_v) x.x() = quantized(x.x()), x.y() = quantized(x.y());
-  }
+        pixel, [sigma_px](double& x, double n) { x += sigma_px * n; });
+  if (quantize) quantize_pixels_of(p.size(), p_v.size(), true, pixel);
 }
 
 Vector3d choose_axis(const QuaternionEstimate& qh, SignPolicy policy, Branch initial_branch,
@@ -390,24 +388,20 @@ std::optional<Status> observe(const LoopSetup& L, LoopState& s) {
   // (step_kernel.hpp, the lanes' code)
   s.q = q_true;
   Vector3d x1;
-  regulation_error_of(q_true, s.q_cont, s.R, s.x_f, L.x_star[L.reg], L.z1_star, L.m1_star, x1, s.e);
-  const bool minus_branch = o.sign == SignPolicy::continuity && o.initial_branch == Branch::minus;
-  s.V = lyapunov_of(s.q_cont, s.e, minus_branch, 2.0);
-  s.Vp = lyapunov_of(s.q_cont, s.e, minus_branch, 1.0);
-  const double e2 = squared_norm3(s.e);  // ||e|| <= diverge_e (sqrt_at_most)
-  if (!(e2 <= L.diverge_e2)) return std::isfinite(e2) ? Status::diverged : Status::numerical;
+  std::optional<Status> stop;
+  trial_error_of(q_true, s.q_cont, s.R, s.x_f, L.x_star[L.reg], L.z1_star, L.m1_star, x1, s.e, s.V,
+                 s.Vp, o.sign == SignPolicy::continuity && o.initial_branch == Branch::minus,
+                 L.diverge_e2, [&stop](bool m, Status st) {  // (||e|| <= diverge_e: sqrt_at_most)
+                   if (m && !stop) stop = st;
+                 });
+  if (stop) return stop;
 
   // The camera delivers a frame every frame_period_steps control periods; the controller
   // then computes a command from the image of latency_frames frames ago and holds it until
   // the next frame (zero-order hold), while the plant moves at dt.
-  const std::uint64_t period = L.frame_period_steps;
   s.rejected.reset();
-  // (A frame every period, the paper's loop, without the 64-bit division.)
-  if (period != 1 && s.k % period != 0) return std::nullopt;  // between frames: hold the command
-  const std::uint64_t frame = period == 1 ? s.k : s.k / period;
-  // Without latency the controller measures this frame at once, and no later step reads it:
-  // it goes into the ring only when it is seen latency_frames frames later.
-  const bool delayed = fx.latency_frames > 0;
+  std::uint64_t frame;  // (observe_kernel.hpp, the lanes' code)
+  if (!frame_taken(s.k, L.frame_period_steps, frame)) return std::nullopt;  // hold the command
   if (o.measurement == MeasurementMode::image) {
     // Gross errors first, then the Gaussian noise and the rounding (docs/outliers.md).
     if (fx.outlier_rate > 0.0)
@@ -435,8 +429,11 @@ std::optional<Status> observe(const LoopSetup& L, LoopState& s) {
     }
   }
   const bool pixels = o.measurement != MeasurementMode::oracle;
-  if (delayed) {
-    Snapshot& now = s.frames[frame % kFrameRing];
+  // Without latency the controller measures this frame at once, and no later step reads it:
+  // it goes into the ring only when it is seen latency_frames frames later.
+  const Snapshot* seen = nullptr;
+  const auto put = [&](std::uint64_t slot) {
+    Snapshot& now = s.frames[slot];
     if (pixels) {
       now.p = p;
       now.p_v = p_v;
@@ -446,15 +443,14 @@ std::optional<Status> observe(const LoopSetup& L, LoopState& s) {
       now.R = s.R;
       now.x1 = x1;
     }
-  }
-  if (frame < static_cast<std::uint64_t>(fx.latency_frames)) {  // no image old enough yet: wait
-    s.v.setZero();
+  };
+  if (fx.latency_frames > 0 &&
+      !delayed_frame_of(frame, fx.latency_frames, put,
+                        [&](std::uint64_t slot) { seen = &s.frames[slot]; })) {
+    s.v.setZero();  // no image old enough yet: wait
     s.omega.setZero();
     return std::nullopt;
   }
-  const Snapshot* seen =
-      delayed ? &s.frames[(frame - static_cast<std::uint64_t>(fx.latency_frames)) % kFrameRing]
-              : nullptr;
 
   // What the controller measures, and whether the frame is physically possible.
   Measurement m;

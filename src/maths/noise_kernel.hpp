@@ -27,4 +27,20 @@ template <class T>
   n[0] = r0 * ca, n[1] = r0 * sa, n[2] = r1 * cb, n[3] = r1 * sb;
 }
 
+/// normal4's normals of every lane of T where on holds, lane l's from the four uniforms
+/// uniform(l, u) puts in u (uniform4's of the lane's own counter): vsrobust::normal4 for a
+/// double, the sweep's lanes' pixel noise for a lane vector (elsewhere the normals of halves).
+template <class T, class M, class Uniform>
+[[gnu::always_inline]] inline void normal4_of(const M& on, const Uniform& uniform, T (&n)[4]) {
+  T u[4];
+  for (int c = 0; c < 4; ++c) u[c] = T{} + 0.5;
+  for (int l = 0; l < lanes_of<T>(); ++l) {
+    if (!lane_get(on, l)) continue;
+    double d[4];
+    uniform(l, d);
+    for (int c = 0; c < 4; ++c) lane_set(u[c], l, d[c]);
+  }
+  box_muller_of(u, n);
+}
+
 }  // namespace

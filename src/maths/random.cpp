@@ -26,10 +26,14 @@ std::array<double, 4> uniform4(std::uint64_t seed, std::uint64_t trial, Stream s
 
 std::array<double, 4> normal4(std::uint64_t seed, std::uint64_t trial, Stream stream,
                               std::uint64_t counter) {
-  const auto draw = uniform4(seed, trial, stream, counter);
-  const double u[4] = {draw[0], draw[1], draw[2], draw[3]};
   double n[4];
-  box_muller_of(u, n);  // (noise_kernel.hpp: the lanes' normals too)
+  normal4_of<double>(  // (noise_kernel.hpp: the lanes' normals too)
+      true,
+      [&](int, double(&u)[4]) {
+        const auto draw = uniform4(seed, trial, stream, counter);
+        for (int c = 0; c < 4; ++c) u[c] = draw[c];
+      },
+      n);
   return {n[0], n[1], n[2], n[3]};
 }
 

@@ -259,6 +259,18 @@ inline T quantized(const T& x) {
   return a < 0x1p52 ? signed_r : x;
 }
 
+/// Both sets' pixels rounded to whole pixels (quantized) where on holds, pixel(set, i, c) as
+/// pixel_noise_of's.
+template <class M, class Pixel>
+inline void quantize_pixels_of(int n_p, int n_v, const M& on, const Pixel& pixel) {
+  for (int set = 0; set < 2; ++set)
+    for (int i = 0; i < (set == 0 ? n_p : n_v); ++i)
+      for (int c = 0; c < 2; ++c) {
+        auto& x = pixel(set, i, c);
+        x = on ? quantized(x) : x;
+      }
+}
+
 // ---------------------------------------------------------------------------------------------
 // The four-point homography pair (include/vsrobust/homography.hpp, homography_4pt_pair).
 
