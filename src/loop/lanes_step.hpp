@@ -74,9 +74,10 @@ struct FrameLanes {
 /// K loop states, one trial a lane: the pose and commands (PoseLanes), what a step observes,
 /// and the per-trial counters.
 /// (alignas: the baseline aligns a vector of four doubles to 16 bytes, AVX2 to 32; every member
-/// is a whole number of vectors, so with the struct aligned to 8 K both lay it out alike.)
+/// is a whole number of vectors, so with the struct aligned to 8 K both lay it out alike; 16 for
+/// K = 1, whose pair is a vector of two.)
 template <int K>
-struct alignas(8 * K) StepLanes {
+struct alignas(K == 1 ? 16 : 8 * K) StepLanes {
   static_assert(sizeof(Lane<K>) == 8 * K, "a lane vector is its doubles");
   PoseLanes<K> pose;  // R, x_f, and the held commands v, omega
   // the trial's constants: A_hat^-1 (row-major) and whether it is affine (1 or 0,
