@@ -304,8 +304,9 @@ inline void observe_lanes_n(const StepLanesSetup& S, StepLanes<K>& s, int (&stop
       normalise_pixel_of(s.Ai, unit_z, vu[i], vv[i], vz[i], yu[0][i], yv[0][i]);
       normalise_pixel_of(s.Ai, unit_z, pu[i], pv[i], pz[i], yu[1][i], yv[1][i]);
     }
-    // (a loop of its own: zipped in the loop above, GCC 12 built each pair through the stack
-    // from two 8-byte stores, a failed store-to-load forwarding each: BM_LanesStep<2> 1.31x)
+    // (a loop of its own: zipped in the loop above into the former single vector of 2 K lanes,
+    // GCC 12 built each pair through the stack from two 8-byte stores, a failed store-to-load
+    // forwarding each: BM_LanesStep<2> 1.31x; not re-measured with the halves)
     for (int i = 0; i < 4; ++i) {
       zip_lanes<K>(
           yu[0][i], yu[1][i], H, [i](auto& h) -> auto& { return h.u[i]; });

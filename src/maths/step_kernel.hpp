@@ -409,11 +409,12 @@ struct HomographyOf {
 /// (one of 2 K for an odd K), so that the vectors are the trials' lane vectors (a Lane<2 K> is
 /// twice the processor's width, and GCC 12 computes the comparisons of such a vector one lane at
 /// a time: the noise-free sweep took 1.3x as long). Lane m = 2 t + h of the 2 K (trial t's
-/// homography h) is lane m % P of half m / P, P = lanes_of<PairLane<K>>().
+/// homography h) is lane m % P of half m / P, P = pair_lanes(K).
+constexpr int pair_lanes(int K) { return K % 2 == 0 ? K : 2 * K; }  // a half's lanes
 template <int K>
-constexpr int kPairHalves = K % 2 == 0 ? 2 : 1;
+constexpr int kPairHalves = 2 * K / pair_lanes(K);
 template <int K>
-using PairLane = Lane<2 * K / kPairHalves<K>>;
+using PairLane = Lane<pair_lanes(K)>;
 /// Where each member starts, in entries of P doubles (a half's; homography_4pt_pair_soa's arrays).
 enum HomographyEntry {
   kHu = 0,
@@ -428,7 +429,7 @@ enum HomographyEntry {
 };
 /// Where entry e (HomographyEntry) of lane m is among the doubles of W = 2 K lanes' halves.
 inline int pair_entry(int W, int e, int m) {
-  const int P = W / 2 % 2 == 0 ? W / 2 : W;
+  const int P = pair_lanes(W / 2);
   return (m / P * kHEntries + e) * P + m % P;
 }
 
