@@ -411,32 +411,20 @@ inline void observe_lanes_n(const StepLanesSetup& S, StepLanes<K>& s, int (&stop
   translation_error_estimate_of(z_ratio, mh1[0], mh1[1], 1.0, s.m_hat_1_star, e_hat);
   linear_velocity_of(s.k_v, e_hat, v);
   // A law with its own callbacks (an image-based or decomposed one, a user's): the scalar law
-  // itself, lane by lane (detail::law_twist_lane, observe()'s detail::law_twist).
-  for (int l = 0; l < K; ++l) {
-    if (!s.callbacks[l] || !good[l]) continue;
-    vsrobust::detail::LaneLaw x;
-    for (int k = 0; k < 9; ++k) x.R_hat[k] = Rh[k][l], x.G_p[k] = Gp[k][l];
-    x.z_ratio = z_ratio[l], x.m_hat_1[0] = mh1[0][l], x.m_hat_1[1] = mh1[1][l];
-    x.conditioning = cond[l];
-    x.q0 = qh.q0[l], x.half_chord = half_chord[l], x.sign_strength = qh.sign_strength[l];
-    for (int i = 0; i < 3; ++i) x.u_plus[i] = up[i][l], x.u[i] = u[i][l];
-    x.h_scale = t_det_v[l] / mu_prime[l];
-    x.n_p = n_p, x.n_v = n_v;
-    for (int i = 0; i < n_p; ++i) x.p[i][0] = pu[i][l], x.p[i][1] = pv[i][l], x.p[i][2] = pz[i][l];
-    for (int i = 0; i < n_v; ++i)
-      x.p_v[i][0] = vu[i][l], x.p_v[i][1] = vv[i][l], x.p_v[i][2] = vz[i][l];
-    x.t = static_cast<double>(s.k[l]) * S.dt;
-    x.decomposed_frames = s.decomposed_frames[l];
-    x.decomposition_switches = s.decomposition_switches[l];
-    for (int i = 0; i < 3; ++i) x.n_selected[i] = s.n_selected[i][l];
-    vsrobust::detail::law_twist_lane(s.setup[l], x);
-    s.decomposed_frames[l] = x.decomposed_frames;
-    s.decomposition_switches[l] = x.decomposition_switches;
-    for (int i = 0; i < 3; ++i) {
-      s.n_selected[i][l] = x.n_selected[i];
-      w[i][l] = x.w[i], v[i][l] = x.v[i];
-    }
-  }
+  // itself, lane by lane on the lanes' arrays (detail::law_twist_lane, observe()'s law_twist).
+  const auto at = [](const L& x) { return reinterpret_cast<const double*>(&x); };
+  vsrobust::detail::LaneLaw x{};
+  x.K = K, x.n_p = n_p, x.n_v = n_v, x.R_hat = at(Rh[0]), x.z_ratio = at(z_ratio),
+  x.m_hat_1 = at(mh1[0]), x.conditioning = at(cond);
+  x.q0 = at(qh.q0), x.half_chord = at(half_chord), x.u_plus = at(up[0]), x.u = at(u[0]);
+  x.sign_strength = at(qh.sign_strength), x.G_p = at(Gp[0]), x.t_det_v = at(t_det_v);
+  x.mu_prime = at(mu_prime), x.p[0] = at(pu[0]), x.p[1] = at(pv[0]), x.p[2] = at(pz[0]);
+  x.p_v[0] = at(vu[0]), x.p_v[1] = at(vv[0]), x.p_v[2] = at(vz[0]), x.k = s.k, x.dt = S.dt;
+  x.decomposed_frames = s.decomposed_frames, x.decomposition_switches = s.decomposition_switches;
+  x.n_selected = s.n_selected[0], x.v = reinterpret_cast<double*>(v);
+  x.w = reinterpret_cast<double*>(w);
+  for (int l = 0; l < K; ++l)
+    if (s.callbacks[l] && good[l]) vsrobust::detail::law_twist_lane(s.setup[l], x, l);
   for (int i = 0; i < 3; ++i) s.q_hat[1 + i] = good ? q_hat_v[i] : s.q_hat[1 + i];
   s.q_hat[0] = good ? qh.q0 : s.q_hat[0];
   s.sign_strength = good ? qh.sign_strength : s.sign_strength;

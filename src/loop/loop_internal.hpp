@@ -48,24 +48,26 @@ Twist law_twist(const LoopSetup& L, const Measurement& m, const QuaternionEstima
                 const Matrix3d& H_hat, std::uint64_t& decomposed_frames,
                 std::uint64_t& decomposition_switches, Vector3d& n_selected);
 
-/// One lane's frame for law_twist, in plain doubles (matrices row-major): the measurement
-/// (m_hat_1* is the setup's), the quaternion estimate, the applied axis u, G_p and the scale
-/// h_scale = t det_v / mu' of H_hat = G_p h_scale, the pixels (u, v, z), t; the decomposition's
-/// counters in and out; the twist out.
+/// The lanes' frames for law_twist, in their own arrays of K lanes (entry j of a quantity for
+/// lane l at j * K + l; matrices row-major): the measurement (m_hat_1 = (u, v, 1); m_hat_1* is
+/// the setup's), the quaternion estimate, the applied axis u, G_p and t det_v, mu' of
+/// H_hat = G_p t det_v / mu', the pixels (u, v, z) of the target points and the vanishing
+/// points, the step k (t = k dt); the decomposition's counters in and out (a lane's at l, n
+/// selected's at i * K + l); the twist out.
 struct LaneLaw {
-  double R_hat[9], z_ratio, m_hat_1[2], conditioning;
-  double q0, half_chord, u_plus[3], sign_strength, u[3];
-  double G_p[9], h_scale;
-  int n_p, n_v;
-  double p[kMaxPoints][3], p_v[kMaxPoints][3];
-  double t;
-  std::uint64_t decomposed_frames, decomposition_switches;
-  double n_selected[3];
-  double v[3], w[3];
+  int K, n_p, n_v;
+  const double *R_hat, *z_ratio, *m_hat_1, *conditioning;
+  const double *q0, *half_chord, *u_plus, *sign_strength, *u;
+  const double *G_p, *t_det_v, *mu_prime;
+  const double *p[3], *p_v[3];
+  const std::uint64_t* k;
+  double dt;
+  std::uint64_t *decomposed_frames, *decomposition_switches;
+  double *n_selected, *v, *w;
 };
 
-/// law_twist for one lane; setup is its `const LoopSetup*` (not the type in the lanes' AVX2
+/// law_twist for lane l of x; setup is its `const LoopSetup*` (not the type in the lanes' AVX2
 /// object: see homography_of_set). Not inline: the AVX2 object calls it by its external name.
-void law_twist_lane(const void* setup, LaneLaw& x);
+void law_twist_lane(const void* setup, const LaneLaw& x, int l);
 
 }  // namespace vsrobust::detail

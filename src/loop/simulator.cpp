@@ -552,30 +552,35 @@ Twist detail::law_twist(const LoopSetup& L, const Measurement& m, const Quaterni
   return twist;
 }
 
-void detail::law_twist_lane(const void* setup, LaneLaw& x) {
+void detail::law_twist_lane(const void* setup, const LaneLaw& x, int l) {
   const LoopSetup& L = *static_cast<const LoopSetup*>(setup);
+  const auto at = [&x, l](const double* a, int j) { return a[j * x.K + l]; };
+  const auto vec = [&](const double* a) { return Vector3d(at(a, 0), at(a, 1), at(a, 2)); };
   Measurement m;
-  for (int k = 0; k < 9; ++k) m.R_hat(k / 3, k % 3) = x.R_hat[k];
-  m.z_ratio = x.z_ratio;
-  m.m_hat_1 = Vector3d(x.m_hat_1[0], x.m_hat_1[1], 1.0);
-  m.m_hat_1_star = L.view.m_hat_1_star;
-  m.conditioning = x.conditioning;
-  QuaternionEstimate qh;
-  qh.q0 = x.q0;
-  qh.half_chord = x.half_chord;
-  qh.u_plus = Vector3d(x.u_plus[0], x.u_plus[1], x.u_plus[2]);
-  qh.sign_strength = x.sign_strength;
-  PixelSet p(x.n_p), p_v(x.n_v);
-  for (int i = 0; i < x.n_p; ++i) p[i] = Vector3d(x.p[i][0], x.p[i][1], x.p[i][2]);
-  for (int i = 0; i < x.n_v; ++i) p_v[i] = Vector3d(x.p_v[i][0], x.p_v[i][1], x.p_v[i][2]);
   Matrix3d G_p;
-  for (int k = 0; k < 9; ++k) G_p(k / 3, k % 3) = x.G_p[k];
-  const Matrix3d H_hat = G_p * x.h_scale;  // (measurement_from's)
-  Vector3d n_selected(x.n_selected[0], x.n_selected[1], x.n_selected[2]);
-  const Twist tw = law_twist(L, m, qh, Vector3d(x.u[0], x.u[1], x.u[2]), x.t, p, p_v, H_hat,
-                             x.decomposed_frames, x.decomposition_switches, n_selected);
-  for (int i = 0; i < 3; ++i)
-    x.v[i] = tw.v(i), x.w[i] = tw.omega(i), x.n_selected[i] = n_selected(i);
+  for (int k = 0; k < 9; ++k)
+    m.R_hat(k / 3, k % 3) = at(x.R_hat, k), G_p(k / 3, k % 3) = at(x.G_p, k);
+  m.z_ratio = at(x.z_ratio, 0);
+  m.m_hat_1 = Vector3d(at(x.m_hat_1, 0), at(x.m_hat_1, 1), 1.0);
+  m.m_hat_1_star = L.view.m_hat_1_star;
+  m.conditioning = at(x.conditioning, 0);
+  QuaternionEstimate qh;
+  qh.q0 = at(x.q0, 0);
+  qh.half_chord = at(x.half_chord, 0);
+  qh.u_plus = vec(x.u_plus);
+  qh.sign_strength = at(x.sign_strength, 0);
+  PixelSet p(x.n_p), p_v(x.n_v);
+  for (int i = 0; i < x.n_p; ++i) p[i] = Vector3d(at(x.p[0], i), at(x.p[1], i), at(x.p[2], i));
+  for (int i = 0; i < x.n_v; ++i)
+    p_v[i] = Vector3d(at(x.p_v[0], i), at(x.p_v[1], i), at(x.p_v[2], i));
+  const Matrix3d H_hat = G_p * (at(x.t_det_v, 0) / at(x.mu_prime, 0));  // (measurement_from's)
+  Vector3d n_selected = vec(x.n_selected);
+  const Twist tw = law_twist(L, m, qh, vec(x.u), static_cast<double>(x.k[l]) * x.dt, p, p_v, H_hat,
+                             x.decomposed_frames[l], x.decomposition_switches[l], n_selected);
+  for (int i = 0; i < 3; ++i) {
+    const int j = i * x.K + l;
+    x.v[j] = tw.v(i), x.w[j] = tw.omega(i), x.n_selected[j] = n_selected(i);
+  }
 }
 
 void advance(const LoopSetup& L, LoopState& s) {
