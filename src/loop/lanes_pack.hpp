@@ -241,9 +241,10 @@ inline void put_trial(StepLanes<K>& s, int l, const vsrobust::LoopSetup& L,
     FrameLanes<K>& r = s.ring[f];
     const int n_p = L.x_star.size(), n_v = L.m_v_star.size();
     const bool taken = x_f.p.size() == n_p && x_f.p_v.size() == n_v;
-    for (int i = 0; i < n_p + n_v; ++i)
-      for (int c = 0; c < 3; ++c)
-        r.p[i][c][l] = taken ? (i < n_p ? x_f.p[i](c) : x_f.p_v[i - n_p](c)) : 0.0;
+    for (int c = 0; c < 3; ++c) {
+      for (int i = 0; i < n_p; ++i) r.p[c][i][l] = taken ? x_f.p[i](c) : 0.0;
+      for (int i = 0; i < n_v; ++i) r.p[3 + c][i][l] = taken ? x_f.p_v[i](c) : 0.0;
+    }
     r.at_infinity[l] = x_f.at_infinity ? -1 : 0;
   }
   for (int k = 0; k < 9; ++k) s.pose.R[k][l] = x.R(k / 3, k % 3);

@@ -63,11 +63,11 @@ struct StepLanesSetup {
 };
 
 /// One camera frame of K trials, as the scalar loop's ring keeps it (Snapshot): the pixels
-/// (u, v, z) after the noise and quantization, p[i] the target i's and p[n_p + i] the vanishing
-/// point i's, and where a vanishing point lay at infinity.
+/// after the noise and quantization, p[c][i] coordinate c (u, v, z) of the target i and
+/// p[3 + c][i] of the vanishing point i, and where a vanishing point lay at infinity.
 template <int K>
 struct FrameLanes {
-  Lane<K> p[2 * kLanePoints][3];
+  Lane<K> p[6][kLanePoints];
   MaskLane<K> at_infinity;
 };
 
@@ -263,28 +263,18 @@ inline void observe_lanes_n(const StepLanesSetup& S, StepLanes<K>& s, int (&stop
     for (int i = 0; i < n_v; ++i)
       undistort_pixel_of(s.A_hat, s.lens_hat, vp_hat_on, vu[i], vv[i], vz[i]);
   }
+  L* const sets[6] = {pu, pv, pz, vu, vv, vz};  // (FrameLanes::p's order)
   for (int l = 0; l < K; ++l) {
     if (!take[l] || s.latency[l] == 0) continue;
-    const auto put = [&](std::uint64_t slot) {
-      FrameLanes<K>& now = s.ring[slot];
-      for (int i = 0; i < n_p; ++i)
-        now.p[i][0][l] = pu[i][l], now.p[i][1][l] = pv[i][l], now.p[i][2][l] = pz[i][l];
-      for (int i = 0; i < n_v; ++i) {
-        Lane<K>(&x)[3] = now.p[n_p + i];
-        x[0][l] = vu[i][l], x[1][l] = vv[i][l], x[2][l] = vz[i][l];
-      }
-      now.at_infinity[l] = at_infinity[l];
+    const auto copy = [&](std::uint64_t slot, bool put) {
+      FrameLanes<K>& f = s.ring[slot];
+      for (int c = 0; c < 6; ++c)
+        for (int i = 0; i < (c < 3 ? n_p : n_v); ++i)
+          put ? void(f.p[c][i][l] = sets[c][i][l]) : void(sets[c][i][l] = f.p[c][i][l]);
+      put ? void(f.at_infinity[l] = at_infinity[l]) : void(seen_at_infinity[l] = f.at_infinity[l]);
     };
-    const auto seen = [&](std::uint64_t slot) {
-      const FrameLanes<K>& was = s.ring[slot];
-      for (int i = 0; i < n_p; ++i)
-        pu[i][l] = was.p[i][0][l], pv[i][l] = was.p[i][1][l], pz[i][l] = was.p[i][2][l];
-      for (int i = 0; i < n_v; ++i) {
-        const Lane<K>(&x)[3] = was.p[n_p + i];
-        vu[i][l] = x[0][l], vv[i][l] = x[1][l], vz[i][l] = x[2][l];
-      }
-      seen_at_infinity[l] = was.at_infinity[l];
-    };
+    const auto put = [&](std::uint64_t slot) { copy(slot, true); };
+    const auto seen = [&](std::uint64_t slot) { copy(slot, false); };
     if (delayed_frame_of(frame[l], s.latency[l], put, seen)) continue;
     take[l] = 0;  // no image old enough yet: wait, with a zero command
     for (int i = 0; i < 3; ++i) s.pose.v[i][l] = s.pose.w[i][l] = 0.0;
