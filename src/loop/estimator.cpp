@@ -139,15 +139,15 @@ HomographyEstimate estimate_set(const DesiredView& view, int set, const PlanarSe
 }  // namespace
 
 void detail::homography_of_set(const void* view_in, int set, const double* u, const double* v,
-                               int n, double (&G)[9], double& det, double& conditioning) {
+                               int n, int K, int l, double* G, double* det, double* conditioning) {
   const DesiredView& view = *static_cast<const DesiredView*>(view_in);
   PlanarSet y;
   y.resize(n);
-  for (int i = 0; i < n; ++i) y[i] = Eigen::Vector2d(u[i], v[i]);
+  for (int i = 0; i < n; ++i) y[i] = Eigen::Vector2d(u[i * K + l], v[i * K + l]);
   const HomographyEstimate h = estimate_set(view, set, y);
-  row_major(h.G, G);
-  det = h.det;
-  conditioning = h.conditioning;
+  for (int k = 0; k < 9; ++k) G[k * K + l] = h.G(k / 3, k % 3);
+  if (det) det[l] = h.det;
+  conditioning[l] = h.conditioning;
 }
 
 PixelSet normalised_pixels(const DesiredView& view, const PixelSet& p) {

@@ -170,6 +170,8 @@ inline void observe_lanes_n(const StepLanesSetup& S, StepLanes<K>& s, int (&stop
   using Mask = MaskLane<K>;
   L(&R)[9] = s.pose.R;
   L(&xf)[3] = s.pose.x;
+  // a lane array as its doubles (entry j of lane l at j * K + l), for the lane-by-lane calls
+  const auto at = [](auto* x) { return reinterpret_cast<double*>(const_cast<L*>(x)); };
   // A lane's status (-1: none; stop at the end, from a local the stores to s cannot alias),
   // the first it meets its own, chosen in lanes.
   Mask status = Mask{} - 1;
@@ -322,18 +324,12 @@ inline void observe_lanes_n(const StepLanesSetup& S, StepLanes<K>& s, int (&stop
       normalise_pixel_of(s.Ai, affine & (vz[i] == 1.0), vu[i], vv[i], vz[i], yu[0][i], yv[0][i]);
     for (int i = 0; i < n_p; ++i)
       normalise_pixel_of(s.Ai, affine & (pz[i] == 1.0), pu[i], pv[i], pz[i], yu[1][i], yv[1][i]);
-    for (int l = 0; l < K; ++l) {
-      if (!take[l] || seen_at_infinity[l]) continue;  // (rejected below)
-      for (int h = 0; h < 2; ++h) {
-        double u[C], v[C], G[9], det, cond;
-        const int n = h == 0 ? n_v : n_p;
-        for (int i = 0; i < n; ++i) u[i] = yu[h][i][l], v[i] = yv[h][i][l];
-        vsrobust::detail::homography_of_set(s.view[l], h, u, v, n, G, det, cond);
-        for (int k = 0; k < 9; ++k) (h == 0 ? Gv : Gp)[k][l] = G[k];
-        (h == 0 ? cond_v : cond_p)[l] = cond;
-        if (h == 0) det_v[l] = det;
-      }
-    }
+    for (int l = 0; l < K; ++l)
+      if (take[l] && !seen_at_infinity[l])  // (else rejected below)
+        for (int h = 0; h < 2; ++h)
+          vsrobust::detail::homography_of_set(
+              s.view[l], h, at(yu[h]), at(yv[h]), h == 0 ? n_v : n_p, K, l, at(h == 0 ? Gv : Gp),
+              h == 0 ? at(&det_v) : nullptr, at(h == 0 ? &cond_v : &cond_p));
   }
   const L cond = ((cond_p != cond_p) | (cond_p < cond_v)) ? cond_p : cond_v;  // min_or_nan
   L Rh[9], z_ratio, t_det_v, mu_prime;  // (H_hat = G_p t_det_v / mu_prime)
@@ -402,17 +398,16 @@ inline void observe_lanes_n(const StepLanesSetup& S, StepLanes<K>& s, int (&stop
   linear_velocity_of(s.k_v, e_hat, v);
   // A law with its own callbacks (an image-based or decomposed one, a user's): the scalar law
   // itself, lane by lane on the lanes' arrays (detail::law_twist_lane, observe()'s law_twist).
-  const auto at = [](const L& x) { return reinterpret_cast<const double*>(&x); };
   vsrobust::detail::LaneLaw x{};
-  x.K = K, x.n_p = n_p, x.n_v = n_v, x.R_hat = at(Rh[0]), x.z_ratio = at(z_ratio),
-  x.m_hat_1 = at(mh1[0]), x.conditioning = at(cond);
-  x.q0 = at(qh.q0), x.half_chord = at(half_chord), x.u_plus = at(up[0]), x.u = at(u[0]);
-  x.sign_strength = at(qh.sign_strength), x.G_p = at(Gp[0]), x.t_det_v = at(t_det_v);
-  x.mu_prime = at(mu_prime), x.p[0] = at(pu[0]), x.p[1] = at(pv[0]), x.p[2] = at(pz[0]);
-  x.p_v[0] = at(vu[0]), x.p_v[1] = at(vv[0]), x.p_v[2] = at(vz[0]), x.k = s.k, x.dt = S.dt;
+  x.K = K, x.n_p = n_p, x.n_v = n_v, x.R_hat = at(Rh), x.z_ratio = at(&z_ratio),
+  x.m_hat_1 = at(mh1), x.conditioning = at(&cond);
+  x.q0 = at(&qh.q0), x.half_chord = at(&half_chord), x.u_plus = at(up), x.u = at(u);
+  x.sign_strength = at(&qh.sign_strength), x.G_p = at(Gp), x.t_det_v = at(&t_det_v);
+  x.mu_prime = at(&mu_prime), x.p[0] = at(pu), x.p[1] = at(pv), x.p[2] = at(pz);
+  x.p_v[0] = at(vu), x.p_v[1] = at(vv), x.p_v[2] = at(vz), x.k = s.k, x.dt = S.dt;
   x.decomposed_frames = s.decomposed_frames, x.decomposition_switches = s.decomposition_switches;
-  x.n_selected = s.n_selected[0], x.v = reinterpret_cast<double*>(v);
-  x.w = reinterpret_cast<double*>(w);
+  x.n_selected = s.n_selected[0], x.v = at(v);
+  x.w = at(w);
   for (int l = 0; l < K; ++l)
     if (s.callbacks[l] && good[l]) vsrobust::detail::law_twist_lane(s.setup[l], x, l);
   for (int i = 0; i < 3; ++i) s.q_hat[1 + i] = good ? q_hat_v[i] : s.q_hat[1 + i];

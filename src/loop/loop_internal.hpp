@@ -31,12 +31,13 @@ int rejected_frame(BadFramePolicy policy, Rejection why, int max_rejected_frames
 /// One set's homography by its method, as measure_image estimates it where the two sets are not
 /// both the paper's four with the minimal solution: set 0 the vanishing points
 /// (view.vanishing_method), 1 the target points (view.targets_method), minimal or dlt, on their
-/// n normalised points (u_i, v_i); G row-major. view is a `const DesiredView*`: the lanes call
-/// it lane by lane, the AVX2 object by its external name and without the type, whose Eigen
-/// members are aligned to 32 bytes there and to 16 in the baseline's objects (UBSan's
+/// n normalised points (u_i, v_i); G row-major; det where it is not null. The arrays are the
+/// lanes' own, of K lanes: entry j of lane l at j * K + l. view is a `const DesiredView*`: the
+/// lanes call it lane by lane, the AVX2 object by its external name and without the type, whose
+/// Eigen members are aligned to 32 bytes there and to 16 in the baseline's objects (UBSan's
 /// alignment check, sanitize.sh).
-void homography_of_set(const void* view, int set, const double* u, const double* v, int n,
-                       double (&G)[9], double& det, double& conditioning);
+void homography_of_set(const void* view, int set, const double* u, const double* v, int n, int K,
+                       int l, double* G, double* det, double* conditioning);
 
 /// The law's twist at a good frame (observe(), SPEC §3): control_commands with the image-based
 /// view of the frame (ImageFrame: the pixels p, p_v it was measured from, m_hat, H_hat) for a
