@@ -17,7 +17,7 @@
 // zero, subnormal, infinite or NaN), detail::theta_u_of (the theta u laws),
 // detail::homography_of_set (a set not the paper's four with the minimal solution, lane by
 // lane), uniform4 (the
-// noise's Philox), detail::rejected_frame (the bad-frame policy) and msun's C functions (the
+// noise's Philox), detail::frame_fate (the bad-frame policy) and msun's C functions (the
 // arguments msun_sincos.hpp and msun_atan.hpp pass on).
 #pragma once
 
@@ -353,22 +353,16 @@ inline void observe_lanes_n(const StepLanesSetup& S, StepLanes<K>& s, int (&stop
   const L &half_chord = qh.half_chord, (&up)[3] = qh.u_plus;
 
   // The frame's fate per lane, then the sign policy and the commands where it is good.
-  const bool fail = S.bad_frame == static_cast<int>(vsrobust::BadFramePolicy::fail);
   Mask good{};
   for (int l = 0; l < K; ++l) {
     if (status[l] >= 0 || !take[l]) continue;
-    if (!bad[l]) {
-      good[l] = -1;
-      s.rejected_run[l] = 0;
-      continue;
-    }
-    if (!fail) s.rejected[l] = static_cast<int>(why[l]);
-    bool zero_l = false;
-    status[l] = vsrobust::detail::rejected_frame(static_cast<vsrobust::BadFramePolicy>(S.bad_frame),
-                                                 static_cast<Rejection>(why[l]),
-                                                 S.max_rejected_frames, s.frames_rejected[l],
-                                                 s.rejected_run[l], s.max_rejected_run[l], zero_l);
-    if (zero_l)
+    bool zero = false;
+    status[l] = vsrobust::detail::frame_fate(static_cast<vsrobust::BadFramePolicy>(S.bad_frame),
+                                             bad[l] ? int(why[l]) : -1, S.max_rejected_frames,
+                                             s.frames_rejected[l], s.rejected_run[l],
+                                             s.max_rejected_run[l], s.rejected[l], zero);
+    good[l] = bad[l] ? 0 : -1;
+    if (zero)
       for (int i = 0; i < 3; ++i) s.pose.v[i][l] = s.pose.w[i][l] = 0.0;
   }
   Mask first;

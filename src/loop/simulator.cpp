@@ -38,12 +38,15 @@ std::optional<Rejection> check_frame_with(const Measurement& m, const Simulation
 
 namespace detail {
 // (step_kernel.hpp's, the lanes' code; tested)
-int rejected_frame(BadFramePolicy policy, Rejection why, int max_rejected_frames,
-                   std::uint64_t& frames_rejected, int& rejected_run, int& max_rejected_run,
-                   bool& zero_command) {
+int frame_fate(BadFramePolicy policy, int why, int max_rejected_frames,
+               std::uint64_t& frames_rejected, int& rejected_run, int& max_rejected_run,
+               int& rejected, bool& zero_command) {
   zero_command = false;
+  if (why < 0) return rejected_run = 0, -1;
   if (policy == BadFramePolicy::fail)
-    return static_cast<int>(why == Rejection::not_finite ? Status::numerical : Status::degenerate);
+    return static_cast<int>(why == static_cast<int>(Rejection::not_finite) ? Status::numerical
+                                                                           : Status::degenerate);
+  rejected = why;
   ++frames_rejected;
   max_rejected_run = std::max(max_rejected_run, ++rejected_run);
   if (rejected_run > max_rejected_frames) return static_cast<int>(Status::lost);
@@ -496,22 +499,17 @@ std::optional<Status> observe(const LoopSetup& L, LoopState& s) {
           L.A_tilde * (R_seen + x_f_seen * L.n_star_over_d_star.transpose()) * L.A_tilde_inv;
     }
   }
-  if (bad) {
-    // fail: the old behaviour, the trial ends; hold: the last command stays; zero: the camera
-    // stops. More than max_rejected_frames in a row: the target is lost (rejected_frame).
-    if (o.bad_frame != BadFramePolicy::fail) s.rejected = bad;
-    bool zero = false;
-    const int end =
-        detail::rejected_frame(o.bad_frame, *bad, o.max_rejected_frames, s.frames_rejected,
-                               s.rejected_run, s.max_rejected_run, zero);
-    if (end >= 0) return static_cast<Status>(end);
-    if (zero) {
-      s.v.setZero();
-      s.omega.setZero();
-    }
-    return std::nullopt;
-  }
-  s.rejected_run = 0;
+  // fail: the old behaviour, the trial ends; hold: the last command stays; zero: the camera
+  // stops. More than max_rejected_frames in a row: the target is lost (frame_fate).
+  int rejected = -1;
+  bool zero = false;
+  const int end =
+      detail::frame_fate(o.bad_frame, bad ? static_cast<int>(*bad) : -1, o.max_rejected_frames,
+                         s.frames_rejected, s.rejected_run, s.max_rejected_run, rejected, zero);
+  if (rejected >= 0) s.rejected = static_cast<Rejection>(rejected);
+  if (end >= 0) return static_cast<Status>(end);
+  if (zero) s.v.setZero(), s.omega.setZero();
+  if (bad) return std::nullopt;
 
   // (28)-(29) with the sign policy of SPEC §3.
   const QuaternionEstimate qh = estimate_quaternion(m.R_hat);
