@@ -16,9 +16,9 @@
 // their external names: detail::inverse_cbrt_special (step_kernel.hpp, a lane whose argument is
 // zero, subnormal, infinite or NaN), detail::theta_u_of (the theta u laws),
 // detail::homography_of_set (a set not the paper's four with the minimal solution, lane by
-// lane), uniform4 (the
-// noise's Philox), detail::frame_fate (the bad-frame policy) and msun's C functions (the
-// arguments msun_sincos.hpp and msun_atan.hpp pass on).
+// lane), detail::law_twist_lane (a law with its own callbacks), uniform4 (the noise's Philox,
+// through observe_kernel.hpp) and msun's C functions (the arguments msun_sincos.hpp and
+// msun_atan.hpp pass on).
 #pragma once
 
 #include <utility>
@@ -232,29 +232,15 @@ inline void observe_lanes_n(const StepLanesSetup& S, StepLanes<K>& s, int (&stop
   L(&pu)[C] = P.pu, (&pv)[C] = P.pv, (&pz)[C] = P.pz;
   L(&vu)[C] = P.vu, (&vv)[C] = P.vv, (&vz)[C] = P.vz;
   Mask seen_at_infinity = at_infinity;
-  const Mask noisy = take & (s.sigma > 0.0);
   const auto pixel = [&](int set, int i, int c) __attribute__((always_inline))->L& {
     return set == 0 ? (c == 0 ? pu : pv)[i] : (c == 0 ? vu : vv)[i];
   };
-  // (the lambdas forced inline: GCC 12 left the first out of line, 4 % of the sweep's time)
-  if (any_lane(noisy))  // the uniforms of each lane's counters, the normals in lanes
-    pixel_noise_of<L>(
-        n_p, n_v,
-        [&](int D, int j, L(&n)[4]) __attribute__((always_inline)) {
-          normal4_of<L>(
-              noisy,
-              [&](int l, double(&u)[4]) __attribute__((always_inline)) {
-                const auto draw = vsrobust::uniform4(s.noise_seed[l], s.noise_trial[l],
-                                                     vsrobust::Stream::kPixelNoise,
-                                                     pixel_noise_counter(s.k[l], D, j));
-                __builtin_memcpy(u, &draw, sizeof u);  // (no inline library function here)
-              },
-              n);
-        },
-        pixel,
-        [&](L & x, const L& n)
-            __attribute__((always_inline)) { x = noisy ? L(x + s.sigma * n) : x; });
-  if (S.quantize) quantize_pixels_of(n_p, n_v, take, pixel);
+  corrupt_pixels_of(
+      n_p, n_v, take, s.sigma, S.quantize,
+      [&s](int l, std::uint64_t& seed, std::uint64_t& trial, std::uint64_t& k) {
+        seed = s.noise_seed[l], trial = s.noise_trial[l], k = s.k[l];
+      },
+      pixel);
   // The controller's correction (undistort_pixel_of) where a lane's estimate has a lens: the
   // target pixels, and the vanishing pixels where none lies at infinity.
   const Mask hat_on = take & ~lens_zero_of(s.lens_hat);
@@ -357,10 +343,10 @@ inline void observe_lanes_n(const StepLanesSetup& S, StepLanes<K>& s, int (&stop
   for (int l = 0; l < K; ++l) {
     if (status[l] >= 0 || !take[l]) continue;
     bool zero = false;
-    status[l] = vsrobust::detail::frame_fate(static_cast<vsrobust::BadFramePolicy>(S.bad_frame),
-                                             bad[l] ? int(why[l]) : -1, S.max_rejected_frames,
-                                             s.frames_rejected[l], s.rejected_run[l],
-                                             s.max_rejected_run[l], s.rejected[l], zero);
+    status[l] =
+        frame_fate_of(static_cast<vsrobust::BadFramePolicy>(S.bad_frame), bad[l] ? int(why[l]) : -1,
+                      S.max_rejected_frames, s.frames_rejected[l], s.rejected_run[l],
+                      s.max_rejected_run[l], s.rejected[l], zero);
     good[l] = bad[l] ? 0 : -1;
     if (zero)
       for (int i = 0; i < 3; ++i) s.pose.v[i][l] = s.pose.w[i][l] = 0.0;

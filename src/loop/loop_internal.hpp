@@ -17,18 +17,6 @@ double inverse_cbrt(double x);
 /// (observe(); simulator.cpp).
 bool at_infinity_of(const Vector3d& w);
 
-/// A frame's fate under the bad-frame policy (SimulationOptions::bad_frame), for observe() and
-/// each lane of the lanes' step alike; why is its Rejection as an int, or -1 for a good frame
-/// (which ends the run of consecutive rejections). A rejected frame: with fail the run ends
-/// (Status::numerical where the frame was not finite, else degenerate); otherwise `rejected` is
-/// why, the frame counts in frames_rejected and in the run of consecutive rejections (and its
-/// longest), more than max_rejected_frames in a row ends the run (lost), and with zero the
-/// command is zeroed (zero_command). Returns the Status that ends the run, as an int, or -1.
-/// (Not inline: the lanes' AVX2 object calls it by its external name.)
-int frame_fate(BadFramePolicy policy, int why, int max_rejected_frames,
-               std::uint64_t& frames_rejected, int& rejected_run, int& max_rejected_run,
-               int& rejected, bool& zero_command);
-
 /// One set's homography by its method, as measure_image estimates it where the two sets are not
 /// both the paper's four with the minimal solution: set 0 the vanishing points
 /// (view.vanishing_method), 1 the target points (view.targets_method), minimal or dlt, on their

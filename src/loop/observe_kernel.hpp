@@ -6,7 +6,9 @@
 #pragma once
 
 #include "maths/lens_kernel.hpp"
+#include "maths/noise_kernel.hpp"
 #include "maths/step_kernel.hpp"
+#include "vsrobust/random.hpp"
 #include "vsrobust/simulator.hpp"
 
 namespace {
@@ -94,6 +96,63 @@ inline bool delayed_frame_of(std::uint64_t frame, int lag, const Put& put, const
   if (frame < L) return false;
   seen((frame - L) % vsrobust::kFrameRing);
   return true;
+}
+
+/// The camera's pixel noise and rounding where on holds (corrupt_pixels and the lanes): where
+/// sigma > 0, sigma times normal4's normals of the trial's counters added to the pixels
+/// (pixel_noise_of, pixel(set, i, c) a coordinate; key(l, seed, trial, k) gives lane l's
+/// NoiseKey and step), then with quantize each pixel rounded to a whole pixel. (The lambdas
+/// forced inline: GCC 12 left the first out of line in the lanes, 4 % of the sweep's time.)
+template <class T, class M, class Key, class Pixel>
+[[gnu::always_inline]] inline void corrupt_pixels_of(int n_p, int n_v, const M& on, const T& sigma,
+                                                     bool quantize, const Key& key,
+                                                     const Pixel& pixel) {
+  const M noisy = lane_and(on, sigma > 0.0);
+  if (any_lane(noisy))
+    pixel_noise_of<T>(
+        n_p, n_v,
+        [&](int D, int j, T(&n)[4]) __attribute__((always_inline)) {
+          normal4_of<T>(
+              noisy,
+              [&](int l, double(&u)[4]) __attribute__((always_inline)) {
+                std::uint64_t seed, trial, k;
+                key(l, seed, trial, k);
+                const auto draw = vsrobust::uniform4(seed, trial, vsrobust::Stream::kPixelNoise,
+                                                     pixel_noise_counter(k, D, j));
+                __builtin_memcpy(u, &draw, sizeof u);  // (no inline library function here)
+              },
+              n);
+        },
+        pixel,
+        [&](T & x, const T& n)
+            __attribute__((always_inline)) { x = noisy ? T(x + sigma * n) : x; });
+  if (quantize) quantize_pixels_of(n_p, n_v, on, pixel);
+}
+
+/// A frame's fate under the bad-frame policy (SimulationOptions::bad_frame), for observe() and
+/// each lane alike; why is its Rejection as an int, or -1 for a good frame (which ends the run of
+/// consecutive rejections). A rejected frame: with fail the run ends (Status::numerical where the
+/// frame was not finite, else degenerate); otherwise `rejected` is why, the frame counts in
+/// frames_rejected and in the run of consecutive rejections (and its longest), more than
+/// max_rejected_frames in a row ends the run (lost), and with zero the command is zeroed
+/// (zero_command). Returns the Status that ends the run, as an int, or -1.
+inline int frame_fate_of(vsrobust::BadFramePolicy policy, int why, int max_rejected_frames,
+                         std::uint64_t& frames_rejected, int& rejected_run, int& max_rejected_run,
+                         int& rejected, bool& zero_command) {
+  using vsrobust::Status;
+  zero_command = false;
+  if (why < 0) return rejected_run = 0, -1;
+  if (policy == vsrobust::BadFramePolicy::fail)
+    return static_cast<int>(why == static_cast<int>(vsrobust::Rejection::not_finite)
+                                ? Status::numerical
+                                : Status::degenerate);
+  rejected = why;
+  ++frames_rejected;
+  ++rejected_run;
+  max_rejected_run = rejected_run < max_rejected_run ? max_rejected_run : rejected_run;
+  if (rejected_run > max_rejected_frames) return static_cast<int>(Status::lost);
+  zero_command = policy == vsrobust::BadFramePolicy::zero;
+  return -1;
 }
 
 /// reject(m, why) for a frame's tests f (frame_tests_of) in check_frame's order, the first a

@@ -38,22 +38,6 @@ std::optional<Rejection> check_frame_with(const Measurement& m, const Simulation
 
 namespace detail {
 // (step_kernel.hpp's, the lanes' code; tested)
-int frame_fate(BadFramePolicy policy, int why, int max_rejected_frames,
-               std::uint64_t& frames_rejected, int& rejected_run, int& max_rejected_run,
-               int& rejected, bool& zero_command) {
-  zero_command = false;
-  if (why < 0) return rejected_run = 0, -1;
-  if (policy == BadFramePolicy::fail)
-    return static_cast<int>(why == static_cast<int>(Rejection::not_finite) ? Status::numerical
-                                                                           : Status::degenerate);
-  rejected = why;
-  ++frames_rejected;
-  max_rejected_run = std::max(max_rejected_run, ++rejected_run);
-  if (rejected_run > max_rejected_frames) return static_cast<int>(Status::lost);
-  zero_command = policy == BadFramePolicy::zero;
-  return -1;
-}
-
 bool at_infinity_of(const Vector3d& w) { return ::at_infinity_of(w.x(), w.y(), w.z()) != 0; }
 }  // namespace detail
 
@@ -257,18 +241,13 @@ int add_outliers(PixelSet& p, PixelSet& p_v, double rate, double magnitude_px,
 
 void corrupt_pixels(PixelSet& p, PixelSet& p_v, double sigma_px, bool quantize,
                     const NoiseKey& noise, std::uint64_t step) {
-  // (step_kernel.hpp, the lanes' code)
-  const auto pixel = [&](int set, int i, int c) -> double& { return (set == 0 ? p : p_v)[i](c); };
-  if (sigma_px > 0.0)
-    pixel_noise_of<double>(
-        p.size(), p_v.size(),
-        [&](int D, int j, double(&n)[4]) {
-          const std::array<double, 4> d = normal4(noise.seed, noise.trial, Stream::kPixelNoise,
-                                                  pixel_noise_counter(step, D, j));
-          for (int c = 0; c < 4; ++c) n[c] = d[c];
-        },
-        pixel, [sigma_px](double& x, double n) { x += sigma_px * n; });
-  if (quantize) quantize_pixels_of(p.size(), p_v.size(), true, pixel);
+  // (observe_kernel.hpp, the lanes' code)
+  corrupt_pixels_of(
+      p.size(), p_v.size(), true, sigma_px, quantize,
+      [&](int, std::uint64_t& seed, std::uint64_t& trial, std::uint64_t& k) {
+        seed = noise.seed, trial = noise.trial, k = step;
+      },
+      [&](int set, int i, int c) -> double& { return (set == 0 ? p : p_v)[i](c); });
 }
 
 Vector3d choose_axis(const QuaternionEstimate& qh, SignPolicy policy, Branch initial_branch,
@@ -500,12 +479,12 @@ std::optional<Status> observe(const LoopSetup& L, LoopState& s) {
     }
   }
   // fail: the old behaviour, the trial ends; hold: the last command stays; zero: the camera
-  // stops. More than max_rejected_frames in a row: the target is lost (frame_fate).
+  // stops. More than max_rejected_frames in a row: the target is lost (frame_fate_of).
   int rejected = -1;
   bool zero = false;
   const int end =
-      detail::frame_fate(o.bad_frame, bad ? static_cast<int>(*bad) : -1, o.max_rejected_frames,
-                         s.frames_rejected, s.rejected_run, s.max_rejected_run, rejected, zero);
+      frame_fate_of(o.bad_frame, bad ? static_cast<int>(*bad) : -1, o.max_rejected_frames,
+                    s.frames_rejected, s.rejected_run, s.max_rejected_run, rejected, zero);
   if (rejected >= 0) s.rejected = static_cast<Rejection>(rejected);
   if (end >= 0) return static_cast<Status>(end);
   if (zero) s.v.setZero(), s.omega.setZero();
