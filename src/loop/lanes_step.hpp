@@ -192,24 +192,21 @@ inline void observe_lanes_n(const StepLanesSetup& S, StepLanes<K>& s, int (&stop
   // The view's checks (observe_kernel.hpp, observe()'s): s.pixels keeps the pinhole projection,
   // the geometry the pixel errors are taken on; where a lane has a lens, the camera sees the
   // distorted pixels (the field of view too).
-  Mask in_front, outside, at_infinity, vp_outside;
-  target_checks_of(P, n_p, S.depth_min, S.width, S.height, in_front, outside,
-                   [&](int i, const Mask& m) {
-                     s.pixels[2 * i] = m ? P.pu[i] : s.pixels[2 * i];
-                     s.pixels[2 * i + 1] = m ? P.pv[i] : s.pixels[2 * i + 1];
-                   });
-  end(~in_front, Status::depth);
+  Mask at_infinity;
   const CameraEntries<double> A{S.A[0], S.A[1], S.A[2], S.A[4], S.A[5]};
-  view_checks_of(
-      P, n_p, n_v, S.width, S.height, s.lens,
-      [&](const Mask& on, L& u, L& v, L& z) { distort_pixel_of(A, s.lens, on, u, v, z); }, outside,
-      at_infinity, vp_outside);
-  for (int l = 0; l < K; ++l)
-    if (status[l] < 0) {
-      s.targets_outside[l] = outside[l];
-      s.vanishing_outside[l] = vp_outside[l] || at_infinity[l];
-    }
-  if (S.fov_fail) end(outside | vp_outside, Status::fov);
+  true_view_of(
+      P, n_p, n_v, S.depth_min, S.width, S.height, s.lens, S.fov_fail,
+      [&](int i, const Mask& m) {
+        s.pixels[2 * i] = m ? P.pu[i] : s.pixels[2 * i];
+        s.pixels[2 * i + 1] = m ? P.pv[i] : s.pixels[2 * i + 1];
+      },
+      [&](const Mask& on, L& u, L& v, L& z) { distort_pixel_of(A, s.lens, on, u, v, z); },
+      [&](const Mask& outside, const Mask& vanishing) {
+        for (int l = 0; l < K; ++l)
+          if (status[l] < 0)
+            s.targets_outside[l] = outside[l], s.vanishing_outside[l] = vanishing[l];
+      },
+      at_infinity, end);
 
   // The true quaternion, e, V.
   for (int i = 0; i < 4; ++i) s.q[i] = q_true[i];

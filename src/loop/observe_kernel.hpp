@@ -60,6 +60,26 @@ inline void view_checks_of(ProjectedPoints<T, C>& P, int n_p, int n_v, double wi
     vp_outside = vp_outside | neither(at_infinity, in_image_of(P.vu[i], P.vv[i], width, height));
 }
 
+/// The whole check of the true view (observe()'s and the lanes'): target_checks_of, end(m,
+/// Status::depth) where a target point is not in front, then (unless no trial is) view_checks_of,
+/// flags(outside, vp_outside or at_infinity) of the trials still running (LoopState's
+/// targets_outside, vanishing_outside), and with fov_fail end(m, Status::fov) where a point is
+/// outside the image (FovPolicy::fail).
+template <class M, class T, int C, class LC, class Keep, class Distort, class Flags, class End>
+inline void true_view_of(ProjectedPoints<T, C>& P, int n_p, int n_v, double depth_min, double width,
+                         double height, const LensCoefficients<LC>& lens, bool fov_fail,
+                         const Keep& keep, const Distort& distort, const Flags& flags,
+                         M& at_infinity, const End& end) {
+  M in_front, outside, vp_outside;
+  at_infinity = M{};
+  target_checks_of(P, n_p, depth_min, width, height, in_front, outside, keep);
+  end(lane_not(in_front), vsrobust::Status::depth);
+  if (!any_lane(in_front)) return;
+  view_checks_of(P, n_p, n_v, width, height, lens, distort, outside, at_infinity, vp_outside);
+  flags(outside, vp_outside | at_infinity);
+  if (fov_fail) end(outside | vp_outside, vsrobust::Status::fov);
+}
+
 /// observe()'s error on the true state (the scalar loop's and the lanes'): q_cont, x1 and e of
 /// regulation_error_of, V and V' (lyapunov_of, c = 2 and 1), and end(m, status) where ||e||^2 is
 /// above diverge_e2 (Status::diverged) or not finite (Status::numerical: the first end a trial

@@ -310,22 +310,29 @@ std::optional<Status> observe(const LoopSetup& L, LoopState& s) {
   // (s.pixels keeps the pinhole projection of the points before the first one too close, the
   // geometry the errors are taken on), then a vanishing point at infinity (no frame: rejected
   // below) and the lens (the camera sees the distorted pixels, the field of view too).
-  bool in_front = true, outside = false, at_infinity = false, vp_outside = false;
+  bool at_infinity = false;
+  std::optional<Status> stop;
+  const auto end = [&stop](bool m, Status st) {  // (the first end a trial meets is its own)
+    if (m && !stop) stop = st;
+  };
   const auto checks = [&](auto& P) {
-    target_checks_of(P, n_p, o.depth_min_m, L.width, L.height, in_front, outside,
-                     [&](int i, bool m) {
-                       if (m) s.pixels[i] = Eigen::Vector2d(P.pu[i], P.pv[i]);
-                     });
-    if (!in_front) return;
-    view_checks_of(
-        P, n_p, n_v, L.width, L.height,
+    true_view_of(
+        P, n_p, n_v, o.depth_min_m, L.width, L.height,
         LensCoefficients<double>{fx.lens.k1, fx.lens.k2, fx.lens.p1, fx.lens.p2},
+        o.fov == FovPolicy::fail,
+        [&](int i, bool m) {
+          if (m) s.pixels[i] = Eigen::Vector2d(P.pu[i], P.pv[i]);
+        },
         [&](bool on, double& u, double& v, double& z) {
           if (!on) return;
           const Vector3d d = distort_pixel(L.A, fx.lens, Vector3d(u, v, z));  // (lens.cpp)
           u = d.x(), v = d.y(), z = d.z();
         },
-        outside, at_infinity, vp_outside);
+        [&](bool outside, bool vanishing) {
+          s.targets_outside = outside;  // (at infinity is no fov failure: rejected below)
+          s.vanishing_outside = vanishing;
+        },
+        at_infinity, end);
     for (int i = 0; i < n_p; ++i) p[i] << P.pu[i], P.pv[i], P.pz[i];
     for (int i = 0; i < n_v; ++i) p_v[i] << P.vu[i], P.vv[i], P.vz[i];
   };
@@ -360,22 +367,15 @@ std::optional<Status> observe(const LoopSetup& L, LoopState& s) {
     }
     checks(P);
   }
-  if (!in_front) return Status::depth;
-  s.targets_outside = outside;
-  s.vanishing_outside =
-      vp_outside || at_infinity;  // (at infinity is no fov failure: the frame is rejected)
-  if ((outside || vp_outside) && o.fov == FovPolicy::fail) return Status::fov;
+  if (stop) return stop;
 
   // True quaternion (q0 >= 0) and one kept continuous in time for Remark 1's V.
   // (step_kernel.hpp, the lanes' code)
   s.q = q_true;
-  Vector3d x1;
-  std::optional<Status> stop;
+  Vector3d x1;  // (||e|| <= diverge_e: sqrt_at_most)
   trial_error_of(q_true, s.q_cont, s.R, s.x_f, L.x_star[L.reg], L.z1_star, L.m1_star, x1, s.e, s.V,
                  s.Vp, o.sign == SignPolicy::continuity && o.initial_branch == Branch::minus,
-                 L.diverge_e2, [&stop](bool m, Status st) {  // (||e|| <= diverge_e: sqrt_at_most)
-                   if (m && !stop) stop = st;
-                 });
+                 L.diverge_e2, end);
   if (stop) return stop;
 
   // The camera delivers a frame every frame_period_steps control periods; the controller
@@ -482,11 +482,11 @@ std::optional<Status> observe(const LoopSetup& L, LoopState& s) {
   // stops. More than max_rejected_frames in a row: the target is lost (frame_fate_of).
   int rejected = -1;
   bool zero = false;
-  const int end =
+  const int fate =
       frame_fate_of(o.bad_frame, bad ? static_cast<int>(*bad) : -1, o.max_rejected_frames,
                     s.frames_rejected, s.rejected_run, s.max_rejected_run, rejected, zero);
   if (rejected >= 0) s.rejected = static_cast<Rejection>(rejected);
-  if (end >= 0) return static_cast<Status>(end);
+  if (fate >= 0) return static_cast<Status>(fate);
   if (zero) s.v.setZero(), s.omega.setZero();
   if (bad) return std::nullopt;
 
