@@ -86,10 +86,11 @@ Eigen::Matrix3d nearest_rotation(const Eigen::Matrix3d& R_hat) {
   return U * svd.matrixV().transpose();
 }
 
-void detail::theta_u_of(const double* R_hat, bool nearest, double* theta_u) {
-  const Eigen::Matrix3d R = Eigen::Map<const Eigen::Matrix<double, 3, 3, Eigen::RowMajor>>(R_hat);
+void detail::theta_u_of(const double* R_hat, int K, int l, bool nearest, double* theta_u) {
+  Eigen::Matrix3d R;
+  for (int k = 0; k < 9; ++k) R(k / 3, k % 3) = R_hat[k * K + l];
   const Vector3d tu = theta_u_visp(nearest ? nearest_rotation(R) : R);
-  for (int i = 0; i < 3; ++i) theta_u[i] = tu(i);
+  for (int i = 0; i < 3; ++i) theta_u[i * K + l] = tu(i);
 }
 
 Vector3d vee_skew_part(const Eigen::Matrix3d& B) {

@@ -336,9 +336,10 @@ inline void observe_lanes_n(const StepLanesSetup& S, StepLanes<K>& s, int (&stop
   const L &half_chord = qh.half_chord, (&up)[3] = qh.u_plus;
 
   // The frame's fate per lane, then the sign policy and the commands where it is good.
-  Mask good{};
+  Mask good{}, first{};
   for (int l = 0; l < K; ++l) {
     if (status[l] >= 0 || !take[l]) continue;
+    first[l] = s.k[l] == 0 ? -1 : 0;
     bool zero = false;
     status[l] =
         frame_fate_of(static_cast<vsrobust::BadFramePolicy>(S.bad_frame), bad[l] ? int(why[l]) : -1,
@@ -348,8 +349,6 @@ inline void observe_lanes_n(const StepLanesSetup& S, StepLanes<K>& s, int (&stop
     if (zero)
       for (int i = 0; i < 3; ++i) s.pose.v[i][l] = s.pose.w[i][l] = 0.0;
   }
-  Mask first;
-  for (int l = 0; l < K; ++l) first[l] = s.k[l] == 0 ? -1 : 0;
   L u[3];
   choose_axis_of(up, qh.sign_strength, S.continuity, S.initial_plus, first, good, s.u_prev, u);
   const L ud = (u[0] * up[0] + u[1] * up[1]) + u[2] * up[2];
@@ -363,14 +362,11 @@ inline void observe_lanes_n(const StepLanesSetup& S, StepLanes<K>& s, int (&stop
     angular_velocity_axis_angle_of(s.minus_k_omega, rotation_angle_of(half_chord, qh.q0), u, w_a);
     for (int i = 0; i < 3; ++i) w[i] = s.axis_angle ? w_a[i] : w[i];
   }
-  for (int l = 0; l < K; ++l) {
-    if (s.theta_u[l] == 0 || !good[l]) continue;
-    double R_hat[9], tu[3];
-    for (int k = 0; k < 9; ++k) R_hat[k] = Rh[k][l];
-    vsrobust::detail::theta_u_of(R_hat, s.theta_u[l] == 2, tu);
-    const double k_omega = -s.minus_k_omega[l];  // (exact)
-    for (int i = 0; i < 3; ++i) w[i][l] = k_omega * tu[i];
-  }
+  for (int l = 0; l < K; ++l)
+    if (s.theta_u[l] != 0 && good[l]) {
+      vsrobust::detail::theta_u_of(at(Rh), K, l, s.theta_u[l] == 2, at(w));
+      for (int i = 0; i < 3; ++i) w[i][l] *= -s.minus_k_omega[l];  // (-(-K_omega): exact)
+    }
   translation_error_estimate_of(z_ratio, mh1[0], mh1[1], 1.0, s.m_hat_1_star, e_hat);
   linear_velocity_of(s.k_v, e_hat, v);
   // A law with its own callbacks (an image-based or decomposed one, a user's): the scalar law

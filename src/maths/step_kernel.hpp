@@ -681,8 +681,8 @@ double inverse_cbrt_special(double x);
 /// theta u = theta_u_visp of R_hat (row-major), or where `nearest` of the rotation nearest it
 /// (nearest_rotation): the rotation feature of the laws axis_angle_thetau and
 /// thetau_orthonormal, omega_c = K_omega theta u (src/loop/controller.cpp; not inline, as
-/// inverse_cbrt_special: the lanes call it lane by lane).
-void theta_u_of(const double* R_hat, bool nearest, double* theta_u);
+/// inverse_cbrt_special: the lanes call it lane by lane, lane l of K, entry j at j * K + l).
+void theta_u_of(const double* R_hat, int K, int l, bool nearest, double* theta_u);
 }  // namespace vsrobust::detail
 namespace {
 
