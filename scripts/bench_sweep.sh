@@ -100,10 +100,13 @@ trap 'rm -rf "$TMP"' EXIT
 # fresh_copy FILE NAME: a new copy of the executable FILE in $TMP, whose path it prints. Every
 # executable is timed as a fresh copy: on a VM that reclaims pages (DAMON pageout), the file of
 # an executable that had sat a while ran the same bytes up to 1.5x slower than a fresh copy of
-# it (docs/performance.md, "The same bytes, 1.5x apart").
+# it, and one fresh copy ran a sweep 1.24x slower than the next (docs/performance.md, "The same
+# bytes, 1.5x apart"): the --baseline rounds each take a new copy of both, so that such a copy
+# is one round of the median's.
 fresh_copy() {
-  cp "$1" "$TMP/$2" && echo "$TMP/$2"
+  cp "$1" "$TMP/$2.new" && mv "$TMP/$2.new" "$TMP/$2" && echo "$TMP/$2"
 }
+VSROBUST_BUILT="$VSROBUST"
 VSROBUST="$(fresh_copy "$VSROBUST" vsrobust)"
 
 # run_sweep LABEL THREADS TRIALS [extra args...]: sets WALL (s), RSS_KB, CPU (user+sys, s).
@@ -190,7 +193,11 @@ if [[ -n "$BASELINE" ]]; then
   for threads in 1 2; do
     for ((r = 1; r <= ROUNDS; ++r)); do
       for who in base this; do
-        if [[ $who == base ]]; then BIN="$BASE_BIN"; else BIN="$VSROBUST"; fi
+        if [[ $who == base ]]; then
+          BIN="$(fresh_copy "$CACHE/build/vsrobust" base_vsrobust)"
+        else
+          BIN="$(fresh_copy "$VSROBUST_BUILT" vsrobust)"
+        fi
         run_sweep "$who, $threads thread(s), round $r" "$threads" "$TRIALS"
         WALLS[$who.$threads]+="$WALL "
         CPUS[$who.$threads]+="$CPU "
@@ -203,8 +210,8 @@ if [[ -n "$BASELINE" ]]; then
   echo "## Sweep timing against ${SHA:0:12}: $(basename "$EXPERIMENT"), $TRIALS trials, $ROUNDS interleaved rounds"
   echo
   echo "Host: $(nproc) CPUs; load average at end: $(cut -d' ' -f1-3 /proc/loadavg)."
-  echo "This: $BUILD_DIR/vsrobust, a fresh copy ($(git -C "$ROOT" rev-parse --short HEAD)$(git -C "$ROOT" diff --quiet HEAD -- src include || echo ', with uncommitted changes'))."
-  echo "Base: $CACHE/build/vsrobust, a fresh copy."
+  echo "This: $BUILD_DIR/vsrobust, a fresh copy each round ($(git -C "$ROOT" rev-parse --short HEAD)$(git -C "$ROOT" diff --quiet HEAD -- src include || echo ', with uncommitted changes'))."
+  echo "Base: $CACHE/build/vsrobust, a fresh copy each round."
   echo
   speedup_table base this
 
@@ -297,6 +304,7 @@ if [[ $LANES_AB -eq 1 ]]; then
       for lanes in $order; do
         env=off
         [[ $lanes == on ]] && env=auto
+        VSROBUST="$(fresh_copy "$VSROBUST_BUILT" vsrobust)"
         VSROBUST_LANES=$env run_sweep "lanes $lanes, $threads thread(s), round $r" "$threads" "$TRIALS"
         WALLS[$lanes.$threads]+="$WALL "
         CPUS[$lanes.$threads]+="$CPU "
@@ -307,7 +315,7 @@ if [[ $LANES_AB -eq 1 ]]; then
   echo "## The SIMD lanes off against on: $(basename "$EXPERIMENT"), $TRIALS trials, $ROUNDS interleaved rounds"
   echo
   echo "Host: $(nproc) CPUs; load average at end: $(cut -d' ' -f1-3 /proc/loadavg)."
-  echo "This: $BUILD_DIR/vsrobust, a fresh copy ($(git -C "$ROOT" rev-parse --short HEAD)$(git -C "$ROOT" diff --quiet HEAD -- src include || echo ', with uncommitted changes'))."
+  echo "This: $BUILD_DIR/vsrobust, a fresh copy each round ($(git -C "$ROOT" rev-parse --short HEAD)$(git -C "$ROOT" diff --quiet HEAD -- src include || echo ', with uncommitted changes'))."
   echo
   speedup_table off on
   exit 0
