@@ -5,6 +5,8 @@
 // ctest lanes_avx2_internal).
 #pragma once
 
+#include <type_traits>
+
 #include "maths/lens_kernel.hpp"
 #include "maths/noise_kernel.hpp"
 #include "maths/step_kernel.hpp"
@@ -122,9 +124,11 @@ inline bool delayed_frame_of(std::uint64_t frame, int lag, const Put& put, const
 /// sigma > 0, sigma times normal4's normals of the trial's counters added to the pixels
 /// (pixel_noise_of, pixel(set, i, c) a coordinate; key(l, seed, trial, k) gives lane l's
 /// NoiseKey and step), then with quantize each pixel rounded to a whole pixel. (The lambdas
-/// forced inline: GCC 12 left the first out of line in the lanes, 4 % of the sweep's time.)
+/// forced inline: GCC 12 left the first out of line in the lanes, 4 % of the sweep's time; on
+/// and sigma by value: a reference to sigma, which the pixels' stores may alias, cost the scalar
+/// BM_StepImageNoise 1.7 %.)
 template <class T, class M, class Key, class Pixel>
-[[gnu::always_inline]] inline void corrupt_pixels_of(int n_p, int n_v, const M& on, const T& sigma,
+[[gnu::always_inline]] inline void corrupt_pixels_of(int n_p, int n_v, const M on, const T sigma,
                                                      bool quantize, const Key& key,
                                                      const Pixel& pixel) {
   const M noisy = lane_and(on, sigma > 0.0);
@@ -132,6 +136,15 @@ template <class T, class M, class Key, class Pixel>
     pixel_noise_of<T>(
         n_p, n_v,
         [&](int D, int j, T(&n)[4]) __attribute__((always_inline)) {
+          if constexpr (std::is_same_v<T,
+                                       double>) {  // (normal4 out of line: inlined, 1.04x the time)
+            std::uint64_t seed, trial, k;
+            key(0, seed, trial, k);
+            const auto d = vsrobust::normal4(seed, trial, vsrobust::Stream::kPixelNoise,
+                                             pixel_noise_counter(k, D, j));
+            for (int c = 0; c < 4; ++c) n[c] = d[c];
+            return;
+          }
           normal4_of<T>(
               noisy,
               [&](int l, double(&u)[4]) __attribute__((always_inline)) {
