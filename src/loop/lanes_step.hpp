@@ -5,10 +5,12 @@
 // quantization, latency, an extrinsic error, any frame rate, any law: the paper's and the
 // axis-angle ones in lanes, one with its own callbacks lane by lane). The step's
 // arithmetic is step_kernel.hpp's, the scalar step's own source, so each lane's state has the
-// scalar step's bits wherever it is not NaN (tests/test_lanes_step.cpp checks it step by step);
-// what is here is the per-lane orchestration: the statuses, the rejections and the bad-frame
-// policy, taken per lane by selection. The sweep's rows come through it (simulate_lanes.cpp);
-// bench_lanes.cpp times it against BM_StepImage.
+// scalar step's bits wherever it is not NaN (tests/test_lanes_step.cpp checks it step by step),
+// and the pieces of observe()'s order it shares with observe() are observe_kernel.hpp's (the
+// view's checks, the noise, the rejections' order, the frame's fate); what is here is the
+// per-lane orchestration: the statuses taken per lane by selection, the pair's lanes and the
+// lane-by-lane calls. The sweep's rows come through it (simulate_lanes.cpp); bench_lanes.cpp
+// times it against BM_StepImage.
 //
 // Like lanes.hpp, everything is in an unnamed namespace and reads plain doubles only
 // (StepLanesSetup, filled by lanes_pack.hpp), so the -mavx2 instantiation calls no inline
