@@ -136,25 +136,25 @@ template <class T, class M, class Key, class Pixel>
     pixel_noise_of<T>(
         n_p, n_v,
         [&](int D, int j, T(&n)[4]) __attribute__((always_inline)) {
-          if constexpr (std::is_same_v<T,
-                                       double>) {  // (normal4 out of line: inlined, 1.04x the time)
+          // (a double's normals by normal4 itself, out of line: inlined, 1.04x the time)
+          if constexpr (std::is_same_v<T, double>) {
             std::uint64_t seed, trial, k;
             key(0, seed, trial, k);
             const auto d = vsrobust::normal4(seed, trial, vsrobust::Stream::kPixelNoise,
                                              pixel_noise_counter(k, D, j));
             for (int c = 0; c < 4; ++c) n[c] = d[c];
-            return;
+          } else {
+            normal4_of<T>(
+                noisy,
+                [&](int l, double(&u)[4]) __attribute__((always_inline)) {
+                  std::uint64_t seed, trial, k;
+                  key(l, seed, trial, k);
+                  const auto draw = vsrobust::uniform4(seed, trial, vsrobust::Stream::kPixelNoise,
+                                                       pixel_noise_counter(k, D, j));
+                  __builtin_memcpy(u, &draw, sizeof u);  // (no inline library function here)
+                },
+                n);
           }
-          normal4_of<T>(
-              noisy,
-              [&](int l, double(&u)[4]) __attribute__((always_inline)) {
-                std::uint64_t seed, trial, k;
-                key(l, seed, trial, k);
-                const auto draw = vsrobust::uniform4(seed, trial, vsrobust::Stream::kPixelNoise,
-                                                     pixel_noise_counter(k, D, j));
-                __builtin_memcpy(u, &draw, sizeof u);  // (no inline library function here)
-              },
-              n);
         },
         pixel,
         [&](T & x, const T& n)
