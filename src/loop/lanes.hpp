@@ -1,8 +1,8 @@
 // The pose's lanes (PoseLanes) and three stages on plain doubles (the *_soa functions, for the
 // benchmark, the test and lanes_avx2.cpp): pose_update_zoh, quaternion_from_rotation and
-// homography_4pt_pair (on 2 K lanes). Their arithmetic is step_kernel.hpp's, the scalar code's
-// own source, so each lane's result has the scalar one's bits wherever it is not NaN (a NaN's
-// sign and payload depend on which operand the compiler puts first); tests/test_lanes.cpp
+// homography_4pt_pair (both sets' in K lanes each). Their arithmetic is step_kernel.hpp's, the
+// scalar code's own source, so each lane's result has the scalar one's bits wherever it is not NaN
+// (a NaN's sign and payload depend on which operand the compiler puts first); tests/test_lanes.cpp
 // checks it lane by lane, bench_lanes.cpp times them. lanes_step.hpp builds the whole step.
 //
 // Everything is in an unnamed namespace: the header is compiled twice, for the build's
@@ -37,8 +37,8 @@ inline void pose_update_zoh_lanes(PoseLanes<K>& p, double dt) {
 
 /// The lane functions on plain doubles, for callers in translation units compiled for another
 /// instruction set: the arrays are the lane structures' own memory (entry k of trial l at
-/// k * K + l; the homographies' by pair_entry), in place, aligned to the lane vectors (8 K bytes,
-/// 16 K for an odd K's homographies). The casts rely on GCC's and Clang's rule that a vector type
+/// k * K + l; the homographies' by pair_entry), in place, aligned to the lane vectors (8 K
+/// bytes). The casts rely on GCC's and Clang's rule that a vector type
 /// may alias its element type (not ISO C++'s: these are their extensions anyway).
 template <int K>
 inline void pose_update_zoh_soa(double* state, double dt) {
@@ -48,17 +48,16 @@ inline void pose_update_zoh_soa(double* state, double dt) {
   pose_update_zoh_lanes(*reinterpret_cast<PoseLanes<K>*>(state), dt);
 }
 
-/// K trials' pairs (StepLanes::pair's layout: pair_entry) in place.
+/// K trials' two homographies (StepLanes::H's layout: pair_entry) in place.
 template <int K>
 inline void homography_4pt_pair_soa(double* h, double tol) {
-  using H = HomographyOf<PairLane<K>>;
-  static_assert(sizeof(H) == kHEntries * sizeof(PairLane<K>), "the doubles");
-  static_assert(offsetof(H, conditioning_src) == kHConditioningSrc * sizeof(PairLane<K>) &&
-                    offsetof(H, conditioning) == kHConditioning * sizeof(PairLane<K>),
+  using H = HomographyOf<Lane<K>>;
+  static_assert(sizeof(H) == kHEntries * sizeof(Lane<K>), "the doubles");
+  static_assert(offsetof(H, conditioning_src) == kHConditioningSrc * sizeof(Lane<K>) &&
+                    offsetof(H, conditioning) == kHConditioning * sizeof(Lane<K>),
                 "HomographyEntry is the layout");
   assert(reinterpret_cast<std::uintptr_t>(h) % alignof(H) == 0);
-  for (int c = 0; c < kPairHalves<K>; ++c)
-    homography_4pt_pair_lanes(reinterpret_cast<H*>(h)[c], tol);
+  homography_4pt_pair_lanes<2>(*reinterpret_cast<H(*)[2]>(h), tol);
 }
 
 /// R (9 K) to q (4 K).

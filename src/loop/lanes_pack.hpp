@@ -32,7 +32,7 @@ inline void put_pose(double* state, int K, int l, const Matrix3d& R, const Vecto
   put(state, K, l, 15, w);
 }
 
-/// Lane l of homography_4pt_pair_soa's 2 K = W lanes (pair_entry, StepLanes::pair's layout too):
+/// Homography l of homography_4pt_pair_soa's W = 2 K (pair_entry, StepLanes::H's layout too):
 /// the prepared side, and the moving points.
 inline void put_prepared(double* h, int W, int l, const vsrobust::HomographySource& x) {
   for (int k = 0; k < 9; ++k) h[pair_entry(W, kHX + k, l)] = x.to_basis(k / 3, k % 3);
@@ -199,10 +199,10 @@ inline void put_trial(StepLanes<K>& s, int l, const vsrobust::LoopSetup& L,
                       const vsrobust::LoopState& x) {
   for (int k = 0; k < 9; ++k) s.Ai[k][l] = L.view.A_hat_inv(k / 3, k % 3);
   s.Ai_affine[l] = L.view.A_hat_inv_affine ? 1.0 : 0.0;
-  // (the pair's halves are homography_4pt_pair_soa's doubles: lane 2 l + h trial l's set h)
-  static_assert(sizeof(s.pair) == kHEntries * 2 * K * sizeof(double), "the pair is its doubles");
-  put_prepared(reinterpret_cast<double*>(s.pair), 2 * K, 2 * l, L.view.vanishing);
-  put_prepared(reinterpret_cast<double*>(s.pair), 2 * K, 2 * l + 1, L.view.targets);
+  // (the homographies are homography_4pt_pair_soa's doubles: pair_entry 2 l + h trial l's set h)
+  static_assert(sizeof(s.H) == kHEntries * 2 * K * sizeof(double), "H is its doubles");
+  put_prepared(reinterpret_cast<double*>(s.H), 2 * K, 2 * l, L.view.vanishing);
+  put_prepared(reinterpret_cast<double*>(s.H), 2 * K, 2 * l + 1, L.view.targets);
   for (int i = 0; i < 3; ++i) s.m_hat_1_star[i][l] = L.view.m_hat_1_star(i);
   s.minus_k_omega[l] = -L.law_gains.k_omega;
   s.k_v[l] = L.law_gains.k_v1 + L.law_gains.k_v2;

@@ -23,8 +23,6 @@
 // msun_atan.hpp pass on).
 #pragma once
 
-#include <utility>
-
 #include "loop/lanes.hpp"
 #include "loop/loop_internal.hpp"
 #include "loop/observe_kernel.hpp"
@@ -76,10 +74,9 @@ struct FrameLanes {
 /// K loop states, one trial a lane: the pose and commands (PoseLanes), what a step observes,
 /// and the per-trial counters.
 /// (alignas: the baseline aligns a vector of four doubles to 16 bytes, AVX2 to 32; every member
-/// is a whole number of vectors, so with the struct aligned to 8 K both lay it out alike; 16 for
-/// K = 1, whose pair is a vector of two.)
+/// is a whole number of vectors, so with the struct aligned to 8 K both lay it out alike.)
 template <int K>
-struct alignas(K == 1 ? 16 : 8 * K) StepLanes {
+struct alignas(8 * K) StepLanes {
   static_assert(sizeof(Lane<K>) == 8 * K, "a lane vector is its doubles");
   PoseLanes<K> pose;  // R, x_f, and the held commands v, omega
   // the trial's constants: A_hat^-1 (row-major) and whether it is affine (1 or 0,
@@ -87,11 +84,10 @@ struct alignas(K == 1 ? 16 : 8 * K) StepLanes {
   // and |w_c| (0: none)
   Lane<K> Ai[9], Ai_affine, m_hat_1_star[3];
   Lane<K> minus_k_omega, k_v, v_max, omega_max;
-  // the four-point pairs (homography_4pt_pair_lanes) of trials 0 to K / 2 - 1 and K / 2 to K - 1
-  // (one half of 2 K lanes for an odd K), lanes 2 l and 2 l + 1 of the halves trial l's: the
-  // prepared sides (to_basis, det_to_basis and conditioning, the trial's constants) and the step's
-  // points and results
-  HomographyOf<PairLane<K>> pair[kPairHalves<K>];
+  // the four-point homographies (homography_4pt_pair_lanes), H[0] the vanishing points', H[1]
+  // the target points', lane l trial l's: the prepared sides (to_basis, det_to_basis and
+  // conditioning, the trial's constants) and the step's points and results
+  HomographyOf<Lane<K>> H[2];
   Lane<K> q_cont[4], u_prev[3];
   Lane<K> q[4], q_hat[4], e[3], V, Vp, sign_strength;
   Lane<K> sigma;  // the camera's pixel noise (0: none)
@@ -135,32 +131,6 @@ struct alignas(K == 1 ? 16 : 8 * K) StepLanes {
   int rejected_run[K], max_rejected_run[K];
   bool targets_outside[K], vanishing_outside[K];
 };
-
-// (a, b) -> (a0, b0, a1, b1, ...) in StepLanes::pair's halves, get(h) the member of half h, and
-// back: the pair's lanes from the trials' and the trials' from the pair's.
-template <int K, int C, std::size_t... I>
-inline PairLane<K> zip_half_(const Lane<K>& a, const Lane<K>& b, std::index_sequence<I...>) {
-  constexpr int P = sizeof...(I);
-  return __builtin_shufflevector(a, b, (((C * P + I) % 2) ? K : 0) + (C * P + I) / 2 ...);
-}
-template <int K, class Get>
-inline void zip_lanes(const Lane<K>& a, const Lane<K>& b,
-                      HomographyOf<PairLane<K>> (&H)[kPairHalves<K>], const Get& get) {
-  constexpr auto P = std::make_index_sequence<lanes_of<PairLane<K>>()>{};
-  get(H[0]) = zip_half_<K, 0>(a, b, P);
-  if constexpr (kPairHalves<K> == 2) get(H[1]) = zip_half_<K, 1>(a, b, P);
-}
-template <int K, std::size_t... I>
-inline void unzip_lanes_(const PairLane<K>& h0, const PairLane<K>& h1, Lane<K>& a, Lane<K>& b,
-                         std::index_sequence<I...>) {
-  a = __builtin_shufflevector(h0, h1, (2 * I)...);
-  b = __builtin_shufflevector(h0, h1, (2 * I + 1)...);
-}
-template <int K, class Get>
-inline void unzip_lanes(HomographyOf<PairLane<K>> (&H)[kPairHalves<K>], const Get& get, Lane<K>& a,
-                        Lane<K>& b) {
-  unzip_lanes_<K>(get(H[0]), get(H[kPairHalves<K> - 1]), a, b, std::make_index_sequence<K>{});
-}
 
 /// observe() for every lane, of C points of each set at most: C = 4, the paper's four and four
 /// with the minimal solution (S.pair), or kLanePoints (observe_lanes, below).
@@ -268,42 +238,27 @@ inline void observe_lanes_n(const StepLanesSetup& S, StepLanes<K>& s, int (&stop
   }
   if (!any_lane(take)) return finish();
 
-  // measure_image: m_hat = A_hat^-1 p on both sets, then their homographies.
+  // measure_image: m_hat = A_hat^-1 p on both sets, then their homographies (s.H's results).
   L yu[2][C], yv[2][C];  // [0] vanishing, [1] targets
-  L Gv[9], Gp[9], det_v, cond_v, cond_p;
+  HomographyOf<L>(&H)[2] = s.H;
   if constexpr (C == 4) {
-    // The paper's four and four, minimal: both sets at once, in two halves of the trials (lane
-    // 2 t of a half: trial t's vanishing points, lane 2 t + 1 its target points).
-    HomographyOf<PairLane<K>>(&H)[kPairHalves<K>] = s.pair;
+    // The paper's four and four, minimal: both sets at once.
     Mask unit_z = s.Ai_affine == 1.0;
     for (int i = 0; i < 4; ++i) unit_z = unit_z & (vz[i] == 1.0) & (pz[i] == 1.0);
     for (int i = 0; i < 4; ++i) {
       normalise_pixel_of(s.Ai, unit_z, vu[i], vv[i], vz[i], yu[0][i], yv[0][i]);
       normalise_pixel_of(s.Ai, unit_z, pu[i], pv[i], pz[i], yu[1][i], yv[1][i]);
     }
-    // (a loop of its own: zipped in the loop above into the former single vector of 2 K lanes,
-    // GCC 12 built each pair through the stack from two 8-byte stores, a failed store-to-load
-    // forwarding each: BM_LanesStep<2> 1.31x; not re-measured with the halves)
-    for (int i = 0; i < 4; ++i) {
-      zip_lanes<K>(
-          yu[0][i], yu[1][i], H, [i](auto& h) -> auto& { return h.u[i]; });
-      zip_lanes<K>(
-          yv[0][i], yv[1][i], H, [i](auto& h) -> auto& { return h.v[i]; });
-    }
-    for (HomographyOf<PairLane<K>>& h : H) homography_4pt_pair_lanes(h, S.degenerate_tol);
-    L det_p;
-    for (int k = 0; k < 9; ++k)
-      unzip_lanes<K>(
-          H, [k](auto& h) -> auto& { return h.G[k]; }, Gv[k], Gp[k]);
-    unzip_lanes<K>(
-        H, [](auto& h) -> auto& { return h.det; }, det_v, det_p);
-    unzip_lanes<K>(
-        H, [](auto& h) -> auto& { return h.conditioning; }, cond_v, cond_p);
+    for (int h = 0; h < 2; ++h)
+      for (int i = 0; i < 4; ++i) H[h].u[i] = yu[h][i], H[h].v[i] = yv[h][i];
+    homography_4pt_pair_lanes<2>(H, S.degenerate_tol);
   } else {
     // Each set on its own by its method, lane by lane (normalised_points, estimate_set); a
     // lane without a frame keeps zeros.
-    for (int k = 0; k < 9; ++k) Gv[k] = Gp[k] = L{};
-    det_v = cond_v = cond_p = L{};
+    for (HomographyOf<L>& h : H) {
+      for (int k = 0; k < 9; ++k) h.G[k] = L{};
+      h.det = h.conditioning = L{};
+    }
     const Mask affine = s.Ai_affine == 1.0;
     for (int i = 0; i < n_v; ++i)
       normalise_pixel_of(s.Ai, affine & (vz[i] == 1.0), vu[i], vv[i], vz[i], yu[0][i], yv[0][i]);
@@ -313,9 +268,11 @@ inline void observe_lanes_n(const StepLanesSetup& S, StepLanes<K>& s, int (&stop
       if (take[l] && !seen_at_infinity[l])  // (else rejected below)
         for (int h = 0; h < 2; ++h)
           vsrobust::detail::homography_of_set(
-              s.view[l], h, at(yu[h]), at(yv[h]), h == 0 ? n_v : n_p, K, l, at(h == 0 ? Gv : Gp),
-              h == 0 ? at(&det_v) : nullptr, at(h == 0 ? &cond_v : &cond_p));
+              s.view[l], h, at(yu[h]), at(yv[h]), h == 0 ? n_v : n_p, K, l, at(H[h].G),
+              h == 0 ? at(&H[0].det) : nullptr, at(&H[h].conditioning));
   }
+  const L(&Gv)[9] = H[0].G, (&Gp)[9] = H[1].G;
+  const L &det_v = H[0].det, &cond_v = H[0].conditioning, &cond_p = H[1].conditioning;
   const L cond = ((cond_p != cond_p) | (cond_p < cond_v)) ? cond_p : cond_v;  // min_or_nan
   L Rh[9], z_ratio, t_det_v, mu_prime;  // (H_hat = G_p t_det_v / mu_prime)
   measurement_of(Gv, Gp, det_v, s.m_hat_1_star, Rh, z_ratio, t_det_v, mu_prime);

@@ -12,7 +12,8 @@ namespace vsrobust {
 std::array<HomographyEstimate, 2> homography_4pt_pair(const HomographySource& x0,
                                                       const HomographySource& x1,
                                                       const PlanarPointsPair& y, double tol) {
-  HomographyOf<Lane<2>> h;
+  HomographyOf<Lane<2>> H[1];
+  HomographyOf<Lane<2>>& h = H[0];
   for (int i = 0; i < 4; ++i) {
     h.u[i] = Lane<2>{y.u[i][0], y.u[i][1]};
     h.v[i] = Lane<2>{y.v[i][0], y.v[i][1]};
@@ -21,7 +22,7 @@ std::array<HomographyEstimate, 2> homography_4pt_pair(const HomographySource& x0
     h.X[k] = Lane<2>{x0.to_basis(k / 3, k % 3), x1.to_basis(k / 3, k % 3)};
   h.det_to_basis = Lane<2>{x0.det_to_basis, x1.det_to_basis};
   h.conditioning_src = Lane<2>{x0.conditioning, x1.conditioning};
-  homography_4pt_pair_lanes(h, tol);
+  homography_4pt_pair_lanes<1>(H, tol);
   std::array<HomographyEstimate, 2> e;
   for (int s = 0; s < 2; ++s) {
     for (int k = 0; k < 9; ++k) e[s].G(k / 3, k % 3) = h.G[k][s];

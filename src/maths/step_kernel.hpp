@@ -364,7 +364,7 @@ inline L planar_conditioning(const PlanarBases<L>& b) {
 /// left-hand side (a zero determinant) never passes (normalised image coordinates are of
 /// order 1; outside those ranges, false: the caller computes the value).
 template <class L>
-inline auto conditioning_at_least(const PlanarBases<L>& b, double tol) {
+[[gnu::always_inline]] inline auto conditioning_at_least(const PlanarBases<L>& b, double tol) {
   using Mask = decltype(L{} < L{});
   if (!(tol >= 1e-100 && tol <= 1.0)) return Mask{};
   const L* r2 = b.r2;
@@ -391,31 +391,22 @@ inline auto conditioning_at_least(const PlanarBases<L>& b, double tol) {
   return (S >= 1e-30) & (S <= 1e30) & (worst >= 0.0) & (planar_finite(b) == 0.0);
 }
 
-/// The two four-point homographies of a step for W / 2 trials in the W lanes of L: lane 2 t + h
-/// is homography h of trial t (h = 0 the vanishing points, 1 the target points). The scalar
-/// loop is L = Lane<2> (homography_4pt_pair, src/maths/homography.cpp); the sweep's K lanes
-/// take two of L = Lane<K> (lanes_step.hpp: a vector the processor's width, whose comparisons
-/// GCC 12 does not split into scalars). In: the moving points u, v, the prepared sides'
-/// to_basis (row-major), det_to_basis and conditioning. Out: G (row-major), det G, the
-/// conditioning: +inf for a trial where conditioning_at_least proves both of its homographies'
-/// >= tol and both prepared sides' are (G and det are the same either way, and so is every
-/// decision conditioning >= tol), else min_or_nan(the prepared side's, planar_conditioning).
+/// The two four-point homographies of a step of each trial: h = 0 the vanishing points', 1 the
+/// target points'. With Sets = 1, W / 2 trials in the W lanes of one HomographyOf<L>, trial t's
+/// homography h at lane 2 t + h (the scalar loop: L = Lane<2>, homography_4pt_pair,
+/// src/maths/homography.cpp); with Sets = 2, W trials in two, trial t's homography h at lane t of
+/// H[h] (the sweep's lanes, lanes_step.hpp: L = Lane<K>, the trials' own vectors). In: the moving
+/// points u, v, the prepared sides' to_basis (row-major), det_to_basis and conditioning. Out: G
+/// (row-major), det G, the conditioning: +inf for a trial where conditioning_at_least proves both
+/// of its homographies' >= tol and both prepared sides' are (G and det are the same either way,
+/// and so is every decision conditioning >= tol), else min_or_nan(the prepared side's,
+/// planar_conditioning). Every lane's arithmetic is the same in both layouts.
 template <class L>
 struct HomographyOf {
   L u[4], v[4], X[9], det_to_basis, conditioning_src;  // in
   L G[9], det, conditioning;                           // out
 };
-/// The pairs of K trials, as the sweep's lanes keep them (StepLanes::pair): two halves of K lanes
-/// (one of 2 K for an odd K), so that the vectors are the trials' lane vectors (a Lane<2 K> is
-/// twice the processor's width, and GCC 12 computes the comparisons of such a vector one lane at
-/// a time: the noise-free sweep took 1.3x as long). Lane m = 2 t + h of the 2 K (trial t's
-/// homography h) is lane m % P of half m / P, P = pair_lanes(K).
-constexpr int pair_lanes(int K) { return K % 2 == 0 ? K : 2 * K; }  // a half's lanes
-template <int K>
-constexpr int kPairHalves = 2 * K / pair_lanes(K);
-template <int K>
-using PairLane = Lane<pair_lanes(K)>;
-/// Where each member starts, in entries of P doubles (a half's; homography_4pt_pair_soa's arrays).
+/// Where each member starts, in entries of a HomographyOf's lane vectors (pair_entry).
 enum HomographyEntry {
   kHu = 0,
   kHv = 4,
@@ -427,40 +418,47 @@ enum HomographyEntry {
   kHConditioning = 29,
   kHEntries = 30
 };
-/// Where entry e (HomographyEntry) of lane m is among the doubles of W = 2 K lanes' halves.
-inline int pair_entry(int W, int e, int m) {
-  const int P = pair_lanes(W / 2);
-  return (m / P * kHEntries + e) * P + m % P;
-}
+/// Where entry e (HomographyEntry) of homography h of trial t, m = 2 t + h, is among the doubles
+/// of W / 2 trials' two HomographyOf<Lane<W / 2>> (Sets = 2: StepLanes::H,
+/// homography_4pt_pair_soa).
+inline int pair_entry(int W, int e, int m) { return ((m % 2) * kHEntries + e) * (W / 2) + m / 2; }
 
-template <class L>
-inline void homography_4pt_pair_lanes(HomographyOf<L>& h, double tol) {
-  constexpr int W = lanes_of<L>(), K = W / 2;
-  const PlanarBases<L> b = centred_planar_basis(h.u, h.v);
-  // proven for a trial where both of its lanes pass
-  bool proven[K];
-  const auto ok = conditioning_at_least(b, tol) & (h.conditioning_src >= tol);
-  bool all_proven = true;
+template <int Sets, class L>
+inline void homography_4pt_pair_lanes(HomographyOf<L> (&H)[Sets], double tol) {
+  static_assert(Sets == 1 || Sets == 2, "one vector of pairs or one of each set");
+  constexpr int W = lanes_of<L>(), K = W * Sets / 2;  // K trials, trial l / (3 - Sets) at lane l
+  const PlanarBases<L> b0 = centred_planar_basis(H[0].u, H[0].v);
+  const PlanarBases<L> b1 = Sets == 1 ? b0 : centred_planar_basis(H[Sets - 1].u, H[Sets - 1].v);
+  const auto ok0 = conditioning_at_least(b0, tol) & (H[0].conditioning_src >= tol);
+  const auto ok1 =
+      Sets == 1 ? ok0 : conditioning_at_least(b1, tol) & (H[Sets - 1].conditioning_src >= tol);
+  // proven for a trial where both of its homographies are
+  bool proven[K], all_proven = true;
   for (int t = 0; t < K; ++t) {
-    proven[t] = ok[2 * t] && ok[2 * t + 1];
+    proven[t] = Sets == 1 ? ok0[2 * t] && ok0[2 * t + 1] : ok0[t] && ok1[t];
     all_proven = all_proven && proven[t];
   }
-  if (all_proven) {
-    h.conditioning = L{} + kLaneInf;
-  } else {
-    const L cond = planar_conditioning(b);
-    for (int l = 0; l < W; ++l) {  // min_or_nan(the prepared side's, this side's)
-      const double a = h.conditioning_src[l], c = cond[l];
-      h.conditioning[l] = proven[l / 2] ? kLaneInf : (__builtin_isnan(c) || c < a ? c : a);
+  for (int c = 0; c < Sets; ++c) {
+    HomographyOf<L>& h = H[c];
+    const PlanarBases<L>& d = c == 0 ? b0 : b1;
+    if (all_proven) {
+      h.conditioning = L{} + kLaneInf;
+    } else {
+      const L cond = planar_conditioning(d);
+      for (int l = 0; l < W; ++l) {  // min_or_nan(the prepared side's, this side's)
+        const double a = h.conditioning_src[l], x = cond[l];
+        h.conditioning[l] =
+            proven[l / (3 - Sets)] ? kLaneInf : (__builtin_isnan(x) || x < a ? x : a);
+      }
     }
-  }
-  // planar_homographies: G = [D1 y1, D2 y2, D3 y3] to_basis, det G
-  h.det = ((b.D0 * b.D1) * (b.D2 * b.D3)) * h.det_to_basis;
-  for (int j = 0; j < 3; ++j) {
-    const L e0 = b.D1 * h.X[j], e1 = b.D2 * h.X[3 + j], e2 = b.D3 * h.X[6 + j];
-    h.G[j] = h.u[0] * e0 + h.u[1] * e1 + h.u[2] * e2;
-    h.G[3 + j] = h.v[0] * e0 + h.v[1] * e1 + h.v[2] * e2;
-    h.G[6 + j] = e0 + e1 + e2;
+    // planar_homographies: G = [D1 y1, D2 y2, D3 y3] to_basis, det G
+    h.det = ((d.D0 * d.D1) * (d.D2 * d.D3)) * h.det_to_basis;
+    for (int j = 0; j < 3; ++j) {
+      const L e0 = d.D1 * h.X[j], e1 = d.D2 * h.X[3 + j], e2 = d.D3 * h.X[6 + j];
+      h.G[j] = h.u[0] * e0 + h.u[1] * e1 + h.u[2] * e2;
+      h.G[3 + j] = h.v[0] * e0 + h.v[1] * e1 + h.v[2] * e2;
+      h.G[6 + j] = e0 + e1 + e2;
+    }
   }
 }
 
