@@ -38,8 +38,8 @@ inline void pose_update_zoh_lanes(PoseLanes<K>& p, double dt) {
 /// The lane functions on plain doubles, for callers in translation units compiled for another
 /// instruction set: the arrays are the lane structures' own memory (entry k of trial l at
 /// k * K + l; the homographies' by pair_entry), in place, aligned to the lane vectors (8 K
-/// bytes). The casts rely on GCC's and Clang's rule that a vector type
-/// may alias its element type (not ISO C++'s: these are their extensions anyway).
+/// bytes). The casts rely on GCC's and Clang's rule that a vector type may alias its element
+/// type (not ISO C++'s: these are their extensions anyway).
 template <int K>
 inline void pose_update_zoh_soa(double* state, double dt) {
   // state: R (9 K), x (3 K), v (3 K), w (3 K), as PoseLanes
