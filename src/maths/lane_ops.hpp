@@ -51,7 +51,9 @@ constexpr double kLaneInf = __builtin_inf();  // vsrobust::kInf, from a builtin 
 /// function that is not inlined would change the ABI between the two instruction sets).
 template <class L>
 inline void lane_sqrt(const L& x, L& r) {
-  for (int l = 0; l < lanes_of<L>(); ++l) r[l] = __builtin_sqrt(x[l]);
+  L y = x;  // (every lane written from a whole vector: no lane of r is read before it is set)
+  for (int l = 0; l < lanes_of<L>(); ++l) y[l] = __builtin_sqrt(y[l]);
+  r = y;
 }
 
 /// ra = sqrt(a), rb = sqrt(b) (for doubles in one two-lane instruction, each lane exactly the
