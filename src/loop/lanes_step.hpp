@@ -1,16 +1,12 @@
 // The whole image-mode step in SIMD lanes (docs/performance.md, "The whole step in lanes"):
-// observe() + advance() (src/loop/simulator.cpp) for K trials at once, one trial a lane, on the
-// loop's fast path (fast_path, lanes_pack.hpp: image mode, N target and M vanishing directions
-// with the minimal homographies or the DLT, a lens and its correction, pixel noise,
-// quantization, latency, an extrinsic error, any frame rate, any law: the paper's and the
-// axis-angle ones in lanes, one with its own callbacks lane by lane). The step's
-// arithmetic is step_kernel.hpp's, the scalar step's own source, so each lane's state has the
-// scalar step's bits wherever it is not NaN (tests/test_lanes_step.cpp checks it step by step),
-// and the pieces of observe()'s order it shares with observe() are observe_kernel.hpp's (the
-// view's checks, the noise, the rejections' order, the frame's fate); what is here is the
-// per-lane orchestration: the statuses taken per lane by selection, the pair's lanes and the
-// lane-by-lane calls. The sweep's rows come through it (simulate_lanes.cpp); bench_lanes.cpp
-// times it against BM_StepImage.
+// observe() + advance() (src/loop/simulator.cpp) for K trials at once, one trial a lane, for the
+// setups the loop's fast path admits (fast_path, lanes_pack.hpp). The step's arithmetic is
+// step_kernel.hpp's, the scalar step's own source, so each lane's state has the scalar step's
+// bits wherever it is not NaN (tests/test_lanes_step.cpp checks it step by step), and the pieces
+// of observe()'s order it shares with observe() are observe_kernel.hpp's (the view's checks, the
+// noise, the rejections' order, the frame's fate); what is here is the per-lane orchestration:
+// the statuses taken per lane by selection and the lane-by-lane calls. The sweep's rows come
+// through it (simulate_lanes.cpp); bench_lanes.cpp times it against BM_StepImage.
 //
 // Like lanes.hpp, everything is in an unnamed namespace and reads plain doubles only
 // (StepLanesSetup, filled by lanes_pack.hpp), so the -mavx2 instantiation calls no inline
